@@ -1,0 +1,326 @@
+"""Meshes of the meridian half-plane: the tube with the particle, built with gmsh.
+
+This is the only module that imports gmsh (and only when a mesh is not in the cache).
+The mesh covers ``-L <= z <= L, 0 <= r <= 1`` with the half-disc ``z^2 + r^2 <= alpha^2``
+as the solid subdomain, conforming across the interface. Coordinates are ``(z, r)``:
+``mesh.p[0]`` is ``z`` and ``mesh.p[1]`` is ``r``.
+
+The linear gmsh triangulation is lifted to an isoparametric :class:`skfem.MeshTri2` whose
+interface midside nodes lie on the circle, so the sphere is curved to P2 accuracy.
+Boundary and subdomain names are the module constants below; nothing else in the package
+sees a gmsh tag.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from skfem import MeshTri1, MeshTri2
+
+from .params import MeshParams
+
+FLUID = "fluid"
+SOLID = "solid"
+AXIS_FLUID = "axis_fluid"
+AXIS_SOLID = "axis_solid"
+WALL = "wall"
+INLET = "inlet"
+OUTLET = "outlet"
+INTERFACE = "interface"
+BOUNDARY_NAMES = (AXIS_FLUID, AXIS_SOLID, WALL, INLET, OUTLET, INTERFACE)
+SUBDOMAIN_NAMES = (FLUID, SOLID)
+
+#: Bumped whenever the meshing recipe changes, so that stale cache files are not reused.
+RECIPE_VERSION = 5
+
+#: Half-width beyond the particle of the uniformly fine near region (tube radii).
+NEAR = 0.4
+#: The size field is drawn for this ``h`` and scaled by ``h / H_REF``, so that halving ``h``
+#: halves every element (clean convergence orders) and the grading keeps its shape.
+H_REF = 0.04
+#: Rate at which the element size grows with distance outside the fine regions (at ``H_REF``).
+GRADE = 0.25
+#: Largest element size anywhere at ``H_REF`` (tube radii).
+H_MAX = 0.25
+#: Elements across the local sphere-wall gap at ``H_REF``.
+N_GAP = 5
+#: Element size on the sphere surface relative to the near-region size ...
+SPHERE = 0.5
+#: ... and below this radius refined further, in proportion to ``alpha``.
+ALPHA_REF = 0.8
+
+
+class MeshError(ValueError):
+    """Meshing failed or produced an unusable mesh."""
+
+
+@dataclass(frozen=True)
+class TubeMesh:
+    """A curved P2 mesh of the tube with its particle.
+
+    Attributes
+    ----------
+    params
+        The parameters the mesh was built from.
+    mesh
+        The isoparametric :class:`skfem.MeshTri2`; ``mesh.boundaries`` holds the facet
+        indices of each name in :data:`BOUNDARY_NAMES`, ``mesh.subdomains`` the element
+        indices of :data:`FLUID` and :data:`SOLID`.
+    seconds
+        Wall time spent meshing (zero when the mesh came from the cache).
+    cached
+        Whether the mesh was read from the cache.
+    """
+
+    params: MeshParams
+    mesh: MeshTri2
+    seconds: float = 0.0
+    cached: bool = False
+    _extra: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def facets(self, name: str) -> np.ndarray:
+        """Facet indices of the boundary ``name``."""
+        return self.mesh.boundaries[name]
+
+    def elements(self, name: str) -> np.ndarray:
+        """Element indices of the subdomain ``name``."""
+        return self.mesh.subdomains[name]
+
+
+def size_field(z, r, p: MeshParams):
+    """Target element size at ``(z, r)``: ``h / H_REF`` times the minimum of
+
+    - ``H_REF`` in the near region ``|z| <= alpha + NEAR``;
+    - ``H_REF min(SPHERE, alpha / ALPHA_REF) max(rho, alpha) / alpha`` around the sphere,
+      ``rho`` the distance from its centre (finest on the surface, where the drag error
+      lives, growing in proportion to ``rho``);
+    - ``w(z) / N_GAP`` across the sphere-wall gap, ``w(z) = 1 - sqrt(alpha^2 - z^2)``,
+
+    the first and last growing at rate :data:`GRADE` with distance from where they apply,
+    and of :data:`H_MAX`.
+    """
+    a = p.alpha
+    s_near = H_REF + GRADE * max(abs(z) - (a + NEAR), 0.0)
+    rho = math.hypot(z, r)
+    s_sphere = H_REF * min(SPHERE, a / ALPHA_REF) * max(rho, a) / a
+    r_s = math.sqrt(max(a * a - z * z, 0.0))
+    gap = 1.0 - r_s
+    s_gap = gap / N_GAP + GRADE * max(r_s - gap - r, 0.0)
+    return p.h / H_REF * min(s_near, s_sphere, s_gap, H_MAX)
+
+
+def cache_dir() -> Path:
+    """Folder of the mesh cache: ``$SKFSI_MESH_DIR`` if set, else ``./meshes``."""
+    return Path(os.environ.get("SKFSI_MESH_DIR", "meshes"))
+
+
+def cache_key(p: MeshParams) -> str:
+    """File stem identifying a mesh by its parameters and the meshing recipe."""
+    spec = json.dumps(
+        {"alpha": p.alpha, "h": p.h, "L": p.L, "recipe": RECIPE_VERSION}, sort_keys=True
+    )
+    digest = hashlib.sha1(spec.encode()).hexdigest()[:10]
+    return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}_{digest}"
+
+
+def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> TubeMesh:
+    """Return the mesh for ``p``, from the cache when possible.
+
+    Parameters
+    ----------
+    p
+        Geometry and resolution.
+    use_cache
+        Read and write ``cache_dir() / (cache_key(p) + '.npz')``.
+    verbose
+        Print a line when a new mesh is generated.
+
+    Raises
+    ------
+    MeshError
+        If gmsh fails or the mesh lacks a named region or has inverted elements.
+    """
+    path = cache_dir() / f"{cache_key(p)}.npz"
+    if use_cache and path.exists():
+        try:
+            return TubeMesh(p, _load(path), cached=True)
+        except (OSError, KeyError, ValueError):
+            pass  # unreadable cache file: regenerate it below
+    t0 = time.perf_counter()
+    lin, boundaries, subdomains = _generate(p)
+    mesh = _curve(lin, boundaries, subdomains, p.alpha)
+    _check(mesh, p)
+    seconds = time.perf_counter() - t0
+    if verbose:
+        print(f"meshed alpha={p.alpha:g} h={p.h:g} L={p.L:g}: "
+              f"{mesh.t.shape[1]} triangles in {seconds:.2f} s")
+    if use_cache:
+        _save(path, mesh)
+    return TubeMesh(p, mesh, seconds=seconds)
+
+
+def _generate(p: MeshParams):
+    """Triangulate with gmsh; return a linear mesh and the named facet/element sets."""
+    import gmsh
+
+    a, L = p.alpha, p.L
+    gmsh.initialize(interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("tube")
+        geo = gmsh.model.geo
+        pt = {
+            "in_axis": geo.addPoint(-L, 0, 0),
+            "rear": geo.addPoint(-a, 0, 0),
+            "centre": geo.addPoint(0, 0, 0),
+            "front": geo.addPoint(a, 0, 0),
+            "out_axis": geo.addPoint(L, 0, 0),
+            "out_wall": geo.addPoint(L, 1, 0),
+            "mid_wall": geo.addPoint(0, 1, 0),
+            "in_wall": geo.addPoint(-L, 1, 0),
+            "top": geo.addPoint(0, a, 0),
+        }
+        c = {
+            "axis_in": geo.addLine(pt["in_axis"], pt["rear"]),
+            "axis_solid": geo.addLine(pt["rear"], pt["front"]),
+            "axis_out": geo.addLine(pt["front"], pt["out_axis"]),
+            "outlet": geo.addLine(pt["out_axis"], pt["out_wall"]),
+            "wall_out": geo.addLine(pt["out_wall"], pt["mid_wall"]),
+            "wall_in": geo.addLine(pt["mid_wall"], pt["in_wall"]),
+            "inlet": geo.addLine(pt["in_wall"], pt["in_axis"]),
+            "arc_front": geo.addCircleArc(pt["front"], pt["centre"], pt["top"]),
+            "arc_rear": geo.addCircleArc(pt["top"], pt["centre"], pt["rear"]),
+        }
+        fluid_loop = geo.addCurveLoop([c["axis_in"], -c["arc_rear"], -c["arc_front"],
+                                       c["axis_out"], c["outlet"], c["wall_out"],
+                                       c["wall_in"], c["inlet"]])
+        solid_loop = geo.addCurveLoop([c["axis_solid"], c["arc_front"], c["arc_rear"]])
+        surf = {FLUID: geo.addPlaneSurface([fluid_loop]), SOLID: geo.addPlaneSurface([solid_loop])}
+        geo.synchronize()
+        groups = {
+            AXIS_FLUID: [c["axis_in"], c["axis_out"]],
+            AXIS_SOLID: [c["axis_solid"]],
+            WALL: [c["wall_out"], c["wall_in"]],
+            INLET: [c["inlet"]],
+            OUTLET: [c["outlet"]],
+            INTERFACE: [c["arc_front"], c["arc_rear"]],
+        }
+        for name, tags in groups.items():
+            gmsh.model.addPhysicalGroup(1, tags, name=name)
+        for name, tag in surf.items():
+            gmsh.model.addPhysicalGroup(2, [tag], name=name)
+        for key, value in (("MeshSizeExtendFromBoundary", 0), ("MeshSizeFromPoints", 0),
+                           ("MeshSizeFromCurvature", 0), ("Algorithm", 6)):
+            gmsh.option.setNumber(f"Mesh.{key}", value)
+        failures = []
+
+        def size(dim, tag, x, y, z, lc):
+            # an exception cannot cross gmsh's C callback: record it, return a coarse size
+            try:
+                s = size_field(x, y, p)
+                if not (math.isfinite(s) and s > 0):
+                    raise ValueError(f"size field gave {s!r} at (z, r) = ({x:g}, {y:g})")
+                return s
+            except Exception as err:
+                failures.append(err)
+                return 1.0
+
+        gmsh.model.mesh.setSizeCallback(size)
+        gmsh.model.mesh.generate(2)
+        if failures:
+            raise failures[0]
+
+        tags, coords, _ = gmsh.model.mesh.getNodes()
+        index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+        index[tags.astype(np.int64)] = np.arange(len(tags))
+        points = coords.reshape(-1, 3)[:, :2].T
+
+        def connectivity(dim, tag, nnodes):
+            _, nodes = gmsh.model.mesh.getElementsByType(1 if dim == 1 else 2, tag)
+            return index[nodes.astype(np.int64)].reshape(-1, nnodes).T
+
+        tri = {name: connectivity(2, tag, 3) for name, tag in surf.items()}
+        edges = {name: np.hstack([connectivity(1, t, 2) for t in tags])
+                 for name, tags in groups.items()}
+    except Exception as err:  # gmsh raises plain Exception with its own message
+        raise MeshError(f"gmsh failed for {p}: {err}") from err
+    finally:
+        gmsh.finalize()
+
+    t = np.hstack([tri[FLUID], tri[SOLID]])
+    used = np.unique(t)
+    renumber = np.full(points.shape[1], -1, dtype=np.int64)
+    renumber[used] = np.arange(len(used))
+    lin = MeshTri1(np.ascontiguousarray(points[:, used]), np.ascontiguousarray(renumber[t]))
+    n_fluid = tri[FLUID].shape[1]
+    subdomains = {FLUID: np.arange(n_fluid), SOLID: np.arange(n_fluid, t.shape[1])}
+    boundaries = {name: _facet_indices(lin, renumber[e]) for name, e in edges.items()}
+    return lin, boundaries, subdomains
+
+
+def _facet_indices(mesh: MeshTri1, edges: np.ndarray) -> np.ndarray:
+    """Indices in ``mesh.facets`` of the node pairs ``edges`` (shape ``(2, n)``)."""
+    n = mesh.p.shape[1]
+    keys = np.sort(mesh.facets, axis=0)
+    keys = keys[0].astype(np.int64) * n + keys[1]
+    order = np.argsort(keys)
+    wanted = np.sort(edges, axis=0)
+    wanted = wanted[0].astype(np.int64) * n + wanted[1]
+    pos = np.searchsorted(keys[order], wanted)
+    if np.any(pos >= len(keys)) or np.any(keys[order][np.minimum(pos, len(keys) - 1)] != wanted):
+        raise MeshError("a gmsh boundary edge is not a facet of the triangulation")
+    return np.sort(order[pos])
+
+
+def _curve(lin: MeshTri1, boundaries: dict, subdomains: dict, alpha: float) -> MeshTri2:
+    """Lift to P2 and move the interface midside nodes radially onto the circle."""
+    quad = MeshTri2.from_mesh(lin)
+    doflocs = quad.doflocs.copy()
+    mid = quad.nvertices + boundaries[INTERFACE]
+    doflocs[:, mid] *= alpha / np.linalg.norm(doflocs[:, mid], axis=0)
+    return MeshTri2(doflocs, quad.t, _boundaries=boundaries, _subdomains=subdomains)
+
+
+def _check(mesh: MeshTri2, p: MeshParams) -> None:
+    """Raise :class:`MeshError` if a named set is empty or an element is inverted."""
+    for name in BOUNDARY_NAMES:
+        if len(mesh.boundaries.get(name, ())) == 0:
+            raise MeshError(f"mesh for {p} has no facets on boundary {name!r}")
+    for name in SUBDOMAIN_NAMES:
+        if len(mesh.subdomains.get(name, ())) == 0:
+            raise MeshError(f"mesh for {p} has no elements in subdomain {name!r}")
+    from skfem.quadrature import get_quadrature
+
+    X, _ = get_quadrature(mesh.refdom, 4)
+    detj = mesh.mapping().detDF(X)
+    # t is sorted, so orientation differs between elements: a sign change within one
+    # element (or a vanishing Jacobian) marks a folded curved element
+    same_sign = np.all(detj > 0, axis=1) | np.all(detj < 0, axis=1)
+    if not np.all(np.isfinite(detj)) or not np.all(same_sign):
+        raise MeshError(f"mesh for {p} has degenerate or inverted curved elements")
+
+
+def _save(path: Path, mesh: MeshTri2) -> None:
+    """Write the mesh atomically as ``.npz``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {"doflocs": mesh.doflocs, "t": mesh.t}
+    arrays.update({f"b_{k}": v for k, v in mesh.boundaries.items()})
+    arrays.update({f"s_{k}": v for k, v in mesh.subdomains.items()})
+    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, **arrays)
+    os.replace(tmp, path)
+
+
+def _load(path: Path) -> MeshTri2:
+    with np.load(path) as data:
+        boundaries = {k: data[f"b_{k}"] for k in BOUNDARY_NAMES}
+        subdomains = {k: data[f"s_{k}"] for k in SUBDOMAIN_NAMES}
+        return MeshTri2(data["doflocs"], data["t"], _boundaries=boundaries,
+                        _subdomains=subdomains)

@@ -1,0 +1,83 @@
+"""Parameters of the tube-and-particle problem, as frozen dataclasses.
+
+Lengths are in tube radii, velocities in centre-line Poiseuille speeds, stresses in
+``mu_f U_c / rho0`` (see ``MODEL.md``). Every dataclass validates itself on
+construction and raises :class:`ValueError` with a one-line message.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: Smallest tube half-length allowed beyond the particle (tube radii). The disturbance of the
+#: Poiseuille profile decays like ``exp(-4.47 |z|)``; a tube ending closer than this to the
+#: particle changes the drag at the per-cent level.
+MIN_CLEARANCE = 1.0
+
+#: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
+SAFE_HALF_LENGTH = 2.5
+
+
+def check_finite(name: str, value: float) -> float:
+    """Return ``float(value)`` or raise ``ValueError`` if it is not a finite number."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+def check_positive(name: str, value: float) -> float:
+    """Return ``float(value)`` or raise ``ValueError`` unless it is finite and > 0."""
+    x = check_finite(name, value)
+    if x <= 0:
+        raise ValueError(f"{name} must be positive, got {value!r}")
+    return x
+
+
+def check_alpha(alpha: float) -> float:
+    """Return the blockage ratio ``alpha`` or raise ``ValueError`` unless ``0 < alpha < 1``."""
+    a = check_finite("alpha", alpha)
+    if not 0.0 < a < 1.0:
+        raise ValueError(f"alpha (particle radius / tube radius) must lie in (0, 1), got {alpha!r}")
+    return a
+
+
+@dataclass(frozen=True)
+class MeshParams:
+    """Geometry and resolution of the meridian mesh.
+
+    Parameters
+    ----------
+    alpha
+        Particle radius over tube radius, ``0 < alpha < 1``.
+    h
+        Element size in the near region ``|z| <= alpha + 1`` (the one resolution
+        parameter). The sphere surface of a small particle, the sphere-wall gap and the
+        far field derive their sizes from it (see :func:`skfsi.geometry.size_field`).
+    L
+        Tube half-length: the tube is ``-L <= z <= L``.
+    """
+
+    alpha: float
+    h: float = 0.05
+    L: float = 3.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "alpha", check_alpha(self.alpha))
+        h = check_positive("h (mesh size)", self.h)
+        if h > 0.5:
+            raise ValueError(f"h (mesh size) must be at most 0.5 tube radii, got {self.h!r}")
+        if h < 2e-3:
+            raise ValueError(f"h (mesh size) below 2e-3 would need millions of elements, got {h!r}")
+        object.__setattr__(self, "h", h)
+        L = check_positive("L (tube half-length)", self.L)
+        if L < self.alpha + MIN_CLEARANCE:
+            raise ValueError(
+                f"tube too short: L = {L:g} must be at least alpha + {MIN_CLEARANCE:g} = "
+                f"{self.alpha + MIN_CLEARANCE:g} for the far-field Poiseuille condition to hold"
+            )
+        object.__setattr__(self, "L", L)

@@ -1,0 +1,115 @@
+"""Mesh generation: names, curved sphere, grading, cache and bad input."""
+
+import numpy as np
+import pytest
+
+from skfsi import geometry
+from skfsi.geometry import (
+    BOUNDARY_NAMES,
+    FLUID,
+    INTERFACE,
+    SOLID,
+    MeshError,
+    build_mesh,
+    cache_dir,
+    cache_key,
+)
+from skfsi.params import MeshParams
+
+
+@pytest.fixture(scope="module")
+def tube():
+    return build_mesh(MeshParams(0.6, h=0.08))
+
+
+def test_names_survive_the_quadratic_lift(tube):
+    m = tube.mesh
+    assert set(BOUNDARY_NAMES) <= set(m.boundaries)
+    assert {FLUID, SOLID} <= set(m.subdomains)
+    assert len(tube.elements(FLUID)) + len(tube.elements(SOLID)) == m.t.shape[1]
+    # the interface separates the subdomains: each interface facet has one element of each
+    solid = np.zeros(m.t.shape[1], dtype=bool)
+    solid[tube.elements(SOLID)] = True
+    f2t = m.f2t[:, tube.facets(INTERFACE)]
+    assert np.all(f2t[1] >= 0) and np.all(solid[f2t[0]] != solid[f2t[1]])
+    # named outer boundaries lie where they should
+    for name, test in [("wall", lambda z, r: np.isclose(r, 1)),
+                       ("inlet", lambda z, r: np.isclose(z, -3)),
+                       ("outlet", lambda z, r: np.isclose(z, 3)),
+                       ("axis_fluid", lambda z, r: np.isclose(r, 0) & (np.abs(z) >= 0.6 - 1e-12)),
+                       ("axis_solid", lambda z, r: np.isclose(r, 0) & (np.abs(z) <= 0.6 + 1e-12))]:
+        x = m.p[:, m.facets[:, tube.facets(name)].ravel()]
+        assert np.all(test(x[0], x[1])), name
+
+
+def test_sphere_is_curved(tube):
+    m = tube.mesh
+    mid = m.nvertices + tube.facets(INTERFACE)
+    ends = m.facets[:, tube.facets(INTERFACE)].ravel()
+    assert np.abs(np.linalg.norm(m.doflocs[:, mid], axis=0) - 0.6).max() < 1e-14
+    assert np.abs(np.linalg.norm(m.p[:, ends], axis=0) - 0.6).max() < 1e-12
+
+
+def _max_edge(m, pick):
+    e = m.facets
+    length = np.linalg.norm(m.p[:, e[0]] - m.p[:, e[1]], axis=0)
+    mid = 0.5 * (m.p[:, e[0]] + m.p[:, e[1]])
+    return length[pick(mid[0], mid[1])].max()
+
+
+def test_near_region_fine_and_far_field_graded(tube):
+    m, h = tube.mesh, 0.08
+    near = _max_edge(m, lambda z, r: (np.abs(z) < 1.0) & (np.hypot(z, r) > 0.6))
+    far = _max_edge(m, lambda z, r: np.abs(z) > 2.5)
+    assert near < 1.6 * h
+    assert far > 2 * near
+
+
+def test_several_elements_across_the_gap_at_alpha_095():
+    tube = build_mesh(MeshParams(0.95))
+    gap = 0.05
+    edge = _max_edge(tube.mesh, lambda z, r: (np.abs(z) < 0.02) & (r > 0.95))
+    assert edge < gap / 3
+
+
+def test_mesh_cache_is_reused(tmp_path, monkeypatch):
+    monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
+    p = MeshParams(0.3, h=0.1)
+    first = build_mesh(p)
+    assert not first.cached and (cache_dir() / f"{cache_key(p)}.npz").exists()
+    second = build_mesh(p)
+    assert second.cached
+    np.testing.assert_array_equal(first.mesh.doflocs, second.mesh.doflocs)
+    for name in BOUNDARY_NAMES:
+        np.testing.assert_array_equal(first.facets(name), second.facets(name))
+    assert cache_key(MeshParams(0.3, h=0.1)) != cache_key(MeshParams(0.3, h=0.09))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(alpha=0.0), "alpha"), (dict(alpha=1.0), "alpha"), (dict(alpha=-0.2), "alpha"),
+    (dict(alpha=float("nan")), "alpha"), (dict(alpha="big"), "alpha"),
+    (dict(alpha=0.5, h=0.0), "h"), (dict(alpha=0.5, h=-1), "h"),
+    (dict(alpha=0.5, h=float("inf")), "h"), (dict(alpha=0.5, h=1.0), "h"),
+    (dict(alpha=0.5, L=1.2), "too short"), (dict(alpha=0.5, L=float("nan")), "L"),
+])
+def test_bad_parameters_raise_value_error(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        MeshParams(**kwargs)
+
+
+@pytest.mark.parametrize("size", [lambda *a: float("nan"), lambda *a: 1 / 0])
+def test_broken_size_field_becomes_mesh_error(monkeypatch, size):
+    monkeypatch.setattr(geometry, "size_field", size)
+    with pytest.raises(MeshError, match="gmsh failed"):
+        build_mesh(MeshParams(0.5, h=0.1), use_cache=False)
+
+
+def test_gmsh_error_becomes_mesh_error(monkeypatch):
+    import gmsh
+
+    def generate(dim):
+        raise Exception("Invalid boundary mesh (overlapping facets)")
+
+    monkeypatch.setattr(gmsh.model.mesh, "generate", generate)
+    with pytest.raises(MeshError, match="overlapping"):
+        build_mesh(MeshParams(0.5, h=0.1), use_cache=False)
