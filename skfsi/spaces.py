@@ -1,10 +1,11 @@
 """Finite-element spaces on the tube mesh.
 
-Taylor-Hood P2-P1 for the fluid on the fluid subdomain; the bases are built on the whole
-mesh and restricted to the fluid elements, so a dof index is the same in every space that
-uses the same element (an interface velocity dof of the fluid and the displacement dof of
-the solid at the same node share their number). Dofs outside the fluid have empty rows and
-are dropped from every fluid system through :attr:`FluidSpaces.active`.
+Taylor-Hood P2-P1 pairs restricted to one subdomain: the fluid velocity and pressure, the
+solid displacement and pressure. The bases are built on the whole mesh and restricted to
+the subdomain's elements, so a dof index is the same in every space that uses the same
+element (an interface velocity dof of the fluid and the displacement dof of the solid at
+the same node share their number). Dofs outside the subdomain have empty rows and are
+dropped from every system through :attr:`MixedSpaces.active`.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis
 from skfem.generic_utils import OrientedBoundary
 
-from .geometry import FLUID, WALL, TubeMesh
+from .geometry import FLUID, SOLID, WALL, TubeMesh
 
 #: Quadrature order for cell integrals on the curved P2 mesh (P2 gradients times ``r``).
 INTORDER = 4
@@ -29,24 +30,27 @@ def vector_p2() -> ElementVector:
 
 
 @dataclass(frozen=True, eq=False)
-class FluidSpaces:
-    """Taylor-Hood spaces of the fluid.
+class MixedSpaces:
+    """Taylor-Hood spaces on one subdomain.
 
     Attributes
     ----------
     tube
         The mesh.
+    subdomain
+        :data:`~skfsi.geometry.FLUID` or :data:`~skfsi.geometry.SOLID`.
     u, p
-        Velocity (vector P2) and pressure (P1) bases on the fluid elements.
+        Vector-P2 (velocity or displacement) and P1 (pressure) bases on its elements.
     """
 
     tube: TubeMesh
+    subdomain: str
     u: Basis
     p: Basis
 
     @property
     def nu(self) -> int:
-        """Number of velocity dofs (including the empty ones outside the fluid)."""
+        """Number of vector dofs (including the empty ones outside the subdomain)."""
         return self.u.N
 
     @property
@@ -56,20 +60,21 @@ class FluidSpaces:
 
     @property
     def active(self) -> np.ndarray:
-        """Stacked indices of the dofs that belong to fluid elements."""
+        """Stacked indices of the dofs that belong to the subdomain's elements."""
         return np.concatenate([np.unique(self.u.element_dofs),
                                self.nu + np.unique(self.p.element_dofs)])
 
     def velocity_dofs(self, boundary: str, component: str | None = None) -> np.ndarray:
-        """Velocity dofs on a named boundary, for component ``'z'``, ``'r'`` or both."""
+        """Vector dofs on a named boundary, for component ``'z'``, ``'r'`` or both."""
         dofs = self.u.get_dofs(self.tube.facets(boundary))
         if component is None:
             return dofs.all()
         return dofs.all(COMPONENTS[component])
 
     def component_dofs(self, component: str) -> np.ndarray:
-        """All fluid velocity dofs of component ``'z'`` or ``'r'``."""
-        return self.u.get_dofs(elements=self.tube.elements(FLUID)).all(COMPONENTS[component])
+        """All vector dofs of the subdomain of component ``'z'`` or ``'r'``."""
+        elements = self.tube.elements(self.subdomain)
+        return self.u.get_dofs(elements=elements).all(COMPONENTS[component])
 
     @property
     def pressure_pin(self) -> int:
@@ -84,12 +89,20 @@ class FluidSpaces:
         return x[: self.nu], x[self.nu:]
 
 
-def fluid_spaces(tube: TubeMesh) -> FluidSpaces:
-    """Taylor-Hood bases on the fluid subdomain of ``tube``."""
-    elements = tube.elements(FLUID)
-    u = Basis(tube.mesh, vector_p2(), elements=elements, intorder=INTORDER)
-    p = u.with_element(ElementTriP1())
-    return FluidSpaces(tube, u, p)
+def mixed_spaces(tube: TubeMesh, subdomain: str) -> MixedSpaces:
+    """Taylor-Hood bases on a subdomain of ``tube``."""
+    u = Basis(tube.mesh, vector_p2(), elements=tube.elements(subdomain), intorder=INTORDER)
+    return MixedSpaces(tube, subdomain, u, u.with_element(ElementTriP1()))
+
+
+def fluid_spaces(tube: TubeMesh) -> MixedSpaces:
+    """Velocity-pressure spaces of the fluid."""
+    return mixed_spaces(tube, FLUID)
+
+
+def solid_spaces(tube: TubeMesh) -> MixedSpaces:
+    """Displacement-pressure spaces of the solid."""
+    return mixed_spaces(tube, SOLID)
 
 
 def facet_basis(tube: TubeMesh, boundary: str, elements: np.ndarray | None = None) -> FacetBasis:

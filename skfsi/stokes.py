@@ -37,20 +37,22 @@ from .axisym import TWO_PI
 from .geometry import AXIS_FLUID, INLET, INTERFACE, OUTLET, WALL, TubeMesh, build_mesh
 from .linalg import factorize
 from .params import MeshParams, check_finite
-from .spaces import FluidSpaces, fluid_spaces
+from .spaces import MixedSpaces, fluid_spaces
 
 
 @dataclass(frozen=True, eq=False)
 class StokesOperator:
-    """The assembled Stokes matrix on the fluid spaces.
+    """The assembled Stokes matrix on the fluid spaces, with a cached factorisation.
 
     ``matrix`` acts on stacked ``(v, p)`` vectors of length ``spaces.N``; its rows at
     velocity dofs are the momentum residual ``int sigma : grad w r`` and at pressure dofs
     the mass residual.
     """
 
-    spaces: FluidSpaces
+    spaces: MixedSpaces
     matrix: sp.csr_matrix
+    solver: str = "superlu"
+    _lu: dict = field(default_factory=dict, repr=False)
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Residual ``matrix @ x`` (there is no body force in the fluid)."""
@@ -61,16 +63,36 @@ class StokesOperator:
         sz = self.spaces.velocity_dofs(INTERFACE, "z")
         return -TWO_PI * float(self.residual(x)[sz].sum())
 
+    def solve(self, data: list[np.ndarray]) -> list[np.ndarray]:
+        """Solve once per Dirichlet data vector; the factorisation is made once and kept.
 
-def stokes_operator(spaces: FluidSpaces) -> StokesOperator:
+        Each ``data`` vector gives the values at the prescribed dofs (inlet, outlet, wall,
+        sphere, the radial velocity on the axis and the pressure pin); the rest of it is
+        ignored.
+        """
+        if "free" not in self._lu:
+            D = _dirichlet(self.spaces)
+            free = np.setdiff1d(self.spaces.active, D)
+            self._lu.update(D=D, free=free,
+                            solve=factorize(self.matrix[free][:, free], self.solver),
+                            coupling=self.matrix[free])
+        D, free = self._lu["D"], self._lu["free"]
+        G = np.zeros((self.spaces.N, len(data)))
+        G[D] = np.column_stack(data)[D]
+        X = G.copy()
+        X[free] = self._lu["solve"](-(self._lu["coupling"] @ G)).reshape(len(free), -1)
+        return [X[:, k] for k in range(X.shape[1])]
+
+
+def stokes_operator(spaces: MixedSpaces, solver: str = "superlu") -> StokesOperator:
     """Assemble ``[[A, B^T], [B, 0]]`` with ``A`` from :func:`forms.viscous`, ``B`` from
     :func:`forms.divergence`."""
     A = asm(forms.viscous, spaces.u)
     B = asm(forms.divergence, spaces.u, spaces.p)
-    return StokesOperator(spaces, sp.bmat([[A, B.T], [B, None]], format="csr"))
+    return StokesOperator(spaces, sp.bmat([[A, B.T], [B, None]], format="csr"), solver)
 
 
-def _dirichlet(spaces: FluidSpaces, sphere_z: bool = True) -> np.ndarray:
+def _dirichlet(spaces: MixedSpaces, sphere_z: bool = True) -> np.ndarray:
     """Stacked indices of the prescribed dofs (the sphere's axial dofs optional)."""
     parts = [spaces.velocity_dofs(name) for name in (INLET, OUTLET, WALL)]
     parts.append(spaces.velocity_dofs(AXIS_FLUID, "r"))
@@ -81,7 +103,7 @@ def _dirichlet(spaces: FluidSpaces, sphere_z: bool = True) -> np.ndarray:
     return np.unique(np.concatenate(parts))
 
 
-def poiseuille_data(spaces: FluidSpaces) -> np.ndarray:
+def poiseuille_data(spaces: MixedSpaces) -> np.ndarray:
     """Stacked vector with ``v = (1 - r^2) e_z`` at the inlet and outlet dofs, zero elsewhere."""
     x = np.zeros(spaces.N)
     for name in (INLET, OUTLET):
@@ -90,31 +112,11 @@ def poiseuille_data(spaces: FluidSpaces) -> np.ndarray:
     return x
 
 
-def translation_data(spaces: FluidSpaces) -> np.ndarray:
+def translation_data(spaces: MixedSpaces) -> np.ndarray:
     """Stacked vector with ``v = e_z`` at the sphere's axial dofs, zero elsewhere."""
     x = np.zeros(spaces.N)
     x[spaces.velocity_dofs(INTERFACE, "z")] = 1.0
     return x
-
-
-def solve_dirichlet(op: StokesOperator, data: list[np.ndarray], solver: str = "superlu",
-                    ) -> list[np.ndarray]:
-    """Solve the Stokes problem once per Dirichlet data vector with one factorisation.
-
-    Each ``data`` vector gives the values of the prescribed dofs (all of
-    :func:`_dirichlet`); the rest of it is ignored.
-    """
-    spaces = op.spaces
-    D = _dirichlet(spaces)
-    free = np.setdiff1d(spaces.active, D)
-    K = op.matrix
-    solve = factorize(K[free][:, free], solver)
-    G = np.column_stack([g for g in data])
-    G[np.setdiff1d(np.arange(spaces.N), D)] = 0.0
-    rhs = -(K[free] @ G)
-    X = G.copy()
-    X[free] = solve(rhs).reshape(len(free), -1)
-    return [X[:, k] for k in range(X.shape[1])]
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +156,7 @@ class RigidResult:
     x_translate: np.ndarray | None = field(default=None, repr=False)
 
     @property
-    def spaces(self) -> FluidSpaces:
+    def spaces(self) -> MixedSpaces:
         return self.operator.spaces
 
     def state(self, V: float | None = None) -> np.ndarray:
@@ -242,9 +244,9 @@ def rigid_sphere(alpha: float, f: float = 0.0, h: float | None = None, L: float 
     alpha = tube.params.alpha
     t1 = time.perf_counter()
     spaces = fluid_spaces(tube)
-    op = stokes_operator(spaces)
+    op = stokes_operator(spaces, solver)
     t2 = time.perf_counter()
-    xp, xt = solve_dirichlet(op, [poiseuille_data(spaces), translation_data(spaces)], solver)
+    xp, xt = op.solve([poiseuille_data(spaces), translation_data(spaces)])
     D = op.drag(xp) / (6.0 * np.pi * alpha)
     K = -op.drag(xt) / (6.0 * np.pi * alpha)
     t3 = time.perf_counter()
@@ -258,8 +260,7 @@ def rigid_sphere(alpha: float, f: float = 0.0, h: float | None = None, L: float 
                        x_poiseuille=xp, x_translate=xt)
 
 
-def free_particle(op: StokesOperator, f: float = 0.0, solver: str = "superlu",
-                  ) -> tuple[float, np.ndarray]:
+def free_particle(op: StokesOperator, f: float = 0.0) -> tuple[float, np.ndarray]:
     """Solve for the force-free velocity ``V`` in one system, ``V`` an extra unknown.
 
     The sphere's axial velocity dofs all equal ``V``: ``v = v_free + V e_S`` with ``e_S``
@@ -286,7 +287,7 @@ def free_particle(op: StokesOperator, f: float = 0.0, solver: str = "superlu",
     A = sp.bmat([[K[free][:, free], Ke[free][:, None]],
                  [Ke[free][None, :], np.array([[e @ Ke]])]], format="csc")
     rhs = np.concatenate([-Kg[free], [-(e @ Kg) + 2.0 / 3.0 * alpha**3 * f]])
-    y = factorize(A, solver)(rhs)
+    y = factorize(A, op.solver)(rhs)
     V = float(y[-1])
     x = g + V * e
     x[free] = y[:-1]
