@@ -61,3 +61,19 @@ def spherical_components(vz, vr, z, r):
     rho = np.hypot(z, r)
     c, s = z / rho, r / rho
     return vz * c + vr * s, -vz * s + vr * c
+
+
+def spherical_stress(szz, szr, srr, z, r):
+    """Meridian components of a symmetric stress in spherical axes about the origin.
+
+    From the cylindrical ``sigma_zz, sigma_zr, sigma_rr`` at ``(z, r)`` returns
+    ``(sigma_rr, sigma_rtheta, sigma_thetatheta)`` with ``e_r = (c, s)``,
+    ``e_theta = (-s, c)``, ``c = cos theta``, ``s = sin theta``. (The hoop component
+    ``sigma_phiphi`` is the same in both systems.)
+    """
+    rho = np.hypot(z, r)
+    c, s = z / rho, r / rho
+    s_rr = c * c * szz + 2 * c * s * szr + s * s * srr
+    s_rt = -c * s * szz + (c * c - s * s) * szr + c * s * srr
+    s_tt = s * s * szz - 2 * c * s * szr + c * c * srr
+    return s_rr, s_rt, s_tt

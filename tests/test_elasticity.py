@@ -1,0 +1,93 @@
+"""Leading-order solid solve against a manufactured solution; equilibrium of its loads."""
+
+import numpy as np
+import pytest
+from skfem import Functional, LinearForm, asm
+
+from skfsi.axisym import radius
+from skfsi.elasticity import axial_unit, solid_operator, stress
+from skfsi.geometry import INTERFACE, SOLID, build_mesh
+from skfsi.params import MeshParams
+from skfsi.spaces import facet_basis, solid_spaces
+
+ALPHA = 0.6
+
+
+def exact(z, r):
+    """Incompressible u = (2 z^3, -3 r z^2) (div u = 6z^2 - 3z^2 - 3z^2 = 0), p = z."""
+    return 2 * z**3, -3 * r * z**2, z
+
+
+def exact_stress(z, r):
+    uz, ur, p = exact(z, r)
+    return -p + 12 * z**2, -6 * r * z, -p - 6 * z**2   # sigma_zz, sigma_zr, sigma_rr
+
+
+@LinearForm
+def body(w, wf):
+    # b = -div sigma = (1 - 12 z, 6 r)
+    z, r = wf.x
+    return ((1 - 12 * z) * w[0] + 6 * r * w[1]) * radius(wf)
+
+
+@LinearForm
+def traction(w, wf):
+    z, r = wf.x
+    szz, szr, srr = exact_stress(z, r)
+    nz, nr = z / ALPHA, r / ALPHA
+    return ((szz * nz + szr * nr) * w[0] + (szr * nz + srr * nr) * w[1]) * radius(wf)
+
+
+def solve_manufactured(h):
+    tube = build_mesh(MeshParams(ALPHA, h=h, L=1.8))
+    spaces = solid_spaces(tube)
+    op = solid_operator(spaces)
+    load = asm(body, spaces.u) + asm(traction, facet_basis(tube, INTERFACE, tube.elements(SOLID)))
+    (x, lam), = op.solve([load])
+    return spaces, x, lam, load
+
+
+@Functional
+def error_sq(wf):
+    z, r = wf.x
+    uz, ur, _ = exact(z, r)
+    return ((wf["u"][0] - uz) ** 2 + (wf["u"][1] - ur) ** 2) * radius(wf)
+
+
+def test_manufactured_solution_converges_at_third_order():
+    hs = np.array([0.2, 0.1, 0.05])
+    errors, lams = [], []
+    for h in hs:
+        spaces, x, lam, _ = solve_manufactured(h)
+        u = spaces.u.interpolate(spaces.split(x)[0])
+        errors.append(np.sqrt(error_sq.assemble(spaces.u, u=u)))
+        lams.append(abs(lam))
+    order = np.polyfit(np.log(hs), np.log(errors), 1)[0]
+    assert 2.6 < order < 3.5, (order, errors)
+    assert errors[-1] < 1e-6
+    # the exact loads balance, so the pinning multiplier vanishes with the discretisation
+    assert lams[-1] < 1e-7 and lams[-1] < lams[0]
+
+
+def test_manufactured_stress_and_pressure():
+    spaces, x, lam, load = solve_manufactured(0.05)
+    s = stress(spaces, x)
+    szz, szr, srr = exact_stress(s.z, s.r)
+    rho = np.hypot(s.z, s.r)
+    c, sn = s.z / rho, s.r / rho
+    exact_rt = -c * sn * szz + (c * c - sn * sn) * szr + c * sn * srr
+    assert np.abs(s.sigma_rtheta - exact_rt).max() < 2e-3 * np.abs(exact_rt).max()
+    # the mean axial displacement is pinned to zero
+    u = spaces.split(x)[0]
+    assert abs(asm(axial_unit, spaces.u) @ u) < 1e-12
+
+
+def test_equilibrium_of_loads_and_multiplier():
+    """A load with a net axial force is balanced by the multiplier: lam = F / V_s."""
+    spaces, _, _, load = solve_manufactured(0.1)
+    op = solid_operator(spaces)
+    unit = asm(axial_unit, spaces.u)
+    volume = unit.sum()            # int r dA over the solid = alpha^3 * 2/3
+    assert volume == pytest.approx(2 / 3 * ALPHA**3, rel=1e-6)
+    (_, lam), = op.solve([load + 5.0 * unit])
+    assert lam == pytest.approx(5.0, rel=1e-4)
