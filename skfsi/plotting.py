@@ -40,7 +40,7 @@ def plot_rigid(result, ax=None, zoom: float = 1.6, frame: str = "lab"):
     for sign in (1, -1):
         pc = ax.tripcolor(z, sign * r, tri, p, shading="gouraud", cmap="RdBu_r",
                           vmin=-lim, vmax=lim, rasterized=True)
-    basis, psi = post.stream_function(result, frame)
+    basis, psi = post.stream_function(spaces, result.velocity(frame))
     z, r, tri, s = _field_on_refined(basis, psi)
     levels = np.linspace(s.min(), s.max(), 24)[1:-1]
     for sign in (1, -1):

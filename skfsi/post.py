@@ -9,7 +9,7 @@ from skfem import BilinearForm, ElementTriP2, LinearForm, asm
 from skfem.helpers import dot, grad
 
 from . import forms
-from .axisym import radius, spherical_components
+from .axisym import radius
 from .geometry import AXIS_FLUID, INTERFACE
 from .linalg import factorize
 from .spaces import facet_basis
@@ -30,63 +30,85 @@ def nodal_load(result, V: float | None = None) -> np.ndarray:
     return load
 
 
-@dataclass(frozen=True)
-class SurfaceTraction:
-    """Traction ``t = sigma_f e_r`` of the fluid on the sphere at the interface nodes.
+def interface_nodes(spaces) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Axial and radial dofs of the interface nodes and their polar angles, sorted by angle.
 
-    Attributes
-    ----------
-    theta
-        Polar angle of the nodes, increasing from 0 (front, ``+z``) to ``pi`` (rear).
-    t_z, t_r
-        Cylindrical components.
-    sigma_rr, sigma_rtheta
-        Spherical components ``e_r . sigma e_r`` and ``e_theta . sigma e_r``.
+    Consecutive triples ``(2k, 2k + 1, 2k + 2)`` are the vertex, midside and vertex nodes
+    of one curved surface facet.
     """
-
-    theta: np.ndarray
-    t_z: np.ndarray
-    t_r: np.ndarray
-    sigma_rr: np.ndarray
-    sigma_rtheta: np.ndarray
-
-    def __call__(self, theta) -> tuple[np.ndarray, np.ndarray]:
-        """``(sigma_rr, sigma_rtheta)`` at ``theta``, quadratic on each surface facet."""
-        theta = np.asarray(theta, dtype=float)
-        if np.any((theta < 0) | (theta > np.pi)):
-            raise ValueError("theta must lie in [0, pi]")
-        k = np.clip(np.searchsorted(self.theta[::2], theta) - 1, 0, len(self.theta) // 2 - 1)
-        i0, i1, i2 = 2 * k, 2 * k + 1, 2 * k + 2
-        t0, t1, t2 = self.theta[i0], self.theta[i1], self.theta[i2]
-        w0 = (theta - t1) * (theta - t2) / ((t0 - t1) * (t0 - t2))
-        w1 = (theta - t0) * (theta - t2) / ((t1 - t0) * (t1 - t2))
-        w2 = (theta - t0) * (theta - t1) / ((t2 - t0) * (t2 - t1))
-        return tuple(w0 * y[i0] + w1 * y[i1] + w2 * y[i2]
-                     for y in (self.sigma_rr, self.sigma_rtheta))
-
-
-def surface_traction(result, V: float | None = None) -> SurfaceTraction:
-    """Traction on the sphere recovered from the consistent nodal load.
-
-    Solves ``M t = l`` on the interface dofs, ``M_ij = int_interface phi_i . phi_j r ds``:
-    the traction whose work against every interface test function equals the reaction,
-    which inherits the accuracy of the reaction drag.
-    """
-    spaces = result.spaces
-    fb = facet_basis(spaces.tube, INTERFACE)
-    M = asm(forms.mass, fb)
-    dofs = spaces.velocity_dofs(INTERFACE)
-    t = np.zeros(spaces.nu)
-    t[dofs] = factorize(M[dofs][:, dofs])(nodal_load(result, V)[dofs])
     zd = spaces.velocity_dofs(INTERFACE, "z")
-    rd = spaces.velocity_dofs(INTERFACE, "r")
+    rd = spaces.velocity_dofs(INTERFACE, "r")  # listed in the same node order as zd
     z, r = spaces.u.doflocs[:, zd]
     theta = np.arctan2(r, z)
     order = np.argsort(theta)
-    # z and r dofs of a node are listed in the same node order by scikit-fem
-    tz, tr = t[zd][order], t[rd][order]
-    srr, srt = spherical_components(tz, tr, z[order], r[order])
-    return SurfaceTraction(theta[order], tz, tr, srr, srt)
+    return zd[order], rd[order], theta[order]
+
+
+@dataclass(frozen=True)
+class SurfaceField:
+    """Values at the interface nodes, with quadratic interpolation in ``theta`` per facet.
+
+    ``theta`` increases from 0 (front, ``+z``) to ``pi`` (rear); ``values`` maps names to
+    nodal arrays, also reachable as attributes.
+    """
+
+    theta: np.ndarray
+    values: dict
+
+    def __getattr__(self, name):
+        try:
+            return self.values[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def at(self, name: str, theta) -> np.ndarray:
+        """Value of ``name`` at the angles ``theta`` (in ``[0, pi]``)."""
+        theta = np.asarray(theta, dtype=float)
+        if np.any((theta < 0) | (theta > np.pi)):
+            raise ValueError("theta must lie in [0, pi]")
+        t = self.theta
+        k = np.clip(np.searchsorted(t[::2], theta) - 1, 0, len(t) // 2 - 1)
+        i0, i1, i2 = 2 * k, 2 * k + 1, 2 * k + 2
+        t0, t1, t2 = t[i0], t[i1], t[i2]
+        y = self.values[name]
+        return (y[i0] * (theta - t1) * (theta - t2) / ((t0 - t1) * (t0 - t2))
+                + y[i1] * (theta - t0) * (theta - t2) / ((t1 - t0) * (t1 - t2))
+                + y[i2] * (theta - t0) * (theta - t1) / ((t2 - t0) * (t2 - t1)))
+
+
+def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceField:
+    """Spherical components of a P2 vector field at the interface nodes.
+
+    ``names`` label the components along ``e_r`` and ``e_theta``; the cylindrical ones are
+    stored as ``z`` and ``rho``.
+    """
+    zd, rd, theta = interface_nodes(spaces)
+    vz, vr = vector[zd], vector[rd]
+    c, s = np.cos(theta), np.sin(theta)
+    return SurfaceField(theta, {names[0]: vz * c + vr * s, names[1]: -vz * s + vr * c,
+                                "z": vz, "rho": vr})
+
+
+def surface_traction(result, V: float | None = None) -> SurfaceField:
+    """Traction ``sigma_f e_r`` of the fluid on the sphere, recovered from the nodal load.
+
+    Solves ``M t = l`` on the interface dofs, ``M_ij = int_interface phi_i . phi_j r ds``:
+    the traction whose work against every interface test function equals the reaction,
+    which inherits the accuracy of the reaction drag. Components ``sigma_rr``,
+    ``sigma_rtheta`` (spherical) and ``z``, ``rho`` (cylindrical).
+    """
+    spaces = result.spaces
+    dofs = spaces.velocity_dofs(INTERFACE)
+    t = np.zeros(spaces.nu)
+    t[dofs] = interface_projection(spaces, nodal_load(result, V)[dofs])
+    return surface_vector(spaces, t, names=("sigma_rr", "sigma_rtheta"))
+
+
+def interface_projection(spaces, b: np.ndarray) -> np.ndarray:
+    """Solve ``M y = b`` with the interface mass matrix ``int phi_i . phi_j r ds``."""
+    dofs = spaces.velocity_dofs(INTERFACE)
+    M = asm(forms.mass, facet_basis(spaces.tube, INTERFACE))
+    return factorize(M[dofs][:, dofs])(b)
 
 
 @BilinearForm
@@ -102,26 +124,18 @@ def _curl_rhs(v, w):
     return r * u[1] * grad(v)[0] - r * u[0] * grad(v)[1]
 
 
-def stream_function(result, frame: str = "lab", V: float | None = None) -> tuple:
+def stream_function(spaces, velocity: np.ndarray) -> tuple:
     """Stokes stream function ``psi`` with ``v_z = -psi_r / r``, ``v_r = psi_z / r``.
 
     The least-squares fit ``min int |grad psi - (r v_r, -r v_z)|^2 dA`` over P2 with
-    ``psi = 0`` on the axis. In the particle frame ``psi + V r^2 / 2``. Returns the scalar
-    P2 basis on the fluid and the dof vector.
+    ``psi = 0`` on the axis, for a velocity dof vector in any frame. Returns the scalar P2
+    basis on the fluid and the dof vector.
     """
-    spaces = result.spaces
-    V = result.V0 if V is None else V
     basis = spaces.u.with_element(ElementTriP2())
-    vel = spaces.u.interpolate(result.velocity("lab", V))
     A = asm(_laplace, basis)
-    b = asm(_curl_rhs, basis, vel=vel)
+    b = asm(_curl_rhs, basis, vel=spaces.u.interpolate(velocity))
     axis = basis.get_dofs(spaces.tube.facets(AXIS_FLUID)).all()
     free = np.setdiff1d(np.unique(basis.element_dofs), axis)
     psi = np.zeros(basis.N)
     psi[free] = factorize(A[free][:, free])(b[free])
-    if frame == "particle":
-        psi[np.unique(basis.element_dofs)] += 0.5 * V * basis.doflocs[1, np.unique(
-            basis.element_dofs)] ** 2
-    elif frame != "lab":
-        raise ValueError(f"frame must be 'lab' or 'particle', got {frame!r}")
     return basis, psi

@@ -26,8 +26,8 @@ def test_traction_on_small_translating_sphere_is_uniform(small):
     translating = dataclasses.replace(small, x_poiseuille=0 * small.x_poiseuille)
     t = post.surface_traction(translating, V=1.0)
     expected = -1.5 / 0.1 * small.K
-    assert np.abs(t.t_z / expected - 1).max() < 0.03
-    assert np.abs(t.t_r).max() < 0.03 * abs(expected)
+    assert np.abs(t.z / expected - 1).max() < 0.03
+    assert np.abs(t.rho).max() < 0.03 * abs(expected)
 
 
 def test_nodal_load_sums_to_drag_and_traction_integrates_to_it(at06):
@@ -42,7 +42,7 @@ def test_nodal_load_sums_to_drag_and_traction_integrates_to_it(at06):
     # the recovered traction, integrated over the sphere by quadrature in theta, is the drag
     t = post.surface_traction(at06, V=0.0)
     th = np.linspace(0, np.pi, 4001)
-    srr, srt = t(th)
+    srr, srt = t.at("sigma_rr", th), t.at("sigma_rtheta", th)
     tz = srr * np.cos(th) - srt * np.sin(th)
     force = 2 * np.pi * 0.6**2 * np.trapezoid(tz * np.sin(th), th)
     assert force == pytest.approx(at06.drag(0.0), rel=2e-3)
@@ -53,8 +53,8 @@ def test_traction_symmetry_of_fixed_sphere(at06):
     even and sigma_rr odd about theta = pi/2 (up to the pressure level)."""
     t = post.surface_traction(at06, V=0.0)
     th = np.linspace(0.2, np.pi / 2 - 0.1, 20)
-    srr1, srt1 = t(th)
-    srr2, srt2 = t(np.pi - th)
+    srr1, srt1 = t.at("sigma_rr", th), t.at("sigma_rtheta", th)
+    srr2, srt2 = t.at("sigma_rr", np.pi - th), t.at("sigma_rtheta", np.pi - th)
     scale = np.abs(srt1).max()
     assert np.abs(srt1 - srt2).max() < 1e-2 * scale
     level = 0.5 * (srr1 + srr2)
@@ -62,14 +62,14 @@ def test_traction_symmetry_of_fixed_sphere(at06):
 
 
 def test_stream_function(at06):
-    basis, psi = post.stream_function(at06, "lab")
+    basis, psi = post.stream_function(at06.spaces, at06.velocity("lab"))
     wall = basis.get_dofs(at06.spaces.tube.facets(WALL)).all()
     # lab frame: psi = -Q / (2 pi) = -1/4 on the wall (Poiseuille flux pi / 2)
     assert np.abs(psi[wall] + 0.25).max() < 2e-3
-    basis, psi_p = post.stream_function(at06, "particle")
+    basis, psi_p = post.stream_function(at06.spaces, at06.velocity("particle"))
     # particle frame: the sphere is at rest and touches the axis, so it is the streamline
     # psi = 0 (up to the discretisation error of the least-squares fit)
     sphere = basis.get_dofs(at06.spaces.tube.facets(INTERFACE)).all()
     assert np.abs(psi_p[sphere]).max() < 2e-3
-    with pytest.raises(ValueError, match="frame"):
-        post.stream_function(at06, "rotating")
+    with pytest.raises(ValueError, match="theta"):
+        post.surface_traction(at06).at("sigma_rr", [4.0])
