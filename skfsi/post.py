@@ -16,14 +16,20 @@ from .spaces import facet_basis
 
 
 def nodal_load(result, V: float | None = None) -> np.ndarray:
-    """Consistent nodal load of the fluid on the particle (per radian, no ``2 pi``).
+    """Consistent nodal load of the fluid on the particle (per radian, no ``2 pi``) for the
+    rigid-sphere flow at velocity ``V`` (default ``V0``); see :func:`nodal_load_of`."""
+    return nodal_load_of(result.operator, result.state(V))
+
+
+def nodal_load_of(op, x: np.ndarray) -> np.ndarray:
+    """Consistent nodal load of the fluid state ``x`` on the particle.
 
     ``l_i = -R_i(v, p)`` at the interface velocity dofs, the negative momentum residual
     (the fluid's outward normal points into the particle), zero elsewhere: the load of
     the leading-order solid problem. ``2 pi sum_{i, z} l_i`` is the drag ``F_z``.
     """
-    spaces = result.spaces
-    res = result.operator.residual(result.state(V))[: spaces.nu]
+    spaces = op.spaces
+    res = op.residual(x)[: spaces.nu]
     load = np.zeros(spaces.nu)
     dofs = spaces.velocity_dofs(INTERFACE)
     load[dofs] = -res[dofs]

@@ -1,0 +1,306 @@
+"""One-way coupled leading order: the rigid-sphere traction deforms the particle.
+
+At leading order in ``eps`` everything is linear in the two drives, so each ``alpha``
+costs two fluid solves (one factorisation, :mod:`skfsi.stokes`) and two solid solves (one
+factorisation, :mod:`skfsi.elasticity`):
+
+- drive P: Poiseuille flow, ``f = 0``, the particle force-free at ``V = V_hat``;
+- drive B: unit body force ``f = 1`` in fluid at rest, ``V = 2 alpha^2 / (9 K)``.
+
+For any ``f`` the displacement is ``u0 = u_P + f u_B`` and the shape
+``r_s(theta) = alpha + eps u0_r(alpha, theta)``. The first-order flow moves the no-slip
+condition from the deformed surface to the sphere: in the particle frame
+``v1 = -(u0 . grad) v0`` on ``r = alpha`` and ``v1 = -V1 e_z`` far away; its force
+balance gives ``V1`` (zero by symmetry).
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import post
+from .elasticity import SolidOperator, StressField, solid_operator, stress
+from .geometry import AXIS_FLUID, build_mesh
+from .params import MeshParams, check_finite
+from .spaces import solid_spaces
+from .stokes import RigidResult, rigid_sphere
+
+#: A surface displacement larger than this fraction of the radius breaks the small-strain
+#: assumption of the leading-order theory.
+SMALL_STRAIN_LIMIT = 0.25
+
+
+class SmallStrainWarning(UserWarning):
+    """The leading-order deformation at the requested ``eps`` is not small."""
+
+
+def check_eps(eps: float) -> float:
+    """Return ``eps`` or raise ``ValueError`` unless it is finite and non-negative."""
+    e = check_finite("eps (stiffness ratio)", eps)
+    if e < 0:
+        raise ValueError(f"eps (stiffness ratio) must be non-negative, got {eps!r}")
+    return e
+
+
+@dataclass(frozen=True, eq=False)
+class FirstOrderFlow:
+    """First-order flow for one body force.
+
+    Attributes
+    ----------
+    f, V1
+        Body force and the first-order particle velocity from the force balance.
+    x
+        Lab-frame stacked ``(v1, p1)``: zero on the wall and far away, ``g + V1 e_z`` on
+        the sphere with ``g = -(u0 . grad) v0``.
+    """
+
+    f: float
+    V1: float
+    x: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class LeadingOrder:
+    """The leading-order solution at one ``alpha``, both drives, ready to superpose.
+
+    Attributes
+    ----------
+    rigid
+        The rigid-sphere result (fluid spaces, factorisation, unit flows).
+    solid
+        The solid operator (its spaces and factorisation).
+    x_P, x_B
+        Stacked solid ``(u, p)`` for the Poiseuille drive and the unit body force.
+    imbalance_P, imbalance_B
+        The pinning multipliers of the two solves: the axial force density the loads
+        fail to balance (rounding-level when the force balance holds).
+    """
+
+    rigid: RigidResult
+    solid: SolidOperator
+    x_P: np.ndarray
+    x_B: np.ndarray
+    imbalance_P: float
+    imbalance_B: float
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def alpha(self) -> float:
+        return self.rigid.alpha
+
+    def V0(self, f: float) -> float:
+        """Leading-order velocity ``V_hat + 2 alpha^2 f / (9 K)``."""
+        return self.rigid.V_hat + 2.0 * self.alpha**2 * f / (9.0 * self.rigid.K)
+
+    def solid_state(self, f: float) -> np.ndarray:
+        """Stacked solid ``(u0, p0)`` for body force ``f``."""
+        return self.x_P + f * self.x_B
+
+    def surface(self, f: float) -> post.SurfaceField:
+        """Surface displacement per unit ``eps``: ``u_r``, ``u_theta`` (and ``z``, ``rho``)."""
+        return post.surface_vector(self.solid.spaces, self.solid_state(f)[: self.solid.spaces.nu],
+                                   names=("u_r", "u_theta"))
+
+    def front_rear(self, f: float) -> tuple[float, float]:
+        """``u0_r`` at ``theta = 0`` (front, ``+z``) and ``theta = pi`` (rear)."""
+        s = self._surfaces()
+        ur = s[0].u_r + f * s[1].u_r
+        return float(ur[0]), float(ur[-1])
+
+    def _surfaces(self):
+        if "surf" not in self._cache:
+            self._cache["surf"] = (self.surface(0.0), post.surface_vector(
+                self.solid.spaces, self.x_B[: self.solid.spaces.nu], names=("u_r", "u_theta")))
+        return self._cache["surf"]
+
+    @property
+    def f_critical(self) -> float:
+        """Body force at which the front displacement ``u0_r(alpha, 0)`` vanishes."""
+        front_P, front_B = self._surfaces()[0].u_r[0], self._surfaces()[1].u_r[0]
+        return float(-front_P / front_B)
+
+    def stress(self, f: float) -> StressField:
+        """Solid stress for body force ``f`` (at the quadrature points)."""
+        sP, sB = self._stresses()
+        return StressField(sP.z, sP.r, *(getattr(sP, k) + f * getattr(sB, k) for k in
+                                         ("sigma_rr", "sigma_rtheta", "sigma_thetatheta",
+                                          "sigma_phiphi")))
+
+    def _stresses(self):
+        if "stress" not in self._cache:
+            self._cache["stress"] = (stress(self.solid.spaces, self.x_P),
+                                     stress(self.solid.spaces, self.x_B))
+        return self._cache["stress"]
+
+    def sigma_rtheta_range(self, fs) -> tuple[np.ndarray, np.ndarray]:
+        """Minimum and maximum of ``sigma_rtheta`` over the particle for each ``f``."""
+        sP, sB = (s.sigma_rtheta.ravel() for s in self._stresses())
+        fs = np.atleast_1d(np.asarray(fs, dtype=float))
+        values = sP[None, :] + fs[:, None] * sB[None, :]
+        return values.min(axis=1), values.max(axis=1)
+
+    def first_order(self, f: float) -> FirstOrderFlow:
+        """Solve the first-order flow for body force ``f`` (one more fluid solve).
+
+        On a rigid no-slip sphere (particle frame: ``v0 = 0`` there) the tangential
+        derivatives of ``v0`` vanish, so ``dv0_r/dr = 0`` by continuity and
+        ``dv0_theta/dr = sigma_f,rtheta`` (the shear traction). The moved no-slip data is
+        therefore ``g = -u0_r sigma_f,rtheta e_theta``, taken at the interface nodes from
+        the nodal displacement and the traction recovered from the consistent load, which
+        is more accurate than differentiating the P2 velocity.
+        """
+        rig = self.rigid
+        spaces, op = rig.spaces, rig.operator
+        traction = post.surface_traction(rig, V=self.V0(f))
+        g_theta = -self.surface(f).u_r * traction.sigma_rtheta
+        zd, rd, theta = post.interface_nodes(spaces)
+        data = np.zeros(spaces.N)
+        data[zd] = -g_theta * np.sin(theta)
+        data[rd] = g_theta * np.cos(theta)
+        data[spaces.velocity_dofs(AXIS_FLUID, "r")] = 0.0
+        x_g, = op.solve([data])
+        V1 = op.drag(x_g) / (6.0 * np.pi * self.alpha * rig.K)
+        return FirstOrderFlow(f, V1, x_g + V1 * rig.x_translate)
+
+
+def leading_order(alpha: float, h: float | None = None, L: float | None = None,
+                  solver: str = "superlu", rigid: RigidResult | None = None) -> LeadingOrder:
+    """Solve the leading-order fluid and solid problems at ``alpha`` for both drives.
+
+    Loads: drive P gets the consistent nodal load of the flow ``x_P + V_hat x_T`` and no
+    body force; drive B the load of ``(2 alpha^2 / 9K) x_T`` and the unit body force
+    ``int w_z r``. Both balance when the force balance holds (reported as imbalance).
+    """
+    if rigid is None:
+        kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
+        rigid = rigid_sphere(alpha, tube=build_mesh(MeshParams(alpha, **kw)), solver=solver)
+    tube = rigid.spaces.tube
+    sop = solid_operator(solid_spaces(tube), solver)
+    V_B = 2.0 * rigid.alpha**2 / (9.0 * rigid.K)
+    load_P = post.nodal_load(rigid, V=rigid.V_hat)
+    load_B = V_B * post.nodal_load_of(rigid.operator, rigid.x_translate) + sop.body[: sop.spaces.nu]
+    (x_P, lam_P), (x_B, lam_B) = sop.solve([load_P, load_B])
+    return LeadingOrder(rigid, sop, x_P, x_B, lam_P, lam_B)
+
+
+@dataclass(frozen=True, eq=False)
+class OneWayResult:
+    """Leading-order deformation and first-order velocity at one ``(alpha, f, eps)``.
+
+    Attributes
+    ----------
+    alpha, f, eps
+        Parameters.
+    V0, V1
+        Leading- and first-order particle velocities.
+    u_r_front, u_r_rear
+        ``u0_r`` at ``theta = 0`` and ``pi`` (per unit ``eps``).
+    f_critical
+        Body force at which the front displacement vanishes, at this ``alpha``.
+    sigma_rtheta_min, sigma_rtheta_max, sigma_rtheta_min_at, sigma_rtheta_max_at
+        Extremes of the solid shear stress over the particle and where (``(z, r)``).
+    imbalance
+        Pinning multiplier of the combined load (zero when the force balance holds).
+    small_strain
+        Whether ``eps max |u0| <= SMALL_STRAIN_LIMIT * alpha`` on the surface.
+    theta, u_r, u_theta
+        Surface displacement per unit ``eps`` at the interface nodes.
+    leading
+        The :class:`LeadingOrder` it came from (``None`` after :meth:`load`).
+    """
+
+    alpha: float
+    f: float
+    eps: float
+    V0: float
+    V1: float
+    u_r_front: float
+    u_r_rear: float
+    f_critical: float
+    sigma_rtheta_min: float
+    sigma_rtheta_max: float
+    sigma_rtheta_min_at: tuple
+    sigma_rtheta_max_at: tuple
+    imbalance: float
+    small_strain: bool
+    seconds: float
+    theta: np.ndarray = field(repr=False)
+    u_r: np.ndarray = field(repr=False)
+    u_theta: np.ndarray = field(repr=False)
+    leading: LeadingOrder | None = field(default=None, repr=False)
+
+    _SCALARS = ("alpha", "f", "eps", "V0", "V1", "u_r_front", "u_r_rear", "f_critical",
+                "sigma_rtheta_min", "sigma_rtheta_max", "sigma_rtheta_min_at",
+                "sigma_rtheta_max_at", "imbalance", "small_strain", "seconds")
+
+    def summary(self) -> dict:
+        """Scalars as a JSON-ready dictionary."""
+        out = {k: getattr(self, k) for k in self._SCALARS}
+        out["method"] = "fem"
+        return out
+
+    def shape(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Deformed surface ``(z, r)`` at the nodes: ``x + eps u0`` (default the result's eps)."""
+        eps = self.eps if eps is None else check_eps(eps)
+        c, s = np.cos(self.theta), np.sin(self.theta)
+        z = self.alpha * c + eps * (self.u_r * c - self.u_theta * s)
+        r = self.alpha * s + eps * (self.u_r * s + self.u_theta * c)
+        return z, r
+
+    def save(self, path: str | Path) -> Path:
+        """Write the scalars and the surface displacement to ``path`` (``.npz``)."""
+        path = Path(path)
+        np.savez(path, summary=json.dumps(self.summary()), theta=self.theta, u_r=self.u_r,
+                 u_theta=self.u_theta)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> OneWayResult:
+        """Read a result written by :meth:`save` (without the fields behind it)."""
+        with np.load(path) as data:
+            s = json.loads(str(data["summary"]))
+            arrays = {k: data[k] for k in ("theta", "u_r", "u_theta")}
+        kw = {k: s[k] for k in cls._SCALARS}
+        kw["sigma_rtheta_min_at"] = tuple(kw["sigma_rtheta_min_at"])
+        kw["sigma_rtheta_max_at"] = tuple(kw["sigma_rtheta_max_at"])
+        return cls(**kw, **arrays)
+
+
+def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = None,
+            L: float | None = None, solver: str = "superlu",
+            lo: LeadingOrder | None = None) -> OneWayResult:
+    """Leading-order deformation, stress and first-order velocity at ``(alpha, f, eps)``.
+
+    Warns with :class:`SmallStrainWarning` when the surface displacement at ``eps``
+    exceeds ``SMALL_STRAIN_LIMIT`` of the radius.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    f = check_finite("f (body force)", f)
+    eps = check_eps(eps)
+    lo = leading_order(alpha, h=h, L=L, solver=solver) if lo is None else lo
+    surf = lo.surface(f)
+    front, rear = float(surf.u_r[0]), float(surf.u_r[-1])
+    ext = lo.stress(f).extremes("sigma_rtheta")
+    first = lo.first_order(f)
+    amplitude = eps * np.hypot(surf.u_r, surf.u_theta).max()
+    small = bool(amplitude <= SMALL_STRAIN_LIMIT * lo.alpha)
+    if not small:
+        warnings.warn(f"surface displacement eps*|u0| = {amplitude:.3g} exceeds "
+                      f"{SMALL_STRAIN_LIMIT:g} of the radius {lo.alpha:g} at eps = {eps:g}: "
+                      "the leading-order answer is not to be trusted", SmallStrainWarning,
+                      stacklevel=2)
+    return OneWayResult(
+        alpha=lo.alpha, f=f, eps=eps, V0=lo.V0(f), V1=first.V1, u_r_front=front,
+        u_r_rear=rear, f_critical=lo.f_critical, sigma_rtheta_min=ext["min"],
+        sigma_rtheta_max=ext["max"], sigma_rtheta_min_at=ext["min_at"],
+        sigma_rtheta_max_at=ext["max_at"], imbalance=lo.imbalance_P + f * lo.imbalance_B,
+        small_strain=small, seconds=time.perf_counter() - t0, theta=surf.theta,
+        u_r=surf.u_r, u_theta=surf.u_theta, leading=lo)
