@@ -40,7 +40,108 @@ def _parser() -> argparse.ArgumentParser:
                        help="draw streamlines (lab frame) and pressure")
     rigid.add_argument("--save", metavar="FILE.npz", help="save the result for reloading")
     rigid.set_defaults(run=_rigid)
+
+    oneway = sub.add_parser("oneway", help="leading-order deformation, solid stress and V1")
+    oneway.add_argument("--alpha", type=float, default=0.6,
+                        help="particle radius / tube radius, in (0, 1) (default %(default)s)")
+    oneway.add_argument("--f", type=float, default=0.0,
+                        help="axial body-force density (default %(default)s)")
+    oneway.add_argument("--eps", type=float, default=0.1,
+                        help="stiffness ratio mu_f U_c / (mu_s rho0) (default %(default)s)")
+    _add_mesh_options(oneway)
+    oneway.add_argument("--json", action="store_true", help="print one JSON object")
+    oneway.add_argument("--plot", metavar="FILE.png",
+                        help="draw the undeformed and deformed shape")
+    oneway.add_argument("--save", metavar="FILE.npz", help="save the result for reloading")
+    oneway.set_defaults(run=_oneway)
+
+    phase = sub.add_parser("phase", help="shape phase diagram: critical body force f*(alpha)")
+    phase.add_argument("--alpha", type=_alpha_range, default="0.1:0.8:15",
+                       help="START:STOP:NUM (linspace) or comma-separated values "
+                            "(default %(default)s)")
+    phase.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
+                       help="element size in the near region (default %(default)s)")
+    phase.add_argument("--solver", choices=SOLVERS, default="superlu")
+    phase.add_argument("--json", action="store_true", help="print one JSON object")
+    phase.add_argument("--plot", metavar="FILE.png", help="draw the phase diagram")
+    phase.add_argument("--save", metavar="FILE.json", help="save the diagram for reloading")
+    phase.set_defaults(run=_phase)
     return parser
+
+
+def _alpha_range(text: str):
+    """Parse ``START:STOP:NUM`` or ``a,b,c`` into an array of alpha values."""
+    import numpy as np
+
+    try:
+        if ":" in text:
+            start, stop, num = text.split(":")
+            values = np.linspace(float(start), float(stop), int(num))
+        else:
+            values = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"malformed alpha range {text!r}: use START:STOP:NUM or a,b,c") from None
+    if values.size == 0 or not np.all((values > 0) & (values < 1)):
+        raise argparse.ArgumentTypeError(f"alpha values must lie in (0, 1), got {text!r}")
+    return values
+
+
+def _oneway(args) -> None:
+    import warnings
+
+    from .oneway import one_way
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = one_way(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L,
+                      solver=args.solver)
+    for w in caught:
+        print(f"skfsi: warning: {w.message}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(res.summary()))
+    else:
+        zmin, zmax = res.sigma_rtheta_min_at, res.sigma_rtheta_max_at
+        print(f"alpha = {res.alpha:g}   f = {res.f:g}   eps = {res.eps:g}\n"
+              f"V0 = {res.V0:.8f}   V1 = {res.V1:.2e} (theory: 0)\n"
+              f"surface displacement per unit eps: front u0_r = {res.u_r_front:+.6f}, "
+              f"rear u0_r = {res.u_r_rear:+.6f}\n"
+              f"sigma_rtheta in the particle: min {res.sigma_rtheta_min:.5f} at (z, r) = "
+              f"({zmin[0]:.3f}, {zmin[1]:.3f}), max {res.sigma_rtheta_max:.5f} at "
+              f"({zmax[0]:.3f}, {zmax[1]:.3f})\n"
+              f"critical body force f*(alpha) = {res.f_critical:.4f}\n"
+              f"load imbalance {res.imbalance:.1e}; time {res.seconds:.2f} s")
+    if args.plot:
+        from .plotting import plot_shape, save_figure
+
+        save_figure(plot_shape(res), args.plot)
+    if args.save:
+        res.save(args.save)
+
+
+def _phase(args) -> None:
+    from .oneway import phase_diagram
+
+    def progress(line):
+        print(line, file=sys.stderr, flush=True)
+
+    pd = phase_diagram(args.alpha, h=args.h, solver=args.solver, progress=progress)
+    if args.json:
+        print(json.dumps({"alpha": pd.alpha.tolist(), "f_critical": pd.f_critical.tolist(),
+                          "V0_critical": pd.V0_critical.tolist(), "K": pd.K.tolist(),
+                          "V_hat": pd.V_hat.tolist(), "seconds": pd.seconds,
+                          "method": "fem"}))
+    else:
+        print(f"{'alpha':>8} {'f*':>12} {'V0(f*)':>10}")
+        for a, fc, v in zip(pd.alpha, pd.f_critical, pd.V0_critical, strict=True):
+            print(f"{a:8.4f} {fc:12.4f} {v:10.5f}")
+        print(f"{len(pd.alpha)} values of alpha in {pd.seconds:.1f} s")
+    if args.plot:
+        from .plotting import plot_phase, save_figure
+
+        save_figure(plot_phase(pd), args.plot)
+    if args.save:
+        pd.save(args.save)
 
 
 def _rigid(args) -> None:

@@ -304,3 +304,95 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
         sigma_rtheta_max_at=ext["max_at"], imbalance=lo.imbalance_P + f * lo.imbalance_B,
         small_strain=small, seconds=time.perf_counter() - t0, theta=surf.theta,
         u_r=surf.u_r, u_theta=surf.u_theta, leading=lo)
+
+
+@dataclass(frozen=True, eq=False)
+class PhaseDiagram:
+    """The shape phase diagram over ``alpha`` (paper, Fig. 8).
+
+    Above the critical curve ``f*(alpha)`` the front displacement is positive (a bullet
+    pointing downstream), below it negative. ``u_r_P``, ``u_theta_P`` and ``u_r_B``,
+    ``u_theta_B`` hold, per ``alpha``, the surface displacement of the two drives at the
+    nodes ``theta`` (lists: the node count differs between meshes), so that the shape at
+    any ``(alpha_i, f, eps)`` is available without solving again.
+    """
+
+    alpha: np.ndarray
+    f_critical: np.ndarray
+    V0_critical: np.ndarray
+    K: np.ndarray
+    V_hat: np.ndarray
+    theta: list
+    u_r_P: list
+    u_theta_P: list
+    u_r_B: list
+    u_theta_B: list
+    seconds: float
+
+    def u_r_front(self, i: int, f: float) -> float:
+        """Front displacement ``u0_r(alpha_i, 0)`` at body force ``f``."""
+        return float(self.u_r_P[i][0] + f * self.u_r_B[i][0])
+
+    def shape(self, i: int, f: float, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Deformed surface ``(z, r)`` at ``alpha_i`` for body force ``f`` and ``eps``."""
+        a, th = self.alpha[i], np.asarray(self.theta[i])
+        ur = np.asarray(self.u_r_P[i]) + f * np.asarray(self.u_r_B[i])
+        ut = np.asarray(self.u_theta_P[i]) + f * np.asarray(self.u_theta_B[i])
+        c, s = np.cos(th), np.sin(th)
+        return a * c + eps * (ur * c - ut * s), a * s + eps * (ur * s + ut * c)
+
+    def to_dict(self) -> dict:
+        out = {}
+        for k, v in self.__dict__.items():
+            if isinstance(v, np.ndarray):
+                v = v.tolist()
+            elif isinstance(v, list):
+                v = [np.asarray(x).tolist() for x in v]
+            out[k] = v
+        return out
+
+    def save(self, path: str | Path) -> Path:
+        """Write the diagram as JSON."""
+        path = Path(path)
+        path.write_text(json.dumps(self.to_dict()))
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> PhaseDiagram:
+        d = json.loads(Path(path).read_text())
+        for k in ("alpha", "f_critical", "V0_critical", "K", "V_hat"):
+            d[k] = np.asarray(d[k])
+        return cls(**d)
+
+
+def phase_diagram(alphas, h: float | None = None, solver: str = "superlu",
+                  progress=None) -> PhaseDiagram:
+    """Critical body force and both drives' surface displacement for each ``alpha``.
+
+    Costs two fluid and two solid solves per ``alpha``; ``progress`` (e.g. ``print``) is
+    called with a line per ``alpha``.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    alphas = np.atleast_1d(np.asarray(alphas, dtype=float))
+    if alphas.size == 0:
+        raise ValueError("no alpha values given")
+    cols = {k: [] for k in ("f_critical", "V0_critical", "K", "V_hat", "theta", "u_r_P",
+                            "u_theta_P", "u_r_B", "u_theta_B")}
+    for a in alphas:
+        lo = leading_order(a, h=h, solver=solver)
+        sP, sB1 = lo._surfaces()
+        fc = lo.f_critical
+        for k, v in (("f_critical", fc), ("V0_critical", lo.V0(fc)), ("K", lo.rigid.K),
+                     ("V_hat", lo.rigid.V_hat), ("theta", sP.theta), ("u_r_P", sP.u_r),
+                     ("u_theta_P", sP.u_theta), ("u_r_B", sB1.u_r),
+                     ("u_theta_B", sB1.u_theta)):
+            cols[k].append(v)
+        if progress is not None:
+            progress(f"alpha = {a:.4g}: f* = {fc:.4f}, V0(f*) = {lo.V0(fc):.5f} "
+                     f"({time.perf_counter() - t0:.1f} s)")
+    arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
+    return PhaseDiagram(alpha=alphas, **arrays, theta=cols["theta"], u_r_P=cols["u_r_P"],
+                        u_theta_P=cols["u_theta_P"], u_r_B=cols["u_r_B"],
+                        u_theta_B=cols["u_theta_B"], seconds=time.perf_counter() - t0)

@@ -62,3 +62,132 @@ def save_figure(ax, path: str | Path) -> Path:
     ax.figure.savefig(path, dpi=150)
     plt.close(ax.figure)
     return path
+
+
+def _mirrored(ax, z, r, **kw):
+    """Draw a meridian curve and its mirror image about the axis."""
+    line, = ax.plot(z, r, **kw)
+    kw.pop("label", None)
+    ax.plot(z, -r, color=line.get_color(), **{k: v for k, v in kw.items() if k != "color"})
+    return line
+
+
+def plot_shape(result, ax=None, exaggerate: bool = True):
+    """Undeformed sphere and the leading-order shape ``x + eps u0`` at the result's ``eps``.
+
+    When the deformation is too small to see, a second curve is scaled so that the largest
+    radial surface displacement is 15 % of the radius; its ``eps`` is given in the legend.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 4.4), layout="constrained")
+    a = result.alpha
+    th = np.linspace(0, np.pi, 200)
+    _mirrored(ax, a * np.cos(th), a * np.sin(th), color="0.5", lw=1, label="undeformed")
+    z, r = result.shape()
+    _mirrored(ax, z, r, color="C0", label=f"eps = {result.eps:g}")
+    amp = np.abs(result.u_r).max()
+    if exaggerate and amp > 0:
+        eps_x = 0.15 * a / amp
+        if eps_x > 1.5 * result.eps:
+            z, r = result.shape(eps_x)
+            _mirrored(ax, z, r, color="C3", ls="--", label=f"exaggerated: eps = {eps_x:.3g}")
+    ax.axhline(0, color="0.8", lw=0.6)
+    ax.set(aspect="equal", xlabel="z", ylabel="r",
+           title=f"alpha = {a:g}, f = {result.f:g}: u0_r front {result.u_r_front:+.4f}, "
+                 f"rear {result.u_r_rear:+.4f}")
+    ax.title.set_fontsize(9)
+    ax.legend(fontsize=7, loc="lower right")
+    return ax
+
+
+def plot_phase(diagram, ax=None, points=None):
+    """Phase diagram: the critical force ``f*(alpha)`` with shapes drawn at chosen points.
+
+    ``points`` is a list of ``(i_alpha, f)``; by default one on each side of the curve at
+    three values of ``alpha``. The force axis is symmetric-logarithmic; the shapes are
+    exaggerated to a 20 % radial surface displacement.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 5.5), layout="constrained")
+    a, fc = diagram.alpha, diagram.f_critical
+    lo, hi = min(fc.min() * 3, -100.0), max(300.0, -fc.min())
+    ax.plot(a, fc, "g-", lw=2, label="f*(alpha): u0_r(alpha, 0) = 0")
+    ax.fill_between(a, fc, hi, color="C0", alpha=0.08)
+    ax.fill_between(a, lo, fc, color="C3", alpha=0.08)
+    ax.set_yscale("symlog", linthresh=10)
+    ax.set(xlabel="alpha", ylabel="body force f", ylim=(lo, hi), xlim=(a[0] - 0.05, a[-1] + 0.05),
+           title="leading-order shape phase diagram (shapes exaggerated)")
+    ax.text(0.02, 0.97, "above: front displacement > 0 (bullet pointing downstream)",
+            transform=ax.transAxes, va="top", fontsize=8)
+    ax.text(0.02, 0.03, "below: front displacement < 0", transform=ax.transAxes, fontsize=8)
+    if points is None:
+        idx = np.unique(np.linspace(len(a) // 3, len(a) - 1, 3).astype(int))
+        points = [(i, fc[i] + d) for i in idx for d in (abs(fc[i]), -abs(fc[i]))]
+    to_axes = ax.transData + ax.transAxes.inverted()
+    for i, f in points:
+        ax.plot(a[i], f, "r.", ms=8)
+        z0, r0 = diagram.shape(i, f, 0.0)
+        z1, r1 = diagram.shape(i, f, 1.0)
+        amp = np.abs(np.hypot(z1, r1) - np.hypot(z0, r0)).max()
+        z, r = diagram.shape(i, f, 0.2 * a[i] / amp if amp > 0 else 0.0)
+        x, y = to_axes.transform((a[i], f))
+        inset = ax.inset_axes([x + 0.01, y - 0.06, 0.1, 0.12])
+        inset.fill(np.r_[z, z[::-1]], np.r_[r, -r[::-1]], color="0.55")
+        inset.set(aspect="equal", xticks=[], yticks=[])
+        inset.patch.set_alpha(0)
+        for side in inset.spines.values():
+            side.set_visible(False)
+    ax.legend(loc="lower right", fontsize=8)
+    return ax
+
+
+def plot_solid_field(lo, f: float, ax, component: str = "sigma_rtheta", vlim=None):
+    """A solid stress component inside the particle (L2-projected onto P1), mirrored."""
+    from skfem import ElementTriP1
+
+    spaces = lo.solid.spaces
+    basis = spaces.u.with_element(ElementTriP1())
+    values = getattr(lo.stress(f), component)
+    y = basis.project(values)
+    z, r, tri, s = _field_on_refined(basis, y, nrefs=1)
+    lim = np.abs(s).max() if vlim is None else vlim
+    for sign in (1, -1):
+        pc = ax.tripcolor(z, sign * r, tri, sign * s if component == "sigma_rtheta" else s,
+                          shading="gouraud", cmap="RdBu_r", vmin=-lim, vmax=lim,
+                          rasterized=True)
+    return pc
+
+
+def plot_flows(lo, f: float, axes=None):
+    """Lab-frame streamlines of the leading-order and first-order flows at body force ``f``,
+    with ``sigma_rtheta`` of the solid shaded inside the particle (paper, Fig. 10).
+
+    In the mirrored lower half ``sigma_rtheta`` changes sign with ``e_theta``.
+    """
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        _, axes = plt.subplots(2, 1, figsize=(7, 6), layout="constrained")
+    rig = lo.rigid
+    spaces = rig.spaces
+    first = lo.first_order(f)
+    V0 = lo.V0(f)
+    flows = [(rig.velocity("lab", V0), f"leading order, V0 = {V0:.4f}"),
+             (spaces.split(first.x)[0], f"first order, V1 = {first.V1:.1e}")]
+    for ax, (vel, title) in zip(axes, flows, strict=True):
+        basis, psi = post.stream_function(spaces, vel)
+        z, r, tri, s = _field_on_refined(basis, psi)
+        near = np.abs(z) < 1.5
+        levels = np.linspace(s[near].min(), s[near].max(), 26)[1:-1]
+        for sign in (1, -1):
+            ax.tricontour(z, sign * r, tri, s, levels=levels, colors="k", linewidths=0.5,
+                          linestyles="solid")
+        pc = plot_solid_field(lo, f, ax)
+        ax.figure.colorbar(pc, ax=ax, label="solid sigma_rtheta", shrink=0.8)
+        ax.set(xlim=(-1.5, 1.5), ylim=(-1, 1), aspect="equal", xlabel="z", ylabel="r",
+               title=f"alpha = {lo.alpha:g}, f = {f:g}: {title}")
+    return axes

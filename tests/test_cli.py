@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from skfsi.cli import main
@@ -43,3 +44,48 @@ def test_console_script_exit_status():
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "alpha" in proc.stderr
+
+
+def test_oneway_json_keys_and_plot(tmp_path, capsys):
+    png = tmp_path / "shape.png"
+    assert main(["oneway", "--alpha", "0.6", "--f", "-39.3", "--eps", "0.1", "--h", "0.08",
+                 "--json", "--plot", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    keys = {"alpha", "f", "eps", "V0", "V1", "u_r_front", "u_r_rear", "f_critical",
+            "sigma_rtheta_min", "sigma_rtheta_max"}
+    assert keys <= set(out)
+    assert abs(out["V1"]) < 1e-5 and out["f_critical"] == pytest.approx(-39.2, abs=0.4)
+    assert png.stat().st_size > 10_000
+
+
+def test_oneway_warns_when_strain_is_not_small(capsys):
+    assert main(["oneway", "--f", "100.3", "--eps", "0.3", "--h", "0.1"]) == 0
+    assert "warning" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args", [["--eps", "-1"], ["--eps", "nan"], ["--alpha", "1"]])
+def test_oneway_bad_input(args, capsys):
+    assert main(["oneway", "--h", "0.1", *args]) == 2
+    assert capsys.readouterr().err.startswith("skfsi: error:")
+
+
+def test_phase_json_and_plot(tmp_path, capsys):
+    png, saved = tmp_path / "phase.png", tmp_path / "phase.json"
+    assert main(["phase", "--alpha", "0.4:0.6:3", "--h", "0.08", "--json", "--plot", str(png),
+                 "--save", str(saved)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["alpha"] == pytest.approx([0.4, 0.5, 0.6])
+    assert np.all(np.diff(out["f_critical"]) > 0)         # f* rises towards zero with alpha
+    assert png.stat().st_size > 10_000
+    from skfsi.oneway import PhaseDiagram
+
+    back = PhaseDiagram.load(saved)
+    np.testing.assert_allclose(back.f_critical, out["f_critical"])
+    assert back.u_r_front(2, back.f_critical[2]) == pytest.approx(0, abs=1e-12)
+
+
+@pytest.mark.parametrize("value", ["0.1:0.8", "a:b:3", "0.1:1.2:3", "0", ""])
+def test_phase_malformed_range(value):
+    with pytest.raises(SystemExit) as exc:
+        main(["phase", "--alpha", value])
+    assert exc.value.code == 2
