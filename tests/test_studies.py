@@ -31,3 +31,33 @@ def test_wall_factors_quick():
     assert data["alpha"][int(np.argmax(data["V_tilde"]))] == pytest.approx(0.4)
     assert np.all(np.diff(data["K"]) > 0) and np.all(np.diff(data["V_hat"]) < 0)
     assert study.plot(data) is not None
+
+
+def test_phase_diagram_quick():
+    study = load("phase_diagram")
+    data = study.run(quick=True)
+    assert data.f_critical[1] == pytest.approx(-39.2, abs=0.3)      # alpha = 0.6
+    assert np.all(np.diff(data.f_critical) > 0)
+    assert study.plot(data) is not None
+
+
+def test_stress_range_quick():
+    study = load("stress_range")
+    data = study.run(quick=True)
+    f, smin, smax = data["f"], data["min"], data["max"]
+    # pinned particle (f = -107.7): clockwise shear dominates the upper half
+    i = np.argmin(np.abs(f + 110))
+    assert smin[i] < -10 and smax[i] < 0.05 * abs(smin[i])
+    # envelopes of functions linear in f: the maximum is convex, the minimum concave
+    assert np.all(np.diff(smax, 2) >= -1e-9) and np.all(np.diff(smin, 2) <= 1e-9)
+    assert study.plot(data) is not None
+
+
+def test_first_order_flow_quick():
+    study = load("first_order_flow")
+    data = study.run(quick=True)
+    rows = {r["f"]: r for r in data["rows"]}
+    assert rows[100.3]["recirculation"] and not rows[-39.3]["recirculation"]
+    assert not rows[-107.7]["recirculation"]
+    assert all(abs(r["V1"]) < 1e-4 for r in data["rows"])
+    assert study.plot(data) is not None
