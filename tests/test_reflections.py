@@ -1,0 +1,143 @@
+"""The semi-analytic series against exact limits, the FEM level and itself."""
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skfsi import reference
+from skfsi.reflections import (
+    TruncationWarning,
+    build_system,
+    direct,
+    factors_from,
+    lambda_quadrature,
+    reflections,
+    wall_data,
+)
+
+
+def test_module_has_no_finite_element_dependency():
+    src = Path(__file__).resolve().parent.parent / "skfsi" / "reflections.py"
+    imported = set()
+    for node in ast.walk(ast.parse(src.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            imported.add(node.module or "")
+        elif isinstance(node, ast.Import):
+            imported.update(a.name for a in node.names)
+    assert imported <= {"__future__", "math", "time", "warnings", "dataclasses", "numpy",
+                        "scipy.special", "params"}, imported
+
+
+def test_wall_data_reproduces_the_sphere_modes():
+    """Fourier-Bessel wall data against the closed-form mode at points of the wall."""
+    from scipy.special import eval_legendre
+
+    lam, w = lambda_quadrature(0.5, 12)
+    for n in (2, 4, 6):
+        for kind, power in (("b", 1 - n), ("d", 3 - n)):
+            hat, _ = wall_data(n, kind, 0.5, lam)
+            for z in (0.0, 0.7, 2.0):
+                r = np.hypot(z, 1.0)
+                J = (eval_legendre(n - 2, z / r) - eval_legendre(n, z / r)) / (2 * n - 1)
+                exact = (r / 0.5) ** power * J
+                series = np.sum(w * hat * np.exp(-lam) * np.cos(lam * z))
+                assert series == pytest.approx(exact, rel=1e-10, abs=1e-13), (n, kind, z)
+
+
+@pytest.mark.parametrize("alpha", [0.05, 0.3, 0.7])
+def test_first_reflection_is_the_unbounded_result(alpha):
+    """No wall: Stokes' law (K = 1) and Faxen's law (D = 1 - 2 alpha^2 / 3) exactly."""
+    sys_ = build_system(alpha, 3)
+    D, K = factors_from(sys_, sys_.s1["P"], sys_.s1["T"])
+    assert K == pytest.approx(1.0, abs=1e-15)
+    assert D == pytest.approx(reference.faxen_V_hat(alpha), abs=1e-15)
+
+
+def test_small_sphere_limits():
+    r = direct(0.02)
+    assert (r.K - 1) / 0.02 == pytest.approx(2.1044, abs=0.12)
+    assert r.V_hat == pytest.approx(reference.faxen_V_hat(0.02), abs=1e-3 * 0.02**2)
+    # Haberman & Sayre round the first coefficient to 2.1050 (2.10444): 1.1e-5 at alpha = 0.02
+    assert r.K == pytest.approx(reference.haberman_sayre_K(0.02), rel=1.5e-5)
+
+
+@pytest.mark.parametrize("alpha, h_rel", [(0.2, 5e-6), (0.6, 5e-6), (0.9, 3e-5)])
+def test_agrees_with_the_finite_element_level(alpha, h_rel):
+    """Two methods that share no code, to the FEM accuracy of the default mesh."""
+    from skfsi.stokes import rigid_sphere
+
+    fem, series = rigid_sphere(alpha), direct(alpha)
+    for key in ("K", "D"):
+        assert getattr(fem, key) == pytest.approx(getattr(series, key), rel=h_rel), key
+    assert fem.V_hat == pytest.approx(series.V_hat, rel=1e-6)
+
+
+def test_fine_fem_agrees_to_1e7():
+    from skfsi.stokes import rigid_sphere
+
+    fem, series = rigid_sphere(0.6, h=0.025), direct(0.6)
+    assert abs(fem.K / series.K - 1) < 5e-7 and abs(fem.D / series.D - 1) < 5e-7
+
+
+@pytest.mark.parametrize("alpha", [0.6, 0.9])
+def test_exponential_convergence_in_N(alpha):
+    r = direct(alpha, tol=1e-11)
+    N = np.array([h[0] for h in r.history])
+    err = np.array([abs(h[2] / r.K - 1) for h in r.history])
+    pick = (err > 1e-10) & (N >= 2)
+    # log(error) is linear in N: a straight-line fit explains it and its slope is negative
+    slope, icpt = np.polyfit(N[pick], np.log(err[pick]), 1)
+    resid = np.log(err[pick]) - (slope * N[pick] + icpt)
+    assert slope < -0.3 and np.abs(resid).max() < 2.5, (slope, resid)
+    assert err[pick].size >= 4
+
+
+def test_direct_reaches_1e9_up_to_alpha_09():
+    for a in (0.1, 0.5, 0.8, 0.9):
+        r = direct(a, tol=1e-10)
+        finer = direct(a, N=r.N + 10)
+        assert abs(r.K / finer.K - 1) < 1e-9 and abs(r.D / finer.D - 1) < 1e-9
+
+
+def test_lubrication_limit_approached_at_alpha_099():
+    ratios = [direct(a, tol=1e-8).K / reference.lubrication_K(a) for a in (0.95, 0.97, 0.99)]
+    assert np.all(np.diff(ratios) > 0) and 0.985 < ratios[-1] < 1.0, ratios
+
+
+def test_reflections_converge_to_direct_at_rate_one_minus_one_over_K():
+    d = direct(0.6, N=6)
+    r = reflections(0.6, N=6, tol=1e-13)
+    assert r.K == pytest.approx(d.K, rel=1e-10) and r.D == pytest.approx(d.D, rel=1e-10)
+    errs = np.abs(np.array([h[1] for h in r.history]) - d.K)
+    ratio = errs[40] / errs[39]
+    assert ratio == pytest.approx(1 - 1 / d.K, abs=0.01)
+    # partial sums approach the limit from one side
+    assert np.all(np.diff(np.array([h[1] for h in r.history])[:60]) > 0)
+
+
+def test_paper_truncation_and_stopping_rule():
+    """N = 3 and 'latest contribution below 1e-5 of the total', as in the paper."""
+    paper = reflections(0.6, N=3, tol=1e-5)
+    assert 50 < paper.reflections < 500                     # hundreds at alpha = 0.6
+    exact = direct(0.6)
+    # the stopping rule leaves an error of order K * tol; the N = 3 truncation 1.4e-5
+    assert abs(paper.K / exact.K - 1) < 2 * exact.K * 1e-5
+    assert abs(direct(0.6, N=3).K / exact.K - 1) == pytest.approx(1.35e-5, rel=0.1)
+    # alpha <= 0.8 is where N = 3 stays within 0.4 % of K (8 % at 0.9)
+    assert abs(direct(0.8, N=3).K / direct(0.8).K - 1) < 4e-3
+    assert abs(direct(0.9, N=3).K / direct(0.9).K - 1) > 5e-2
+
+
+def test_bad_input_and_unreachable_tolerance():
+    for kwargs in (dict(alpha=1.0), dict(alpha=0.5, N=0), dict(alpha=0.5, N=2.5),
+                   dict(alpha=0.5, tol=0.0), dict(alpha=0.5, tol=-1),
+                   dict(alpha=0.5, f=float("nan"))):
+        with pytest.raises(ValueError):
+            direct(**kwargs)
+    with pytest.raises(ValueError):
+        reflections(0.5, N=-1)
+    with pytest.warns(TruncationWarning, match="not reached"):
+        r = direct(0.95, tol=1e-13, N_max=12)
+    assert r.N == 12 and np.isfinite(r.K)
