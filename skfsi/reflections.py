@@ -314,3 +314,118 @@ def reflections(alpha: float, f: float = 0.0, N: int = 3, tol: float = 1e-5,
         warnings.warn(f"reflections at alpha = {alpha:g} did not reach {tol:g} in "
                       f"{max_reflections} reflections", TruncationWarning, stacklevel=2)
     return _result(sys_, sP, sT, f, "reflections", k, err, t0, history)
+
+
+def _cylindrical(system: SeriesSystem, s: np.ndarray, z: np.ndarray, rho: np.ndarray,
+                 chunk: int = 2000) -> dict:
+    """Wall-reflection field of coefficients ``s`` at points: ``psi``, its first and
+    second derivatives in ``(z, rho)``, ``u_z``, ``u_rho`` and ``p``."""
+    lam, w = system.lam, system.wlam
+    p_, q_ = np.tensordot(s, system.PQ, axes=(0, 0))              # scaled P, Q (L,)
+    out = {k: np.empty(z.shape) for k in ("psi", "psi_z", "psi_rho", "psi_zz", "psi_zrho",
+                                          "psi_rhorho", "u_z", "u_rho", "p")}
+    zf, rf = z.ravel(), rho.ravel()
+    for start in range(0, zf.size, chunk):
+        sl = slice(start, start + chunk)
+        Z, Rr = zf[sl, None], rf[sl, None]
+        x = lam[None, :] * Rr
+        decay = np.exp(-lam[None, :] * (2 - Rr)) * w[None, :]
+        I0, I1, I2 = (ive(k, x) * decay for k in range(3))
+        c, sn = np.cos(lam * Z), np.sin(lam * Z)
+        P, Q, L = p_[None, :], q_[None, :], lam[None, :]
+        A = P * Rr * I1 + Q * Rr**2 * I2                           # psi = int A cos
+        A_r = P * L * Rr * I0 + Q * L * Rr**2 * I1                 # dA/drho
+        A_rr = P * (L * I0 + L**2 * Rr * I1) + Q * (L * Rr * I1 + L**2 * Rr**2 * I0)
+        vals = {"psi": A * c, "psi_z": -L * A * sn, "psi_rho": A_r * c,
+                "psi_zz": -L**2 * A * c, "psi_zrho": -L * A_r * sn, "psi_rhorho": A_rr * c,
+                "u_z": -L * (P * I0 + Q * Rr * I1) * c, "u_rho": -L * (P * I1 + Q * Rr * I2) * sn,
+                "p": -2 * L * Q * I0 * sn}
+        for k, v in vals.items():
+            out[k].ravel()[sl] = v.sum(axis=1)
+    return out
+
+
+def _sphere_modes(system: SeriesSystem, s: np.ndarray, z, rho) -> dict:
+    """Sphere-mode field of coefficients ``s``: ``psi``, ``psi_r``, ``psi_rr``, ``u_z``,
+    ``u_rho`` and ``p`` (spherical mode sums turned into cylindrical components)."""
+    a = system.alpha
+    r = np.hypot(z, rho)
+    mu = z / r
+    sin = rho / r
+    out = {k: np.zeros(np.shape(z)) for k in ("psi", "psi_r", "psi_rr", "u_r", "u_theta", "p")}
+    for k, n in enumerate(system.n):
+        b, d = s[2 * k], s[2 * k + 1]
+        J, Pn1 = gegenbauer(n, mu), eval_legendre(n - 1, mu)
+        x = r / a
+        f = b * x ** (1 - n) + d * x ** (3 - n)
+        f_r = (b * (1 - n) * x ** (-n) + d * (3 - n) * x ** (2 - n)) / a
+        f_rr = (b * (1 - n) * (-n) * x ** (-n - 1) + d * (3 - n) * (2 - n) * x ** (1 - n)) / a**2
+        out["psi"] += f * J
+        out["psi_r"] += f_r * J
+        out["psi_rr"] += f_rr * J
+        out["u_r"] += -f * Pn1 / r**2                              # J_n' = -P_{n-1}
+        # J_n vanishes like sin^2 on the axis
+        out["u_theta"] += f_r * np.divide(J, r * sin, out=np.zeros_like(J), where=sin > 0)
+        out["p"] += -(2 * (2 * n - 3) / n) * d * a ** (n - 3) * r ** (-n) * Pn1
+    out["u_z"] = out["u_r"] * mu - out["u_theta"] * sin
+    out["u_rho"] = out["u_r"] * sin + out["u_theta"] * mu
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class SeriesField:
+    """Lab-frame stream function, velocity ``(u_z, u_rho)`` and pressure at points, for
+    the sphere moving at ``V`` in Poiseuille flow (see :func:`field`)."""
+
+    psi: np.ndarray
+    u_z: np.ndarray
+    u_rho: np.ndarray
+    p: np.ndarray
+
+
+def _problem_coefficients(result: SeriesResult, V: float) -> np.ndarray:
+    return result.s_P + V * result.s_T
+
+
+def field(result: SeriesResult, z, rho, V: float | None = None) -> SeriesField:
+    """Lab-frame stream function, velocity and pressure of the particle moving at ``V``
+    (default ``V0``) in Poiseuille flow, at points ``(z, rho)`` of the fluid.
+
+    The pressure is the Poiseuille ``-4 z`` plus disturbances that vanish far from the
+    sphere on the axis side; it differs from the FEM level's (pinned at the wall point
+    ``(0, 1)``) by a constant.
+    """
+    V = result.V0 if V is None else V
+    z, rho = np.broadcast_arrays(np.asarray(z, float), np.asarray(rho, float))
+    inside = np.hypot(z, rho) < result.alpha * (1 - 1e-12)
+    if np.any(rho < 0) or np.any(rho > 1) or np.any(inside):
+        raise ValueError("points must lie in the fluid: 0 <= rho <= 1, r >= alpha")
+    s = _problem_coefficients(result, V)
+    cyl = _cylindrical(result.system, s, z, rho)
+    sph = _sphere_modes(result.system, s, z, rho)
+    psi = -rho**2 / 2 + rho**4 / 4 + sph["psi"] + cyl["psi"]
+    return SeriesField(psi, 1 - rho**2 + sph["u_z"] + cyl["u_z"], sph["u_rho"] + cyl["u_rho"],
+                       -4 * z + sph["p"] + cyl["p"])
+
+
+def surface_traction(result: SeriesResult, theta, V: float | None = None) -> tuple:
+    """``(sigma_rr, sigma_rtheta)`` of the fluid on the sphere at polar angles ``theta``.
+
+    On the rigid no-slip sphere ``sigma_rr = -p`` and ``sigma_rtheta = psi'_rr / (a sin theta)``
+    with ``psi' = psi + V rho^2 / 2`` the particle-frame stream function (at rest on the
+    sphere).
+    """
+    V = result.V0 if V is None else V
+    theta = np.asarray(theta, float)
+    a = result.alpha
+    z, rho = a * np.cos(theta), a * np.sin(theta)
+    s = _problem_coefficients(result, V)
+    cyl = _cylindrical(result.system, s, z, rho)
+    sph = _sphere_modes(result.system, s, z, rho)
+    c, sn = np.cos(theta), np.sin(theta)
+    mu = c
+    J2, J4 = gegenbauer(2, mu), gegenbauer(4, mu)
+    psi_rr = (-2 * J2 + 24 / 5 * a**2 * (J2 - J4) + V * sn**2 + sph["psi_rr"]
+              + sn**2 * cyl["psi_rhorho"] + 2 * sn * c * cyl["psi_zrho"] + c**2 * cyl["psi_zz"])
+    p = -4 * z + sph["p"] + cyl["p"]
+    return -p, psi_rr / (a * sn)

@@ -141,3 +141,52 @@ def test_bad_input_and_unreachable_tolerance():
     with pytest.warns(TruncationWarning, match="not reached"):
         r = direct(0.95, tol=1e-13, N_max=12)
     assert r.N == 12 and np.isfinite(r.K)
+
+
+def test_converged_field_satisfies_the_boundary_conditions():
+    from skfsi.reflections import field
+
+    r = direct(0.6)
+    z = np.linspace(-2.5, 2.5, 41)
+    th = np.linspace(0.01, np.pi - 0.01, 41)
+    for V in (0.0, 1.0, r.V0):
+        wall = field(r, z, np.ones_like(z), V=V)
+        assert np.abs(wall.u_z).max() < 1e-12 and np.abs(wall.u_rho).max() < 1e-12
+        assert np.abs(wall.psi + 0.25).max() < 1e-12            # Poiseuille flux pi / 2
+        sphere = field(r, 0.6 * np.cos(th), 0.6 * np.sin(th), V=V)
+        assert np.abs(sphere.u_z - V).max() < 1e-7 and np.abs(sphere.u_rho).max() < 1e-7
+    # far from the sphere the disturbance decays like exp(-4.47 z) to Poiseuille flow
+    rho = np.linspace(0, 1, 5)
+    near, far = (field(r, np.full(5, z0), rho).u_z - (1 - rho**2) for z0 in (2.0, 3.0))
+    assert np.abs(far).max() < 1e-4 and np.abs(far).max() < 0.03 * np.abs(near).max()
+    with pytest.raises(ValueError, match="fluid"):
+        field(r, [0.0], [0.3])
+
+
+@pytest.mark.parametrize("V", [0.0, 1.0, 0.4])
+def test_traction_integrates_to_the_drag(V):
+    from skfsi.reflections import surface_traction
+
+    r = direct(0.6)
+    x, w = np.polynomial.legendre.leggauss(200)
+    th = np.pi * (x + 1) / 2
+    srr, srt = surface_traction(r, th, V=V)
+    tz = srr * np.cos(th) - srt * np.sin(th)
+    force = 2 * np.pi * 0.6**2 * np.sum(w * np.pi / 2 * tz * np.sin(th))
+    assert force == pytest.approx(6 * np.pi * 0.6 * (r.D - V * r.K), rel=1e-9)
+
+
+def test_fem_traction_converges_to_the_series():
+    """Pointwise, the FEM traction recovered from the nodal load converges (about h^2)."""
+    from skfsi import post
+    from skfsi.reflections import surface_traction
+    from skfsi.stokes import rigid_sphere
+
+    r = direct(0.6)
+    th = np.linspace(0.3, np.pi - 0.3, 7)
+    exact = surface_traction(r, th, V=r.V0)[1]
+    errs = []
+    for h in (0.07, 0.05):
+        fem = rigid_sphere(0.6, h=h)
+        errs.append(np.abs(post.surface_traction(fem, V=r.V0).at("sigma_rtheta", th) - exact).max())
+    assert errs[1] < 0.7 * errs[0] and errs[1] < 0.01 * np.abs(exact).max()
