@@ -25,6 +25,31 @@ def _add_mesh_options(p: argparse.ArgumentParser) -> None:
                    help="sparse direct solver (default %(default)s)")
 
 
+def _add_series_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", choices=("fem", "reflections"), default="fem",
+                   help="finite elements or the semi-analytic series (default %(default)s)")
+    p.add_argument("--N", type=int, default=None,
+                   help="series: modes n = 2..2N (default: chosen for --tol)")
+    p.add_argument("--tol", type=float, default=None,
+                   help="series: relative tolerance on D and K (default 1e-10; with "
+                        "--iterate the paper's 1e-5 on the latest contribution)")
+    p.add_argument("--N-max", type=int, default=160, dest="N_max",
+                   help="series: largest N tried for --tol (default %(default)s)")
+    p.add_argument("--iterate", action="store_true",
+                   help="series: sum the reflections as the paper does (N = 3 unless --N) "
+                        "instead of the direct solve")
+
+
+def _series(args):
+    from .reflections import direct, reflections
+
+    if args.iterate:
+        return reflections(args.alpha, f=args.f, N=3 if args.N is None else args.N,
+                           tol=1e-5 if args.tol is None else args.tol)
+    return direct(args.alpha, f=args.f, N=args.N, N_max=args.N_max,
+                  tol=1e-10 if args.tol is None else args.tol)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="skfsi", description="Elastic particle in a tube under Stokes flow.")
@@ -35,6 +60,7 @@ def _parser() -> argparse.ArgumentParser:
     rigid.add_argument("--f", type=float, default=0.0,
                        help="axial body-force density on the particle (default %(default)s)")
     _add_mesh_options(rigid)
+    _add_series_options(rigid)
     rigid.add_argument("--json", action="store_true", help="print one JSON object")
     rigid.add_argument("--plot", metavar="FILE.png",
                        help="draw streamlines (lab frame) and pressure")
@@ -145,11 +171,26 @@ def _phase(args) -> None:
 
 
 def _rigid(args) -> None:
+    import warnings
+
     from .stokes import rigid_sphere
 
-    res = rigid_sphere(args.alpha, f=args.f, h=args.h, L=args.L, solver=args.solver)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if args.method == "reflections":
+            res = _series(args)
+        else:
+            res = rigid_sphere(args.alpha, f=args.f, h=args.h, L=args.L, solver=args.solver)
+    for w in caught:
+        print(f"skfsi: warning: {w.message}", file=sys.stderr)
     if args.json:
         print(json.dumps(res.summary()))
+    elif args.method == "reflections":
+        print(f"alpha = {res.alpha:g}   f = {res.f:g}   (series, {res.algorithm})\n"
+              f"D     = {res.D:.12f}\nK     = {res.K:.12f}\nV_hat = {res.V_hat:.12f}\n"
+              f"V_til = {res.V_tilde:.12f}\nV0    = {res.V0:.12f}\n"
+              f"modes n <= {2 * res.N}, {res.reflections} reflections, estimated error "
+              f"{res.error_estimate:.1e}\ntime  = {res.seconds:.3f} s")
     else:
         t = res.timings
         print(f"alpha = {res.alpha:g}   f = {res.f:g}\n"
@@ -161,10 +202,13 @@ def _rigid(args) -> None:
               f"time  = {res.seconds:.2f} s (mesh {t['mesh']:.2f}, assembly "
               f"{t['assembly']:.2f}, solve {t['solve']:.2f})")
     if args.plot:
-        from .plotting import plot_rigid, save_figure
+        from .plotting import plot_rigid, plot_series, save_figure
 
-        save_figure(plot_rigid(res), args.plot)
+        save_figure((plot_series if args.method == "reflections" else plot_rigid)(res),
+                    args.plot)
     if args.save:
+        if args.method == "reflections":
+            raise ValueError("--save is available for --method fem only")
         res.save(args.save)
 
 

@@ -54,6 +54,35 @@ def plot_rigid(result, ax=None, zoom: float = 1.6, frame: str = "lab"):
     return ax
 
 
+def plot_series(result, ax=None, zoom: float = 1.6):
+    """Lab-frame streamlines over the pressure from the series (method of reflections)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle
+
+    from .reflections import field
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 3.6), layout="constrained")
+    z, rho = np.meshgrid(np.linspace(-zoom, zoom, 161), np.linspace(0, 1, 51))
+    inside = np.hypot(z, rho) < result.alpha
+    zz, rr = np.where(inside, zoom, z), np.where(inside, 0.0, rho)
+    fl = field(result, zz, rr)
+    psi = np.ma.masked_where(inside, fl.psi)
+    p = np.ma.masked_where(inside, fl.p - fl.p[-1, 80])
+    lim = np.abs(p).max()
+    for sign in (1, -1):
+        pc = ax.pcolormesh(z, sign * rho, p, cmap="RdBu_r", vmin=-lim, vmax=lim,
+                           shading="gouraud", rasterized=True)
+        ax.contour(z, sign * rho, psi, levels=np.linspace(psi.min(), psi.max(), 24)[1:-1],
+                   colors="k", linewidths=0.6, linestyles="solid")
+    ax.add_patch(Circle((0, 0), result.alpha, color="0.6", zorder=3))
+    ax.set(xlim=(-zoom, zoom), ylim=(-1, 1), aspect="equal", xlabel="z", ylabel="r",
+           title=f"series (N = {result.N}), alpha = {result.alpha:g}, f = {result.f:g}, "
+                 f"V0 = {result.V0:.6f} (lab frame)")
+    ax.figure.colorbar(pc, ax=ax, label="pressure (0 at the wall, z = 0)", shrink=0.8)
+    return ax
+
+
 def save_figure(ax, path: str | Path) -> Path:
     """Write the figure of ``ax`` to ``path`` and close it."""
     import matplotlib.pyplot as plt

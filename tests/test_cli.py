@@ -89,3 +89,32 @@ def test_phase_malformed_range(value):
     with pytest.raises(SystemExit) as exc:
         main(["phase", "--alpha", value])
     assert exc.value.code == 2
+
+
+def test_rigid_reflections_same_keys_as_fem(capsys, tmp_path):
+    keys = {"alpha", "f", "D", "K", "V_hat", "V0", "ndofs", "seconds", "method"}
+    assert main(["rigid", "--alpha", "0.6", "--f", "-39.3", "--method", "reflections",
+                 "--json"]) == 0
+    series = json.loads(capsys.readouterr().out)
+    assert main(["rigid", "--alpha", "0.6", "--f", "-39.3", "--h", "0.08", "--json"]) == 0
+    fem = json.loads(capsys.readouterr().out)
+    assert keys <= set(series) and keys <= set(fem)
+    assert series["K"] == pytest.approx(fem["K"], rel=3e-5)
+    assert main(["rigid", "--method", "reflections", "--iterate", "--json"]) == 0
+    paper = json.loads(capsys.readouterr().out)
+    assert paper["N"] == 3 and 50 < paper["reflections"] < 500
+    png = tmp_path / "series.png"
+    assert main(["rigid", "--method", "reflections", "--alpha", "0.5", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args", [["--N", "0"], ["--tol", "-1"], ["--alpha", "1.0"]])
+def test_rigid_reflections_bad_input(args, capsys):
+    assert main(["rigid", "--method", "reflections", *args]) == 2
+    assert capsys.readouterr().err.startswith("skfsi: error:")
+
+
+def test_rigid_reflections_unreachable_tolerance_warns(capsys):
+    assert main(["rigid", "--method", "reflections", "--alpha", "0.95", "--tol", "1e-12",
+                 "--N-max", "12"]) == 0
+    assert "warning" in capsys.readouterr().err
