@@ -46,6 +46,11 @@ def gegenbauer(n: int, mu) -> np.ndarray:
     return (eval_legendre(n - 2, mu) - eval_legendre(n, mu)) / (2 * n - 1)
 
 
+def _over_sin(J, sin):
+    """``J_n / sin theta``, which tends to zero on the axis (``J_n ~ sin^2``)."""
+    return np.divide(J, sin, out=np.zeros(np.broadcast(J, sin).shape), where=sin > 1e-8)
+
+
 def lambda_quadrature(alpha: float, n_max: int) -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights on ``[0, Lambda]``: geometric panels towards 0 (the Stokeslet's
     logarithm), unit panels beyond 1, ``Lambda = (45 + 1.5 n_max) / (2 - alpha) + 10``."""
@@ -365,7 +370,7 @@ def _sphere_modes(system: SeriesSystem, s: np.ndarray, z, rho) -> dict:
         out["psi_rr"] += f_rr * J
         out["u_r"] += -f * Pn1 / r**2                              # J_n' = -P_{n-1}
         # J_n vanishes like sin^2 on the axis
-        out["u_theta"] += f_r * np.divide(J, r * sin, out=np.zeros_like(J), where=sin > 0)
+        out["u_theta"] += f_r * _over_sin(J, sin) / r
         out["p"] += -(2 * (2 * n - 3) / n) * d * a ** (n - 3) * r ** (-n) * Pn1
     out["u_z"] = out["u_r"] * mu - out["u_theta"] * sin
     out["u_rho"] = out["u_r"] * sin + out["u_theta"] * mu
@@ -408,24 +413,123 @@ def field(result: SeriesResult, z, rho, V: float | None = None) -> SeriesField:
                        -4 * z + sph["p"] + cyl["p"])
 
 
-def surface_traction(result: SeriesResult, theta, V: float | None = None) -> tuple:
+def surface_traction(result: SeriesResult, theta, V: float | None = None,
+                     poiseuille: float = 1.0) -> tuple:
     """``(sigma_rr, sigma_rtheta)`` of the fluid on the sphere at polar angles ``theta``.
 
-    On the rigid no-slip sphere ``sigma_rr = -p`` and ``sigma_rtheta = psi'_rr / (a sin theta)``
-    with ``psi' = psi + V rho^2 / 2`` the particle-frame stream function (at rest on the
-    sphere).
+    The flow is ``poiseuille`` times the Poiseuille drive (sphere held fixed) plus the
+    sphere translating at ``V`` (default ``V0``). On the rigid no-slip sphere
+    ``sigma_rr = -p`` and ``sigma_rtheta = psi'_rr / (a sin theta)`` with
+    ``psi' = psi + V rho^2 / 2`` the particle-frame stream function (at rest on the sphere).
     """
     V = result.V0 if V is None else V
     theta = np.asarray(theta, float)
     a = result.alpha
     z, rho = a * np.cos(theta), a * np.sin(theta)
-    s = _problem_coefficients(result, V)
+    s = poiseuille * result.s_P + V * result.s_T
     cyl = _cylindrical(result.system, s, z, rho)
     sph = _sphere_modes(result.system, s, z, rho)
     c, sn = np.cos(theta), np.sin(theta)
-    mu = c
-    J2, J4 = gegenbauer(2, mu), gegenbauer(4, mu)
-    psi_rr = (-2 * J2 + 24 / 5 * a**2 * (J2 - J4) + V * sn**2 + sph["psi_rr"]
+    J2, J4 = gegenbauer(2, c), gegenbauer(4, c)
+    psi_rr = (poiseuille * (-2 * J2 + 24 / 5 * a**2 * (J2 - J4)) + V * sn**2 + sph["psi_rr"]
               + sn**2 * cyl["psi_rhorho"] + 2 * sn * c * cyl["psi_zrho"] + c**2 * cyl["psi_zz"])
-    p = -4 * z + sph["p"] + cyl["p"]
+    p = -4 * poiseuille * z + sph["p"] + cyl["p"]
     return -p, psi_rr / (a * sn)
+
+
+@dataclass(frozen=True, eq=False)
+class SeriesSolid:
+    """Leading-order solid displacement from the series (regular interior modes).
+
+    Inside the particle ``psi_s = sum_n [C_n r^n + D_n r^(n+2)] J_n(mu)`` (displacement as
+    the Stokes velocity of ``psi_s``), pressure ``p_s = -sum_n 2 (2n+1)/(n-1) D_n r^(n-1)
+    P_{n-1} + f z``; ``C_2 r^2 J_2`` is the rigid translation, pinned by zero mean axial
+    displacement (``C_2 = -alpha^2 D_2``). For each ``n`` the normal and shear tractions on
+    ``r = alpha`` match the projections of the fluid traction onto ``P_{n-1}`` and
+    ``J_n / sin theta``; at ``n = 2`` the two equations for ``D_2`` agree only when the force
+    balance holds, and their mismatch is the imbalance.
+
+    ``C[drive], D[drive]`` for the drives ``'P'`` (Poiseuille, ``f = 0``) and ``'B'`` (unit
+    body force, ``V = 2 alpha^2 / 9K``); a body force ``f`` superposes ``P + f B``.
+    """
+
+    alpha: float
+    n: np.ndarray
+    C: dict
+    D: dict
+    imbalance: dict
+
+    def coefficients(self, f: float) -> tuple[np.ndarray, np.ndarray]:
+        return self.C["P"] + f * self.C["B"], self.D["P"] + f * self.D["B"]
+
+    def _radial(self, f, r):
+        C, D = self.coefficients(f)
+        n = self.n[:, None]
+        r = np.asarray(r, float)[None, :]
+        g = C[:, None] * r**n + D[:, None] * r ** (n + 2)
+        g1 = n * C[:, None] * r ** (n - 1) + (n + 2) * D[:, None] * r ** (n + 1)
+        shear = (2 * n * (n - 2) * C[:, None] * r ** (n - 3)
+                 + 2 * (n - 1) * (n + 1) * D[:, None] * r ** (n - 1))
+        return g, g1, shear
+
+    def surface(self, f: float, theta) -> tuple[np.ndarray, np.ndarray]:
+        """``(u0_r, u0_theta)`` on ``r = alpha`` at polar angles ``theta``."""
+        theta = np.asarray(theta, float)
+        a, mu, sn = self.alpha, np.cos(theta), np.sin(theta)
+        g, g1, _ = self._radial(f, np.full(theta.shape, a))
+        Pn1 = np.array([eval_legendre(k - 1, mu) for k in self.n])
+        Jn = np.array([gegenbauer(k, mu) for k in self.n])
+        ur = -(g * Pn1).sum(axis=0) / a**2
+        ut = (g1 * _over_sin(Jn, sn)).sum(axis=0) / a
+        return ur, ut
+
+    def front_rear(self, f: float) -> tuple[float, float]:
+        ur, _ = self.surface(f, np.array([0.0, np.pi]))
+        return float(ur[0]), float(ur[1])
+
+    @property
+    def f_critical(self) -> float:
+        """Body force at which the front displacement ``u0_r(alpha, 0)`` vanishes."""
+        front_P = self.front_rear(0.0)[0]
+        return float(-front_P / (self.front_rear(1.0)[0] - front_P))
+
+    def sigma_rtheta(self, f: float, r, theta) -> np.ndarray:
+        """Solid shear stress ``e_r . sigma e_theta`` at points ``(r, theta)`` inside."""
+        r, theta = np.broadcast_arrays(np.asarray(r, float), np.asarray(theta, float))
+        _, _, shear = self._radial(f, r.ravel())
+        sn = np.sin(theta.ravel())
+        Jn = np.array([gegenbauer(k, np.cos(theta.ravel())) for k in self.n])
+        return (shear * _over_sin(Jn, sn)).sum(axis=0).reshape(r.shape)
+
+
+def series_solid(result: SeriesResult, n_modes: int | None = None) -> SeriesSolid:
+    """Leading-order solid from the series traction of ``result`` (both drives).
+
+    ``n_modes`` interior modes (default: as many as the fluid series has).
+    """
+    a = result.alpha
+    N = result.N if n_modes is None else _check_N(n_modes)
+    n = np.arange(2, 2 * N + 1, 2)
+    mu, w = np.polynomial.legendre.leggauss(max(64, 4 * n[-1] + 16))
+    theta = np.arccos(mu)
+    sn = np.sqrt(1 - mu**2)
+    V_B = 2 * a**2 / (9 * result.K)
+    Pn1 = np.array([eval_legendre(k - 1, mu) for k in n])
+    Jn = np.array([gegenbauer(k, mu) for k in n])
+    C, D, imbalance = {}, {}, {}
+    for drive, (V, pois, f) in {"P": (result.V_hat, 1.0, 0.0), "B": (V_B, 0.0, 1.0)}.items():
+        srr, srt = surface_traction(result, theta, V=V, poiseuille=pois)
+        A = (2 * n - 1) / 2 * (Pn1 @ (w * srr))
+        B = n * (n - 1) * (2 * n - 1) / 2 * ((Jn / (1 - mu**2)) @ (w * srt * sn))
+        Cd, Dd = np.zeros(N), np.zeros(N)
+        Dd[0] = B[0] / (6 * a)
+        imbalance[drive] = float(6 * a * Dd[0] - f * a - A[0])
+        Cd[0] = -a**2 * Dd[0]
+        for k in range(1, N):
+            m = n[k]
+            M = np.array([[2 * m * (m - 2) * a ** (m - 3), 2 * (m - 1) * (m + 1) * a ** (m - 1)],
+                          [-2 * (m - 2) * a ** (m - 3),
+                           (2 * (2 * m + 1) / (m - 1) - 2 * m) * a ** (m - 1)]])
+            Cd[k], Dd[k] = np.linalg.solve(M, [B[k], A[k]])
+        C[drive], D[drive] = Cd, Dd
+    return SeriesSolid(a, n, C, D, imbalance)

@@ -190,3 +190,46 @@ def test_fem_traction_converges_to_the_series():
         fem = rigid_sphere(0.6, h=h)
         errs.append(np.abs(post.surface_traction(fem, V=r.V0).at("sigma_rtheta", th) - exact).max())
     assert errs[1] < 0.7 * errs[0] and errs[1] < 0.01 * np.abs(exact).max()
+
+
+@pytest.fixture(scope="module")
+def solids():
+    from skfsi.oneway import leading_order
+    from skfsi.reflections import series_solid
+
+    return series_solid(direct(0.6)), leading_order(0.6), series_solid(direct(0.6, N=3))
+
+
+def test_series_solid_balances_and_is_pinned(solids):
+    s, _, _ = solids
+    assert abs(s.imbalance["P"]) < 1e-11 and abs(s.imbalance["B"]) < 1e-11
+    # zero mean axial displacement: int u_z dV = -(4 pi / 3) a f_2(a) = 0
+    C, D = s.coefficients(-20.0)
+    assert abs(C[0] * 0.6**2 + D[0] * 0.6**4) < 1e-15
+
+
+def test_series_solid_agrees_with_the_fem_one_way_level(solids):
+    s, lo, _ = solids
+    th = np.linspace(0, np.pi, 61)
+    for f in (0.0, -107.7, -39.3, 100.3):
+        ur, ut = s.surface(f, th)
+        fem = lo.surface(f)
+        scale = np.abs(ur).max() + np.abs(ut).max()
+        assert np.abs(fem.at("u_r", th) - ur).max() < 5e-5 * scale, f
+        assert np.abs(fem.at("u_theta", th) - ut).max() < 5e-5 * scale, f
+    assert s.f_critical == pytest.approx(lo.f_critical, rel=5e-5)
+    # the stress inside: sigma_rtheta at the FEM quadrature points
+    st = lo.stress(-39.3)
+    r, th = np.hypot(st.z, st.r), np.arctan2(st.r, st.z)
+    series = s.sigma_rtheta(-39.3, r, th)
+    assert np.abs(series - st.sigma_rtheta).max() < 2e-3 * np.abs(series).max()
+
+
+def test_paper_three_mode_tractions_explain_its_critical_force(solids):
+    """With N = 3 tractions f*(0.6) comes out as the paper's -39.3; converged it is -39.156."""
+    s, _, s3 = solids
+    assert s3.f_critical == pytest.approx(-39.3, abs=0.05)
+    assert s.f_critical == pytest.approx(-39.156, abs=0.002)
+    th = np.linspace(0, np.pi, 91)
+    u, u3 = s.surface(0.0, th)[0], s3.surface(0.0, th)[0]
+    assert 3e-3 < np.abs(u - u3).max() / np.abs(u).max() < 2e-2
