@@ -75,6 +75,8 @@ def _parser() -> argparse.ArgumentParser:
     oneway.add_argument("--eps", type=float, default=0.1,
                         help="stiffness ratio mu_f U_c / (mu_s rho0) (default %(default)s)")
     _add_mesh_options(oneway)
+    oneway.add_argument("--method", choices=("fem", "reflections"), default="fem",
+                        help="finite elements or the semi-analytic series (default %(default)s)")
     oneway.add_argument("--json", action="store_true", help="print one JSON object")
     oneway.add_argument("--plot", metavar="FILE.png",
                         help="draw the undeformed and deformed shape")
@@ -88,6 +90,8 @@ def _parser() -> argparse.ArgumentParser:
     phase.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
                        help="element size in the near region (default %(default)s)")
     phase.add_argument("--solver", choices=SOLVERS, default="superlu")
+    phase.add_argument("--method", choices=("fem", "reflections"), default="fem",
+                       help="finite elements or the semi-analytic series (default %(default)s)")
     phase.add_argument("--json", action="store_true", help="print one JSON object")
     phase.add_argument("--plot", metavar="FILE.png", help="draw the phase diagram")
     phase.add_argument("--save", metavar="FILE.json", help="save the diagram for reloading")
@@ -116,20 +120,25 @@ def _alpha_range(text: str):
 def _oneway(args) -> None:
     import warnings
 
-    from .oneway import one_way
+    from .oneway import one_way, one_way_series
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        res = one_way(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L,
-                      solver=args.solver)
+        if args.method == "reflections":
+            res = one_way_series(args.alpha, f=args.f, eps=args.eps)
+        else:
+            res = one_way(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L,
+                          solver=args.solver)
     for w in caught:
         print(f"skfsi: warning: {w.message}", file=sys.stderr)
     if args.json:
         print(json.dumps(res.summary()))
     else:
         zmin, zmax = res.sigma_rtheta_min_at, res.sigma_rtheta_max_at
-        print(f"alpha = {res.alpha:g}   f = {res.f:g}   eps = {res.eps:g}\n"
-              f"V0 = {res.V0:.8f}   V1 = {res.V1:.2e} (theory: 0)\n"
+        v1 = ("0 (the series has no odd modes)" if args.method == "reflections"
+              else f"{res.V1:.2e} (theory: 0)")
+        print(f"alpha = {res.alpha:g}   f = {res.f:g}   eps = {res.eps:g}   ({args.method})\n"
+              f"V0 = {res.V0:.8f}   V1 = {v1}\n"
               f"surface displacement per unit eps: front u0_r = {res.u_r_front:+.6f}, "
               f"rear u0_r = {res.u_r_rear:+.6f}\n"
               f"sigma_rtheta in the particle: min {res.sigma_rtheta_min:.5f} at (z, r) = "
@@ -146,17 +155,20 @@ def _oneway(args) -> None:
 
 
 def _phase(args) -> None:
-    from .oneway import phase_diagram
+    from .oneway import phase_diagram, phase_diagram_series
 
     def progress(line):
         print(line, file=sys.stderr, flush=True)
 
-    pd = phase_diagram(args.alpha, h=args.h, solver=args.solver, progress=progress)
+    if args.method == "reflections":
+        pd = phase_diagram_series(args.alpha, progress=progress)
+    else:
+        pd = phase_diagram(args.alpha, h=args.h, solver=args.solver, progress=progress)
     if args.json:
         print(json.dumps({"alpha": pd.alpha.tolist(), "f_critical": pd.f_critical.tolist(),
                           "V0_critical": pd.V0_critical.tolist(), "K": pd.K.tolist(),
                           "V_hat": pd.V_hat.tolist(), "seconds": pd.seconds,
-                          "method": "fem"}))
+                          "method": args.method}))
     else:
         print(f"{'alpha':>8} {'f*':>12} {'V0(f*)':>10}")
         for a, fc, v in zip(pd.alpha, pd.f_critical, pd.V0_critical, strict=True):

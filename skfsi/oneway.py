@@ -212,7 +212,10 @@ class OneWayResult:
     theta, u_r, u_theta
         Surface displacement per unit ``eps`` at the interface nodes.
     leading
-        The :class:`LeadingOrder` it came from (``None`` after :meth:`load`).
+        The :class:`LeadingOrder` it came from (``None`` after :meth:`load` and for the
+        series).
+    method
+        ``'fem'`` or ``'reflections'``.
     """
 
     alpha: float
@@ -234,16 +237,15 @@ class OneWayResult:
     u_r: np.ndarray = field(repr=False)
     u_theta: np.ndarray = field(repr=False)
     leading: LeadingOrder | None = field(default=None, repr=False)
+    method: str = "fem"
 
     _SCALARS = ("alpha", "f", "eps", "V0", "V1", "u_r_front", "u_r_rear", "f_critical",
                 "sigma_rtheta_min", "sigma_rtheta_max", "sigma_rtheta_min_at",
-                "sigma_rtheta_max_at", "imbalance", "small_strain", "seconds")
+                "sigma_rtheta_max_at", "imbalance", "small_strain", "seconds", "method")
 
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary."""
-        out = {k: getattr(self, k) for k in self._SCALARS}
-        out["method"] = "fem"
-        return out
+        return {k: getattr(self, k) for k in self._SCALARS}
 
     def shape(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Deformed surface ``(z, r)`` at the nodes: ``x + eps u0`` (default the result's eps)."""
@@ -392,6 +394,89 @@ def phase_diagram(alphas, h: float | None = None, solver: str = "superlu",
         if progress is not None:
             progress(f"alpha = {a:.4g}: f* = {fc:.4f}, V0(f*) = {lo.V0(fc):.5f} "
                      f"({time.perf_counter() - t0:.1f} s)")
+    arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
+    return PhaseDiagram(alpha=alphas, **arrays, theta=cols["theta"], u_r_P=cols["u_r_P"],
+                        u_theta_P=cols["u_theta_P"], u_r_B=cols["u_r_B"],
+                        u_theta_B=cols["u_theta_B"], seconds=time.perf_counter() - t0)
+
+
+#: Polar angles at which the series results are tabulated.
+SERIES_THETA = np.linspace(0.0, np.pi, 181)
+
+
+def _series_stress_extremes(solid, f: float, alpha: float) -> dict:
+    """Extremes of ``sigma_rtheta`` over a polar grid of the particle, and where."""
+    r, th = np.meshgrid(np.linspace(alpha / 200, alpha, 200), np.linspace(0, np.pi, 181))
+    s = solid.sigma_rtheta(f, r, th)
+    i, j = np.argmin(s), np.argmax(s)
+    where = [(float(r.flat[k] * np.cos(th.flat[k])), float(r.flat[k] * np.sin(th.flat[k])))
+             for k in (i, j)]
+    return {"min": float(s.flat[i]), "min_at": where[0], "max": float(s.flat[j]),
+            "max_at": where[1]}
+
+
+def one_way_series(alpha: float, f: float = 0.0, eps: float = 0.1, N: int | None = None,
+                   tol: float = 1e-10) -> OneWayResult:
+    """The one-way level from the method-of-reflections series (no finite elements).
+
+    The series represents only the even modes of the leading-order problem; the
+    first-order forcing is odd in ``z`` and its modes carry no force, so the series gives
+    ``V1 = 0`` by construction (the FEM level computes it: about 1e-7).
+    """
+    import time
+
+    from .reflections import direct, series_solid
+
+    t0 = time.perf_counter()
+    f = check_finite("f (body force)", f)
+    eps = check_eps(eps)
+    fluid = direct(alpha, f=f, N=N, tol=tol)
+    solid = series_solid(fluid)
+    ur, ut = solid.surface(f, SERIES_THETA)
+    ext = _series_stress_extremes(solid, f, fluid.alpha)
+    amplitude = eps * np.hypot(ur, ut).max()
+    small = bool(amplitude <= SMALL_STRAIN_LIMIT * fluid.alpha)
+    if not small:
+        warnings.warn(f"surface displacement eps*|u0| = {amplitude:.3g} exceeds "
+                      f"{SMALL_STRAIN_LIMIT:g} of the radius {fluid.alpha:g} at eps = {eps:g}: "
+                      "the leading-order answer is not to be trusted", SmallStrainWarning,
+                      stacklevel=2)
+    front, rear = solid.front_rear(f)
+    return OneWayResult(
+        alpha=fluid.alpha, f=f, eps=eps, V0=fluid.V0, V1=0.0, u_r_front=front, u_r_rear=rear,
+        f_critical=solid.f_critical, sigma_rtheta_min=ext["min"], sigma_rtheta_max=ext["max"],
+        sigma_rtheta_min_at=ext["min_at"], sigma_rtheta_max_at=ext["max_at"],
+        imbalance=solid.imbalance["P"] + f * solid.imbalance["B"], small_strain=small,
+        seconds=time.perf_counter() - t0, theta=SERIES_THETA, u_r=ur, u_theta=ut,
+        method="reflections")
+
+
+def phase_diagram_series(alphas, tol: float = 1e-10, progress=None) -> PhaseDiagram:
+    """The phase diagram from the series: one direct solve and one modal solid per ``alpha``."""
+    import time
+
+    from .reflections import direct, series_solid
+
+    t0 = time.perf_counter()
+    alphas = np.atleast_1d(np.asarray(alphas, dtype=float))
+    if alphas.size == 0:
+        raise ValueError("no alpha values given")
+    cols = {k: [] for k in ("f_critical", "V0_critical", "K", "V_hat", "theta", "u_r_P",
+                            "u_theta_P", "u_r_B", "u_theta_B")}
+    for a in alphas:
+        fluid = direct(a, tol=tol)
+        solid = series_solid(fluid)
+        urP, utP = solid.surface(0.0, SERIES_THETA)
+        ur1, ut1 = solid.surface(1.0, SERIES_THETA)
+        fc = solid.f_critical
+        V0c = fluid.V_hat + 2 * a**2 * fc / (9 * fluid.K)
+        for k, v in (("f_critical", fc), ("V0_critical", V0c), ("K", fluid.K),
+                     ("V_hat", fluid.V_hat), ("theta", SERIES_THETA), ("u_r_P", urP),
+                     ("u_theta_P", utP), ("u_r_B", ur1 - urP), ("u_theta_B", ut1 - utP)):
+            cols[k].append(v)
+        if progress is not None:
+            progress(f"alpha = {a:.4g}: f* = {fc:.4f}, V0(f*) = {V0c:.5f} "
+                     f"({time.perf_counter() - t0:.2f} s, series N = {fluid.N})")
     arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
     return PhaseDiagram(alpha=alphas, **arrays, theta=cols["theta"], u_r_P=cols["u_r_P"],
                         u_theta_P=cols["u_theta_P"], u_r_B=cols["u_r_B"],

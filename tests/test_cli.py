@@ -118,3 +118,17 @@ def test_rigid_reflections_unreachable_tolerance_warns(capsys):
     assert main(["rigid", "--method", "reflections", "--alpha", "0.95", "--tol", "1e-12",
                  "--N-max", "12"]) == 0
     assert "warning" in capsys.readouterr().err
+
+
+def test_oneway_and_phase_from_the_series(capsys):
+    assert main(["oneway", "--method", "reflections", "--f", "-39.3", "--json"]) == 0
+    series = json.loads(capsys.readouterr().out)
+    assert main(["oneway", "--f", "-39.3", "--h", "0.08", "--json"]) == 0
+    fem = json.loads(capsys.readouterr().out)
+    assert set(series) == set(fem) and series["method"] == "reflections"
+    assert series["f_critical"] == pytest.approx(fem["f_critical"], rel=1e-3)
+    assert series["sigma_rtheta_min"] == pytest.approx(fem["sigma_rtheta_min"], rel=1e-2)
+    assert main(["phase", "--method", "reflections", "--alpha", "0.4,0.6", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "reflections"
+    assert out["f_critical"][1] == pytest.approx(-39.156, abs=2e-3)
