@@ -1,13 +1,15 @@
 """skfsi: an elastic particle translating along the axis of a tube in Stokes flow.
 
 Levels of the model (see ``README.md``): the rigid sphere (:func:`rigid_sphere`), the
-one-way coupled leading order and the nonlinear ALE problem.
+one-way coupled leading order (:mod:`skfsi.oneway`), the method of reflections
+(:mod:`skfsi.reflections`) and the nonlinear ALE problem.
 """
 
 from .geometry import MeshError, TubeMesh, build_mesh
 from .params import MeshParams
+from .results import WallFactors
 from .stokes import RigidResult, free_particle, rigid_sphere
 
-__all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "build_mesh", "free_particle",
-           "rigid_sphere"]
+__all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", "build_mesh",
+           "free_particle", "rigid_sphere"]
 __version__ = "0.1.0"

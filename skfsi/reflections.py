@@ -30,6 +30,7 @@ import numpy as np
 from scipy.special import eval_legendre, gammaln, ive, kve
 
 from .params import check_alpha, check_finite, check_positive
+from .results import WallFactors, velocity_from_factors
 
 #: Gauss points per panel of the ``lambda`` quadrature.
 LAMBDA_POINTS = 12
@@ -177,64 +178,53 @@ def factors_from(system: SeriesSystem, sP: np.ndarray, sT: np.ndarray) -> tuple[
 
 
 @dataclass(frozen=True, eq=False)
-class SeriesResult:
-    """Wall-correction factors from the series, with the same scalars as the FEM level.
+class SeriesResult(WallFactors):
+    """Wall-correction factors from the series: the scalars of :class:`WallFactors`
+    (``ndofs = 2N``) plus the series' own.
 
     Attributes
     ----------
-    alpha, f, D, K, V_hat, V_tilde, V0
-        As in :class:`skfsi.stokes.RigidResult`.
     N
         Mode truncation (``n <= 2N``).
     algorithm
         ``'direct'`` or ``'reflections'``.
     reflections
         Number of reflections summed (0 for the direct solve).
-    history
-        ``(D, K)`` after each reflection, or ``(N, D, K)`` for every truncation up to ``N``
-        (direct solve).
     error_estimate
         Reflections: relative size of the last contribution. Direct: relative change of
         ``D`` and ``K`` from three quarters of the modes to all of them.
-    ndofs
-        ``2N`` coefficients per problem.
+    history
+        ``(D, K)`` after each reflection, or ``(N, D, K)`` for every truncation up to ``N``
+        (direct solve).
     """
 
-    alpha: float
-    f: float
-    D: float
-    K: float
-    V_hat: float
-    V_tilde: float
-    V0: float
-    N: int
-    algorithm: str
-    reflections: int
-    error_estimate: float
-    seconds: float
+    N: int = 0
+    algorithm: str = "direct"
+    reflections: int = 0
+    error_estimate: float = float("nan")
     history: list = field(default_factory=list, repr=False)
     system: SeriesSystem | None = field(default=None, repr=False)
     s_P: np.ndarray | None = field(default=None, repr=False)
     s_T: np.ndarray | None = field(default=None, repr=False)
 
-    @property
-    def ndofs(self) -> int:
-        return 2 * self.N
+    METHOD = "reflections"
 
     def summary(self) -> dict:
-        keys = ("alpha", "f", "D", "K", "V_hat", "V_tilde", "V0", "N", "algorithm",
-                "reflections", "error_estimate", "seconds", "ndofs")
-        out = {k: getattr(self, k) for k in keys}
-        out["method"] = "reflections"
+        out = super().summary()
+        out.update(N=self.N, algorithm=self.algorithm, reflections=self.reflections,
+                   error_estimate=self.error_estimate)
         return out
 
 
 def _result(system, sP, sT, f, algorithm, reflections, err, t0, history):
     D, K = factors_from(system, sP, sT)
     a = system.alpha
-    V_hat, V_tilde = D / K, 2 * a**2 * f / (9 * K)
-    return SeriesResult(a, f, D, K, V_hat, V_tilde, V_hat + V_tilde, system.N, algorithm,
-                        reflections, err, time.perf_counter() - t0, history, system, sP, sT)
+    V_hat, V_tilde = velocity_from_factors(D, K, a, f)
+    return SeriesResult(alpha=a, f=f, D=D, K=K, V_hat=V_hat, V_tilde=V_tilde,
+                        V0=V_hat + V_tilde, ndofs=2 * system.N,
+                        seconds=time.perf_counter() - t0, N=system.N, algorithm=algorithm,
+                        reflections=reflections, error_estimate=err, history=history,
+                        system=system, s_P=sP, s_T=sT)
 
 
 def _check_N(N) -> int:

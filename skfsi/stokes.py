@@ -37,6 +37,7 @@ from .axisym import TWO_PI
 from .geometry import AXIS_FLUID, INLET, INTERFACE, OUTLET, WALL, TubeMesh, build_mesh
 from .linalg import factorize
 from .params import MeshParams, check_finite
+from .results import WallFactors, velocity_from_factors
 from .spaces import MixedSpaces, fluid_spaces
 
 
@@ -120,40 +121,28 @@ def translation_data(spaces: MixedSpaces) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class RigidResult:
-    """Rigid sphere in the tube: wall-correction factors, velocity and the two unit flows.
+class RigidResult(WallFactors):
+    """Rigid sphere in the tube by finite elements: the scalars of :class:`WallFactors`
+    plus the two unit flows.
 
     Attributes
     ----------
-    alpha, f
-        Blockage ratio and body-force density.
-    D, K
-        Wall-correction factors: ``F_z = 6 pi alpha (D - V K)``.
-    V_hat, V_tilde, V0
-        ``D/K``, ``2 alpha^2 f / (9 K)`` and their sum, the force-free velocity.
-    ndofs
-        Number of unknowns of the fluid system.
-    seconds
-        Wall time of the whole solve, with the split in ``timings``.
+    mesh, timings
+        Mesh parameters and the time split (mesh, assembly, solve).
+    operator
+        The Stokes operator (spaces, matrix, factorisation).
     x_poiseuille, x_translate
         Stacked ``(v, p)`` lab-frame solutions for the sphere held fixed in Poiseuille
         flow and for the sphere translating at unit speed through fluid at rest.
     """
 
-    alpha: float
-    f: float
-    D: float
-    K: float
-    V_hat: float
-    V_tilde: float
-    V0: float
-    ndofs: int
-    seconds: float
-    mesh: MeshParams
+    mesh: MeshParams | None = None
     timings: dict = field(default_factory=dict)
     operator: StokesOperator | None = field(default=None, repr=False)
     x_poiseuille: np.ndarray | None = field(default=None, repr=False)
     x_translate: np.ndarray | None = field(default=None, repr=False)
+
+    METHOD = "fem"
 
     @property
     def spaces(self) -> MixedSpaces:
@@ -184,10 +173,9 @@ class RigidResult:
         return self.operator.drag(self.state(V))
 
     def summary(self) -> dict:
-        """Scalars as a JSON-ready dictionary."""
-        keys = ("alpha", "f", "D", "K", "V_hat", "V_tilde", "V0", "ndofs", "seconds")
-        out = {k: getattr(self, k) for k in keys}
-        out.update(h=self.mesh.h, L=self.mesh.L, timings=self.timings, method="fem")
+        """Scalars as a JSON-ready dictionary, with the mesh size and time split."""
+        out = super().summary()
+        out.update(h=self.mesh.h, L=self.mesh.L, timings=self.timings)
         return out
 
     def save(self, path: str | Path) -> Path:
@@ -207,15 +195,8 @@ class RigidResult:
         spaces = fluid_spaces(build_mesh(mp))
         if spaces.N != len(xp):
             raise ValueError(f"{path}: the rebuilt mesh does not match the saved fields")
-        keys = ("alpha", "f", "D", "K", "V_hat", "V_tilde", "V0", "ndofs", "seconds")
-        return cls(**{k: s[k] for k in keys}, mesh=mp, timings=s["timings"],
+        return cls(**{k: s[k] for k in WallFactors._KEYS}, mesh=mp, timings=s["timings"],
                    operator=stokes_operator(spaces), x_poiseuille=xp, x_translate=xt)
-
-
-def velocity_from_factors(D: float, K: float, alpha: float, f: float) -> tuple[float, float]:
-    """``(V_hat, V_tilde) = (D/K, 2 alpha^2 f / (9 K))`` from the force balance
-    ``6 pi alpha (D - V K) + f (4/3) pi alpha^3 = 0``."""
-    return D / K, 2.0 * alpha**2 * f / (9.0 * K)
 
 
 def rigid_sphere(alpha: float, f: float = 0.0, h: float | None = None, L: float | None = None,

@@ -27,7 +27,7 @@ def test_module_has_no_finite_element_dependency():
         elif isinstance(node, ast.Import):
             imported.update(a.name for a in node.names)
     assert imported <= {"__future__", "math", "time", "warnings", "dataclasses", "numpy",
-                        "scipy.special", "params"}, imported
+                        "scipy.special", "params", "results"}, imported
 
 
 def test_wall_data_reproduces_the_sphere_modes():
