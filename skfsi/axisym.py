@@ -77,3 +77,43 @@ def spherical_stress(szz, szr, srr, z, r):
     s_rt = -c * s * szz + (c * c - s * s) * szr + c * s * srr
     s_tt = s * s * szz - 2 * c * s * szr + c * c * srr
     return s_rr, s_rt, s_tt
+
+
+# --- 2x2 tensor fields at quadrature points (shape (2, 2, nelems, nqp)) and the ALE map ---
+
+def mat(a, b):
+    """Pointwise product ``a b`` of 2x2 tensor fields."""
+    return np.einsum("ik...,kj...->ij...", a, b)
+
+
+def tr(a):
+    """Pointwise trace."""
+    return a[0, 0] + a[1, 1]
+
+
+def transpose(a):
+    return np.swapaxes(a, 0, 1)
+
+
+def det2(a):
+    return a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+
+
+def inv2(a):
+    """Pointwise inverse of a 2x2 tensor field."""
+    d = det2(a)
+    return np.array([[a[1, 1], -a[0, 1]], [-a[1, 0], a[0, 0]]]) / d
+
+
+def identity_like(a):
+    """The 2x2 identity broadcast to the shape of the tensor field ``a``."""
+    eye = np.zeros_like(a)
+    eye[0, 0] = eye[1, 1] = 1.0
+    return eye
+
+
+def deformation(d, R):
+    """In-plane deformation gradient ``F2 = I + Grad d`` and hoop stretch ``F_tt = 1 + d_r / R``
+    of a displacement field ``d`` (``(z, r)`` components) at reference radius ``R``."""
+    G = np.asarray(d.grad)
+    return identity_like(G) + G, 1.0 + d[1] / R

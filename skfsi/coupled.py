@@ -1,0 +1,424 @@
+"""Nonlinear ALE fluid-structure problem on the reference mesh: residual and exact Jacobian.
+
+Unknowns (lab frame, reference configuration ``X = (Z, R)``, weight ``R``, no ``2 pi``):
+
+- ``d``: one P2 displacement on the whole mesh, the solid displacement in the solid and
+  the mesh displacement in the fluid (so ``u_a = u_s`` on the interface by construction);
+- ``v, p_f``: fluid velocity and pressure (P2-P1 on the fluid); ``v = V e_z`` on the
+  interface, Poiseuille on inlet and outlet, zero on the wall; ``p_f = 0`` at the wall
+  point ``(0, 1)``;
+- ``p_s``: solid pressure (P1 on the solid);
+- ``V``: particle velocity, with the force balance as its equation;
+- ``lam``: pinning force density, with ``int_s d_z R dX = 0`` as its equation (zero at a
+  solution: a check).
+
+Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
+``r = R + d_r``, ``G = Grad v F2^-1``)::
+
+    fluid momentum  int [J sigma2 F2^-T : Grad w + J sigma_tt w_r / r] R dX
+                    sigma2 = -p_f I + G + G^T,  sigma_tt = -p_f + 2 v_r / r
+    fluid mass      int q J (tr G + v_r / r) R dX                  (= Div(J F^-1 v), Piola)
+    solid momentum  int [P2 : Grad w + P_tt w_r / R] R dX + (lam - f) int w_z R dX
+                    P2 = (F2 - F2^-T) / eps - p_s F2^-T,  P_tt = (F_tt - 1/F_tt) / eps - p_s / F_tt
+    solid mass      int q (det F2 F_tt - 1) R dX
+    mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
+                    Poisson ratio ``nu``; or the vector Laplacian) on fluid-interior dofs
+
+Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
+(the consistent fluid traction) is added to the solid momentum residual at the coinciding
+displacement dofs — traction continuity. The outer boundaries carry ``d . n = 0``.
+Force balance: ``sum_{interface, z} R_v = (2/3) alpha^3 f`` (i.e. ``F_z + f (4/3) pi alpha^3 = 0``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import Basis, BilinearForm, ElementTriP1, LinearForm, asm
+from skfem.helpers import ddot, sym_grad
+
+from .axisym import det2, identity_like, inv2, mat, radius, tr, transpose
+from .geometry import AXIS_FLUID, AXIS_SOLID, FLUID, INLET, INTERFACE, OUTLET, SOLID, WALL, TubeMesh
+from .spaces import COMPONENTS, INTORDER, vector_p2
+
+MESH_MODELS = ("elastic", "harmonic")
+
+
+# ----------------------------------------------------------------------------- kernels
+
+def fluid_state(Gd, dr, Gv, vr, p, R):
+    """Pointwise fluid quantities: returns a dict used by the residual and its derivative."""
+    F2 = identity_like(Gd) + Gd
+    Ftt = 1.0 + dr / R
+    Fi = inv2(F2)
+    J = det2(F2) * Ftt
+    r = R + dr
+    G = mat(Gv, Fi)
+    h = vr / r
+    sigma = -p * identity_like(Gd) + G + transpose(G)
+    stt = -p + 2 * h
+    return dict(F2=F2, Ftt=Ftt, Fi=Fi, J=J, r=r, G=G, h=h, sigma=sigma, stt=stt, R=R)
+
+
+def fluid_flux(s):
+    """``(A, a_tt, m)``: momentum ``A : Grad w + a_tt w_r``, mass ``m q`` (all times R)."""
+    R = s["R"]
+    A = s["J"] * mat(s["sigma"], transpose(s["Fi"])) * R
+    att = s["J"] * s["stt"] / s["r"] * R
+    m = s["J"] * (tr(s["G"]) + s["h"]) * R
+    return A, att, m
+
+
+def fluid_flux_derivative(s, Gv, Gd_, dr_, Gv_, vr_, p_):
+    """Directional derivative of :func:`fluid_flux` for increments ``(d_, v_, p_)``."""
+    R, J, Fi, r = s["R"], s["J"], s["Fi"], s["r"]
+    dFi = -mat(mat(Fi, Gd_), Fi)
+    dJ = J * (tr(mat(Fi, Gd_)) + (dr_ / R) / s["Ftt"])
+    dG = mat(Gv_, Fi) + mat(Gv, dFi)
+    dh = vr_ / r - s["h"] * dr_ / r
+    dsigma = -p_ * identity_like(Gd_) + dG + transpose(dG)
+    dstt = -p_ + 2 * dh
+    FiT = transpose(Fi)
+    dA = (dJ * mat(s["sigma"], FiT) + J * mat(dsigma, FiT)
+          + J * mat(s["sigma"], transpose(dFi))) * R
+    datt = (dJ * s["stt"] / r + J * dstt / r - J * s["stt"] * dr_ / r**2) * R
+    dm = (dJ * (tr(s["G"]) + s["h"]) + J * (tr(dG) + dh)) * R
+    return dA, datt, dm
+
+
+def solid_state(Gd, dr, p, R, eps):
+    F2 = identity_like(Gd) + Gd
+    Ftt = 1.0 + dr / R
+    return dict(F2=F2, Ftt=Ftt, FiT=transpose(inv2(F2)), det=det2(F2), p=p, R=R, eps=eps)
+
+
+def solid_flux(s):
+    """``(P2 R, P_tt, c R)``: momentum ``P2 : Grad w R + P_tt w_r`` (``w_r / R`` times ``R``),
+    incompressibility ``(det F2 F_tt - 1) R``."""
+    R, e = s["R"], s["eps"]
+    P2 = (s["F2"] - s["FiT"]) / e - s["p"] * s["FiT"]
+    Ptt = (s["Ftt"] - 1 / s["Ftt"]) / e - s["p"] / s["Ftt"]
+    return P2 * R, Ptt, (s["det"] * s["Ftt"] - 1) * R
+
+
+def solid_flux_derivative(s, Gd_, dr_, p_):
+    R, e, FiT, Ftt = s["R"], s["eps"], s["FiT"], s["Ftt"]
+    dFtt = dr_ / R
+    dFiT = -mat(mat(FiT, transpose(Gd_)), FiT)
+    dP2 = (Gd_ - dFiT) / e - p_ * FiT - s["p"] * dFiT
+    dPtt = (1 + 1 / Ftt**2) * dFtt / e - p_ / Ftt + s["p"] * dFtt / Ftt**2
+    dc = s["det"] * tr(mat(transpose(FiT), Gd_)) * Ftt + s["det"] * dFtt
+    return dP2 * R, dPtt, dc * R
+
+
+# ------------------------------------------------------------------------------ forms
+
+def _fields(wf):
+    d, v = wf["d"], wf["v"]
+    return np.asarray(d.grad), d[1], np.asarray(v.grad), v[1], wf["p"]
+
+
+@LinearForm
+def _fluid_momentum(w, wf):
+    A, att, _ = fluid_flux(fluid_state(*_fields(wf), radius(wf)))
+    return ddot(A, w.grad) + att * w[1]
+
+
+@LinearForm
+def _fluid_mass(q, wf):
+    _, _, m = fluid_flux(fluid_state(*_fields(wf), radius(wf)))
+    return m * q
+
+
+def _fluid_lin(trial, wf, slot):
+    """Increment of the fluid fluxes for a trial field in ``slot`` (``'d'``, ``'v'``, ``'p'``)."""
+    Gd, dr, Gv, vr, p = _fields(wf)
+    s = fluid_state(Gd, dr, Gv, vr, p, radius(wf))
+    zero2, zero = np.zeros_like(Gd), np.zeros_like(dr)
+    if slot == "d":
+        inc = (np.asarray(trial.grad), trial[1], zero2, zero, zero)
+    elif slot == "v":
+        inc = (zero2, zero, np.asarray(trial.grad), trial[1], zero)
+    else:
+        inc = (zero2, zero, zero2, zero, np.asarray(trial))
+    return fluid_flux_derivative(s, Gv, *inc)
+
+
+def _fluid_momentum_lin(slot):
+    @BilinearForm
+    def form(u, w, wf):
+        dA, datt, _ = _fluid_lin(u, wf, slot)
+        return ddot(dA, w.grad) + datt * w[1]
+    return form
+
+
+def _fluid_mass_lin(slot):
+    @BilinearForm
+    def form(u, q, wf):
+        _, _, dm = _fluid_lin(u, wf, slot)
+        return dm * q
+    return form
+
+
+def _solid_fields(wf):
+    d = wf["d"]
+    return np.asarray(d.grad), d[1], wf["p"]
+
+
+@LinearForm
+def _solid_momentum(w, wf):
+    R = radius(wf)
+    P2, Ptt, _ = solid_flux(solid_state(*_solid_fields(wf), R, wf["eps"]))
+    return ddot(P2, w.grad) + Ptt * w[1]
+
+
+@LinearForm
+def _solid_mass(q, wf):
+    R = radius(wf)
+    _, _, c = solid_flux(solid_state(*_solid_fields(wf), R, wf["eps"]))
+    return c * q
+
+
+def _solid_lin(trial, wf, slot):
+    Gd, dr, p = _solid_fields(wf)
+    s = solid_state(Gd, dr, p, radius(wf), wf["eps"])
+    if slot == "d":
+        return solid_flux_derivative(s, np.asarray(trial.grad), trial[1], np.zeros_like(dr))
+    return solid_flux_derivative(s, np.zeros_like(Gd), np.zeros_like(dr), np.asarray(trial))
+
+
+def _solid_momentum_lin(slot):
+    @BilinearForm
+    def form(u, w, wf):
+        dP2, dPtt, _ = _solid_lin(u, wf, slot)
+        return ddot(dP2, w.grad) + dPtt * w[1]
+    return form
+
+
+@BilinearForm
+def _solid_mass_lin(u, q, wf):
+    _, _, dc = _solid_lin(u, wf, "d")
+    return dc * q
+
+
+_LIN = {"vd": _fluid_momentum_lin("d"), "vv": _fluid_momentum_lin("v"),
+        "vp": _fluid_momentum_lin("p"), "pd": _fluid_mass_lin("d"), "pv": _fluid_mass_lin("v"),
+        "dd": _solid_momentum_lin("d"), "dp": _solid_momentum_lin("p")}
+
+
+@LinearForm
+def _axial_unit(w, wf):
+    return w[0] * radius(wf)
+
+
+def _mesh_form(model: str, nu: float):
+    """Planar mesh-motion operator: linear elasticity (Poisson ratio ``nu``) or Laplacian."""
+    if model == "harmonic":
+        return BilinearForm(lambda u, w, wf: ddot(u.grad, w.grad))
+    lam = 2 * nu / (1 - 2 * nu)   # with 2 mu = 2 (mu = 1)
+
+    def elastic(u, w, wf):
+        return 2 * ddot(sym_grad(u), sym_grad(w)) + lam * tr(u.grad) * tr(w.grad)
+
+    return BilinearForm(elastic)
+
+
+# ------------------------------------------------------------------------- the system
+
+@dataclass(frozen=True, eq=False)
+class AleSystem:
+    """Spaces, index sets and constant blocks of the ALE problem at one ``alpha``.
+
+    Full vectors are ``x = (d, v, p_f, p_s, V, lam)`` with ``d``, ``v`` on the whole-mesh
+    P2 numbering (``n2`` entries each) and the pressures on the whole-mesh P1 numbering.
+    Reduced vectors ``y`` hold the free unknowns: ``x = T y + g``; reduced residuals are
+    ``Q R(x)`` (the interface rows of the fluid momentum added to the solid's).
+    """
+
+    tube: TubeMesh
+    bd: Basis      # displacement on all elements
+    bdF: Basis     # displacement / velocity on fluid elements
+    bdS: Basis     # displacement on solid elements
+    bpF: Basis
+    bpS: Basis
+    mesh_matrix: sp.csr_matrix
+    body: np.ndarray
+    T: sp.csr_matrix
+    Q: sp.csr_matrix
+    g: np.ndarray
+    index: dict = field(repr=False)
+
+    @property
+    def alpha(self) -> float:
+        return self.tube.params.alpha
+
+    @property
+    def n2(self) -> int:
+        return self.bd.N
+
+    @property
+    def n1(self) -> int:
+        return self.bpF.N
+
+    @property
+    def size(self) -> int:
+        return 2 * self.n2 + 2 * self.n1 + 2
+
+    def split(self, x):
+        n2, n1 = self.n2, self.n1
+        return (x[:n2], x[n2:2 * n2], x[2 * n2:2 * n2 + n1], x[2 * n2 + n1:2 * n2 + 2 * n1],
+                x[-2], x[-1])
+
+    # -- residual and Jacobian of the full (unreduced) system
+    def _fluid_fields(self, x):
+        d, v, pf, _, _, _ = self.split(x)
+        return dict(d=self.bdF.interpolate(d), v=self.bdF.interpolate(v),
+                    p=self.bpF.interpolate(pf))
+
+    def _solid_fields(self, x, eps):
+        d, _, _, ps, _, _ = self.split(x)
+        return dict(d=self.bdS.interpolate(d), p=self.bpS.interpolate(ps), eps=eps)
+
+    def residual(self, x: np.ndarray, eps: float, f: float) -> np.ndarray:
+        """Full residual ``(R_d, R_v, R_pf, R_ps, R_V, R_lam)``."""
+        ff, sf = self._fluid_fields(x), self._solid_fields(x, eps)
+        d, _, _, _, _, lam = self.split(x)
+        Rv = asm(_fluid_momentum, self.bdF, **ff)
+        Rpf = asm(_fluid_mass, self.bpF, **ff)
+        Rd = asm(_solid_momentum, self.bdS, **sf) + (lam - f) * self.body
+        Rmesh = self.mesh_matrix @ d
+        Rmesh[self.index["d_interface"]] = 0.0
+        Rd = Rd + Rmesh
+        Rps = asm(_solid_mass, self.bpS, **sf)
+        sz = self.index["v_interface_z"]
+        RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
+        Rlam = self.body @ d
+        return np.concatenate([Rd, Rv, Rpf, Rps, [RV, Rlam]])
+
+    def jacobian(self, x: np.ndarray, eps: float) -> sp.csr_matrix:
+        """Exact Jacobian of :meth:`residual` (full system)."""
+        ff, sf = self._fluid_fields(x), self._solid_fields(x, eps)
+        bdF, bpF, bdS, bpS = self.bdF, self.bpF, self.bdS, self.bpS
+        Jvd = asm(_LIN["vd"], bdF, bdF, **ff)
+        Jvv = asm(_LIN["vv"], bdF, bdF, **ff)
+        Jvp = asm(_LIN["vp"], bpF, bdF, **ff)
+        Jpd = asm(_LIN["pd"], bdF, bpF, **ff)
+        Jpv = asm(_LIN["pv"], bdF, bpF, **ff)
+        Jdd = asm(_LIN["dd"], bdS, bdS, **sf)
+        Jdp = asm(_LIN["dp"], bpS, bdS, **sf)
+        Jsd = asm(_solid_mass_lin, bdS, bpS, **sf)
+        mesh = self.mesh_matrix.tolil()
+        mesh[self.index["d_interface"], :] = 0.0
+        Jdd = Jdd + mesh.tocsr()
+        body = sp.csr_matrix(self.body[:, None])
+        sz = self.index["v_interface_z"]
+        sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
+                            shape=(1, self.n2))
+        JVd, JVv, JVp = sel @ Jvd, sel @ Jvv, sel @ Jvp
+        zero_V = sp.csr_matrix((self.n2, 1))   # V enters only through T (interface velocity)
+        return sp.bmat([
+            [Jdd, None, None, Jdp, zero_V, body],
+            [Jvd, Jvv, Jvp, None, None, None],
+            [Jpd, Jpv, None, None, None, None],
+            [Jsd, None, None, None, None, None],
+            [JVd, JVv, JVp, None, None, None],
+            [body.T, None, None, None, None, None],
+        ], format="csr")
+
+    # -- reduced system
+    def reduced_residual(self, y, eps, f):
+        return self.Q @ self.residual(self.T @ y + self.g, eps, f)
+
+    def reduced_jacobian(self, y, eps):
+        return (self.Q @ self.jacobian(self.T @ y + self.g, eps) @ self.T).tocsc()
+
+    def full(self, y):
+        return self.T @ y + self.g
+
+
+def _vec_dofs(basis, tube, names, component=None):
+    facets = [tube.facets(n) for n in names]
+    dofs = basis.get_dofs(facets)
+    return dofs.all() if component is None else dofs.all(COMPONENTS[component])
+
+
+def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1) -> AleSystem:
+    """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks."""
+    if mesh_model not in MESH_MODELS:
+        raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
+    if not (np.isfinite(nu) and -1 < nu < 0.5):
+        raise ValueError(f"mesh Poisson ratio nu must lie in (-1, 0.5), got {nu!r}")
+    mesh = tube.mesh
+    fl, so = tube.elements(FLUID), tube.elements(SOLID)
+    bd = Basis(mesh, vector_p2(), intorder=INTORDER)
+    bdF = Basis(mesh, vector_p2(), elements=fl, intorder=INTORDER)
+    bdS = Basis(mesh, vector_p2(), elements=so, intorder=INTORDER)
+    bpF = bdF.with_element(ElementTriP1())
+    bpS = bdS.with_element(ElementTriP1())
+    n2, n1 = bd.N, bpF.N
+    size = 2 * n2 + 2 * n1 + 2
+    off = {"d": 0, "v": n2, "pf": 2 * n2, "ps": 2 * n2 + n1, "V": size - 2, "lam": size - 1}
+
+    # displacement: normal component fixed on the outer boundaries
+    d_fixed = np.unique(np.concatenate([
+        _vec_dofs(bd, tube, (AXIS_FLUID, AXIS_SOLID, WALL), "r"),
+        _vec_dofs(bd, tube, (INLET, OUTLET), "z")]))
+    d_free = np.setdiff1d(np.arange(n2), d_fixed)
+    d_interface = _vec_dofs(bd, tube, (INTERFACE,))
+    # velocity: Dirichlet on inlet, outlet, wall, interface; v_r = 0 on the axis
+    v_fluid = np.unique(bdF.element_dofs)
+    v_fixed = np.unique(np.concatenate([
+        _vec_dofs(bd, tube, (INLET, OUTLET, WALL, INTERFACE)),
+        _vec_dofs(bd, tube, (AXIS_FLUID,), "r")]))
+    v_free = np.setdiff1d(v_fluid, v_fixed)
+    v_iz = _vec_dofs(bd, tube, (INTERFACE,), "z")
+    v_ir = _vec_dofs(bd, tube, (INTERFACE,), "r")
+    pf_all = np.unique(bpF.element_dofs)
+    wall_nodes = np.unique(mesh.facets[:, tube.facets(WALL)])
+    xw = mesh.p[:, wall_nodes]
+    pin = wall_nodes[np.argmin(np.abs(xw[0]) + np.abs(xw[1] - 1))]
+    pf_free = pf_all[pf_all != bpF.nodal_dofs[0, pin]]
+    ps_all = np.unique(bpS.element_dofs)
+
+    cols = [off["d"] + d_free, off["v"] + v_free, off["pf"] + pf_free, off["ps"] + ps_all]
+    ncols = sum(len(c) for c in cols) + 2
+    rows, cidx, vals = [], [], []
+    k = 0
+    for c in cols:
+        rows.append(c)
+        cidx.append(np.arange(k, k + len(c)))
+        vals.append(np.ones(len(c)))
+        k += len(c)
+    rows += [off["v"] + v_iz, [off["V"]], [off["lam"]]]
+    cidx += [np.full(len(v_iz), k), [k], [k + 1]]
+    vals += [np.ones(len(v_iz)), [1.0], [1.0]]
+    T = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cidx))),
+                      shape=(size, ncols))
+    # Q: reduced rows = free d rows (+ fluid momentum rows at interface nodes), free v rows,
+    # free p_f rows, p_s rows, V row, lam row
+    qr, qc = [], []
+    k = 0
+    for c in cols:
+        qr.append(np.arange(k, k + len(c)))
+        qc.append(c)
+        k += len(c)
+    pos = {int(dof): i for i, dof in enumerate(d_free)}
+    inter = [dof for dof in d_interface if int(dof) in pos]
+    qr.append(np.array([pos[int(dof)] for dof in inter]))
+    qc.append(off["v"] + np.array(inter))
+    qr += [[k], [k + 1]]
+    qc += [[off["V"]], [off["lam"]]]
+    Q = sp.csr_matrix((np.ones(sum(len(r) for r in qr)), (np.concatenate(qr),
+                       np.concatenate(qc))), shape=(ncols, size))
+    g = np.zeros(size)
+    for name in (INLET, OUTLET):
+        dz = _vec_dofs(bd, tube, (name,), "z")
+        g[off["v"] + dz] = 1.0 - bd.doflocs[1, dz] ** 2
+    g[off["v"] + v_ir] = 0.0
+    mesh_matrix = asm(_mesh_form(mesh_model, nu), bdF).tocsr()
+    body = asm(_axial_unit, bdS)
+    index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
+                 pf_free=pf_free, ps=ps_all, offsets=off)
+    return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index)

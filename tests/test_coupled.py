@@ -1,0 +1,63 @@
+"""The ALE residual and its exact Jacobian."""
+
+import numpy as np
+import pytest
+
+from skfsi.coupled import ale_system
+from skfsi.geometry import build_mesh
+from skfsi.linalg import factorize
+from skfsi.params import MeshParams
+from skfsi.stokes import rigid_sphere
+
+
+@pytest.fixture(scope="module")
+def system():
+    return ale_system(build_mesh(MeshParams(0.6, h=0.1)))
+
+
+def _newton(S, eps, f, y=None, steps=8):
+    y = np.zeros(S.T.shape[1]) if y is None else y
+    norms = []
+    for _ in range(steps):
+        R = S.reduced_residual(y, eps, f)
+        norms.append(np.linalg.norm(R))
+        if norms[-1] < 1e-11:
+            break
+        y = y - factorize(S.reduced_jacobian(y, eps))(R)
+    return y, norms
+
+
+@pytest.mark.parametrize("eps, f", [(0.05, 0.0), (0.2, -30.0)])
+def test_taylor_remainder_is_second_order(system, eps, f):
+    """|R(y + h dy) - R(y) - h J dy| ~ h^2 about a deformed, flowing state."""
+    rng = np.random.default_rng(1)
+    y, _ = _newton(system, eps, f, steps=3)
+    y = y + 1e-3 * rng.standard_normal(len(y))
+    R0, J = system.reduced_residual(y, eps, f), system.reduced_jacobian(y, eps)
+    dy = rng.standard_normal(len(y)) * 1e-2
+    hs = np.array([1e-1, 1e-2, 1e-3])
+    rem = [np.linalg.norm(system.reduced_residual(y + h * dy, eps, f) - R0 - h * (J @ dy))
+           for h in hs]
+    slopes = np.diff(np.log(rem)) / np.diff(np.log(hs))
+    assert np.all(np.abs(slopes - 2) < 0.1), slopes
+
+
+def test_newton_converges_quadratically(system):
+    _, norms = _newton(system, 0.1, 0.0)
+    norms = np.array(norms)
+    assert norms[-1] < 1e-10
+    # each step squares the (relative) residual: log-ratios double
+    rel = norms / norms[0]
+    k = np.nonzero(rel < 1e-2)[0][0]
+    assert np.log(rel[k + 1]) < 1.7 * np.log(rel[k])
+
+
+def test_stiff_limit_is_the_rigid_sphere(system):
+    y, _ = _newton(system, 1e-6, 0.0)
+    x = system.full(y)
+    rig = rigid_sphere(0.6, tube=system.tube)
+    assert x[-2] == pytest.approx(rig.V0, abs=1e-7)
+    assert abs(x[-1]) < 1e-9           # the pinning force vanishes
+    y, _ = _newton(system, 1e-6, 50.0)
+    assert system.full(y)[-2] == pytest.approx(rigid_sphere(0.6, f=50.0, tube=system.tube).V0,
+                                               abs=1e-7)
