@@ -59,7 +59,7 @@ def fluid_state(Gd, dr, Gv, vr, p, R):
     h = vr / r
     sigma = -p * identity_like(Gd) + G + transpose(G)
     stt = -p + 2 * h
-    return dict(F2=F2, Ftt=Ftt, Fi=Fi, J=J, r=r, G=G, h=h, sigma=sigma, stt=stt, R=R)
+    return dict(F2=F2, Ftt=Ftt, Fi=Fi, J=J, r=r, G=G, h=h, sigma=sigma, stt=stt, R=R, Gv=Gv)
 
 
 def fluid_flux(s):
@@ -114,98 +114,61 @@ def solid_flux_derivative(s, Gd_, dr_, p_):
 
 
 # ------------------------------------------------------------------------------ forms
+#
+# scikit-fem calls a form once per pair of local basis functions; the nonlinear fluxes and
+# their tangents are therefore evaluated once per assembly (at the quadrature points) and
+# the forms below only contract them with the test and trial functions.
 
-def _fields(wf):
-    d, v = wf["d"], wf["v"]
-    return np.asarray(d.grad), d[1], np.asarray(v.grad), v[1], wf["p"]
-
-
-@LinearForm
-def _fluid_momentum(w, wf):
-    A, att, _ = fluid_flux(fluid_state(*_fields(wf), radius(wf)))
-    return ddot(A, w.grad) + att * w[1]
-
-
-@LinearForm
-def _fluid_mass(q, wf):
-    _, _, m = fluid_flux(fluid_state(*_fields(wf), radius(wf)))
-    return m * q
-
-
-def _fluid_lin(trial, wf, slot):
-    """Increment of the fluid fluxes for a trial field in ``slot`` (``'d'``, ``'v'``, ``'p'``)."""
-    Gd, dr, Gv, vr, p = _fields(wf)
-    s = fluid_state(Gd, dr, Gv, vr, p, radius(wf))
-    zero2, zero = np.zeros_like(Gd), np.zeros_like(dr)
-    if slot == "d":
-        inc = (np.asarray(trial.grad), trial[1], zero2, zero, zero)
-    elif slot == "v":
-        inc = (zero2, zero, np.asarray(trial.grad), trial[1], zero)
-    else:
-        inc = (zero2, zero, zero2, zero, np.asarray(trial))
-    return fluid_flux_derivative(s, Gv, *inc)
+def _unit_increments(like2, like):
+    """The five unit increments of a vector field: four gradient entries and ``u_r``."""
+    out = []
+    for k in range(2):
+        for m in range(2):
+            g = np.zeros_like(like2)
+            g[k, m] = 1.0
+            out.append((g, np.zeros_like(like)))
+    out.append((np.zeros_like(like2), np.ones_like(like)))
+    return out
 
 
-def _fluid_momentum_lin(slot):
-    @BilinearForm
+def _tangent(fn, like2, like):
+    """Linear map of ``fn(Grad u, u_r)`` as coefficients: ``[(k, m) entries..., u_r]``."""
+    return [fn(g, v) for g, v in _unit_increments(like2, like)]
+
+
+def _contract(coefs, u):
+    """Apply the tangent ``coefs`` (from :func:`_tangent`) to a vector trial field ``u``."""
+    G = u.grad
+    terms = [G[0][0], G[0][1], G[1][0], G[1][1], u[1]]
+    n = len(coefs[0])
+    return tuple(sum(c[i] * t for c, t in zip(coefs, terms, strict=True)) for i in range(n))
+
+
+def _vector_test(out, w):
+    dA, datt = out[0], out[1]
+    return ddot(dA, w.grad) + datt * w[1]
+
+
+def _bilinear(coefs, trial: str, test: str, pick=None):
+    """A bilinear form from a tangent: ``trial``/``test`` are ``'vector'`` or ``'scalar'``;
+    ``pick`` selects the flux (0, 1 for momentum, 2 for mass)."""
+
     def form(u, w, wf):
-        dA, datt, _ = _fluid_lin(u, wf, slot)
-        return ddot(dA, w.grad) + datt * w[1]
-    return form
+        out = _contract(coefs, u) if trial == "vector" else tuple(c * u for c in coefs)
+        if test == "vector":
+            return _vector_test(out, w)
+        return out[2] * w
+
+    return BilinearForm(form)
 
 
-def _fluid_mass_lin(slot):
-    @BilinearForm
-    def form(u, q, wf):
-        _, _, dm = _fluid_lin(u, wf, slot)
-        return dm * q
-    return form
+def _linear(fluxes, test: str):
+    def form(w, wf):
+        if test == "vector":
+            return ddot(fluxes[0], w.grad) + fluxes[1] * w[1]
+        return fluxes[2] * w
 
-
-def _solid_fields(wf):
-    d = wf["d"]
-    return np.asarray(d.grad), d[1], wf["p"]
-
-
-@LinearForm
-def _solid_momentum(w, wf):
-    R = radius(wf)
-    P2, Ptt, _ = solid_flux(solid_state(*_solid_fields(wf), R, wf["eps"]))
-    return ddot(P2, w.grad) + Ptt * w[1]
-
-
-@LinearForm
-def _solid_mass(q, wf):
-    R = radius(wf)
-    _, _, c = solid_flux(solid_state(*_solid_fields(wf), R, wf["eps"]))
-    return c * q
-
-
-def _solid_lin(trial, wf, slot):
-    Gd, dr, p = _solid_fields(wf)
-    s = solid_state(Gd, dr, p, radius(wf), wf["eps"])
-    if slot == "d":
-        return solid_flux_derivative(s, np.asarray(trial.grad), trial[1], np.zeros_like(dr))
-    return solid_flux_derivative(s, np.zeros_like(Gd), np.zeros_like(dr), np.asarray(trial))
-
-
-def _solid_momentum_lin(slot):
-    @BilinearForm
-    def form(u, w, wf):
-        dP2, dPtt, _ = _solid_lin(u, wf, slot)
-        return ddot(dP2, w.grad) + dPtt * w[1]
-    return form
-
-
-@BilinearForm
-def _solid_mass_lin(u, q, wf):
-    _, _, dc = _solid_lin(u, wf, "d")
-    return dc * q
-
-
-_LIN = {"vd": _fluid_momentum_lin("d"), "vv": _fluid_momentum_lin("v"),
-        "vp": _fluid_momentum_lin("p"), "pd": _fluid_mass_lin("d"), "pv": _fluid_mass_lin("v"),
-        "dd": _solid_momentum_lin("d"), "dp": _solid_momentum_lin("p")}
+    return LinearForm(form)
 
 
 @LinearForm
@@ -272,26 +235,31 @@ class AleSystem:
                 x[-2], x[-1])
 
     # -- residual and Jacobian of the full (unreduced) system
-    def _fluid_fields(self, x):
-        d, v, pf, _, _, _ = self.split(x)
-        return dict(d=self.bdF.interpolate(d), v=self.bdF.interpolate(v),
-                    p=self.bpF.interpolate(pf))
-
-    def _solid_fields(self, x, eps):
-        d, _, _, ps, _, _ = self.split(x)
-        return dict(d=self.bdS.interpolate(d), p=self.bpS.interpolate(ps), eps=eps)
+    def _states(self, x, eps):
+        d, v, pf, ps, _, _ = self.split(x)
+        dF, vF = self.bdF.interpolate(d), self.bdF.interpolate(v)
+        RF = self.bdF.global_coordinates()[1]
+        fluid = fluid_state(np.asarray(dF.grad), np.asarray(dF[1]), np.asarray(vF.grad),
+                            np.asarray(vF[1]),
+                            np.asarray(self.bpF.interpolate(pf)), np.asarray(RF))
+        dS = self.bdS.interpolate(d)
+        RS = self.bdS.global_coordinates()[1]
+        solid = solid_state(np.asarray(dS.grad), np.asarray(dS[1]),
+                            np.asarray(self.bpS.interpolate(ps)),
+                            np.asarray(RS), eps)
+        return fluid, solid
 
     def residual(self, x: np.ndarray, eps: float, f: float) -> np.ndarray:
         """Full residual ``(R_d, R_v, R_pf, R_ps, R_V, R_lam)``."""
-        ff, sf = self._fluid_fields(x), self._solid_fields(x, eps)
+        fluid, solid = self._states(x, eps)
         d, _, _, _, _, lam = self.split(x)
-        Rv = asm(_fluid_momentum, self.bdF, **ff)
-        Rpf = asm(_fluid_mass, self.bpF, **ff)
-        Rd = asm(_solid_momentum, self.bdS, **sf) + (lam - f) * self.body
+        ff, sf = fluid_flux(fluid), solid_flux(solid)
+        Rv = asm(_linear(ff, "vector"), self.bdF)
+        Rpf = asm(_linear(ff, "scalar"), self.bpF)
         Rmesh = self.mesh_matrix @ d
         Rmesh[self.index["d_interface"]] = 0.0
-        Rd = Rd + Rmesh
-        Rps = asm(_solid_mass, self.bpS, **sf)
+        Rd = asm(_linear(sf, "vector"), self.bdS) + (lam - f) * self.body + Rmesh
+        Rps = asm(_linear(sf, "scalar"), self.bpS)
         sz = self.index["v_interface_z"]
         RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
         Rlam = self.body @ d
@@ -299,19 +267,28 @@ class AleSystem:
 
     def jacobian(self, x: np.ndarray, eps: float) -> sp.csr_matrix:
         """Exact Jacobian of :meth:`residual` (full system)."""
-        ff, sf = self._fluid_fields(x), self._solid_fields(x, eps)
+        fluid, solid = self._states(x, eps)
         bdF, bpF, bdS, bpS = self.bdF, self.bpF, self.bdS, self.bpS
-        Jvd = asm(_LIN["vd"], bdF, bdF, **ff)
-        Jvv = asm(_LIN["vv"], bdF, bdF, **ff)
-        Jvp = asm(_LIN["vp"], bpF, bdF, **ff)
-        Jpd = asm(_LIN["pd"], bdF, bpF, **ff)
-        Jpv = asm(_LIN["pv"], bdF, bpF, **ff)
-        Jdd = asm(_LIN["dd"], bdS, bdS, **sf)
-        Jdp = asm(_LIN["dp"], bpS, bdS, **sf)
-        Jsd = asm(_solid_mass_lin, bdS, bpS, **sf)
-        mesh = self.mesh_matrix.tolil()
-        mesh[self.index["d_interface"], :] = 0.0
-        Jdd = Jdd + mesh.tocsr()
+        zero2, zero, Gv = np.zeros_like(fluid["F2"]), np.zeros_like(fluid["J"]), fluid["Gv"]
+
+        def fl(Gd_, dr_, Gv_, vr_, p_):
+            return fluid_flux_derivative(fluid, Gv, Gd_, dr_, Gv_, vr_, p_)
+
+        t_d = _tangent(lambda g, v: fl(g, v, zero2, zero, zero), zero2, zero)
+        t_v = _tangent(lambda g, v: fl(zero2, zero, g, v, zero), zero2, zero)
+        t_p = fl(zero2, zero, zero2, zero, np.ones_like(zero))
+        zs2, zs = np.zeros_like(solid["F2"]), np.zeros_like(solid["Ftt"])
+        s_d = _tangent(lambda g, v: solid_flux_derivative(solid, g, v, zs), zs2, zs)
+        s_p = solid_flux_derivative(solid, zs2, zs, np.ones_like(zs))
+        Jvd = asm(_bilinear(t_d, "vector", "vector"), bdF, bdF)
+        Jvv = asm(_bilinear(t_v, "vector", "vector"), bdF, bdF)
+        Jvp = asm(_bilinear(t_p, "scalar", "vector"), bpF, bdF)
+        Jpd = asm(_bilinear(t_d, "vector", "scalar"), bdF, bpF)
+        Jpv = asm(_bilinear(t_v, "vector", "scalar"), bdF, bpF)
+        Jdd = asm(_bilinear(s_d, "vector", "vector"), bdS, bdS)
+        Jdp = asm(_bilinear(s_p, "scalar", "vector"), bpS, bdS)
+        Jsd = asm(_bilinear(s_d, "vector", "scalar"), bdS, bpS)
+        Jdd = Jdd + self._mesh_rows
         body = sp.csr_matrix(self.body[:, None])
         sz = self.index["v_interface_z"]
         sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
@@ -326,6 +303,15 @@ class AleSystem:
             [JVd, JVv, JVp, None, None, None],
             [body.T, None, None, None, None, None],
         ], format="csr")
+
+    @property
+    def _mesh_rows(self) -> sp.csr_matrix:
+        """The mesh-motion matrix with the interface rows removed (they carry the solid)."""
+        if "mesh_rows" not in self.index:
+            keep = np.ones(self.n2)
+            keep[self.index["d_interface"]] = 0.0
+            self.index["mesh_rows"] = (sp.diags(keep) @ self.mesh_matrix).tocsr()
+        return self.index["mesh_rows"]
 
     # -- reduced system
     def reduced_residual(self, y, eps, f):

@@ -1,0 +1,209 @@
+"""Full nonlinear FSI: continuation in ``eps`` of the ALE problem, results and departures.
+
+The departure of the elastic particle from the leading-order solution is measured against
+the rigid and one-way levels on the same mesh, so that it is not masked by discretisation
+error: ``|V(eps) - V0|`` and the RMS over the surface nodes of ``u(eps) - eps u0``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import post
+from .coupled import ale_system
+from .geometry import build_mesh
+from .oneway import check_eps, leading_order
+from .params import MeshParams, check_finite
+from .solvers import continuation, newton
+from .spaces import solid_spaces
+from .stokes import rigid_sphere
+
+METHODS = ("newton", "picard")
+
+
+@dataclass(frozen=True, eq=False)
+class AleResult:
+    """Converged states of a continuation in ``eps``.
+
+    Attributes
+    ----------
+    alpha, f
+        Parameters.
+    eps, V, newton_iterations, seconds
+        Per converged target ``eps`` (arrays).
+    V0
+        Rigid leading-order velocity on the same mesh.
+    theta, u_r, u_theta
+        Surface nodes and the displacement there, one row per converged ``eps``.
+    u0_r, u0_theta
+        The leading-order surface displacement per unit ``eps`` (one-way level).
+    eps_max_reached, stop_reason
+        The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
+    """
+
+    alpha: float
+    f: float
+    eps: np.ndarray
+    V: np.ndarray
+    newton_iterations: np.ndarray
+    seconds: np.ndarray
+    V0: float
+    theta: np.ndarray
+    u_r: np.ndarray
+    u_theta: np.ndarray
+    u0_r: np.ndarray
+    u0_theta: np.ndarray
+    eps_max_reached: float
+    stop_reason: str
+    total_seconds: float
+    method: str = "newton"
+    states: list = field(default_factory=list, repr=False)
+    system: object = field(default=None, repr=False)
+
+    @property
+    def departure_V(self) -> np.ndarray:
+        """``|V(eps) - V0|``."""
+        return np.abs(self.V - self.V0)
+
+    @property
+    def departure_u(self) -> np.ndarray:
+        """RMS over the surface nodes of ``u(eps) - eps u0``."""
+        du_r = self.u_r - self.eps[:, None] * self.u0_r[None, :]
+        du_t = self.u_theta - self.eps[:, None] * self.u0_theta[None, :]
+        return np.sqrt(np.mean(du_r**2 + du_t**2, axis=1))
+
+    def slopes(self) -> tuple[float, float]:
+        """Log-log slopes of the velocity and displacement departures against ``eps``."""
+        if len(self.eps) < 2:
+            raise ValueError("at least two converged eps are needed for a slope")
+        le = np.log(self.eps)
+        return (float(np.polyfit(le, np.log(self.departure_V), 1)[0]),
+                float(np.polyfit(le, np.log(self.departure_u), 1)[0]))
+
+    def summary(self) -> dict:
+        steps = [{"eps": float(e), "V": float(v), "V0": self.V0, "newton_iterations": int(n),
+                  "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1])}
+                 for e, v, n, s, ur in zip(self.eps, self.V, self.newton_iterations,
+                                           self.seconds, self.u_r, strict=True)]
+        return {"alpha": self.alpha, "f": self.f, "method": self.method, "steps": steps,
+                "eps_max_reached": self.eps_max_reached, "stop_reason": self.stop_reason,
+                "total_seconds": self.total_seconds}
+
+    def save(self, path: str | Path) -> list[Path]:
+        """Write ``path`` (``.npz``: the arrays), ``path.csv`` (eps, V, departures) and, when
+        the fields are at hand, ``path.vtu`` (mesh and fields of the last state, meshio)."""
+        path = Path(path).with_suffix(".npz")
+        arrays = {k: getattr(self, k) for k in ("eps", "V", "newton_iterations", "seconds",
+                                                 "theta", "u_r", "u_theta", "u0_r", "u0_theta")}
+        np.savez(path, summary=json.dumps(self.summary()), **arrays)
+        csv = path.with_suffix(".csv")
+        rows = np.column_stack([self.eps, self.V, self.departure_V, self.departure_u,
+                                self.newton_iterations, self.seconds])
+        np.savetxt(csv, rows, delimiter=",", header="eps,V,abs(V-V0),rms(u-eps*u0),"
+                   "newton_iterations,seconds", comments="")
+        out = [path, csv]
+        if self.system is not None and self.states:
+            out.append(self._write_vtu(path.with_suffix(".vtu")))
+        return out
+
+    def _write_vtu(self, path: Path) -> Path:
+        import meshio
+
+        S = self.system
+        x = S.full(self.states[-1])
+        d, v, pf, ps, _, _ = S.split(x)
+        mesh = S.tube.mesh
+        nv = mesh.nvertices
+        disp = d.reshape(-1, 2)[:nv]           # vertex dofs come first, (z, r) interleaved
+        vel = v.reshape(-1, 2)[:nv]
+        pts = np.column_stack([mesh.p[0, :nv], mesh.p[1, :nv], np.zeros(nv)])
+        meshio.write(path, meshio.Mesh(pts, [("triangle", mesh.t.T)], point_data={
+            "displacement": np.column_stack([disp, np.zeros(nv)]),
+            "velocity": np.column_stack([vel, np.zeros(nv)]),
+            "fluid_pressure": pf[:nv], "solid_pressure": ps[:nv]}))
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> AleResult:
+        with np.load(Path(path).with_suffix(".npz")) as data:
+            s = json.loads(str(data["summary"]))
+            arrays = {k: data[k] for k in data.files if k != "summary"}
+        return cls(alpha=s["alpha"], f=s["f"], V0=s["steps"][0]["V0"] if s["steps"] else np.nan,
+                   eps_max_reached=s["eps_max_reached"], stop_reason=s["stop_reason"],
+                   total_seconds=s["total_seconds"], method=s["method"], **arrays)
+
+
+def parse_eps(targets) -> np.ndarray:
+    """Validate an increasing sequence of positive, finite ``eps`` targets."""
+    t = np.atleast_1d(np.asarray(targets, dtype=float))
+    if t.size == 0:
+        raise ValueError("no eps values given")
+    for e in t:
+        check_eps(e)
+    if np.any(t <= 0) or np.any(np.diff(t) <= 0):
+        raise ValueError(f"eps targets must be positive and increasing, got {t.tolist()}")
+    return t
+
+
+def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
+        L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
+        nu: float = 0.1, step0: float | None = None, progress=None) -> AleResult:
+    """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
+    limit; returns only converged states.
+
+    Parameters
+    ----------
+    alpha, f
+        Blockage and body force.
+    eps
+        Increasing targets; the march stops early (``stop_reason``) if Newton fails with
+        the step at its floor or an element inverts.
+    method
+        ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned).
+    mesh_model, nu
+        Mesh-motion equation (``'elastic'`` with Poisson ratio ``nu``, or ``'harmonic'``).
+    """
+    t0 = time.perf_counter()
+    f = check_finite("f (body force)", f)
+    targets = parse_eps(eps)
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
+    tube = build_mesh(MeshParams(alpha, **kw))
+    rig = rigid_sphere(alpha, f=f, tube=tube)
+    lo = leading_order(alpha, rigid=rig)
+    surf0 = lo.surface(f)
+    system = ale_system(tube, mesh_model=mesh_model, nu=nu)
+    eps_start = min(1e-4, targets[0] / 10)
+    start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
+    if not start.converged:
+        raise ValueError(f"Newton failed in the stiff limit (eps = {eps_start:g}): "
+                         f"{start.reason}")
+    if method == "picard":
+        from .picard import picard_continuation
+
+        cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress)
+    else:
+        cont = continuation(system, f, targets, start.y, eps_start,
+                            step0=step0 or max(targets[0], 0.02), progress=progress)
+    solid = solid_spaces(tube)
+    surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
+                                    names=("u_r", "u_theta")) for s in cont.steps]
+    theta = surf0.theta
+    n = len(cont.steps)
+    return AleResult(
+        alpha=tube.params.alpha, f=f,
+        eps=np.array([s.eps for s in cont.steps]),
+        V=np.array([system.full(s.y)[-2] for s in cont.steps]),
+        newton_iterations=np.array([s.iterations for s in cont.steps], dtype=int),
+        seconds=np.array([s.seconds for s in cont.steps]), V0=rig.V0, theta=theta,
+        u_r=np.array([s.u_r for s in surfaces]).reshape(n, -1),
+        u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, -1),
+        u0_r=surf0.u_r, u0_theta=surf0.u_theta, eps_max_reached=cont.eps_max_reached,
+        stop_reason=cont.stop_reason, total_seconds=time.perf_counter() - t0, method=method,
+        states=[s.y for s in cont.steps], system=system)

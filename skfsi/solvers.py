@@ -1,0 +1,190 @@
+"""Nonlinear solvers for the ALE problem: Newton with failure detection, and continuation."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from skfem import Functional
+
+from .axisym import deformation, det2, radius
+from .linalg import factorize
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    """Outcome of one Newton solve.
+
+    Attributes
+    ----------
+    y
+        Last iterate (the solution when ``converged``).
+    converged
+        Whether the residual fell below the tolerance.
+    iterations
+        Jacobian solves performed.
+    residuals
+        Residual norm before each step.
+    reason
+        ``'converged'``, ``'diverged'``, ``'not finite'``, ``'inverted element'`` or
+        ``'max iterations'``.
+    min_J
+        Smallest ``J_a = det F2 F_tt`` over the mesh at the last iterate.
+    """
+
+    y: np.ndarray
+    converged: bool
+    iterations: int
+    residuals: list
+    reason: str
+    min_J: float
+    seconds: float
+
+
+def min_jacobian(system, y) -> float:
+    """Smallest ``J_a = det(F2) (1 + d_r / R)`` at the quadrature points of all elements."""
+    d = system.split(system.full(y))[0]
+    df = system.bd.interpolate(d)
+    F2, Ftt = deformation(df, system.bd.global_coordinates()[1])
+    return float((det2(F2) * Ftt).min())
+
+
+def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
+           max_iter: int = 15, divergence: float = 1e4) -> NewtonResult:
+    """Newton's method on the reduced ALE system with the exact Jacobian.
+
+    Stops on ``||R|| <= tol`` (converged), a residual ``divergence`` times the first one,
+    a non-finite residual, an iterate that inverts an element (``J_a <= 0``), or
+    ``max_iter`` steps. Never raises for a failed solve: the caller reads ``reason``.
+    """
+    t0 = time.perf_counter()
+    y = y0.copy()
+    residuals = []
+    reason = "max iterations"
+    it = 0
+    for it in range(max_iter + 1):
+        R = system.reduced_residual(y, eps, f)
+        norm = float(np.linalg.norm(R))
+        residuals.append(norm)
+        if not np.isfinite(norm):
+            reason = "not finite"
+            break
+        if norm <= tol:
+            reason = "converged"
+            break
+        if norm > divergence * residuals[0]:
+            reason = "diverged"
+            break
+        if it == max_iter:
+            break
+        try:
+            step = factorize(system.reduced_jacobian(y, eps))(R)
+        except ValueError:
+            reason = "singular Jacobian"
+            break
+        y = y - step
+        if min_jacobian(system, y) <= 0:
+            reason = "inverted element"
+            break
+    return NewtonResult(y, reason == "converged", it, residuals, reason,
+                        min_jacobian(system, y), time.perf_counter() - t0)
+
+
+@dataclass
+class ContinuationStep:
+    """One converged state of a continuation."""
+
+    eps: float
+    y: np.ndarray
+    iterations: int
+    seconds: float
+
+
+@dataclass
+class ContinuationResult:
+    """Converged states in increasing ``eps`` and why the march ended."""
+
+    steps: list = field(default_factory=list)
+    eps_max_reached: float = 0.0
+    stop_reason: str = ""
+    failures: list = field(default_factory=list)
+
+
+def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
+                 step0: float = 0.05, step_min: float = 1e-3, step_max: float = 0.1,
+                 grow: float = 1.5, easy: int = 3, progress=None, newton_kw=None,
+                 ) -> ContinuationResult:
+    """March in ``eps`` through ``targets`` (increasing) from a converged state.
+
+    Secant predictor from the last two converged states (the first from the stiff state
+    ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``).
+    The step grows by ``grow`` when Newton needs at most ``easy`` iterations, halves on a
+    failure, and the march stops when it would fall below ``step_min``. Only converged
+    states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
+    """
+    newton_kw = newton_kw or {}
+    targets = sorted(float(t) for t in targets)
+    out = ContinuationResult()
+    prev = (eps_start, y_start)
+    older = None
+    step = step0
+    k = 0
+    while k < len(targets):
+        target = targets[k]
+        eps = min(prev[0] + step, target)
+        if older is not None:
+            s = (eps - prev[0]) / (prev[0] - older[0])
+            guess = prev[1] + s * (prev[1] - older[1])
+        else:
+            guess = _scaled_displacement(system, prev[1], eps / prev[0])
+        res = newton(system, guess, eps, f, **newton_kw)
+        if progress is not None:
+            progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
+                     f"({res.seconds:.2f} s, min J_a = {res.min_J:.3f})")
+        if res.converged:
+            older, prev = prev, (eps, res.y)
+            if np.isclose(eps, target, rtol=0, atol=1e-12):
+                out.steps.append(ContinuationStep(eps, res.y, res.iterations, res.seconds))
+                k += 1
+            if res.iterations <= easy:
+                step = min(step * grow, step_max)
+            out.eps_max_reached = eps
+        else:
+            out.failures.append((eps, res.reason))
+            step /= 2
+            if step < step_min:
+                out.stop_reason = (f"step below {step_min:g} after Newton failure "
+                                   f"({res.reason}) at eps = {eps:.5g}")
+                break
+    else:
+        out.stop_reason = "reached the last target"
+    return out
+
+
+def _scaled_displacement(system, y, factor):
+    """``y`` with its displacement block multiplied by ``factor`` (the others unchanged)."""
+    x = system.full(y)
+    n2 = system.n2
+    x[:n2] *= factor
+    return _reduce(system, x)
+
+
+def _reduce(system, x):
+    """Reduced vector of a full state (the inverse of ``T y + g`` on its range)."""
+    T = system.T.tocsc()
+    # every column of T has a unit entry in a row of its own: pick those rows
+    rows = T.indices[T.indptr[:-1]]
+    return (x - system.g)[rows]
+
+
+def volume_check(system, y) -> float:
+    """Deformed solid volume ``2 pi int det F2 F_tt R dX`` (incompressibility check)."""
+    d = system.split(system.full(y))[0]
+
+    @Functional
+    def vol(w):
+        F2, Ftt = deformation(w["d"], radius(w))
+        return 2 * np.pi * det2(F2) * Ftt * radius(w)
+
+    return float(vol.assemble(system.bdS, d=system.bdS.interpolate(d)))
