@@ -152,7 +152,8 @@ def parse_eps(targets) -> np.ndarray:
 
 def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
         L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
-        nu: float = 0.1, step0: float | None = None, progress=None) -> AleResult:
+        nu: float = 0.1, poiseuille: float = 1.0, step0: float | None = None,
+        progress=None) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
 
@@ -167,6 +168,9 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned).
     mesh_model, nu
         Mesh-motion equation (``'elastic'`` with Poisson ratio ``nu``, or ``'harmonic'``).
+    poiseuille
+        Scale of the Poiseuille drive: 1 (default), or 0 for the body force alone in fluid
+        at rest.
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -175,10 +179,14 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
     tube = build_mesh(MeshParams(alpha, **kw))
+    poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     rig = rigid_sphere(alpha, f=f, tube=tube)
     lo = leading_order(alpha, rigid=rig)
-    surf0 = lo.surface(f)
-    system = ale_system(tube, mesh_model=mesh_model, nu=nu)
+    sP, s1 = lo.surface(0.0), lo.surface(1.0)
+    u0_r = poiseuille * sP.u_r + f * (s1.u_r - sP.u_r)
+    u0_t = poiseuille * sP.u_theta + f * (s1.u_theta - sP.u_theta)
+    V0 = poiseuille * rig.V_hat + rig.V_tilde
+    system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille)
     eps_start = min(1e-4, targets[0] / 10)
     start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
     if not start.converged:
@@ -194,16 +202,16 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
-    theta = surf0.theta
+    theta = sP.theta
     n = len(cont.steps)
     return AleResult(
         alpha=tube.params.alpha, f=f,
         eps=np.array([s.eps for s in cont.steps]),
         V=np.array([system.full(s.y)[-2] for s in cont.steps]),
         newton_iterations=np.array([s.iterations for s in cont.steps], dtype=int),
-        seconds=np.array([s.seconds for s in cont.steps]), V0=rig.V0, theta=theta,
+        seconds=np.array([s.seconds for s in cont.steps]), V0=V0, theta=theta,
         u_r=np.array([s.u_r for s in surfaces]).reshape(n, -1),
         u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, -1),
-        u0_r=surf0.u_r, u0_theta=surf0.u_theta, eps_max_reached=cont.eps_max_reached,
+        u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         stop_reason=cont.stop_reason, total_seconds=time.perf_counter() - t0, method=method,
         states=[s.y for s in cont.steps], system=system)

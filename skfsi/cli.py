@@ -96,7 +96,87 @@ def _parser() -> argparse.ArgumentParser:
     phase.add_argument("--plot", metavar="FILE.png", help="draw the phase diagram")
     phase.add_argument("--save", metavar="FILE.json", help="save the diagram for reloading")
     phase.set_defaults(run=_phase)
+
+    alep = sub.add_parser("ale", help="nonlinear ALE FSI: continuation in eps")
+    alep.add_argument("--alpha", type=float, default=0.6,
+                      help="particle radius / tube radius (default %(default)s)")
+    alep.add_argument("--f", type=float, default=0.0, help="axial body force (default 0)")
+    alep.add_argument("--eps", type=_eps_range, default="0.05:0.3:6",
+                      help="START:STOP[:NUM] (linspace, default NUM 8) or a,b,c "
+                           "(default %(default)s)")
+    alep.add_argument("--method", choices=("newton", "picard"), default="newton")
+    alep.add_argument("--h", type=float, default=ALE_H,
+                      help="element size in the near region (default %(default)s)")
+    alep.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
+    alep.add_argument("--mesh-model", choices=("elastic", "harmonic"), default="elastic",
+                      dest="mesh_model")
+    alep.add_argument("--nu", type=float, default=0.1,
+                      help="Poisson ratio of the elastic mesh motion (default %(default)s)")
+    alep.add_argument("--json", action="store_true", help="print one JSON object")
+    alep.add_argument("--plot", metavar="FILE.png", help="shapes and the departure plot")
+    alep.add_argument("--save", metavar="FILE", help="write FILE.npz, FILE.csv, FILE.vtu")
+    alep.add_argument("--quiet", action="store_true", help="no progress lines")
+    alep.set_defaults(run=_ale)
     return parser
+
+
+#: Default mesh of the ALE level: V within 2e-6 of its converged value at alpha = 0.6
+#: (rigid-level benchmark), about 1 s per continuation step.
+ALE_H = 0.08
+
+
+def _eps_range(text: str):
+    import numpy as np
+
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) not in (2, 3):
+                raise ValueError
+            num = int(parts[2]) if len(parts) == 3 else 8
+            values = np.linspace(float(parts[0]), float(parts[1]), num)
+        else:
+            values = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"malformed eps range {text!r}: use START:STOP[:NUM] or a,b,c") from None
+    if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values <= 0) \
+            or np.any(np.diff(values) <= 0):
+        raise argparse.ArgumentTypeError(f"eps values must be positive and increasing: {text!r}")
+    return values
+
+
+def _ale(args) -> None:
+    from .ale import ale
+
+    def progress(line):
+        if not args.quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
+              mesh_model=args.mesh_model, nu=args.nu, progress=progress)
+    if args.json:
+        print(json.dumps(res.summary()))
+    else:
+        print(f"alpha = {res.alpha:g}   f = {res.f:g}   rigid V0 = {res.V0:.8f}   "
+              f"({res.method})")
+        print(f"{'eps':>8} {'V':>12} {'V - V0':>11} {'u_r front':>10} {'u_r rear':>10} "
+              f"{'Newton':>6} {'s':>6}")
+        for e, v, n, t, ur in zip(res.eps, res.V, res.newton_iterations, res.seconds, res.u_r,
+                                  strict=True):
+            print(f"{e:8.4f} {v:12.8f} {v - res.V0:11.2e} {ur[0]:10.5f} {ur[-1]:10.5f} "
+                  f"{n:6d} {t:6.2f}")
+        if len(res.eps) >= 2:
+            sV, su = res.slopes()
+            print(f"log-log slopes of the departures: V {sV:.2f}, surface {su:.2f}")
+        print(f"largest eps reached: {res.eps_max_reached:.5g} ({res.stop_reason}); "
+              f"total {res.total_seconds:.1f} s")
+    if args.plot:
+        from .plotting import plot_ale, save_figure
+
+        save_figure(plot_ale(res)[0], args.plot)
+    if args.save:
+        res.save(args.save)
 
 
 def _alpha_range(text: str):

@@ -177,15 +177,25 @@ def _axial_unit(w, wf):
 
 
 def _mesh_form(model: str, nu: float):
-    """Planar mesh-motion operator: linear elasticity (Poisson ratio ``nu``) or Laplacian."""
+    """Planar mesh-motion operator, weighted by the element stiffness ``wf['k']``: linear
+    elasticity (Poisson ratio ``nu``) or the vector Laplacian."""
     if model == "harmonic":
-        return BilinearForm(lambda u, w, wf: ddot(u.grad, w.grad))
+        return BilinearForm(lambda u, w, wf: wf["k"] * ddot(u.grad, w.grad))
     lam = 2 * nu / (1 - 2 * nu)   # with 2 mu = 2 (mu = 1)
 
     def elastic(u, w, wf):
-        return 2 * ddot(sym_grad(u), sym_grad(w)) + lam * tr(u.grad) * tr(w.grad)
+        return wf["k"] * (2 * ddot(sym_grad(u), sym_grad(w)) + lam * tr(u.grad) * tr(w.grad))
 
     return BilinearForm(elastic)
+
+
+def mesh_stiffness(basis, exponent: float) -> np.ndarray:
+    """Element stiffness ``(A_min / A_e)^exponent`` at the quadrature points: small elements
+    (near the particle) are stiff and move almost rigidly, the large ones absorb the strain
+    (Jacobian-based stiffening)."""
+    area = basis.dx.sum(axis=1)
+    k = (area.min() / area) ** exponent
+    return np.repeat(k[:, None], basis.dx.shape[1], axis=1)
 
 
 # ------------------------------------------------------------------------- the system
@@ -330,12 +340,19 @@ def _vec_dofs(basis, tube, names, component=None):
     return dofs.all() if component is None else dofs.all(COMPONENTS[component])
 
 
-def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1) -> AleSystem:
-    """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks."""
+def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
+               stiffening: float = 0.0, poiseuille: float = 1.0) -> AleSystem:
+    """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
+
+    ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
+    inflow (0: fluid at rest far away, the body force alone drives the particle).
+    """
     if mesh_model not in MESH_MODELS:
         raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
     if not (np.isfinite(nu) and -1 < nu < 0.5):
         raise ValueError(f"mesh Poisson ratio nu must lie in (-1, 0.5), got {nu!r}")
+    if not np.isfinite(stiffening):
+        raise ValueError(f"mesh stiffening exponent must be finite, got {stiffening!r}")
     mesh = tube.mesh
     fl, so = tube.elements(FLUID), tube.elements(SOLID)
     bd = Basis(mesh, vector_p2(), intorder=INTORDER)
@@ -401,9 +418,9 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1) -> 
     g = np.zeros(size)
     for name in (INLET, OUTLET):
         dz = _vec_dofs(bd, tube, (name,), "z")
-        g[off["v"] + dz] = 1.0 - bd.doflocs[1, dz] ** 2
+        g[off["v"] + dz] = poiseuille * (1.0 - bd.doflocs[1, dz] ** 2)
     g[off["v"] + v_ir] = 0.0
-    mesh_matrix = asm(_mesh_form(mesh_model, nu), bdF).tocsr()
+    mesh_matrix = asm(_mesh_form(mesh_model, nu), bdF, k=mesh_stiffness(bdF, stiffening)).tocsr()
     body = asm(_axial_unit, bdS)
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
                  pf_free=pf_free, ps=ps_all, offsets=off)

@@ -220,3 +220,36 @@ def plot_flows(lo, f: float, axes=None):
         ax.set(xlim=(-1.5, 1.5), ylim=(-1, 1), aspect="equal", xlabel="z", ylabel="r",
                title=f"alpha = {lo.alpha:g}, f = {f:g}: {title}")
     return axes
+
+
+def plot_ale(result, axes=None):
+    """Deformed shapes against the leading-order shapes (left) and the departures from the
+    leading-order solution against ``eps`` on log-log axes with fitted slopes (right)."""
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")
+    ax, bx = axes
+    a, th = result.alpha, result.theta
+    ax.plot(a * np.cos(th), a * np.sin(th), color="0.5", lw=1, label="undeformed")
+    c, s = np.cos(th), np.sin(th)
+    for k, e in enumerate(result.eps):
+        ur, ut = result.u_r[k], result.u_theta[k]
+        line, = ax.plot(a * c + ur * c - ut * s, a * s + ur * s + ut * c, label=f"eps = {e:g}")
+        ur0, ut0 = e * result.u0_r, e * result.u0_theta
+        ax.plot(a * c + ur0 * c - ut0 * s, a * s + ur0 * s + ut0 * c, ls="--",
+                color=line.get_color(), lw=0.8)
+    ax.set(aspect="equal", xlabel="z", ylabel="r",
+           title=f"alpha = {a:g}, f = {result.f:g}: ALE (solid), leading order (dashed)")
+    ax.legend(fontsize=7)
+    if len(result.eps) >= 2:
+        sV, su = result.slopes()
+        bx.loglog(result.eps, result.departure_V, "o-", label=f"|V - V0| (slope {sV:.2f})")
+        bx.loglog(result.eps, result.departure_u, "s-",
+                  label=f"rms(u - eps u0) on the surface (slope {su:.2f})")
+        ref = result.departure_u[0] * (result.eps / result.eps[0]) ** 2
+        bx.loglog(result.eps, ref, "k:", lw=0.8, label="slope 2")
+        bx.legend(fontsize=8)
+    bx.set(xlabel="eps", ylabel="departure from the leading order",
+           title=f"largest eps reached: {result.eps_max_reached:.4g}")
+    return axes

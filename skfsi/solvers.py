@@ -51,22 +51,23 @@ def min_jacobian(system, y) -> float:
 
 
 def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
-           max_iter: int = 15, divergence: float = 1e4) -> NewtonResult:
-    """Newton's method on the reduced ALE system with the exact Jacobian.
+           max_iter: int = 15, divergence: float = 1e4, max_halvings: int = 6) -> NewtonResult:
+    """Damped Newton on the reduced ALE system with the exact Jacobian.
 
-    Stops on ``||R|| <= tol`` (converged), a residual ``divergence`` times the first one,
-    a non-finite residual, an iterate that inverts an element (``J_a <= 0``), or
-    ``max_iter`` steps. Never raises for a failed solve: the caller reads ``reason``.
+    Each full step is halved (up to ``max_halvings`` times) until it keeps every element
+    valid (``J_a > 0``) and does not increase the residual. Stops on ``||R|| <= tol``
+    (converged), a residual ``divergence`` times the first one, a non-finite residual, no
+    acceptable step (``'inverted element'`` or ``'no descent'``), or ``max_iter`` steps.
+    Never raises for a failed solve: the caller reads ``reason``.
     """
     t0 = time.perf_counter()
     y = y0.copy()
-    residuals = []
+    R = system.reduced_residual(y, eps, f)
+    residuals = [float(np.linalg.norm(R))]
     reason = "max iterations"
     it = 0
-    for it in range(max_iter + 1):
-        R = system.reduced_residual(y, eps, f)
-        norm = float(np.linalg.norm(R))
-        residuals.append(norm)
+    while True:
+        norm = residuals[-1]
         if not np.isfinite(norm):
             reason = "not finite"
             break
@@ -83,10 +84,24 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
         except ValueError:
             reason = "singular Jacobian"
             break
-        y = y - step
-        if min_jacobian(system, y) <= 0:
-            reason = "inverted element"
+        it += 1
+        t = 1.0
+        for _ in range(max_halvings + 1):
+            trial = y - t * step
+            if min_jacobian(system, trial) > 0:
+                R_trial = system.reduced_residual(trial, eps, f)
+                n_trial = float(np.linalg.norm(R_trial))
+                if np.isfinite(n_trial) and n_trial < norm:
+                    break
+                reason = "no descent"
+            else:
+                reason = "inverted element"
+            t /= 2
+        else:
             break
+        y, R = trial, R_trial
+        residuals.append(n_trial)
+        reason = "max iterations"
     return NewtonResult(y, reason == "converged", it, residuals, reason,
                         min_jacobian(system, y), time.perf_counter() - t0)
 
@@ -118,7 +133,8 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     """March in ``eps`` through ``targets`` (increasing) from a converged state.
 
     Secant predictor from the last two converged states (the first from the stiff state
-    ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``).
+    ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``);
+    if Newton fails from it, once more from the last converged state.
     The step grows by ``grow`` when Newton needs at most ``easy`` iterations, halves on a
     failure, and the march stops when it would fall below ``step_min``. Only converged
     states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
@@ -139,9 +155,13 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         else:
             guess = _scaled_displacement(system, prev[1], eps / prev[0])
         res = newton(system, guess, eps, f, **newton_kw)
+        if not res.converged and older is not None:
+            # the secant can overshoot where the branch bends: retry from the last state
+            res = newton(system, prev[1], eps, f, **newton_kw)
         if progress is not None:
             progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
-                     f"({res.seconds:.2f} s, min J_a = {res.min_J:.3f})")
+                     f"(|R| {res.residuals[0]:.1e} -> {res.residuals[-1]:.1e}, "
+                     f"{res.seconds:.2f} s, min J_a = {res.min_J:.3f})")
         if res.converged:
             older, prev = prev, (eps, res.y)
             if np.isclose(eps, target, rtol=0, atol=1e-12):

@@ -1,0 +1,84 @@
+"""Full nonlinear FSI: departures from the leading order, continuation, outputs."""
+
+import json
+
+import numpy as np
+import pytest
+
+from skfsi.ale import AleResult, ale, parse_eps
+from skfsi.cli import main
+
+EPS = [0.01, 0.02, 0.04, 0.08]
+
+
+@pytest.fixture(scope="module")
+def poiseuille():
+    return ale(0.6, eps=EPS, h=0.12)
+
+
+def test_departures_are_second_order_with_poiseuille_flow(poiseuille):
+    sV, su = poiseuille.slopes()
+    assert 1.8 < sV < 2.3 and 1.8 < su < 2.3, (sV, su)
+    # the nonlinear velocity falls below the leading-order one (paper, alpha = 0.6)
+    assert np.all(poiseuille.V < poiseuille.V0) and np.all(np.diff(poiseuille.V) < 0)
+    # and the particle is a bullet pointing downstream: the front moves out
+    assert np.all(poiseuille.u_r[:, 0] > 0) and np.all(poiseuille.u_r[:, -1] < 0)
+
+
+def test_departures_are_second_order_with_body_force_alone():
+    r = ale(0.6, f=20.0, poiseuille=0.0, eps=EPS, h=0.12)
+    sV, su = r.slopes()
+    assert 1.8 < sV < 2.3 and 1.8 < su < 2.3, (sV, su)
+    # fluid at rest far away: the rigid velocity is the sedimentation one
+    assert r.V0 == pytest.approx(2 * 0.36 * 20.0 / (9 * 11.09), rel=2e-3)
+
+
+def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille):
+    assert list(poiseuille.eps) == EPS
+    assert poiseuille.stop_reason == "reached the last target"
+    assert poiseuille.eps_max_reached == pytest.approx(0.08)
+    assert np.all(poiseuille.newton_iterations <= 4)
+
+
+def test_save_and_load(poiseuille, tmp_path):
+    import meshio
+
+    paths = poiseuille.save(tmp_path / "run")
+    back = AleResult.load(paths[0])
+    np.testing.assert_array_equal(back.V, poiseuille.V)
+    np.testing.assert_array_equal(back.u_r, poiseuille.u_r)
+    assert back.summary()["steps"] == poiseuille.summary()["steps"]
+    rows = np.loadtxt(paths[1], delimiter=",", skiprows=1)
+    np.testing.assert_allclose(rows[:, 1], poiseuille.V)
+    vtu = meshio.read(paths[2])
+    assert {"displacement", "velocity", "fluid_pressure"} <= set(vtu.point_data)
+
+
+def test_cli_ale_json(capsys, tmp_path):
+    png = tmp_path / "ale.png"
+    assert main(["ale", "--alpha", "0.6", "--eps", "0.02,0.04", "--h", "0.12", "--json",
+                 "--quiet", "--plot", str(png)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"eps_max_reached", "stop_reason", "steps"} <= set(out)
+    assert {"eps", "V", "V0", "newton_iterations", "seconds"} <= set(out["steps"][0])
+    assert out["steps"][1]["V"] < out["steps"][0]["V"] < out["steps"][0]["V0"]
+    assert png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("eps", [[], [0.1, 0.05], [-0.1], [float("nan")], [0.0, 0.1]])
+def test_bad_eps(eps):
+    with pytest.raises(ValueError):
+        parse_eps(eps)
+
+
+@pytest.mark.parametrize("args", [["--eps", "0.3:0.1"], ["--eps", "x"], ["--eps", "0:0.1:3"]])
+def test_cli_bad_eps(args):
+    with pytest.raises(SystemExit) as exc:
+        main(["ale", *args])
+    assert exc.value.code == 2
+
+
+def test_cli_bad_parameters(capsys):
+    assert main(["ale", "--alpha", "1.1", "--quiet"]) == 2
+    assert main(["ale", "--nu", "0.7", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
+    assert capsys.readouterr().err.count("skfsi: error:") == 2
