@@ -129,17 +129,19 @@ class ContinuationResult:
 def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
                  step0: float = 0.05, step_min: float = 1e-3, step_max: float = 0.1,
                  grow: float = 1.5, easy: int = 3, progress=None, newton_kw=None,
-                 ) -> ContinuationResult:
+                 solver=None) -> ContinuationResult:
     """March in ``eps`` through ``targets`` (increasing) from a converged state.
 
     Secant predictor from the last two converged states (the first from the stiff state
     ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``);
-    if Newton fails from it, once more from the last converged state.
+    if Newton fails from it, once more from the last converged state. ``solver`` replaces
+    :func:`newton` (same signature and result), e.g. :func:`skfsi.picard.picard`.
     The step grows by ``grow`` when Newton needs at most ``easy`` iterations, halves on a
     failure, and the march stops when it would fall below ``step_min``. Only converged
     states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
     """
     newton_kw = newton_kw or {}
+    solve = newton if solver is None else solver
     targets = sorted(float(t) for t in targets)
     out = ContinuationResult()
     prev = (eps_start, y_start)
@@ -154,10 +156,10 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             guess = prev[1] + s * (prev[1] - older[1])
         else:
             guess = _scaled_displacement(system, prev[1], eps / prev[0])
-        res = newton(system, guess, eps, f, **newton_kw)
+        res = solve(system, guess, eps, f, **newton_kw)
         if not res.converged and older is not None:
             # the secant can overshoot where the branch bends: retry from the last state
-            res = newton(system, prev[1], eps, f, **newton_kw)
+            res = solve(system, prev[1], eps, f, **newton_kw)
         if progress is not None:
             progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
                      f"(|R| {res.residuals[0]:.1e} -> {res.residuals[-1]:.1e}, "

@@ -82,3 +82,10 @@ def test_cli_bad_parameters(capsys):
     assert main(["ale", "--alpha", "1.1", "--quiet"]) == 2
     assert main(["ale", "--nu", "0.7", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
     assert capsys.readouterr().err.count("skfsi: error:") == 2
+
+
+def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
+    r = ale(0.6, eps=EPS[:3], h=0.12, method="picard")
+    np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
+    np.testing.assert_allclose(r.u_r, poiseuille.u_r[:3], atol=1e-8)
+    assert np.all(r.newton_iterations > poiseuille.newton_iterations[:3])
