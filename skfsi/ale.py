@@ -215,3 +215,42 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         stop_reason=cont.stop_reason, total_seconds=time.perf_counter() - t0, method=method,
         states=[s.y for s in cont.steps], system=system)
+
+
+def inflated_particle(alpha: float, delta: float, h: float | None = None,
+                      L: float | None = None, mesh_model: str = "elastic",
+                      nu: float = 0.1) -> float:
+    """Force-free velocity of the particle inflated uniformly, ``d = delta X`` in the solid
+    (prescribed), the mesh and the Poiseuille flow solved on the ALE map.
+
+    A check of the ALE fluid (MODEL.md, "inflated rigid particle"): the answer must be the
+    rigid-sphere ``V_hat`` at radius ``alpha (1 + delta)``. The mesh and fluid equations
+    are linear once the solid displacement is fixed: two solves.
+    """
+    from .linalg import factorize
+    from .picard import blocks
+
+    delta = check_finite("delta (inflation)", delta)
+    if not -0.5 < delta < (1 - alpha) / alpha - 0.02:
+        raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
+    kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
+    S = ale_system(build_mesh(MeshParams(alpha, **kw)), mesh_model=mesh_model, nu=nu)
+    b = blocks(S)
+    y = np.zeros(S.T.shape[1])
+    d_free = S.index["d_free"]
+    solid_d = np.nonzero(np.isin(d_free, np.unique(S.bdS.element_dofs)))[0]
+    y[solid_d] = delta * S.bd.doflocs.T.ravel()[_component_positions(S)][d_free[solid_d]]
+    eps = 1.0   # the solid equations are not solved: their scale does not matter
+    for rows in (b["mesh"], b["fluid"]):
+        R = S.reduced_residual(y, eps, 0.0)
+        y[rows] -= factorize(S.reduced_jacobian(y, eps)[rows][:, rows])(R[rows])
+    return float(S.full(y)[-2])
+
+
+def _component_positions(S) -> np.ndarray:
+    """For each displacement dof, the index into ``doflocs.T.ravel()`` of its coordinate
+    (``Z`` for an axial dof, ``R`` for a radial one)."""
+    n2 = S.n2
+    comp = np.zeros(n2, dtype=int)
+    comp[S.bd.get_dofs(elements=np.arange(S.tube.mesh.t.shape[1])).all("u^2")] = 1
+    return 2 * np.arange(n2) + comp

@@ -89,3 +89,22 @@ def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
     np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
     np.testing.assert_allclose(r.u_r, poiseuille.u_r[:3], atol=1e-8)
     assert np.all(r.newton_iterations > poiseuille.newton_iterations[:3])
+
+
+@pytest.mark.parametrize("delta", [0.1, -0.1])
+def test_inflated_particle_moves_like_the_larger_rigid_sphere(delta):
+    from skfsi.ale import inflated_particle
+    from skfsi.stokes import rigid_sphere
+
+    V = inflated_particle(0.6, delta, h=0.08)
+    inflated = rigid_sphere(0.6 * (1 + delta), h=0.08).V_hat
+    original = rigid_sphere(0.6, h=0.08).V_hat
+    assert abs(V - inflated) < 1e-5 * inflated                  # the rigid level's accuracy
+    assert abs(V - inflated) < 3e-4 * abs(original - inflated)  # the change is captured
+
+
+def test_inflated_particle_bad_delta():
+    from skfsi.ale import inflated_particle
+
+    with pytest.raises(ValueError, match="delta"):
+        inflated_particle(0.9, 0.2, h=0.2)
