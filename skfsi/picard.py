@@ -90,4 +90,4 @@ def picard_continuation(system, f, targets, y_start, eps_start, progress=None, *
     """:func:`skfsi.solvers.continuation` with :func:`picard` as the inner solver (its step
     grows when Picard needs few iterations)."""
     return continuation(system, f, targets, y_start, eps_start, step0=max(targets[0], 0.02),
-                        progress=progress, solver=picard, easy=15, **kw)
+                        progress=progress, solver=picard, easy=15, newton_kw={}, **kw)

@@ -140,7 +140,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     failure, and the march stops when it would fall below ``step_min``. Only converged
     states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
     """
-    newton_kw = newton_kw or {}
+    newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
     targets = sorted(float(t) for t in targets)
     out = ContinuationResult()

@@ -1,0 +1,58 @@
+"""ALE level: time per continuation step, Newton iterations, memory and accuracy of V.
+
+For each mesh a fresh process runs the continuation at alpha = 0.6 (Poiseuille flow) over
+eps = 0.05, 0.1, ..., 1.0 until it stops, and reports the unknowns, seconds and Newton
+iterations per step, the peak resident memory, the largest eps reached and why it
+stopped. The error of V(eps = 0.2) is taken against the finest mesh of the ladder.
+
+    python benchmarks/ale_speed.py [--h 0.12 0.08 0.06]
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import resource
+
+import numpy as np
+
+
+def _run(h, queue):
+    from skfsi.ale import ale
+
+    r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), h=h)
+    queue.put(dict(h=h, unknowns=r.system.T.shape[1], eps=r.eps.tolist(), V=r.V.tolist(),
+                   iterations=r.newton_iterations.tolist(), seconds=r.seconds.tolist(),
+                   total=r.total_seconds, eps_max=r.eps_max_reached, stop=r.stop_reason,
+                   V0=r.V0, peak_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
+
+
+def run(h):
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    p = ctx.Process(target=_run, args=(h, queue))
+    p.start()
+    out = queue.get()
+    p.join()
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--h", type=float, nargs="+", default=[0.12, 0.08, 0.06])
+    args = ap.parse_args()
+    rows = [run(h) for h in args.h]
+    ref = rows[-1]
+    V_ref = dict(zip(ref["eps"], ref["V"], strict=True)).get(0.2)
+    print(f"{'h':>6} {'unknowns':>9} {'s/step':>7} {'Newton/step':>11} {'peak MB':>8} "
+          f"{'V(0.2)':>12} {'err V(0.2)':>10} {'eps max':>8} {'total s':>8}  stop")
+    for r in rows:
+        V02 = dict(zip(r["eps"], r["V"], strict=True)).get(0.2, float("nan"))
+        err = abs(V02 / V_ref - 1) if V_ref else float("nan")
+        print(f"{r['h']:>6} {r['unknowns']:>9} {np.mean(r['seconds']):7.2f} "
+              f"{np.mean(r['iterations']):11.1f} {r['peak_MB']:8.0f} {V02:12.8f} {err:10.1e} "
+              f"{r['eps_max']:8.4f} {r['total']:8.1f}  {r['stop']}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
