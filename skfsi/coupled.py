@@ -88,19 +88,26 @@ def fluid_flux_derivative(s, Gv, Gd_, dr_, Gv_, vr_, p_):
     return dA, datt, dm
 
 
-def solid_state(Gd, dr, p, R, eps):
+def solid_state(Gd, dr, p, R, eps, bulk=None):
+    """Pointwise solid quantities; ``bulk`` (``kappa``) selects the compressible variant."""
     F2 = identity_like(Gd) + Gd
     Ftt = 1.0 + dr / R
-    return dict(F2=F2, Ftt=Ftt, FiT=transpose(inv2(F2)), det=det2(F2), p=p, R=R, eps=eps)
+    Fi = inv2(F2)
+    return dict(F2=F2, Ftt=Ftt, Fi=Fi, FiT=transpose(Fi), det=det2(F2), p=p, R=R, eps=eps,
+                bulk=bulk)
 
 
 def solid_flux(s):
-    """``(P2 R, P_tt, c R)``: momentum ``P2 : Grad w R + P_tt w_r`` (``w_r / R`` times ``R``),
-    incompressibility ``(det F2 F_tt - 1) R``."""
+    """``(P2 R, P_tt, c R)``: momentum ``P2 : Grad w R + P_tt w_r`` (``w_r / R`` times ``R``)
+    and the pressure equation ``c``: ``det F2 F_tt - 1`` (incompressible) or, with a bulk
+    parameter ``kappa``, ``ln J + eps p / kappa`` — the compressible neo-Hookean solid
+    ``P = (F - F^-T) / eps + (kappa / eps) ln J F^-T`` in mixed form."""
     R, e = s["R"], s["eps"]
     P2 = (s["F2"] - s["FiT"]) / e - s["p"] * s["FiT"]
     Ptt = (s["Ftt"] - 1 / s["Ftt"]) / e - s["p"] / s["Ftt"]
-    return P2 * R, Ptt, (s["det"] * s["Ftt"] - 1) * R
+    J = s["det"] * s["Ftt"]
+    c = J - 1 if s["bulk"] is None else np.log(J) + e * s["p"] / s["bulk"]
+    return P2 * R, Ptt, c * R
 
 
 def solid_flux_derivative(s, Gd_, dr_, p_):
@@ -109,7 +116,11 @@ def solid_flux_derivative(s, Gd_, dr_, p_):
     dFiT = -mat(mat(FiT, transpose(Gd_)), FiT)
     dP2 = (Gd_ - dFiT) / e - p_ * FiT - s["p"] * dFiT
     dPtt = (1 + 1 / Ftt**2) * dFtt / e - p_ / Ftt + s["p"] * dFtt / Ftt**2
-    dc = s["det"] * tr(mat(transpose(FiT), Gd_)) * Ftt + s["det"] * dFtt
+    dlogJ = tr(mat(s["Fi"], Gd_)) + dFtt / Ftt
+    if s["bulk"] is None:
+        dc = s["det"] * Ftt * dlogJ
+    else:
+        dc = dlogJ + e * p_ / s["bulk"]
     return dP2 * R, dPtt, dc * R
 
 
@@ -425,3 +436,52 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
                  pf_free=pf_free, ps=ps_all, offsets=off)
     return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index)
+
+
+def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,
+                tol: float = 1e-10, max_iter: int = 20):
+    """Newton for the solid alone under a fixed load vector (``int B . w R + int T . w R``
+    on the solid's P2 dofs), translation pinned by zero mean axial displacement.
+
+    The finite-strain counterpart of :func:`skfsi.elasticity.solid_operator` (used by the
+    manufactured-solution test of the compressible option). Returns ``(d, p_s, lam,
+    iterations)``.
+    """
+    from .linalg import factorize
+
+    so = tube.elements(SOLID)
+    bdS = Basis(tube.mesh, vector_p2(), elements=so, intorder=INTORDER)
+    bpS = bdS.with_element(ElementTriP1())
+    body = asm(_axial_unit, bdS)
+    fixed = _vec_dofs(bdS, tube, (AXIS_SOLID,), "r")
+    d_free = np.setdiff1d(np.unique(bdS.element_dofs), fixed)
+    p_all = np.unique(bpS.element_dofs)
+    n2 = bdS.N
+    d, p, lam = np.zeros(n2), np.zeros(bpS.N), 0.0
+    RS = np.asarray(bdS.global_coordinates()[1])
+    for it in range(max_iter + 1):
+        dS = bdS.interpolate(d)
+        st = solid_state(np.asarray(dS.grad), np.asarray(dS[1]), np.asarray(bpS.interpolate(p)),
+                         RS, eps, bulk)
+        fl = solid_flux(st)
+        Rd = asm(_linear(fl, "vector"), bdS) + lam * body - load
+        Rp = asm(_linear(fl, "scalar"), bpS)
+        R = np.concatenate([Rd[d_free], Rp[p_all], [body @ d]])
+        if np.linalg.norm(R) <= tol:
+            return d, p, lam, it
+        if it == max_iter:
+            break
+        z2, z = np.zeros_like(st["F2"]), np.zeros_like(st["Ftt"])
+        s_d = _tangent(lambda g, v, st=st, z=z: solid_flux_derivative(st, g, v, z), z2, z)
+        s_p = solid_flux_derivative(st, z2, z, np.ones_like(z))
+        Jdd = asm(_bilinear(s_d, "vector", "vector"), bdS, bdS)[d_free][:, d_free]
+        Jdp = asm(_bilinear(s_p, "scalar", "vector"), bpS, bdS)[d_free][:, p_all]
+        Jpd = asm(_bilinear(s_d, "vector", "scalar"), bdS, bpS)[p_all][:, d_free]
+        Jpp = asm(_bilinear(s_p, "scalar", "scalar"), bpS, bpS)[p_all][:, p_all]
+        b = sp.csr_matrix(body[d_free][:, None])
+        A = sp.bmat([[Jdd, Jdp, b], [Jpd, Jpp, None], [b.T, None, None]], format="csc")
+        step = factorize(A)(R)
+        d[d_free] -= step[: len(d_free)]
+        p[p_all] -= step[len(d_free): len(d_free) + len(p_all)]
+        lam -= step[-1]
+    raise ValueError(f"solid Newton did not converge in {max_iter} iterations")
