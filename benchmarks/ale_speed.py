@@ -11,36 +11,41 @@ stopped. The error of V(eps = 0.2) is taken against the finest mesh of the ladde
 from __future__ import annotations
 
 import argparse
-import multiprocessing as mp
+import json
 import resource
+import subprocess
+import sys
 
 import numpy as np
 
 
-def _run(h, queue):
+def one(h):
+    """One mesh, in this process: print a JSON line."""
     from skfsi.ale import ale
 
     r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), h=h)
-    queue.put(dict(h=h, unknowns=r.system.T.shape[1], eps=r.eps.tolist(), V=r.V.tolist(),
-                   iterations=r.newton_iterations.tolist(), seconds=r.seconds.tolist(),
-                   total=r.total_seconds, eps_max=r.eps_max_reached, stop=r.stop_reason,
-                   V0=r.V0, peak_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024))
+    print(json.dumps(dict(h=h, unknowns=r.system.T.shape[1], eps=r.eps.tolist(),
+                          V=r.V.tolist(), iterations=r.newton_iterations.tolist(),
+                          seconds=r.seconds.tolist(), total=r.total_seconds,
+                          eps_max=r.eps_max_reached, stop=r.stop_reason, V0=r.V0,
+                          peak_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)))
 
 
 def run(h):
-    ctx = mp.get_context("fork")
-    queue = ctx.Queue()
-    p = ctx.Process(target=_run, args=(h, queue))
-    p.start()
-    out = queue.get()
-    p.join()
-    return out
+    """One mesh in a fresh process, so that the peak memory is its own."""
+    out = subprocess.run([sys.executable, __file__, "--one", str(h)], check=True,
+                         capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h", type=float, nargs="+", default=[0.12, 0.08, 0.06])
+    ap.add_argument("--one", type=float, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.one is not None:
+        one(args.one)
+        return
     rows = [run(h) for h in args.h]
     ref = rows[-1]
     V_ref = dict(zip(ref["eps"], ref["V"], strict=True)).get(0.2)
