@@ -367,6 +367,32 @@ class PhaseDiagram:
         return cls(**d)
 
 
+_PHASE_COLUMNS = ("f_critical", "V0_critical", "K", "V_hat", "theta", "u_r_P", "u_theta_P",
+                  "u_r_B", "u_theta_B")
+
+
+def _phase(alphas, row, progress) -> PhaseDiagram:
+    """Tabulate ``row(alpha)`` (a dict of :data:`_PHASE_COLUMNS` and a ``note``)."""
+    import time
+
+    t0 = time.perf_counter()
+    alphas = np.atleast_1d(np.asarray(alphas, dtype=float))
+    if alphas.size == 0:
+        raise ValueError("no alpha values given")
+    cols = {k: [] for k in _PHASE_COLUMNS}
+    for a in alphas:
+        values = row(a)
+        for k in _PHASE_COLUMNS:
+            cols[k].append(values[k])
+        if progress is not None:
+            progress(f"alpha = {a:.4g}: f* = {values['f_critical']:.4f}, V0(f*) = "
+                     f"{values['V0_critical']:.5f} ({time.perf_counter() - t0:.2f} s"
+                     f"{values['note']})")
+    arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
+    lists = {k: cols[k] for k in _PHASE_COLUMNS[4:]}
+    return PhaseDiagram(alpha=alphas, **arrays, **lists, seconds=time.perf_counter() - t0)
+
+
 def phase_diagram(alphas, h: float | None = None, solver: str = "superlu",
                   progress=None) -> PhaseDiagram:
     """Critical body force and both drives' surface displacement for each ``alpha``.
@@ -374,30 +400,15 @@ def phase_diagram(alphas, h: float | None = None, solver: str = "superlu",
     Costs two fluid and two solid solves per ``alpha``; ``progress`` (e.g. ``print``) is
     called with a line per ``alpha``.
     """
-    import time
-
-    t0 = time.perf_counter()
-    alphas = np.atleast_1d(np.asarray(alphas, dtype=float))
-    if alphas.size == 0:
-        raise ValueError("no alpha values given")
-    cols = {k: [] for k in ("f_critical", "V0_critical", "K", "V_hat", "theta", "u_r_P",
-                            "u_theta_P", "u_r_B", "u_theta_B")}
-    for a in alphas:
+    def row(a):
         lo = leading_order(a, h=h, solver=solver)
-        sP, sB1 = lo._surfaces()
+        sP, sB = lo._surfaces()
         fc = lo.f_critical
-        for k, v in (("f_critical", fc), ("V0_critical", lo.V0(fc)), ("K", lo.rigid.K),
-                     ("V_hat", lo.rigid.V_hat), ("theta", sP.theta), ("u_r_P", sP.u_r),
-                     ("u_theta_P", sP.u_theta), ("u_r_B", sB1.u_r),
-                     ("u_theta_B", sB1.u_theta)):
-            cols[k].append(v)
-        if progress is not None:
-            progress(f"alpha = {a:.4g}: f* = {fc:.4f}, V0(f*) = {lo.V0(fc):.5f} "
-                     f"({time.perf_counter() - t0:.1f} s)")
-    arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
-    return PhaseDiagram(alpha=alphas, **arrays, theta=cols["theta"], u_r_P=cols["u_r_P"],
-                        u_theta_P=cols["u_theta_P"], u_r_B=cols["u_r_B"],
-                        u_theta_B=cols["u_theta_B"], seconds=time.perf_counter() - t0)
+        return dict(f_critical=fc, V0_critical=lo.V0(fc), K=lo.rigid.K, V_hat=lo.rigid.V_hat,
+                    theta=sP.theta, u_r_P=sP.u_r, u_theta_P=sP.u_theta, u_r_B=sB.u_r,
+                    u_theta_B=sB.u_theta, note="")
+
+    return _phase(alphas, row, progress)
 
 
 #: Polar angles at which the series results are tabulated.
@@ -453,31 +464,17 @@ def one_way_series(alpha: float, f: float = 0.0, eps: float = 0.1, N: int | None
 
 def phase_diagram_series(alphas, tol: float = 1e-10, progress=None) -> PhaseDiagram:
     """The phase diagram from the series: one direct solve and one modal solid per ``alpha``."""
-    import time
-
     from .reflections import direct, series_solid
 
-    t0 = time.perf_counter()
-    alphas = np.atleast_1d(np.asarray(alphas, dtype=float))
-    if alphas.size == 0:
-        raise ValueError("no alpha values given")
-    cols = {k: [] for k in ("f_critical", "V0_critical", "K", "V_hat", "theta", "u_r_P",
-                            "u_theta_P", "u_r_B", "u_theta_B")}
-    for a in alphas:
+    def row(a):
         fluid = direct(a, tol=tol)
         solid = series_solid(fluid)
         urP, utP = solid.surface(0.0, SERIES_THETA)
         ur1, ut1 = solid.surface(1.0, SERIES_THETA)
         fc = solid.f_critical
-        V0c = fluid.V_hat + 2 * a**2 * fc / (9 * fluid.K)
-        for k, v in (("f_critical", fc), ("V0_critical", V0c), ("K", fluid.K),
-                     ("V_hat", fluid.V_hat), ("theta", SERIES_THETA), ("u_r_P", urP),
-                     ("u_theta_P", utP), ("u_r_B", ur1 - urP), ("u_theta_B", ut1 - utP)):
-            cols[k].append(v)
-        if progress is not None:
-            progress(f"alpha = {a:.4g}: f* = {fc:.4f}, V0(f*) = {V0c:.5f} "
-                     f"({time.perf_counter() - t0:.2f} s, series N = {fluid.N})")
-    arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
-    return PhaseDiagram(alpha=alphas, **arrays, theta=cols["theta"], u_r_P=cols["u_r_P"],
-                        u_theta_P=cols["u_theta_P"], u_r_B=cols["u_r_B"],
-                        u_theta_B=cols["u_theta_B"], seconds=time.perf_counter() - t0)
+        return dict(f_critical=fc, V0_critical=fluid.V_hat + 2 * a**2 * fc / (9 * fluid.K),
+                    K=fluid.K, V_hat=fluid.V_hat, theta=SERIES_THETA, u_r_P=urP,
+                    u_theta_P=utP, u_r_B=ur1 - urP, u_theta_B=ut1 - utP,
+                    note=f", series N = {fluid.N}")
+
+    return _phase(alphas, row, progress)
