@@ -274,6 +274,18 @@ class OneWayResult:
         return cls(**kw, **arrays)
 
 
+def _small_strain(u_r, u_theta, eps, alpha) -> bool:
+    """Whether ``eps |u0| <= SMALL_STRAIN_LIMIT alpha`` on the surface; warns if not."""
+    amplitude = eps * np.hypot(u_r, u_theta).max()
+    if amplitude <= SMALL_STRAIN_LIMIT * alpha:
+        return True
+    warnings.warn(f"surface displacement eps*|u0| = {amplitude:.3g} exceeds "
+                  f"{SMALL_STRAIN_LIMIT:g} of the radius {alpha:g} at eps = {eps:g}: "
+                  "the leading-order answer is not to be trusted", SmallStrainWarning,
+                  stacklevel=3)
+    return False
+
+
 def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = None,
             L: float | None = None, solver: str = "superlu",
             lo: LeadingOrder | None = None) -> OneWayResult:
@@ -292,13 +304,7 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
     front, rear = float(surf.u_r[0]), float(surf.u_r[-1])
     ext = lo.stress(f).extremes("sigma_rtheta")
     first = lo.first_order(f)
-    amplitude = eps * np.hypot(surf.u_r, surf.u_theta).max()
-    small = bool(amplitude <= SMALL_STRAIN_LIMIT * lo.alpha)
-    if not small:
-        warnings.warn(f"surface displacement eps*|u0| = {amplitude:.3g} exceeds "
-                      f"{SMALL_STRAIN_LIMIT:g} of the radius {lo.alpha:g} at eps = {eps:g}: "
-                      "the leading-order answer is not to be trusted", SmallStrainWarning,
-                      stacklevel=2)
+    small = _small_strain(surf.u_r, surf.u_theta, eps, lo.alpha)
     return OneWayResult(
         alpha=lo.alpha, f=f, eps=eps, V0=lo.V0(f), V1=first.V1, u_r_front=front,
         u_r_rear=rear, f_critical=lo.f_critical, sigma_rtheta_min=ext["min"],
@@ -445,13 +451,7 @@ def one_way_series(alpha: float, f: float = 0.0, eps: float = 0.1, N: int | None
     solid = series_solid(fluid)
     ur, ut = solid.surface(f, SERIES_THETA)
     ext = _series_stress_extremes(solid, f, fluid.alpha)
-    amplitude = eps * np.hypot(ur, ut).max()
-    small = bool(amplitude <= SMALL_STRAIN_LIMIT * fluid.alpha)
-    if not small:
-        warnings.warn(f"surface displacement eps*|u0| = {amplitude:.3g} exceeds "
-                      f"{SMALL_STRAIN_LIMIT:g} of the radius {fluid.alpha:g} at eps = {eps:g}: "
-                      "the leading-order answer is not to be trusted", SmallStrainWarning,
-                      stacklevel=2)
+    small = _small_strain(ur, ut, eps, fluid.alpha)
     front, rear = solid.front_rear(f)
     return OneWayResult(
         alpha=fluid.alpha, f=f, eps=eps, V0=fluid.V0, V1=0.0, u_r_front=front, u_r_rear=rear,
