@@ -25,6 +25,12 @@ def _add_mesh_options(p: argparse.ArgumentParser) -> None:
                    help="sparse direct solver (default %(default)s)")
 
 
+def _add_output_options(p: argparse.ArgumentParser, plot: str, save: str) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE.png", help=plot)
+    p.add_argument("--save", metavar=save, help="save the result for reloading")
+
+
 def _add_series_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", choices=("fem", "reflections"), default="fem",
                    help="finite elements or the semi-analytic series (default %(default)s)")
@@ -61,10 +67,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="axial body-force density on the particle (default %(default)s)")
     _add_mesh_options(rigid)
     _add_series_options(rigid)
-    rigid.add_argument("--json", action="store_true", help="print one JSON object")
-    rigid.add_argument("--plot", metavar="FILE.png",
-                       help="draw streamlines (lab frame) and pressure")
-    rigid.add_argument("--save", metavar="FILE.npz", help="save the result for reloading")
+    _add_output_options(rigid, "draw streamlines (lab frame) and pressure", "FILE.npz")
     rigid.set_defaults(run=_rigid)
 
     oneway = sub.add_parser("oneway", help="leading-order deformation, solid stress and V1")
@@ -77,10 +80,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_mesh_options(oneway)
     oneway.add_argument("--method", choices=("fem", "reflections"), default="fem",
                         help="finite elements or the semi-analytic series (default %(default)s)")
-    oneway.add_argument("--json", action="store_true", help="print one JSON object")
-    oneway.add_argument("--plot", metavar="FILE.png",
-                        help="draw the undeformed and deformed shape")
-    oneway.add_argument("--save", metavar="FILE.npz", help="save the result for reloading")
+    _add_output_options(oneway, "draw the undeformed and deformed shape", "FILE.npz")
     oneway.set_defaults(run=_oneway)
 
     phase = sub.add_parser("phase", help="shape phase diagram: critical body force f*(alpha)")
@@ -92,9 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     phase.add_argument("--solver", choices=SOLVERS, default="superlu")
     phase.add_argument("--method", choices=("fem", "reflections"), default="fem",
                        help="finite elements or the semi-analytic series (default %(default)s)")
-    phase.add_argument("--json", action="store_true", help="print one JSON object")
-    phase.add_argument("--plot", metavar="FILE.png", help="draw the phase diagram")
-    phase.add_argument("--save", metavar="FILE.json", help="save the diagram for reloading")
+    _add_output_options(phase, "draw the phase diagram", "FILE.json")
     phase.set_defaults(run=_phase)
 
     alep = sub.add_parser("ale", help="nonlinear ALE FSI: continuation in eps")
@@ -112,9 +110,8 @@ def _parser() -> argparse.ArgumentParser:
                       dest="mesh_model")
     alep.add_argument("--nu", type=float, default=0.1,
                       help="Poisson ratio of the elastic mesh motion (default %(default)s)")
-    alep.add_argument("--json", action="store_true", help="print one JSON object")
-    alep.add_argument("--plot", metavar="FILE.png", help="shapes and the departure plot")
-    alep.add_argument("--save", metavar="FILE", help="write FILE.npz, FILE.csv, FILE.vtu")
+    _add_output_options(alep, "shapes and the departure plot",
+                        "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
     alep.add_argument("--quiet", action="store_true", help="no progress lines")
     alep.set_defaults(run=_ale)
     return parser
