@@ -108,3 +108,14 @@ def test_inflated_particle_bad_delta():
 
     with pytest.raises(ValueError, match="delta"):
         inflated_particle(0.9, 0.2, h=0.2)
+
+
+@pytest.mark.slow
+def test_continuation_stops_cleanly_at_the_fold(capsys):
+    """Beyond the fold near eps = 0.31 (alpha = 0.6, h = 0.12) the march stops, says why, and
+    returns only the converged targets."""
+    assert main(["ale", "--eps", "0.1,0.2,0.3,0.4", "--h", "0.12", "--json", "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.3])
+    assert 0.3 <= out["eps_max_reached"] < 0.34
+    assert "Newton failure" in out["stop_reason"]
