@@ -61,3 +61,10 @@ def test_first_order_flow_quick():
     assert not rows[-107.7]["recirculation"]
     assert all(abs(r["V1"]) < 1e-4 for r in data["rows"])
     assert study.plot(data) is not None
+
+
+def test_ale_departure_quick():
+    study = load("ale_departure")
+    data = study.run(quick=True)
+    assert 1.8 < data["slope_V"] < 2.3 and 1.8 < data["slope_u"] < 2.3
+    assert study.plot(data) is not None
