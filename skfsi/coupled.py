@@ -390,10 +390,7 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     v_iz = _vec_dofs(bd, tube, (INTERFACE,), "z")
     v_ir = _vec_dofs(bd, tube, (INTERFACE,), "r")
     pf_all = np.unique(bpF.element_dofs)
-    wall_nodes = np.unique(mesh.facets[:, tube.facets(WALL)])
-    xw = mesh.p[:, wall_nodes]
-    pin = wall_nodes[np.argmin(np.abs(xw[0]) + np.abs(xw[1] - 1))]
-    pf_free = pf_all[pf_all != bpF.nodal_dofs[0, pin]]
+    pf_free = pf_all[pf_all != bpF.nodal_dofs[0, tube.pressure_pin_node]]
     ps_all = np.unique(bpS.element_dofs)
 
     cols = [off["d"] + d_free, off["v"] + v_free, off["pf"] + pf_free, off["ps"] + ps_all]

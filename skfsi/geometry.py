@@ -93,6 +93,13 @@ class TubeMesh:
         """Element indices of the subdomain ``name``."""
         return self.mesh.subdomains[name]
 
+    @property
+    def pressure_pin_node(self) -> int:
+        """Mesh vertex at the wall point ``(z, r) = (0, 1)``, where the fluid pressure is 0."""
+        nodes = np.unique(self.mesh.facets[:, self.facets(WALL)])
+        x = self.mesh.p[:, nodes]
+        return int(nodes[np.argmin(np.abs(x[0]) + np.abs(x[1] - 1.0))])
+
 
 def size_field(z, r, p: MeshParams):
     """Target element size at ``(z, r)``: ``h / H_REF`` times the minimum of

@@ -30,7 +30,6 @@ def plot_rigid(result, ax=None, zoom: float = 1.6, frame: str = "lab"):
     The meridian plane is mirrored about the axis; the sphere is drawn in grey.
     """
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
 
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 3.6), layout="constrained")
@@ -46,18 +45,25 @@ def plot_rigid(result, ax=None, zoom: float = 1.6, frame: str = "lab"):
     for sign in (1, -1):
         ax.tricontour(z, sign * r, tri, s, levels=levels, colors="k", linewidths=0.6,
                       linestyles="solid")
-    ax.add_patch(Circle((0, 0), result.alpha, color="0.6", zorder=3))
+    return _finish_flow(ax, pc, result.alpha, zoom, "pressure",
+                        f"rigid sphere, alpha = {result.alpha:g}, f = {result.f:g}, "
+                        f"V0 = {result.V0:.5f} ({frame} frame)")
+
+
+def _finish_flow(ax, pc, alpha, zoom, label, title):
+    """The sphere, the axes limits and labels, and the pressure colour bar of a flow plot."""
+    from matplotlib.patches import Circle
+
+    ax.add_patch(Circle((0, 0), alpha, color="0.6", zorder=3))
     ax.set(xlim=(-zoom, zoom), ylim=(-1, 1), aspect="equal", xlabel="z", ylabel="r",
-           title=f"rigid sphere, alpha = {result.alpha:g}, f = {result.f:g}, "
-                 f"V0 = {result.V0:.5f} ({frame} frame)")
-    ax.figure.colorbar(pc, ax=ax, label="pressure", shrink=0.8)
+           title=title)
+    ax.figure.colorbar(pc, ax=ax, label=label, shrink=0.8)
     return ax
 
 
 def plot_series(result, ax=None, zoom: float = 1.6):
     """Lab-frame streamlines over the pressure from the series (method of reflections)."""
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
 
     from .reflections import field
 
@@ -75,12 +81,9 @@ def plot_series(result, ax=None, zoom: float = 1.6):
                            shading="gouraud", rasterized=True)
         ax.contour(z, sign * rho, psi, levels=np.linspace(psi.min(), psi.max(), 24)[1:-1],
                    colors="k", linewidths=0.6, linestyles="solid")
-    ax.add_patch(Circle((0, 0), result.alpha, color="0.6", zorder=3))
-    ax.set(xlim=(-zoom, zoom), ylim=(-1, 1), aspect="equal", xlabel="z", ylabel="r",
-           title=f"series (N = {result.N}), alpha = {result.alpha:g}, f = {result.f:g}, "
-                 f"V0 = {result.V0:.6f} (lab frame)")
-    ax.figure.colorbar(pc, ax=ax, label="pressure (0 at the wall, z = 0)", shrink=0.8)
-    return ax
+    return _finish_flow(ax, pc, result.alpha, zoom, "pressure (0 at the wall, z = 0)",
+                        f"series (N = {result.N}), alpha = {result.alpha:g}, "
+                        f"f = {result.f:g}, V0 = {result.V0:.6f} (lab frame)")
 
 
 def save_figure(ax, path: str | Path) -> Path:

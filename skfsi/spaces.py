@@ -16,7 +16,7 @@ import numpy as np
 from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis
 from skfem.generic_utils import OrientedBoundary
 
-from .geometry import FLUID, SOLID, WALL, TubeMesh
+from .geometry import FLUID, SOLID, TubeMesh
 
 #: Quadrature order for cell integrals on the curved P2 mesh (P2 gradients times ``r``).
 INTORDER = 4
@@ -79,10 +79,7 @@ class MixedSpaces:
     @property
     def pressure_pin(self) -> int:
         """Stacked index of the pressure dof at the wall point ``(z, r) = (0, 1)``."""
-        wall_nodes = np.unique(self.tube.mesh.facets[:, self.tube.facets(WALL)])
-        x = self.tube.mesh.p[:, wall_nodes]
-        node = wall_nodes[np.argmin(np.abs(x[0]) + np.abs(x[1] - 1.0))]
-        return self.nu + int(self.p.nodal_dofs[0, node])
+        return self.nu + int(self.p.nodal_dofs[0, self.tube.pressure_pin_node])
 
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Split a stacked vector into velocity and pressure parts."""
