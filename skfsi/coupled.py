@@ -227,7 +227,7 @@ class AleSystem:
     bdS: Basis     # displacement on solid elements
     bpF: Basis
     bpS: Basis
-    mesh_matrix: sp.csr_matrix
+    mesh_matrix: sp.csr_matrix   # mesh motion, interface rows removed
     body: np.ndarray
     T: sp.csr_matrix
     Q: sp.csr_matrix
@@ -277,9 +277,7 @@ class AleSystem:
         ff, sf = fluid_flux(fluid), solid_flux(solid)
         Rv = asm(_linear(ff, "vector"), self.bdF)
         Rpf = asm(_linear(ff, "scalar"), self.bpF)
-        Rmesh = self.mesh_matrix @ d
-        Rmesh[self.index["d_interface"]] = 0.0
-        Rd = asm(_linear(sf, "vector"), self.bdS) + (lam - f) * self.body + Rmesh
+        Rd = asm(_linear(sf, "vector"), self.bdS) + (lam - f) * self.body + self.mesh_matrix @ d
         Rps = asm(_linear(sf, "scalar"), self.bpS)
         sz = self.index["v_interface_z"]
         RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
@@ -309,7 +307,7 @@ class AleSystem:
         Jdd = asm(_bilinear(s_d, "vector", "vector"), bdS, bdS)
         Jdp = asm(_bilinear(s_p, "scalar", "vector"), bpS, bdS)
         Jsd = asm(_bilinear(s_d, "vector", "scalar"), bdS, bpS)
-        Jdd = Jdd + self._mesh_rows
+        Jdd = Jdd + self.mesh_matrix
         body = sp.csr_matrix(self.body[:, None])
         sz = self.index["v_interface_z"]
         sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
@@ -324,15 +322,6 @@ class AleSystem:
             [JVd, JVv, JVp, None, None, None],
             [body.T, None, None, None, None, None],
         ], format="csr")
-
-    @property
-    def _mesh_rows(self) -> sp.csr_matrix:
-        """The mesh-motion matrix with the interface rows removed (they carry the solid)."""
-        if "mesh_rows" not in self.index:
-            keep = np.ones(self.n2)
-            keep[self.index["d_interface"]] = 0.0
-            self.index["mesh_rows"] = (sp.diags(keep) @ self.mesh_matrix).tocsr()
-        return self.index["mesh_rows"]
 
     # -- reduced system
     def reduced_residual(self, y, eps, f):
@@ -428,7 +417,11 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
         dz = _vec_dofs(bd, tube, (name,), "z")
         g[off["v"] + dz] = poiseuille * (1.0 - bd.doflocs[1, dz] ** 2)
     g[off["v"] + v_ir] = 0.0
-    mesh_matrix = asm(_mesh_form(mesh_model, nu), bdF, k=mesh_stiffness(bdF, stiffening)).tocsr()
+    # the mesh-motion rows at the interface are dropped: those dofs carry the solid equation
+    keep = np.ones(n2)
+    keep[d_interface] = 0.0
+    mesh_matrix = (sp.diags(keep) @ asm(_mesh_form(mesh_model, nu), bdF,
+                                         k=mesh_stiffness(bdF, stiffening))).tocsr()
     body = asm(_axial_unit, bdS)
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
                  pf_free=pf_free, ps=ps_all, offsets=off)
