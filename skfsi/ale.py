@@ -44,6 +44,8 @@ class AleResult:
         The leading-order surface displacement per unit ``eps`` (one-way level).
     eps_max_reached, stop_reason
         The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
+    V_eps_max
+        The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
     """
 
     alpha: float
@@ -61,6 +63,7 @@ class AleResult:
     eps_max_reached: float
     stop_reason: str
     total_seconds: float
+    V_eps_max: float = np.nan
     method: str = "newton"
     states: list = field(default_factory=list, repr=False)
     system: object = field(default=None, repr=False)
@@ -90,8 +93,9 @@ class AleResult:
                   "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1])}
                  for e, v, n, s, ur in zip(self.eps, self.V, self.newton_iterations,
                                            self.seconds, self.u_r, strict=True)]
-        return {"alpha": self.alpha, "f": self.f, "method": self.method, "steps": steps,
-                "eps_max_reached": self.eps_max_reached, "stop_reason": self.stop_reason,
+        return {"alpha": self.alpha, "f": self.f, "method": self.method, "V0": self.V0,
+                "steps": steps, "eps_max_reached": self.eps_max_reached,
+                "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
                 "total_seconds": self.total_seconds}
 
     def save(self, path: str | Path) -> list[Path]:
@@ -133,8 +137,8 @@ class AleResult:
         with np.load(Path(path).with_suffix(".npz")) as data:
             s = json.loads(str(data["summary"]))
             arrays = {k: data[k] for k in data.files if k != "summary"}
-        return cls(alpha=s["alpha"], f=s["f"], V0=s["steps"][0]["V0"] if s["steps"] else np.nan,
-                   eps_max_reached=s["eps_max_reached"], stop_reason=s["stop_reason"],
+        return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
+                   V_eps_max=s["V_eps_max"], stop_reason=s["stop_reason"],
                    total_seconds=s["total_seconds"], method=s["method"], **arrays)
 
 
@@ -203,16 +207,17 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
     theta = sP.theta
-    n = len(cont.steps)
+    n, m = len(cont.steps), len(theta)
     return AleResult(
         alpha=tube.params.alpha, f=f,
         eps=np.array([s.eps for s in cont.steps]),
         V=np.array([system.full(s.y)[-2] for s in cont.steps]),
         newton_iterations=np.array([s.iterations for s in cont.steps], dtype=int),
         seconds=np.array([s.seconds for s in cont.steps]), V0=V0, theta=theta,
-        u_r=np.array([s.u_r for s in surfaces]).reshape(n, -1),
-        u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, -1),
+        u_r=np.array([s.u_r for s in surfaces]).reshape(n, m),
+        u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, m),
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
+        V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
         stop_reason=cont.stop_reason, total_seconds=time.perf_counter() - t0, method=method,
         states=[s.y for s in cont.steps], system=system)
 

@@ -124,6 +124,7 @@ class ContinuationResult:
     eps_max_reached: float = 0.0
     stop_reason: str = ""
     failures: list = field(default_factory=list)
+    last: ContinuationStep | None = None   #: the converged state at ``eps_max_reached``
 
 
 def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
@@ -172,6 +173,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             if res.iterations <= easy:
                 step = min(step * grow, step_max)
             out.eps_max_reached = eps
+            out.last = ContinuationStep(eps, res.y, res.iterations, res.seconds)
         else:
             out.failures.append((eps, res.reason))
             step /= 2

@@ -119,3 +119,27 @@ def test_continuation_stops_cleanly_at_the_fold(capsys):
     assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.3])
     assert 0.3 <= out["eps_max_reached"] < 0.34
     assert "Newton failure" in out["stop_reason"]
+
+
+def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, capsys, tmp_path):
+    """No converged target: an empty result with the reason, the last converged state's
+    velocity, and outputs that still save, reload and print."""
+    import skfsi.ale as ale_module
+    from skfsi.solvers import ContinuationResult, ContinuationStep
+
+    def stalled(system, f, targets, y_start, eps_start, **kw):
+        return ContinuationResult(eps_max_reached=eps_start,
+                                  stop_reason="step below 0.001 after Newton failure",
+                                  last=ContinuationStep(eps_start, y_start, 2, 0.1))
+
+    monkeypatch.setattr(ale_module, "continuation", stalled)
+    r = ale(0.6, eps=[0.3], h=0.12)
+    assert r.eps.size == 0 and r.u_r.shape == (0, r.theta.size)
+    assert r.V_eps_max == pytest.approx(r.V0, abs=1e-6)   # the stiff state
+    back = AleResult.load(r.save(tmp_path / "stalled")[0])
+    assert back.V0 == r.V0 and back.stop_reason == r.stop_reason and back.eps.size == 0
+    png = tmp_path / "stalled.png"
+    assert main(["ale", "--alpha", "0.6", "--eps", "0.3", "--h", "0.12", "--quiet",
+                 "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "largest eps reached" in out and "Newton failure" in out
