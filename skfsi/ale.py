@@ -19,7 +19,7 @@ from .coupled import ale_system
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
 from .params import MeshParams, check_finite
-from .solvers import continuation, newton
+from .solvers import continuation, fold_report, newton
 from .spaces import solid_spaces
 from .stokes import rigid_sphere
 
@@ -203,6 +203,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     else:
         cont = continuation(system, f, targets, start.y, eps_start,
                             step0=step0 or max(targets[0], 0.02), progress=progress)
+    stop_reason = cont.stop_reason
+    if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
+        # say where the branch turned (two more factorisations, only when it stopped)
+        fold = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
+        stop_reason = f"{stop_reason}; {fold}"
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
@@ -218,7 +223,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, m),
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
-        stop_reason=cont.stop_reason, total_seconds=time.perf_counter() - t0, method=method,
+        stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
         states=[s.y for s in cont.steps], system=system)
 
 

@@ -106,6 +106,9 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
                         min_jacobian(system, y), time.perf_counter() - t0)
 
 
+COMPLETED = "reached the last target"
+
+
 @dataclass
 class ContinuationStep:
     """One converged state of a continuation."""
@@ -125,6 +128,11 @@ class ContinuationResult:
     stop_reason: str = ""
     failures: list = field(default_factory=list)
     last: ContinuationStep | None = None   #: the converged state at ``eps_max_reached``
+
+    @property
+    def completed(self) -> bool:
+        """Whether every target converged."""
+        return self.stop_reason == COMPLETED
 
 
 def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
@@ -182,8 +190,54 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
                                    f"({res.reason}) at eps = {eps:.5g}")
                 break
     else:
-        out.stop_reason = "reached the last target"
+        out.stop_reason = COMPLETED
     return out
+
+
+def branch_tangent(system, y: np.ndarray, eps: float, f: float) -> np.ndarray:
+    """Tangent ``dy/deps`` of the solution branch at a converged state: ``J t = -dR/deps``.
+
+    The residual is affine in ``1/eps`` (only the elastic stress ``(F - F^-T)/eps`` carries
+    ``eps``), so ``dR/deps = -2 (R(eps) - R(2 eps)) / eps`` exactly.
+    """
+    dR = -2.0 * (system.reduced_residual(y, eps, f) - system.reduced_residual(y, 2 * eps, f)) / eps
+    return -factorize(system.reduced_jacobian(y, eps))(dR)
+
+
+@dataclass(frozen=True)
+class FoldReport:
+    """Where the branch turns: growth of the largest pressure entry of ``dy/deps`` between
+    two converged states and the place (pressure node, polar angle ``theta`` from the
+    front) of its largest change."""
+
+    eps_from: float
+    eps_to: float
+    growth: float
+    z: float
+    r: float
+    theta_deg: float
+
+    def __str__(self) -> str:
+        return (f"the branch turns: max |dp/deps| grows {self.growth:.1f}-fold from eps = "
+                f"{self.eps_from:.4g} to {self.eps_to:.4g}, its largest change in the "
+                f"pressures at (z, r) = ({self.z:.3f}, {self.r:.3f}), theta = "
+                f"{self.theta_deg:.0f} deg")
+
+
+def fold_report(system, f: float, early: tuple, late: tuple) -> FoldReport:
+    """Compare the branch tangents at two converged states ``(eps, y)`` (two factorisations);
+    a growth well above 1 with the change concentrated at a few interface nodes marks the
+    fold at which the continuation stops (see the README, "Where the ALE march stops")."""
+    def pressures(t):
+        _, _, pf, ps, _, _ = system.split(system.T @ t)
+        return np.maximum(np.abs(pf), np.abs(ps))
+
+    t0, t1 = (branch_tangent(system, y, e, f) for e, y in (early, late))
+    growth = float(pressures(t1).max() / pressures(t0).max())
+    k = int(np.argmax(pressures(t1 - t0)))
+    z, r = system.bpF.doflocs[:, k]
+    return FoldReport(early[0], late[0], growth, float(z), float(r),
+                      float(np.degrees(np.arctan2(r, z))))
 
 
 def _scaled_displacement(system, y, factor):

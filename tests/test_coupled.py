@@ -61,3 +61,17 @@ def test_stiff_limit_is_the_rigid_sphere(system):
     y, _ = _newton(system, 1e-6, 50.0)
     assert system.full(y)[-2] == pytest.approx(rigid_sphere(0.6, f=50.0, tube=system.tube).V0,
                                                abs=1e-7)
+
+
+def test_branch_tangent_is_the_derivative_of_the_solution(system):
+    """``dy/deps`` from ``J t = -dR/deps`` against a central difference of two solves."""
+    from skfsi.solvers import branch_tangent
+
+    eps, de = 0.1, 1e-4
+    y0, _ = _newton(system, eps, 0.0)
+    yp, _ = _newton(system, eps + de, 0.0, y=y0.copy())
+    ym, _ = _newton(system, eps - de, 0.0, y=y0.copy())
+    t = branch_tangent(system, y0, eps, 0.0)
+    fd = (yp - ym) / (2 * de)
+    assert np.linalg.norm(t - fd) < 1e-5 * np.linalg.norm(t)
+    assert (system.T @ t)[-2] < 0    # V falls as the particle softens
