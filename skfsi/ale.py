@@ -167,7 +167,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         Blockage and body force.
     eps
         Increasing targets; the march stops early (``stop_reason``) if Newton fails with
-        the step at its floor or an element inverts.
+        the step at its floor or an element inverts, and then ``stop_reason`` also says
+        where the branch turned (:func:`skfsi.solvers.fold_report`).
     method
         ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned).
     mesh_model, nu
@@ -206,8 +207,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     stop_reason = cont.stop_reason
     if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
         # say where the branch turned (two more factorisations, only when it stopped)
-        fold = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
-        stop_reason = f"{stop_reason}; {fold}"
+        try:
+            fold = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
+            stop_reason = f"{stop_reason}; {fold}"
+        except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
+            stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
