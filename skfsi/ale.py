@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -46,6 +46,9 @@ class AleResult:
         The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
+    fold
+        When the march stopped early: where the branch turned
+        (:class:`skfsi.solvers.FoldReport` as a dict), else ``None``.
     """
 
     alpha: float
@@ -64,6 +67,7 @@ class AleResult:
     stop_reason: str
     total_seconds: float
     V_eps_max: float = np.nan
+    fold: dict | None = None
     method: str = "newton"
     states: list = field(default_factory=list, repr=False)
     system: object = field(default=None, repr=False)
@@ -96,7 +100,7 @@ class AleResult:
         return {"alpha": self.alpha, "f": self.f, "method": self.method, "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
-                "total_seconds": self.total_seconds}
+                "fold": self.fold, "total_seconds": self.total_seconds}
 
     def save(self, path: str | Path) -> list[Path]:
         """Write ``path`` (``.npz``: the arrays), ``path.csv`` (eps, V, departures) and, when
@@ -138,7 +142,7 @@ class AleResult:
             s = json.loads(str(data["summary"]))
             arrays = {k: data[k] for k in data.files if k != "summary"}
         return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
-                   V_eps_max=s["V_eps_max"], stop_reason=s["stop_reason"],
+                   V_eps_max=s["V_eps_max"], fold=s["fold"], stop_reason=s["stop_reason"],
                    total_seconds=s["total_seconds"], method=s["method"], **arrays)
 
 
@@ -204,12 +208,12 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     else:
         cont = continuation(system, f, targets, start.y, eps_start,
                             step0=step0 or max(targets[0], 0.02), progress=progress)
-    stop_reason = cont.stop_reason
+    stop_reason, fold = cont.stop_reason, None
     if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
         # say where the branch turned (two more factorisations, only when it stopped)
         try:
-            fold = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
-            stop_reason = f"{stop_reason}; {fold}"
+            report = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
+            stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
         except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
             stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
     solid = solid_spaces(tube)
@@ -227,7 +231,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, m),
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
-        stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
+        fold=fold, stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
         states=[s.y for s in cont.steps], system=system)
 
 

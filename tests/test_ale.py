@@ -115,17 +115,15 @@ def test_continuation_stops_cleanly_at_the_fold(capsys):
     """Beyond the fold near eps = 0.31 (alpha = 0.6, h = 0.12) the march stops, says why and
     where the branch turns (the interfacial mode near the front), and returns only the
     converged targets."""
-    import re
-
     assert main(["ale", "--eps", "0.1,0.2,0.3,0.4", "--h", "0.12", "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.3])
     assert 0.3 <= out["eps_max_reached"] < 0.34
     assert "Newton failure" in out["stop_reason"]
-    growth, z, r, theta = map(float, re.search(
-        r"grows ([\d.]+)-fold .* \(z, r\) = \(([-\d.]+), ([-\d.]+)\), theta = (\d+)",
-        out["stop_reason"]).groups())
-    assert growth > 2 and np.hypot(z, r) == pytest.approx(0.6, abs=1e-3) and theta < 45
+    fold = out["fold"]
+    assert "the branch turns" in out["stop_reason"]
+    assert fold["growth"] > 2 and fold["theta_deg"] < 45
+    assert np.hypot(fold["z"], fold["r"]) == pytest.approx(0.6, abs=1e-3)   # on the interface
 
 
 def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, capsys, tmp_path):
@@ -145,6 +143,7 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
     assert r.V_eps_max == pytest.approx(r.V0, abs=1e-6)   # the stiff state
     back = AleResult.load(r.save(tmp_path / "stalled")[0])
     assert back.V0 == r.V0 and back.stop_reason == r.stop_reason and back.eps.size == 0
+    assert back.fold == r.fold
     png = tmp_path / "stalled.png"
     assert main(["ale", "--alpha", "0.6", "--eps", "0.3", "--h", "0.12", "--quiet",
                  "--plot", str(png)]) == 0
