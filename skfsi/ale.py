@@ -46,6 +46,8 @@ class AleResult:
         The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
+    gamma
+        Interfacial tension (0: the paper's model).
     fold
         When the march stopped early: where the branch turned
         (:class:`skfsi.solvers.FoldReport` as a dict), else ``None``.
@@ -69,6 +71,7 @@ class AleResult:
     V_eps_max: float = np.nan
     fold: dict | None = None
     method: str = "newton"
+    gamma: float = 0.0
     states: list = field(default_factory=list, repr=False)
     system: object = field(default=None, repr=False)
 
@@ -97,7 +100,8 @@ class AleResult:
                   "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1])}
                  for e, v, n, s, ur in zip(self.eps, self.V, self.newton_iterations,
                                            self.seconds, self.u_r, strict=True)]
-        return {"alpha": self.alpha, "f": self.f, "method": self.method, "V0": self.V0,
+        return {"alpha": self.alpha, "f": self.f, "gamma": self.gamma, "method": self.method,
+                "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
                 "fold": self.fold, "total_seconds": self.total_seconds}
@@ -143,7 +147,8 @@ class AleResult:
             arrays = {k: data[k] for k in data.files if k != "summary"}
         return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
                    V_eps_max=s["V_eps_max"], fold=s["fold"], stop_reason=s["stop_reason"],
-                   total_seconds=s["total_seconds"], method=s["method"], **arrays)
+                   total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
+                   **arrays)
 
 
 def parse_eps(targets) -> np.ndarray:
@@ -160,7 +165,8 @@ def parse_eps(targets) -> np.ndarray:
 
 def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
         L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
-        nu: float = 0.1, poiseuille: float = 1.0, step0: float | None = None,
+        nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
+        step0: float | None = None,
         progress=None) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
@@ -180,6 +186,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     poiseuille
         Scale of the Poiseuille drive: 1 (default), or 0 for the body force alone in fluid
         at rest.
+    gamma
+        Interfacial tension in units of viscous stress times tube radius. 0 (default) is
+        the paper's model; a positive ``gamma`` (a capsule or drop interface) suppresses the
+        short-wave interfacial mode at which the tension-free march stops, and changes the
+        answer (README, "Where the ALE march stops").
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -195,7 +206,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     u0_r = poiseuille * sP.u_r + f * (s1.u_r - sP.u_r)
     u0_t = poiseuille * sP.u_theta + f * (s1.u_theta - sP.u_theta)
     V0 = poiseuille * rig.V_hat + rig.V_tilde
-    system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille)
+    system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma)
     eps_start = min(1e-4, targets[0] / 10)
     start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
     if not start.converged:
@@ -232,6 +243,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
         fold=fold, stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
+        gamma=system.gamma,
         states=[s.y for s in cont.steps], system=system)
 
 

@@ -110,6 +110,8 @@ def _parser() -> argparse.ArgumentParser:
                       dest="mesh_model")
     alep.add_argument("--nu", type=float, default=0.1,
                       help="Poisson ratio of the elastic mesh motion (default %(default)s)")
+    alep.add_argument("--gamma", type=float, default=0.0,
+                      help="interfacial tension (default 0, the paper's model; see README)")
     _add_output_options(alep, "shapes and the departure plot",
                         "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
     alep.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -151,7 +153,7 @@ def _ale(args) -> None:
             print(line, file=sys.stderr, flush=True)
 
     res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
-              mesh_model=args.mesh_model, nu=args.nu, progress=progress)
+              mesh_model=args.mesh_model, nu=args.nu, gamma=args.gamma, progress=progress)
     if args.json:
         print(json.dumps(res.summary()))
     else:

@@ -24,6 +24,11 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
     mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
                     Poisson ratio ``nu``; or the vector Laplacian) on fluid-interior dofs
 
+Optional interfacial tension ``gamma`` (not in the paper's model; default 0): the surface
+energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0`` its unit
+tangent) adds its first variation to the interface displacement rows. It suppresses the
+short-wave interfacial mode at which the tension-free march stops (README).
+
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding
 displacement dofs — traction continuity. The outer boundaries carry ``d . n = 0``.
@@ -41,7 +46,7 @@ from skfem.helpers import ddot, sym_grad
 
 from .axisym import det2, identity_like, inv2, mat, radius, tr, transpose
 from .geometry import AXIS_FLUID, AXIS_SOLID, FLUID, INLET, INTERFACE, OUTLET, SOLID, WALL, TubeMesh
-from .spaces import COMPONENTS, INTORDER, vector_p2
+from .spaces import COMPONENTS, INTORDER, facet_basis, vector_p2
 
 MESH_MODELS = ("elastic", "harmonic")
 
@@ -187,6 +192,34 @@ def _axial_unit(w, wf):
     return w[0] * radius(wf)
 
 
+def _surface_stretch(w, d):
+    """Reference tangent ``t0``, current tangent ``x_S = (I + Grad d) t0`` and ``|x_S|``."""
+    t0 = np.array([-w.n[1], w.n[0]])
+    xs = t0 + np.einsum("ij...,j...->i...", d.grad, t0)
+    return t0, xs, np.sqrt(xs[0] ** 2 + xs[1] ** 2)
+
+
+@LinearForm
+def _tension_residual(v, w):
+    """First variation of ``int r |x_S| dS``: ``int v_r |x_S| + r x_S . (Grad v t0) / |x_S|``."""
+    d = w["d"]
+    t0, xs, nx = _surface_stretch(w, d)
+    gv = np.einsum("ij...,j...->i...", v.grad, t0)
+    return v[1] * nx + (w.x[1] + d[1]) * (xs[0] * gv[0] + xs[1] * gv[1]) / nx
+
+
+@BilinearForm
+def _tension_jacobian(u, v, w):
+    d = w["d"]
+    t0, xs, nx = _surface_stretch(w, d)
+    gu = np.einsum("ij...,j...->i...", u.grad, t0)
+    gv = np.einsum("ij...,j...->i...", v.grad, t0)
+    xu, xv = xs[0] * gu[0] + xs[1] * gu[1], xs[0] * gv[0] + xs[1] * gv[1]
+    r = w.x[1] + d[1]
+    return (v[1] * xu + u[1] * xv) / nx + r * ((gu[0] * gv[0] + gu[1] * gv[1]) / nx
+                                                - xu * xv / nx**3)
+
+
 def _mesh_form(model: str, nu: float):
     """Planar mesh-motion operator, weighted by the element stiffness ``wf['k']``: linear
     elasticity (Poisson ratio ``nu``) or the vector Laplacian."""
@@ -233,6 +266,8 @@ class AleSystem:
     Q: sp.csr_matrix
     g: np.ndarray
     index: dict = field(repr=False)
+    gamma: float = 0.0
+    bI: object = field(default=None, repr=False)   # interface facets, solid-side traces
 
     @property
     def alpha(self) -> float:
@@ -278,6 +313,8 @@ class AleSystem:
         Rv = asm(_linear(ff, "vector"), self.bdF)
         Rpf = asm(_linear(ff, "scalar"), self.bpF)
         Rd = asm(_linear(sf, "vector"), self.bdS) + (lam - f) * self.body + self.mesh_matrix @ d
+        if self.gamma:
+            Rd += self.gamma * asm(_tension_residual, self.bI, d=self.bI.interpolate(d))
         Rps = asm(_linear(sf, "scalar"), self.bpS)
         sz = self.index["v_interface_z"]
         RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
@@ -308,6 +345,9 @@ class AleSystem:
         Jdp = asm(_bilinear(s_p, "scalar", "vector"), bpS, bdS)
         Jsd = asm(_bilinear(s_d, "vector", "scalar"), bdS, bpS)
         Jdd = Jdd + self.mesh_matrix
+        if self.gamma:
+            d = self.split(x)[0]
+            Jdd = Jdd + self.gamma * asm(_tension_jacobian, self.bI, d=self.bI.interpolate(d))
         body = sp.csr_matrix(self.body[:, None])
         sz = self.index["v_interface_z"]
         sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
@@ -341,11 +381,12 @@ def _vec_dofs(basis, tube, names, component=None):
 
 
 def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
-               stiffening: float = 0.0, poiseuille: float = 1.0) -> AleSystem:
+               stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0) -> AleSystem:
     """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
 
     ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
-    inflow (0: fluid at rest far away, the body force alone drives the particle).
+    inflow (0: fluid at rest far away, the body force alone drives the particle); ``gamma``
+    is the interfacial tension (viscous stress times tube radius; 0 in the paper's model).
     """
     if mesh_model not in MESH_MODELS:
         raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
@@ -353,6 +394,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
         raise ValueError(f"mesh Poisson ratio nu must lie in (-1, 0.5), got {nu!r}")
     if not np.isfinite(stiffening):
         raise ValueError(f"mesh stiffening exponent must be finite, got {stiffening!r}")
+    if not (np.isfinite(gamma) and gamma >= 0):
+        raise ValueError(f"interfacial tension gamma must be finite and >= 0, got {gamma!r}")
     mesh = tube.mesh
     fl, so = tube.elements(FLUID), tube.elements(SOLID)
     bd = Basis(mesh, vector_p2(), intorder=INTORDER)
@@ -425,7 +468,9 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     body = asm(_axial_unit, bdS)
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
                  pf_free=pf_free, ps=ps_all, offsets=off)
-    return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index)
+    bI = facet_basis(tube, INTERFACE, so) if gamma else None
+    return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index,
+                     float(gamma), bI)
 
 
 def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,

@@ -149,3 +149,15 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
                  "--plot", str(png)]) == 0
     out = capsys.readouterr().out
     assert "largest eps reached" in out and "Newton failure" in out
+
+
+def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
+    """With ``gamma = 0.3`` the short-wave interfacial mode is suppressed: the march reaches
+    eps = 0.4 (the tension-free one stops near 0.31), the particle is a bullet and slower
+    than the rigid sphere, and the departures still start quadratically."""
+    r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], h=0.12, gamma=0.3)
+    assert r.stop_reason == "reached the last target" and r.gamma == 0.3
+    assert np.all(np.diff(r.V) < 0) and r.V[-1] < r.V0 - 5e-3
+    assert r.u_r[-1, 0] > 0.2 * 0.6 and r.u_r[-1, -1] < -0.15 * 0.6
+    sV = np.diff(np.log(r.departure_V[:2])) / np.diff(np.log(r.eps[:2]))
+    assert 1.8 < sV[0] < 2.3, sV

@@ -75,3 +75,35 @@ def test_branch_tangent_is_the_derivative_of_the_solution(system):
     fd = (yp - ym) / (2 * de)
     assert np.linalg.norm(t - fd) < 1e-5 * np.linalg.norm(t)
     assert (system.T @ t)[-2] < 0    # V falls as the particle softens
+
+
+@pytest.fixture(scope="module")
+def tension_system():
+    return ale_system(build_mesh(MeshParams(0.6, h=0.1)), gamma=0.5)
+
+
+def test_taylor_remainder_with_interfacial_tension(tension_system):
+    rng = np.random.default_rng(2)
+    S, eps = tension_system, 0.2
+    y, _ = _newton(S, eps, 0.0, steps=3)
+    y = y + 1e-3 * rng.standard_normal(len(y))
+    R0, J = S.reduced_residual(y, eps, 0.0), S.reduced_jacobian(y, eps)
+    dy = rng.standard_normal(len(y)) * 1e-2
+    hs = np.array([1e-1, 1e-2, 1e-3])
+    rem = [np.linalg.norm(S.reduced_residual(y + h * dy, eps, 0.0) - R0 - h * (J @ dy))
+           for h in hs]
+    slopes = np.diff(np.log(rem)) / np.diff(np.log(hs))
+    assert np.all(np.abs(slopes - 2) < 0.1), slopes
+
+
+def test_interfacial_tension_on_a_stiff_sphere_is_the_laplace_pressure(system, tension_system):
+    """A stiff sphere with tension ``gamma``: the solid pressure rises by ``2 gamma / alpha``
+    (Young-Laplace), the shape and the velocity do not change."""
+    eps = 1e-6
+    x0 = system.full(_newton(system, eps, 0.0)[0])
+    x1 = tension_system.full(_newton(tension_system, eps, 0.0)[0])
+    ps = tension_system.index["ps"]
+    jump = tension_system.split(x1)[3][ps] - system.split(x0)[3][ps]
+    assert np.allclose(jump, 2 * 0.5 / 0.6, rtol=1e-4), (jump.min(), jump.max())
+    assert x1[-2] == pytest.approx(x0[-2], abs=1e-9)
+    assert np.abs(x1[:system.n2]).max() < 1e-5
