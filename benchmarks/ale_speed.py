@@ -4,8 +4,9 @@ For each mesh a fresh process runs the continuation at alpha = 0.6 (Poiseuille f
 eps = 0.05, 0.1, ..., 1.0 until it stops, and reports the unknowns, seconds and Newton
 iterations per step, the peak resident memory, the largest eps reached and why it
 stopped. The error of V(eps = 0.2) is taken against the finest mesh of the ladder.
+``--gamma`` adds an interfacial tension (0: the paper's model).
 
-    python benchmarks/ale_speed.py [--h 0.12 0.08 0.06]
+    python benchmarks/ale_speed.py [--h 0.12 0.08 0.06] [--gamma 0.3]
 """
 
 from __future__ import annotations
@@ -19,11 +20,11 @@ import sys
 import numpy as np
 
 
-def one(h):
+def one(h, gamma):
     """One mesh, in this process: print a JSON line."""
     from skfsi.ale import ale
 
-    r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), h=h)
+    r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), h=h, gamma=gamma)
     print(json.dumps(dict(h=h, unknowns=r.system.T.shape[1], eps=r.eps.tolist(),
                           V=r.V.tolist(), iterations=r.newton_iterations.tolist(),
                           seconds=r.seconds.tolist(), total=r.total_seconds,
@@ -31,22 +32,23 @@ def one(h):
                           peak_MB=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)))
 
 
-def run(h):
+def run(h, gamma):
     """One mesh in a fresh process, so that the peak memory is its own."""
-    out = subprocess.run([sys.executable, __file__, "--one", str(h)], check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run([sys.executable, __file__, "--one", str(h), "--gamma", str(gamma)],
+                         check=True, capture_output=True, text=True).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--h", type=float, nargs="+", default=[0.12, 0.08, 0.06])
+    ap.add_argument("--gamma", type=float, default=0.0, help="interfacial tension")
     ap.add_argument("--one", type=float, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one is not None:
-        one(args.one)
+        one(args.one, args.gamma)
         return
-    rows = [run(h) for h in args.h]
+    rows = [run(h, args.gamma) for h in args.h]
     ref = rows[-1]
     V_ref = dict(zip(ref["eps"], ref["V"], strict=True)).get(0.2)
     print(f"{'h':>6} {'unknowns':>9} {'s/step':>7} {'Newton/step':>11} {'peak MB':>8} "
