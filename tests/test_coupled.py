@@ -27,18 +27,23 @@ def _newton(S, eps, f, y=None, steps=8):
     return y, norms
 
 
+def _taylor_slopes(S, eps, f, seed=1):
+    """Log-log slopes of ``|R(y + h dy) - R(y) - h J dy|`` about a deformed, flowing state."""
+    rng = np.random.default_rng(seed)
+    y, _ = _newton(S, eps, f, steps=3)
+    y = y + 1e-3 * rng.standard_normal(len(y))
+    R0, J = S.reduced_residual(y, eps, f), S.reduced_jacobian(y, eps)
+    dy = rng.standard_normal(len(y)) * 1e-2
+    hs = np.array([1e-1, 1e-2, 1e-3])
+    rem = [np.linalg.norm(S.reduced_residual(y + h * dy, eps, f) - R0 - h * (J @ dy))
+           for h in hs]
+    return np.diff(np.log(rem)) / np.diff(np.log(hs))
+
+
 @pytest.mark.parametrize("eps, f", [(0.05, 0.0), (0.2, -30.0)])
 def test_taylor_remainder_is_second_order(system, eps, f):
     """|R(y + h dy) - R(y) - h J dy| ~ h^2 about a deformed, flowing state."""
-    rng = np.random.default_rng(1)
-    y, _ = _newton(system, eps, f, steps=3)
-    y = y + 1e-3 * rng.standard_normal(len(y))
-    R0, J = system.reduced_residual(y, eps, f), system.reduced_jacobian(y, eps)
-    dy = rng.standard_normal(len(y)) * 1e-2
-    hs = np.array([1e-1, 1e-2, 1e-3])
-    rem = [np.linalg.norm(system.reduced_residual(y + h * dy, eps, f) - R0 - h * (J @ dy))
-           for h in hs]
-    slopes = np.diff(np.log(rem)) / np.diff(np.log(hs))
+    slopes = _taylor_slopes(system, eps, f)
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
 
@@ -83,16 +88,7 @@ def tension_system():
 
 
 def test_taylor_remainder_with_interfacial_tension(tension_system):
-    rng = np.random.default_rng(2)
-    S, eps = tension_system, 0.2
-    y, _ = _newton(S, eps, 0.0, steps=3)
-    y = y + 1e-3 * rng.standard_normal(len(y))
-    R0, J = S.reduced_residual(y, eps, 0.0), S.reduced_jacobian(y, eps)
-    dy = rng.standard_normal(len(y)) * 1e-2
-    hs = np.array([1e-1, 1e-2, 1e-3])
-    rem = [np.linalg.norm(S.reduced_residual(y + h * dy, eps, 0.0) - R0 - h * (J @ dy))
-           for h in hs]
-    slopes = np.diff(np.log(rem)) / np.diff(np.log(hs))
+    slopes = _taylor_slopes(tension_system, 0.2, 0.0, seed=2)
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
 
