@@ -142,12 +142,12 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     """March in ``eps`` through ``targets`` (increasing) from a converged state.
 
     Secant predictor from the last two converged states (the first from the stiff state
-    ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``);
-    if Newton fails from it, once more from the last converged state. ``solver`` replaces
-    :func:`newton` (same signature and result), e.g. :func:`skfsi.picard.picard`.
-    The step grows by ``grow`` when Newton needs at most ``easy`` iterations, halves on a
-    failure, and the march stops when it would fall below ``step_min``. Only converged
-    states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
+    ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``).
+    ``solver`` replaces :func:`newton` (same signature and result), e.g.
+    :func:`skfsi.picard.picard`. The step grows by ``grow`` when Newton needs at most
+    ``easy`` iterations and halves on a failure (half the step actually tried, which a
+    target may have cut); the march stops when it would fall below ``step_min``. Only
+    converged states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
     """
     newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
@@ -166,9 +166,6 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         else:
             guess = _scaled_displacement(system, prev[1], eps / prev[0])
         res = solve(system, guess, eps, f, **newton_kw)
-        if not res.converged and older is not None:
-            # the secant can overshoot where the branch bends: retry from the last state
-            res = solve(system, prev[1], eps, f, **newton_kw)
         if progress is not None:
             progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
                      f"(|R| {res.residuals[0]:.1e} -> {res.residuals[-1]:.1e}, "
@@ -184,7 +181,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             out.last = ContinuationStep(eps, res.y, res.iterations, res.seconds)
         else:
             out.failures.append((eps, res.reason))
-            step /= 2
+            step = (eps - prev[0]) / 2   # the step actually tried (a target may have cut it)
             if step < step_min:
                 out.stop_reason = (f"step below {step_min:g} after Newton failure "
                                    f"({res.reason}) at eps = {eps:.5g}")
