@@ -81,7 +81,9 @@ def test_cli_bad_eps(args):
 def test_cli_bad_parameters(capsys):
     assert main(["ale", "--alpha", "1.1", "--quiet"]) == 2
     assert main(["ale", "--nu", "0.7", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
-    assert capsys.readouterr().err.count("skfsi: error:") == 2
+    assert main(["ale", "--gamma", "-0.1", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("skfsi: error:") == 3 and "gamma" in err
 
 
 def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
