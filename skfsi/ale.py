@@ -21,6 +21,7 @@ from .oneway import check_eps, leading_order
 from .params import MeshParams, check_finite
 from .solvers import continuation, fold_report, newton
 from .spaces import solid_spaces
+from .stability import interface_symbol
 from .stokes import rigid_sphere
 
 METHODS = ("newton", "picard")
@@ -50,7 +51,9 @@ class AleResult:
         Interfacial tension (0: the paper's model).
     fold
         When the march stopped early: where the branch turned
-        (:class:`skfsi.solvers.FoldReport` as a dict), else ``None``.
+        (:class:`skfsi.solvers.FoldReport` as a dict) and the smallest continuum short-wave
+        determinant at the last state, ``continuum_min_abs_D`` at ``continuum_theta_deg``
+        (:func:`skfsi.stability.interface_symbol`), else ``None``.
     """
 
     alpha: float
@@ -227,6 +230,12 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
             stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
         except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
             stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
+        symbol = interface_symbol(system, cont.last.y)
+        fold = {**(fold or {}), "continuum_min_abs_D": symbol.min_abs,
+                "continuum_theta_deg": symbol.theta_min}
+        stop_reason += (f"; the continuum short-wave determinant there is |D| = "
+                        f"{symbol.min_abs:.2f} at theta = {symbol.theta_min:.0f} deg (1 at rest, "
+                        f"0 for a physical interfacial mode; skfsi.stability)")
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]

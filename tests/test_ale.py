@@ -126,6 +126,8 @@ def test_continuation_stops_cleanly_at_the_fold(capsys):
     assert "the branch turns" in out["stop_reason"]
     assert fold["growth"] > 2 and fold["theta_deg"] < 45
     assert np.hypot(fold["z"], fold["r"]) == pytest.approx(0.6, abs=1e-3)   # on the interface
+    # the continuum problem has no short-wave mode there: the fold is the discretisation's
+    assert 0.5 < fold["continuum_min_abs_D"] < 0.9 and "|D| =" in out["stop_reason"]
 
 
 def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, capsys, tmp_path):
