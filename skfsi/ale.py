@@ -18,7 +18,7 @@ from . import post
 from .coupled import ale_system
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
-from .params import MeshParams, check_finite
+from .params import PENALTY, MeshParams, check_finite
 from .solvers import continuation, fold_report, newton
 from .spaces import solid_spaces
 from .stability import interface_symbol
@@ -49,6 +49,8 @@ class AleResult:
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
     gamma
         Interfacial tension (0: the paper's model).
+    penalty
+        Weight of the interface penalty (0: plain Galerkin).
     fold
         When the march stopped early: where the branch turned
         (:class:`skfsi.solvers.FoldReport` as a dict) and the smallest continuum short-wave
@@ -75,6 +77,7 @@ class AleResult:
     fold: dict | None = None
     method: str = "newton"
     gamma: float = 0.0
+    penalty: float = 0.0
     states: list = field(default_factory=list, repr=False)
     system: object = field(default=None, repr=False)
 
@@ -103,7 +106,8 @@ class AleResult:
                   "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1])}
                  for e, v, n, s, ur in zip(self.eps, self.V, self.newton_iterations,
                                            self.seconds, self.u_r, strict=True)]
-        return {"alpha": self.alpha, "f": self.f, "gamma": self.gamma, "method": self.method,
+        return {"alpha": self.alpha, "f": self.f, "gamma": self.gamma, "penalty": self.penalty,
+                "method": self.method,
                 "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
@@ -151,7 +155,7 @@ class AleResult:
         return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
                    V_eps_max=s["V_eps_max"], fold=s["fold"], stop_reason=s["stop_reason"],
                    total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
-                   **arrays)
+                   penalty=s.get("penalty", 0.0), **arrays)
 
 
 def parse_eps(targets) -> np.ndarray:
@@ -169,7 +173,7 @@ def parse_eps(targets) -> np.ndarray:
 def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
         L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
         nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
-        step0: float | None = None,
+        penalty: float = PENALTY, step0: float | None = None,
         progress=None) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
@@ -194,6 +198,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         the paper's model; a positive ``gamma`` (a capsule or drop interface) suppresses the
         short-wave interfacial mode at which the tension-free march stops, and changes the
         answer (README, "Where the ALE march stops").
+    penalty
+        Weight of the interface penalty (:func:`skfsi.coupled.interface_penalty`), a
+        discretisation device that vanishes for smooth solutions to high order: it removes
+        the mesh-scale interface mode that folds the plain Galerkin branch near
+        ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -209,7 +218,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     u0_r = poiseuille * sP.u_r + f * (s1.u_r - sP.u_r)
     u0_t = poiseuille * sP.u_theta + f * (s1.u_theta - sP.u_theta)
     V0 = poiseuille * rig.V_hat + rig.V_tilde
-    system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma)
+    system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
+                        penalty=penalty)
     eps_start = min(1e-4, targets[0] / 10)
     start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
     if not start.converged:
@@ -252,7 +262,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
         fold=fold, stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
-        gamma=system.gamma,
+        gamma=system.gamma, penalty=system.penalty,
         states=[s.y for s in cont.steps], system=system)
 
 

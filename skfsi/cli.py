@@ -11,7 +11,7 @@ import json
 import sys
 
 from .linalg import SOLVERS
-from .params import MeshParams
+from .params import PENALTY, MeshParams
 
 _MESH_DEFAULTS = MeshParams(0.5)
 
@@ -112,6 +112,8 @@ def _parser() -> argparse.ArgumentParser:
                       help="Poisson ratio of the elastic mesh motion (default %(default)s)")
     alep.add_argument("--gamma", type=float, default=0.0,
                       help="interfacial tension (default 0, the paper's model; see README)")
+    alep.add_argument("--penalty", type=float, default=PENALTY,
+                      help="interface penalty weight (default %(default)s; 0: plain Galerkin)")
     _add_output_options(alep, "shapes and the departure plot",
                         "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
     alep.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -153,7 +155,8 @@ def _ale(args) -> None:
             print(line, file=sys.stderr, flush=True)
 
     res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
-              mesh_model=args.mesh_model, nu=args.nu, gamma=args.gamma, progress=progress)
+              mesh_model=args.mesh_model, nu=args.nu, gamma=args.gamma,
+              penalty=args.penalty, progress=progress)
     if args.json:
         print(json.dumps(res.summary()))
     else:

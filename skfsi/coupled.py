@@ -29,6 +29,13 @@ energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0``
 tangent) adds its first variation to the interface displacement rows. It suppresses the
 short-wave interfacial mode at which the tension-free march stops (README).
 
+Optional interface penalty ``penalty`` (a discretisation device, default 0 here; ``ale``
+switches it on): ``(penalty / eps) sum_v h_v^2 R_v |[d_s]_v|^2 / 2`` over the interior
+interface vertices, ``[d_s]`` the jump of the arclength derivative of the P2 trace of ``d``
+(a continuous interior penalty). It vanishes for smooth ``d`` to high order and damps the
+mesh-scale interface wiggle that folds the discrete branch (README, "Where the ALE march
+stops").
+
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding
 displacement dofs — traction continuity. The outer boundaries carry ``d . n = 0``.
@@ -220,6 +227,48 @@ def _tension_jacobian(u, v, w):
                                                 - xu * xv / nx**3)
 
 
+def interface_penalty(tube: TubeMesh, basis: Basis) -> sp.csr_matrix:
+    """Continuous-interior-penalty matrix ``K`` of the interface on the vector-P2 ``basis``.
+
+    ``d . K d = sum_v h_v^2 R_v |d_s(v+) - d_s(v-)|^2`` over the interface vertices ``v``
+    between two interface facets, ``d_s(v-)``, ``d_s(v+)`` the arclength derivatives of the
+    P2 trace at ``v`` from the facet before and after it (increasing polar angle), ``h_v``
+    the mean chord of the two facets and ``R_v`` the radius of ``v``. On a facet ``a -> b``
+    with midside node ``m``, ``d_s(b) = (d_a - 4 d_m + 3 d_b) / |x_a - 4 x_m + 3 x_b|`` and
+    ``d_s(a) = (-3 d_a + 4 d_m - d_b) / |-3 x_a + 4 x_m - x_b|``.
+    """
+    mesh = tube.mesh
+    facets = tube.facets(INTERFACE)
+    theta = np.arctan2(mesh.p[1], mesh.p[0])
+    ends = np.sort(mesh.facets[:, facets], axis=0)
+    swap = theta[ends[0]] > theta[ends[1]]
+    a, b = np.where(swap, ends[1], ends[0]), np.where(swap, ends[0], ends[1])
+    order = np.argsort(theta[a])
+    a, b, facets = a[order], b[order], facets[order]
+    if np.any(b[:-1] != a[1:]):
+        raise ValueError("the interface facets do not form one chain from front to rear")
+    x = mesh.doflocs
+    xa, xm, xb = x[:, a], x[:, mesh.nvertices + facets], x[:, b]
+    speed_b = np.linalg.norm(xa - 4 * xm + 3 * xb, axis=0)     # |dx/dxi| at b (xi = 1)
+    speed_a = np.linalg.norm(-3 * xa + 4 * xm - xb, axis=0)    # at a (xi = 0)
+    chord = np.linalg.norm(xb - xa, axis=0)
+    left, right = np.arange(len(facets) - 1), np.arange(1, len(facets))
+    vertex = b[left]
+    weight = np.sqrt(0.25 * (chord[left] + chord[right]) ** 2 * mesh.p[1, vertex])
+    sl, sr = speed_b[left], speed_a[right]
+    coef = weight * np.array([-3 / sr - 3 / sl, 4 / sr, -1 / sr, -1 / sl, 4 / sl])
+    rows, cols = [], []
+    for c in range(2):
+        nodal, mid = basis.nodal_dofs[c], basis.facet_dofs[c]
+        cols.append(np.array([nodal[vertex], mid[facets[right]], nodal[b[right]],
+                              nodal[a[left]], mid[facets[left]]]))
+        rows.append(np.broadcast_to(c * len(vertex) + np.arange(len(vertex)), (5, len(vertex))))
+    G = sp.csr_matrix((np.tile(coef, 2).ravel(),
+                       (np.hstack(rows).ravel(), np.hstack(cols).ravel())),
+                      shape=(2 * len(vertex), basis.N))
+    return (G.T @ G).tocsr()
+
+
 def _mesh_form(model: str, nu: float):
     """Planar mesh-motion operator, weighted by the element stiffness ``wf['k']``: linear
     elasticity (Poisson ratio ``nu``) or the vector Laplacian."""
@@ -268,6 +317,8 @@ class AleSystem:
     index: dict = field(repr=False)
     gamma: float = 0.0
     bI: object = field(default=None, repr=False)   # interface facets, solid-side traces
+    penalty: float = 0.0
+    penalty_matrix: sp.csr_matrix | None = field(default=None, repr=False)
 
     @property
     def alpha(self) -> float:
@@ -315,6 +366,8 @@ class AleSystem:
         Rd = asm(_linear(sf, "vector"), self.bdS) + (lam - f) * self.body + self.mesh_matrix @ d
         if self.gamma:
             Rd += self.gamma * asm(_tension_residual, self.bI, d=self.bI.interpolate(d))
+        if self.penalty:
+            Rd += self.penalty / eps * (self.penalty_matrix @ d)
         Rps = asm(_linear(sf, "scalar"), self.bpS)
         sz = self.index["v_interface_z"]
         RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
@@ -348,6 +401,8 @@ class AleSystem:
         if self.gamma:
             d = self.split(x)[0]
             Jdd = Jdd + self.gamma * asm(_tension_jacobian, self.bI, d=self.bI.interpolate(d))
+        if self.penalty:
+            Jdd = Jdd + self.penalty / eps * self.penalty_matrix
         body = sp.csr_matrix(self.body[:, None])
         sz = self.index["v_interface_z"]
         sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
@@ -381,12 +436,14 @@ def _vec_dofs(basis, tube, names, component=None):
 
 
 def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
-               stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0) -> AleSystem:
+               stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0,
+               penalty: float = 0.0) -> AleSystem:
     """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
 
     ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
     inflow (0: fluid at rest far away, the body force alone drives the particle); ``gamma``
-    is the interfacial tension (viscous stress times tube radius; 0 in the paper's model).
+    is the interfacial tension (viscous stress times tube radius; 0 in the paper's model);
+    ``penalty`` the weight of :func:`interface_penalty` (relative to the shear modulus).
     """
     if mesh_model not in MESH_MODELS:
         raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
@@ -396,6 +453,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
         raise ValueError(f"mesh stiffening exponent must be finite, got {stiffening!r}")
     if not (np.isfinite(gamma) and gamma >= 0):
         raise ValueError(f"interfacial tension gamma must be finite and >= 0, got {gamma!r}")
+    if not (np.isfinite(penalty) and penalty >= 0):
+        raise ValueError(f"interface penalty must be finite and >= 0, got {penalty!r}")
     mesh = tube.mesh
     fl, so = tube.elements(FLUID), tube.elements(SOLID)
     bd = Basis(mesh, vector_p2(), intorder=INTORDER)
@@ -470,7 +529,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
                  pf_free=pf_free, ps=ps_all, offsets=off)
     bI = facet_basis(tube, INTERFACE, so) if gamma else None
     return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index,
-                     float(gamma), bI)
+                     float(gamma), bI, float(penalty),
+                     interface_penalty(tube, bd) if penalty else None)
 
 
 def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,

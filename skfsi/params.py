@@ -18,6 +18,10 @@ MIN_CLEARANCE = 1.0
 #: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
 SAFE_HALF_LENGTH = 2.5
 
+#: Default weight of the ALE level's interface penalty relative to the shear modulus
+#: (:func:`skfsi.coupled.interface_penalty`; README, "Where the ALE march stops").
+PENALTY = 0.5
+
 
 def check_finite(name: str, value: float) -> float:
     """Return ``float(value)`` or raise ``ValueError`` if it is not a finite number."""

@@ -82,8 +82,9 @@ def test_cli_bad_parameters(capsys):
     assert main(["ale", "--alpha", "1.1", "--quiet"]) == 2
     assert main(["ale", "--nu", "0.7", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
     assert main(["ale", "--gamma", "-0.1", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
+    assert main(["ale", "--penalty", "nan", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.count("skfsi: error:") == 3 and "gamma" in err
+    assert err.count("skfsi: error:") == 4 and "gamma" in err and "penalty" in err
 
 
 def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
@@ -114,10 +115,11 @@ def test_inflated_particle_bad_delta():
 
 @pytest.mark.slow
 def test_continuation_stops_cleanly_at_the_fold(capsys):
-    """Beyond the fold near eps = 0.31 (alpha = 0.6, h = 0.12) the march stops, says why and
-    where the branch turns (the interfacial mode near the front), and returns only the
-    converged targets."""
-    assert main(["ale", "--eps", "0.1,0.2,0.3,0.4", "--h", "0.12", "--json", "--quiet"]) == 0
+    """Plain Galerkin (no interface penalty): beyond the fold near eps = 0.31 (alpha = 0.6,
+    h = 0.12) the march stops, says why and where the branch turns (the interfacial mode near
+    the front), and returns only the converged targets."""
+    assert main(["ale", "--eps", "0.1,0.2,0.3,0.4", "--h", "0.12", "--penalty", "0", "--json",
+                 "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.3])
     assert 0.3 <= out["eps_max_reached"] < 0.34
@@ -157,11 +159,26 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
 
 def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     """With ``gamma = 0.3`` the short-wave interfacial mode is suppressed: the march reaches
-    eps = 0.4 (the tension-free one stops near 0.31), the particle is a bullet and slower
-    than the rigid sphere, and the departures still start quadratically."""
-    r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], h=0.12, gamma=0.3)
+    eps = 0.4 without the interface penalty (the plain tension-free march stops near 0.31),
+    the particle is a bullet and slower than the rigid sphere, and the departures still start
+    quadratically."""
+    r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], h=0.12, gamma=0.3, penalty=0.0)
     assert r.stop_reason == "reached the last target" and r.gamma == 0.3
     assert np.all(np.diff(r.V) < 0) and r.V[-1] < r.V0 - 5e-3
     assert r.u_r[-1, 0] > 0.2 * 0.6 and r.u_r[-1, -1] < -0.15 * 0.6
     sV = np.diff(np.log(r.departure_V[:2])) / np.diff(np.log(r.eps[:2]))
     assert 1.8 < sV[0] < 2.3, sV
+
+
+def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_4():
+    """The default interface penalty changes V(0.2) by less than the mesh error (7.6e-6 at
+    h = 0.12) and removes the fold near 0.31: the march reaches 0.4, the departure steepens
+    beyond eps^2 and the particle is a bullet."""
+    plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35, 0.4], h=0.12)
+    assert r.penalty > 0 and r.stop_reason == "reached the last target"
+    assert abs(r.V[1] - plain.V[1]) < 2e-6
+    assert np.all(np.diff(r.V) < 0)
+    slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
+    assert 1.8 < slope[0] < 2.3 and slope[-1] > slope[1] > 2.3, slope
+    assert r.u_r[-1, 0] > 0.3 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6

@@ -103,3 +103,36 @@ def test_interfacial_tension_on_a_stiff_sphere_is_the_laplace_pressure(system, t
     assert np.allclose(jump, 2 * 0.5 / 0.6, rtol=1e-4), (jump.min(), jump.max())
     assert x1[-2] == pytest.approx(x0[-2], abs=1e-9)
     assert np.abs(x1[:system.n2]).max() < 1e-5
+
+
+def test_taylor_remainder_with_the_interface_penalty():
+    """The penalty's rows enter the Jacobian (without them the remainder would fall like h)."""
+    S = ale_system(build_mesh(MeshParams(0.6, h=0.1)), penalty=5.0)
+    slopes = _taylor_slopes(S, 0.2, 0.0, seed=3)
+    assert np.all(np.abs(slopes - 2) < 0.1), slopes
+
+
+def test_interface_penalty_sees_wiggles_not_smooth_fields(system):
+    """``d . K d`` is zero for a translation, of order ``h^2`` for a smooth field (the
+    polygonal tangent jumps) and of order ``1 / h`` for a node-to-node wiggle."""
+    from skfsi.coupled import interface_penalty
+
+    S = system
+    K = interface_penalty(S.tube, S.bd)
+    z, r = S.bd.doflocs
+    comp = np.arange(S.n2) % 2                       # (z, r) interleaved
+    shift = np.where(comp == 0, 0.3, -0.2)
+    assert np.abs(K @ shift).max() < 1e-10
+    smooth = np.where(comp == 0, z * r, z**2 - r**2)
+    on = np.flatnonzero(np.isclose(np.hypot(z, r), 0.6))
+    wiggle = np.zeros(S.n2)
+    order = on[np.argsort(np.arctan2(r[on], z[on]))]
+    wiggle[order] = np.where(comp[order] == 1, (-1.0) ** np.arange(len(order)), 0.0)
+    e_smooth = smooth @ K @ smooth / (smooth[on] @ smooth[on])
+    e_wiggle = wiggle @ K @ wiggle / (wiggle[on] @ wiggle[on])
+    assert e_smooth < 1e-3 * e_wiggle, (e_smooth, e_wiggle)
+
+
+def test_bad_penalty():
+    with pytest.raises(ValueError, match="penalty"):
+        ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=-1.0)
