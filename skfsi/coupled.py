@@ -26,8 +26,8 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
 
 Optional interfacial tension ``gamma`` (not in the paper's model; default 0): the surface
 energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0`` its unit
-tangent) adds its first variation to the interface displacement rows. It suppresses the
-short-wave interfacial mode at which the tension-free march stops (README).
+tangent) adds its first variation to the interface displacement rows. It also damps the
+mesh-scale interface mode at which the plain Galerkin march stops (README).
 
 Optional interface penalty ``penalty`` (a discretisation device, default 0 here; ``ale``
 switches it on): ``(penalty / eps) sum_v h_v^2 R_v |[d_s]_v|^2 / 2`` over the interior

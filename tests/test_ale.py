@@ -158,7 +158,7 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
 
 
 def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
-    """With ``gamma = 0.3`` the short-wave interfacial mode is suppressed: the march reaches
+    """With ``gamma = 0.3`` the mesh-scale interface mode is damped: the march reaches
     eps = 0.4 without the interface penalty (the plain tension-free march stops near 0.31),
     the particle is a bullet and slower than the rigid sphere, and the departures still start
     quadratically."""
