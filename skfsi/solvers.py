@@ -80,7 +80,7 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
         if it == max_iter:
             break
         try:
-            step = factorize(system.reduced_jacobian(y, eps))(R)
+            step = factorize(system.reduced_jacobian(y, eps), symmetric=True)(R)
         except ValueError:
             reason = "singular Jacobian"
             break
@@ -198,7 +198,7 @@ def branch_tangent(system, y: np.ndarray, eps: float, f: float) -> np.ndarray:
     ``eps``), so ``dR/deps = -2 (R(eps) - R(2 eps)) / eps`` exactly.
     """
     dR = -2.0 * (system.reduced_residual(y, eps, f) - system.reduced_residual(y, 2 * eps, f)) / eps
-    return -factorize(system.reduced_jacobian(y, eps))(dR)
+    return -factorize(system.reduced_jacobian(y, eps), symmetric=True)(dR)
 
 
 @dataclass(frozen=True)

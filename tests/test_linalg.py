@@ -1,0 +1,42 @@
+"""Sparse direct solves: the symmetric-ordering path and its fallback."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from skfsi.linalg import factorize
+
+
+def _saddle(n, seed=0):
+    """A Stokes-like saddle-point matrix [[A, B^T], [B, 0]] with a zero diagonal block."""
+    rng = np.random.default_rng(seed)
+    A = sp.diags([-1.0, 2.5, -1.0], [-1, 0, 1], shape=(n, n))
+    B = sp.random(n // 3, n, density=0.2, random_state=seed) + sp.eye(n // 3, n)
+    return sp.bmat([[A, B.T], [B, None]]).tocsc(), rng.standard_normal(n + n // 3)
+
+
+def test_solves_a_saddle_point_system_to_round_off():
+    M, b = _saddle(60)
+    x = factorize(M, symmetric=True)(b)
+    assert np.linalg.norm(M @ x - b) < 1e-12 * np.linalg.norm(b)
+
+
+def test_a_rejected_fast_solve_falls_back_to_the_pivoted_one(monkeypatch):
+    """When the residual check rejects the unpivoted solve, COLAMD with partial pivoting
+    gives the answer (forced here by a negative tolerance)."""
+    import skfsi.linalg as linalg
+
+    monkeypatch.setattr(linalg, "FAST_TOL", -1.0)
+    M = sp.csc_matrix(np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 2.0], [0.0, 2.0, 1.0]]))
+    b = np.array([1.0, 2.0, 3.0])
+    solve = factorize(M, symmetric=True)
+    assert solve(b) == pytest.approx(np.linalg.solve(M.toarray(), b))
+    assert solve(2 * b) == pytest.approx(2 * np.linalg.solve(M.toarray(), b))
+
+
+def test_several_right_hand_sides_and_singular_matrices():
+    M, b = _saddle(30, seed=1)
+    X = factorize(M, symmetric=True)(np.column_stack([b, 2 * b]))
+    assert np.allclose(X[:, 1], 2 * X[:, 0])
+    with pytest.raises(ValueError, match="singular"):
+        factorize(sp.csc_matrix(np.array([[1.0, 1.0], [1.0, 1.0]])), symmetric=True)(np.ones(2))
