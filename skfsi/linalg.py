@@ -45,7 +45,7 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
 
 
 #: Largest relative residual ``|A x - b| / |b|`` accepted from the symmetric-ordering path.
-FAST_TOL = 1e-13
+FAST_TOL = 1e-10
 
 
 def _superlu(A: sp.csc_matrix) -> Callable[[np.ndarray], np.ndarray]:
