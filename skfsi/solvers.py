@@ -194,8 +194,9 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
 def branch_tangent(system, y: np.ndarray, eps: float, f: float) -> np.ndarray:
     """Tangent ``dy/deps`` of the solution branch at a converged state: ``J t = -dR/deps``.
 
-    The residual is affine in ``1/eps`` (only the elastic stress ``(F - F^-T)/eps`` carries
-    ``eps``), so ``dR/deps = -2 (R(eps) - R(2 eps)) / eps`` exactly.
+    The residual is affine in ``1/eps`` (only the elastic stress ``(F - F^-T)/eps`` and the
+    interface penalty, also divided by ``eps``, carry it), so
+    ``dR/deps = -2 (R(eps) - R(2 eps)) / eps`` exactly.
     """
     dR = -2.0 * (system.reduced_residual(y, eps, f) - system.reduced_residual(y, 2 * eps, f)) / eps
     return -factorize(system.reduced_jacobian(y, eps), symmetric=True)(dR)
