@@ -151,6 +151,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     """
     newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
+    method = solve.__name__.capitalize()   # "Newton", "Picard": named in the stop reason
     targets = sorted(float(t) for t in targets)
     out = ContinuationResult()
     prev = (eps_start, y_start)
@@ -183,7 +184,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             out.failures.append((eps, res.reason))
             step = (eps - prev[0]) / 2   # the step actually tried (a target may have cut it)
             if step < step_min:
-                out.stop_reason = (f"step below {step_min:g} after Newton failure "
+                out.stop_reason = (f"step below {step_min:g} after {method} failure "
                                    f"({res.reason}) at eps = {eps:.5g}")
                 break
     else:
