@@ -122,7 +122,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 #: Default mesh of the ALE level: V within 2e-6 of its converged value at alpha = 0.6
-#: (rigid-level benchmark), about 1 s per continuation step.
+#: (rigid-level benchmark), 1-2.3 s per continuation step to eps = 0.4 (benchmarks/README.md).
 ALE_H = 0.08
 
 
