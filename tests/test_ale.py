@@ -170,7 +170,7 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     assert 1.8 < sV[0] < 2.3, sV
 
 
-def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_4():
+def test_interface_penalty_leaves_the_solution_and_carries_the_march_to_0_4():
     """The default interface penalty changes V(0.2) by less than the mesh error (7.6e-6 at
     h = 0.12) and removes the fold near 0.31: the march reaches 0.4, the departure steepens
     beyond eps^2 and the particle is a bullet."""
