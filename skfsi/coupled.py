@@ -176,8 +176,13 @@ def _bilinear(coefs, trial: str, test: str, pick=None):
     """A bilinear form from a tangent: ``trial``/``test`` are ``'vector'`` or ``'scalar'``;
     ``pick`` selects the flux (0, 1 for momentum, 2 for mass)."""
 
+    last = [None, None]   # scikit-fem loops over test functions inside the trial loop
+
     def form(u, w, wf):
-        out = _contract(coefs, u) if trial == "vector" else tuple(c * u for c in coefs)
+        if last[0] is not u:
+            last[:] = u, (_contract(coefs, u) if trial == "vector"
+                          else tuple(c * u for c in coefs))
+        out = last[1]
         if test == "vector":
             return _vector_test(out, w)
         return out[2] * w
