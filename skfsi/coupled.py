@@ -53,7 +53,7 @@ from skfem.helpers import ddot, sym_grad
 
 from .axisym import det2, identity_like, inv2, mat, radius, tr, transpose
 from .geometry import AXIS_FLUID, AXIS_SOLID, FLUID, INLET, INTERFACE, OUTLET, SOLID, WALL, TubeMesh
-from .spaces import COMPONENTS, INTORDER, facet_basis, vector_p2
+from .spaces import COMPONENTS, INTORDER, facet_basis, interface_nodes, vector_p2
 
 MESH_MODELS = ("elastic", "harmonic")
 
@@ -242,35 +242,19 @@ def interface_penalty(tube: TubeMesh, basis: Basis) -> sp.csr_matrix:
     with midside node ``m``, ``d_s(b) = (d_a - 4 d_m + 3 d_b) / |x_a - 4 x_m + 3 x_b|`` and
     ``d_s(a) = (-3 d_a + 4 d_m - d_b) / |-3 x_a + 4 x_m - x_b|``.
     """
-    mesh = tube.mesh
-    facets = tube.facets(INTERFACE)
-    theta = np.arctan2(mesh.p[1], mesh.p[0])
-    ends = np.sort(mesh.facets[:, facets], axis=0)
-    swap = theta[ends[0]] > theta[ends[1]]
-    a, b = np.where(swap, ends[1], ends[0]), np.where(swap, ends[0], ends[1])
-    order = np.argsort(theta[a])
-    a, b, facets = a[order], b[order], facets[order]
-    if np.any(b[:-1] != a[1:]):
-        raise ValueError("the interface facets do not form one chain from front to rear")
-    x = mesh.doflocs
-    xa, xm, xb = x[:, a], x[:, mesh.nvertices + facets], x[:, b]
-    speed_b = np.linalg.norm(xa - 4 * xm + 3 * xb, axis=0)     # |dx/dxi| at b (xi = 1)
-    speed_a = np.linalg.norm(-3 * xa + 4 * xm - xb, axis=0)    # at a (xi = 0)
-    chord = np.linalg.norm(xb - xa, axis=0)
-    left, right = np.arange(len(facets) - 1), np.arange(1, len(facets))
-    vertex = b[left]
-    weight = np.sqrt(0.25 * (chord[left] + chord[right]) ** 2 * mesh.p[1, vertex])
-    sl, sr = speed_b[left], speed_a[right]
-    coef = weight * np.array([-3 / sr - 3 / sl, 4 / sr, -1 / sr, -1 / sl, 4 / sl])
-    rows, cols = [], []
-    for c in range(2):
-        nodal, mid = basis.nodal_dofs[c], basis.facet_dofs[c]
-        cols.append(np.array([nodal[vertex], mid[facets[right]], nodal[b[right]],
-                              nodal[a[left]], mid[facets[left]]]))
-        rows.append(np.broadcast_to(c * len(vertex) + np.arange(len(vertex)), (5, len(vertex))))
-    G = sp.csr_matrix((np.tile(coef, 2).ravel(),
-                       (np.hstack(rows).ravel(), np.hstack(cols).ravel())),
-                      shape=(2 * len(vertex), basis.N))
+    zd, rd, _ = interface_nodes(basis, tube)        # vertex, midside, vertex, ... front to rear
+    x = basis.doflocs[:, zd]
+    k = np.arange(2, len(zd) - 2, 2)                # the vertices between two facets
+    a, ml, v, mr, b = (x[:, k + i] for i in (-2, -1, 0, 1, 2))
+    sl = np.linalg.norm(a - 4 * ml + 3 * v, axis=0)   # |dx/dxi| at v on the facet before it
+    sr = np.linalg.norm(-3 * v + 4 * mr - b, axis=0)  # ... and on the facet after it
+    h = 0.5 * (np.linalg.norm(v - a, axis=0) + np.linalg.norm(b - v, axis=0))
+    coef = h * np.sqrt(v[1]) * np.array([-1 / sl, 4 / sl, -3 / sl - 3 / sr, 4 / sr, -1 / sr])
+    nodes = k + np.arange(-2, 3)[:, None]
+    rows = np.broadcast_to(np.arange(2 * len(k)), (5, 2 * len(k)))
+    cols = np.hstack([zd[nodes], rd[nodes]])
+    G = sp.csr_matrix((np.tile(coef, 2).ravel(), (rows.ravel(), cols.ravel())),
+                      shape=(2 * len(k), basis.N))
     return (G.T @ G).tocsr()
 
 

@@ -13,6 +13,7 @@ from .axisym import radius
 from .geometry import AXIS_FLUID, INTERFACE
 from .linalg import factorize
 from .spaces import facet_basis
+from .spaces import interface_nodes as spaces_interface_nodes
 
 
 def nodal_load(result, V: float | None = None) -> np.ndarray:
@@ -37,17 +38,8 @@ def nodal_load_of(op, x: np.ndarray) -> np.ndarray:
 
 
 def interface_nodes(spaces) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Axial and radial dofs of the interface nodes and their polar angles, sorted by angle.
-
-    Consecutive triples ``(2k, 2k + 1, 2k + 2)`` are the vertex, midside and vertex nodes
-    of one curved surface facet.
-    """
-    zd = spaces.velocity_dofs(INTERFACE, "z")
-    rd = spaces.velocity_dofs(INTERFACE, "r")  # listed in the same node order as zd
-    z, r = spaces.u.doflocs[:, zd]
-    theta = np.arctan2(r, z)
-    order = np.argsort(theta)
-    return zd[order], rd[order], theta[order]
+    """:func:`skfsi.spaces.interface_nodes` of the velocity (displacement) space of ``spaces``."""
+    return spaces_interface_nodes(spaces.u, spaces.tube)
 
 
 @dataclass(frozen=True)

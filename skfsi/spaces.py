@@ -16,7 +16,7 @@ import numpy as np
 from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector, FacetBasis
 from skfem.generic_utils import OrientedBoundary
 
-from .geometry import FLUID, SOLID, TubeMesh
+from .geometry import FLUID, INTERFACE, SOLID, TubeMesh
 
 #: Quadrature order for cell integrals on the curved P2 mesh (P2 gradients times ``r``).
 INTORDER = 4
@@ -27,6 +27,21 @@ COMPONENTS = {"z": "u^1", "r": "u^2"}
 def vector_p2() -> ElementVector:
     """The P2 vector element with components ``(z, r)``."""
     return ElementVector(ElementTriP2())
+
+
+def interface_nodes(basis: Basis, tube: TubeMesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Axial and radial dofs of the interface nodes of a vector-P2 ``basis`` and their polar
+    angles, sorted by angle from the front.
+
+    Consecutive triples ``(2k, 2k + 1, 2k + 2)`` are the vertex, midside and vertex nodes
+    of one curved surface facet.
+    """
+    dofs = basis.get_dofs(tube.facets(INTERFACE))
+    zd, rd = dofs.all(COMPONENTS["z"]), dofs.all(COMPONENTS["r"])   # in the same node order
+    z, r = basis.doflocs[:, zd]
+    theta = np.arctan2(r, z)
+    order = np.argsort(theta)
+    return zd[order], rd[order], theta[order]
 
 
 @dataclass(frozen=True, eq=False)
