@@ -38,7 +38,9 @@ stops").
 
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding
-displacement dofs — traction continuity. The outer boundaries carry ``d . n = 0``.
+displacement dofs — traction continuity. The axis and the wall carry ``d . n = 0``; the
+inlet, the outlet and the pressure-pin point ``(0, 1)`` carry ``d = 0`` (no data or datum
+at a point that the mesh motion moves).
 Force balance: ``sum_{interface, z} R_v = (2/3) alpha^3 f`` (i.e. ``F_z + f (4/3) pi alpha^3 = 0``).
 """
 
@@ -455,10 +457,15 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     size = 2 * n2 + 2 * n1 + 2
     off = {"d": 0, "v": n2, "pf": 2 * n2, "ps": 2 * n2 + n1, "V": size - 2, "lam": size - 1}
 
-    # displacement: normal component fixed on the outer boundaries
+    # displacement: normal component fixed on the axis and the wall; inlet and outlet
+    # pinned (both components), so that the Poiseuille data given there at the reference
+    # radius are the data at the current radius and the flux does not depend on L
     d_fixed = np.unique(np.concatenate([
         _vec_dofs(bd, tube, (AXIS_FLUID, AXIS_SOLID, WALL), "r"),
-        _vec_dofs(bd, tube, (INLET, OUTLET), "z")]))
+        _vec_dofs(bd, tube, (INLET, OUTLET)),
+        # the wall point (0, 1) where p_f = 0 stays there, so the pressure datum is the
+        # rigid level's and does not slide with the mesh
+        bd.nodal_dofs[:, tube.pressure_pin_node]]))
     d_free = np.setdiff1d(np.arange(n2), d_fixed)
     d_interface = _vec_dofs(bd, tube, (INTERFACE,))
     # velocity: Dirichlet on inlet, outlet, wall, interface; v_r = 0 on the axis

@@ -65,6 +65,19 @@ def test_cli_ale_json(capsys, tmp_path):
     assert png.stat().st_size > 10_000
 
 
+def test_ale_does_not_depend_on_the_tube_length():
+    """Inlet and outlet pinned (issue 10): before, the mesh slid radially there while the
+    Poiseuille data stayed at the reference radius, and V(0.2) moved by 1.1e-4 between
+    L = 3 and 5 (h = 0.08). Now V moves by less than 1e-7 (the rigid level's 2e-8 plus
+    the two meshes' difference) and the shape by less than the mesh error (5e-5)."""
+    short, long_ = (ale(0.6, eps=[0.1, 0.2], h=0.08, L=L) for L in (3.0, 6.0))
+    assert abs(short.V[-1] - long_.V[-1]) < 1e-7
+    dep_s, dep_l = short.V0 - short.V, long_.V0 - long_.V
+    np.testing.assert_allclose(dep_s, dep_l, rtol=2e-4)
+    for k in (0, -1):
+        assert abs(short.u_r[-1, k] - long_.u_r[-1, k]) < 5e-5 * abs(long_.u_r[-1, k])
+
+
 @pytest.mark.parametrize("eps", [[], [0.1, 0.05], [-0.1], [float("nan")], [0.0, 0.1]])
 def test_bad_eps(eps):
     with pytest.raises(ValueError):
@@ -170,15 +183,16 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     assert 1.8 < sV[0] < 2.3, sV
 
 
-def test_interface_penalty_leaves_the_solution_and_carries_the_march_to_0_4():
+def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_38():
     """The default interface penalty changes V(0.2) by less than the mesh error (7.6e-6 at
-    h = 0.12) and removes the fold near 0.31: the march reaches 0.4, the departure steepens
-    beyond eps^2 and the particle is a bullet."""
+    h = 0.12) and removes the fold near 0.31: the march reaches 0.38 (it stops at 0.394
+    with the pinned inlet and outlet; 0.4 before, when the tube length still entered), the
+    departure steepens beyond eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
-    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35, 0.4], h=0.12)
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35, 0.38], h=0.12)
     assert r.penalty > 0 and r.stop_reason == "reached the last target"
     assert abs(r.V[1] - plain.V[1]) < 2e-6
     assert np.all(np.diff(r.V) < 0)
     slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
     assert 1.8 < slope[0] < 2.3 and slope[-1] > slope[1] > 2.3, slope
-    assert r.u_r[-1, 0] > 0.3 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6
+    assert r.u_r[-1, 0] > 0.28 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6

@@ -34,7 +34,7 @@ def _taylor_slopes(S, eps, f, seed=1):
     y = y + 1e-3 * rng.standard_normal(len(y))
     R0, J = S.reduced_residual(y, eps, f), S.reduced_jacobian(y, eps)
     dy = rng.standard_normal(len(y)) * 1e-2
-    hs = np.array([1e-1, 1e-2, 1e-3])
+    hs = np.array([1e-2, 1e-3, 1e-4])   # at 1e-1 a strained state leaves the Taylor regime
     rem = [np.linalg.norm(S.reduced_residual(y + h * dy, eps, f) - R0 - h * (J @ dy))
            for h in hs]
     return np.diff(np.log(rem)) / np.diff(np.log(hs))

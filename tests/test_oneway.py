@@ -97,3 +97,11 @@ def test_bad_input(kwargs):
     args = dict(alpha=0.6, f=0.0, eps=0.1) | kwargs
     with pytest.raises(ValueError):
         one_way(args.pop("alpha"), h=0.2, **args)
+
+
+def test_leading_order_does_not_depend_on_the_tube_length():
+    """u0 at the front and rear and f* from L = 3 and 6 agree to the mesh error (5e-5)."""
+    short, long_ = (leading_order(0.6, h=0.08, L=L) for L in (3.0, 6.0))
+    for f in (0.0, 1.0):
+        np.testing.assert_allclose(short.front_rear(f), long_.front_rear(f), rtol=5e-5)
+    assert short.f_critical == pytest.approx(long_.f_critical, rel=1e-4)
