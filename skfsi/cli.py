@@ -114,10 +114,28 @@ def _parser() -> argparse.ArgumentParser:
                       help="interfacial tension (default 0, the paper's model; see README)")
     alep.add_argument("--penalty", type=float, default=PENALTY,
                       help="interface penalty weight (default %(default)s; 0: plain Galerkin)")
+    alep.add_argument("--no-flow", action="store_true", dest="no_flow",
+                      help="no Poiseuille flow: the body force alone drives the particle")
     _add_output_options(alep, "shapes and the departure plot",
                         "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
     alep.add_argument("--quiet", action="store_true", help="no progress lines")
     alep.set_defaults(run=_ale)
+
+    second = sub.add_parser("second", help="second order: V2 and the O(eps^2) shape")
+    second.add_argument("--alpha", type=_alpha_range, default="0.6",
+                        help="a value, a,b,c or START:STOP:NUM (a V2(alpha) table; "
+                             "default %(default)s)")
+    second.add_argument("--f", type=float, default=0.0, help="axial body force (default 0)")
+    second.add_argument("--no-flow", action="store_true", dest="no_flow",
+                        help="no Poiseuille flow: the body force alone")
+    second.add_argument("--eps", type=float, default=None,
+                        help="also print the prediction V0 + eps^2 V2 and the shape there")
+    second.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
+                        help="element size in the near region (default %(default)s)")
+    second.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
+    _add_output_options(second, "the second-order shape (one alpha) or V2(alpha)",
+                        "FILE.npz (one alpha) or FILE.json (a table)")
+    second.set_defaults(run=_second)
     return parser
 
 
@@ -156,7 +174,8 @@ def _ale(args) -> None:
 
     res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
               mesh_model=args.mesh_model, nu=args.nu, gamma=args.gamma,
-              penalty=args.penalty, progress=progress)
+              penalty=args.penalty, poiseuille=0.0 if args.no_flow else 1.0,
+              progress=progress)
     if args.json:
         print(json.dumps(res.summary()))
     else:
@@ -197,6 +216,70 @@ def _alpha_range(text: str):
     if values.size == 0 or not np.all((values > 0) & (values < 1)):
         raise argparse.ArgumentTypeError(f"alpha values must lie in (0, 1), got {text!r}")
     return values
+
+
+def _second(args) -> None:
+    from .second_order import ONEWAY_TOL, second_order, second_order_coefficients
+
+    pois = 0.0 if args.no_flow else 1.0
+    if args.no_flow and args.f == 0:
+        raise ValueError("--no-flow needs a nonzero body force --f")
+    if len(args.alpha) > 1:
+        rows = []
+        for a in args.alpha:
+            so = second_order_coefficients(a, h=args.h, L=args.L)
+            rows.append({"alpha": float(a), "V0": so.V0(args.f, pois),
+                         "V2": float(so.V2(args.f, pois)),
+                         "V2_flow": float(so.V2(0.0)), "V2_body_unit": float(so.V2(1.0, 0.0)),
+                         "V2_coefficients": so.V2_coefficients.tolist(),
+                         "seconds": so.seconds})
+            print(f"alpha = {a:.4g}: V2 = {rows[-1]['V2']:.6e} ({so.seconds:.2f} s)",
+                  file=sys.stderr, flush=True)
+        if args.json:
+            print(json.dumps({"f": args.f, "poiseuille": pois, "rows": rows}))
+        else:
+            print(f"{'alpha':>8} {'V0':>12} {'V2':>13} {'V2 (f=0)':>13} {'V2 (no flow, f=1)':>18}")
+            for r in rows:
+                print(f"{r['alpha']:8.4f} {r['V0']:12.8f} {r['V2']:13.6e} {r['V2_flow']:13.6e} "
+                      f"{r['V2_body_unit']:18.6e}")
+        if args.plot:
+            from .plotting import plot_second_alpha, save_figure
+
+            save_figure(plot_second_alpha(rows), args.plot)
+        if args.save:
+            from pathlib import Path
+
+            Path(args.save).write_text(json.dumps({"f": args.f, "poiseuille": pois,
+                                                   "rows": rows}))
+        return
+    res = second_order(float(args.alpha[0]), f=args.f, poiseuille=pois, eps=args.eps, h=args.h,
+                       L=args.L)
+    if args.json:
+        print(json.dumps(res.summary()))
+    else:
+        c = res.V2_coefficients
+        print(f"alpha = {res.alpha:g}   f = {res.f:g}   "
+              f"{'no Poiseuille flow' if args.no_flow else 'Poiseuille flow'}   "
+              f"(h = {res.h:g}, L = {res.L:g})\n"
+              f"V0 = {res.V0:.8f}   V1 = {res.V1:.2e} (theory: 0)   V2 = {res.V2:.6e}\n"
+              f"V2(f) = {c[0]:.6e} {c[1]:+.6e} f {c[2]:+.6e} f^2 {c[3]:+.6e} f^3 "
+              f"(with flow; without: {c[3]:.6e} f^3)\n"
+              f"second-order surface displacement per eps^2: front u1_r = {res.u1_r[0]:+.6f}, "
+              f"rear u1_r = {res.u1_r[-1]:+.6f}   (leading order per eps: "
+              f"{res.u0_r[0]:+.6f}, {res.u0_r[-1]:+.6f})\n"
+              f"the rigid/one-way velocity is within {ONEWAY_TOL:g} (centre-line speeds) of "
+              f"the elastic one for eps < {res.eps_oneway:.4g}")
+        if res.eps is not None:
+            print(f"at eps = {res.eps:g}: V = V0 + eps^2 V2 = {res.V_predicted:.8f}, front "
+                  f"{res.eps * res.u0_r[0] + res.eps**2 * res.u1_r[0]:+.5f}, rear "
+                  f"{res.eps * res.u0_r[-1] + res.eps**2 * res.u1_r[-1]:+.5f}")
+        print(f"solid load imbalance {res.imbalance:.1e}; time {res.seconds:.2f} s")
+    if args.plot:
+        from .plotting import plot_second_shape, save_figure
+
+        save_figure(plot_second_shape(res), args.plot)
+    if args.save:
+        res.save(args.save)
 
 
 def _oneway(args) -> None:

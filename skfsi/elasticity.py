@@ -47,7 +47,8 @@ class SolidOperator:
     _lu: dict = field(default_factory=dict, repr=False)
 
     def solve(self, loads: list[np.ndarray]) -> list[tuple[np.ndarray, float]]:
-        """Solve for each load vector (length ``spaces.nu``, the momentum right-hand side).
+        """Solve for each load vector: length ``spaces.nu`` (the momentum right-hand side)
+        or ``spaces.N`` (momentum and mass rows: ``-int q div u r`` prescribed).
 
         Returns ``(x, lam)`` per load: the stacked ``(u, p)`` and the imbalance multiplier.
         """
@@ -63,7 +64,7 @@ class SolidOperator:
         B = np.zeros((n + 1, len(loads)))
         for k, load in enumerate(loads):
             full = np.zeros(sp_.N)
-            full[: sp_.nu] = load
+            full[: len(load)] = load
             B[:n, k] = full[free]
         Y = self._lu["solve"](B).reshape(n + 1, -1)
         out = []

@@ -256,3 +256,46 @@ def plot_ale(result, axes=None):
     bx.set(xlabel="eps", ylabel="departure from the leading order",
            title=f"largest eps reached: {result.eps_max_reached:.4g}")
     return axes
+
+
+def plot_second_shape(result, ax=None, eps: float | None = None):
+    """Undeformed sphere, the leading-order shape ``X + eps u0`` and the second-order one
+    ``X + eps u0 + eps^2 u1`` (at the result's ``eps``, else 0.2)."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 4.4), layout="constrained")
+    a = result.alpha
+    eps = eps or result.eps or 0.2
+    th = result.theta
+    _mirrored(ax, a * np.cos(th), a * np.sin(th), color="0.5", lw=1, label="undeformed")
+    c, s = np.cos(th), np.sin(th)
+    ur, ut = eps * result.u0_r, eps * result.u0_theta
+    _mirrored(ax, (a + ur) * c - ut * s, (a + ur) * s + ut * c, color="C0", ls="--",
+              label=f"leading order, eps = {eps:g}")
+    z, r = result.shape(eps)
+    _mirrored(ax, z, r, color="C3", label="second order")
+    ax.axhline(0, color="0.8", lw=0.6)
+    ax.set(aspect="equal", xlabel="z", ylabel="r",
+           title=f"alpha = {a:g}, f = {result.f:g}: V0 = {result.V0:.5f}, V2 = {result.V2:.4e}")
+    ax.title.set_fontsize(9)
+    ax.legend(fontsize=7, loc="lower right")
+    return ax
+
+
+def plot_second_alpha(rows, ax=None):
+    """``V2(alpha)`` with Poiseuille flow (``f = 0``) and for the unit body force alone, from
+    the rows of ``skfsi second --alpha START:STOP:NUM``."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.5, 4), layout="constrained")
+    a = np.array([r["alpha"] for r in rows])
+    ax.plot(a, [r["V2_flow"] for r in rows], "o-", label="Poiseuille flow, f = 0")
+    ax.plot(a, [r["V2_body_unit"] for r in rows], "s--", label="body force alone, f = 1")
+    ax.axhline(0, color="0.7", lw=0.6)
+    ax.set(xlabel="alpha", ylabel="V2", yscale="symlog",
+           title="second-order velocity: V = V0 + eps^2 V2")
+    ax.yaxis.set_tick_params(labelsize=7)
+    ax.legend(fontsize=8)
+    return ax

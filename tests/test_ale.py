@@ -78,6 +78,13 @@ def test_ale_does_not_depend_on_the_tube_length():
         assert abs(short.u_r[-1, k] - long_.u_r[-1, k]) < 5e-5 * abs(long_.u_r[-1, k])
 
 
+def test_cli_ale_without_flow(capsys):
+    assert main(["ale", "--no-flow", "--f", "20", "--eps", "0.02", "--h", "0.12", "--json",
+                 "--quiet"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["V0"] == pytest.approx(2 * 0.36 * 20.0 / (9 * 11.09), rel=2e-3)
+
+
 @pytest.mark.parametrize("eps", [[], [0.1, 0.05], [-0.1], [float("nan")], [0.0, 0.1]])
 def test_bad_eps(eps):
     with pytest.raises(ValueError):

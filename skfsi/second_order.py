@@ -1,0 +1,580 @@
+"""Second order in ``eps``: ``V2`` and the ``O(eps^2)`` shape by regular perturbation.
+
+Everything is solved on the undeformed geometry (the sphere ``|X| = alpha``) with the
+leading-order fluid and solid operators of :mod:`skfsi.stokes` and :mod:`skfsi.elasticity`
+(their factorisations reused); nothing of the ALE level (:mod:`skfsi.coupled`) is used.
+
+The hierarchy
+-------------
+Particle frame (the particle at rest, the wall sliding at ``-V e_z``), material surface
+points ``x = X + eps u0(X) + eps^2 u1(X)``, fluid fields ``w = w0 + eps w1 + eps^2 w2``
+defined outside the sphere and continued smoothly into it, ``V = V0 + eps^2 V2``
+(``V1 = 0``). Taylor expansion of the no-slip condition ``w(x) = 0`` gives on ``|X| = alpha``::
+
+    w1 = -(u0 . grad) w0,
+    w2 = -(u1 . grad) w0 - (u0 . grad) w1 - (1/2) u0 u0 : grad grad w0,
+
+with ``w_k = -V_k e_z`` on the wall and far away. On the sphere ``w0 = 0``, so with the
+leading-order pressure ``p`` and shear traction ``tau = sigma0_rtheta`` (spherical
+components ``(e_r, e_theta)``, ``' = d/dtheta``) continuity and momentum give::
+
+    d_rho w0 = tau e_theta,      d_theta d_rho w0 = tau' e_theta - tau e_r,
+    d_rho^2 w0 = -(tau' + cot(theta) tau) / alpha e_r + (p' - 2 tau) / alpha e_theta,
+
+and ``u u : grad grad w0 = u_r^2 d_rho^2 w0 + 2 u_r u_theta / alpha d_theta d_rho w0
++ u_theta^2 / alpha d_rho w0``. With ``w1 = G e_theta``, ``G = -u0_r tau``, on the sphere::
+
+    (u0 . grad) w1 = u0_r [-(G' + cot(theta) G) / alpha e_r + (sigma1_rtheta + G / alpha) e_theta]
+                     + u0_theta / alpha [G' e_theta - G e_r].
+
+``p``, ``tau`` and their ``theta``-derivatives come from the series
+(:mod:`skfsi.reflections`, analytic, to about 1e-9); ``sigma1_rtheta`` from the FEM
+first-order flow (its consistent nodal load projected on the interface); ``u0`` and
+``u1`` are the FEM solid displacements. The fluid's force on the particle may be taken on
+any surface enclosing it, hence on the sphere for each order: the ``O(eps^2)`` force is the
+reaction drag of ``(w2, p2)``, and it vanishes (the body force's total is fixed by the
+volume), which gives ``V2 = F_z[g2] / (6 pi alpha K)`` with ``F_z[g2]`` the drag of the
+lab-frame Stokes flow with data ``g2`` on the sphere and none elsewhere.
+
+The solid, reference configuration, ``F = I + eps A + eps^2 B`` with ``A = grad u0``,
+``B = grad u1`` (axisymmetric, hoop entries ``u_r / R``), ``P = (F - F^-T) / eps - p_s F^-T``::
+
+    P = P0 + eps P1,  P0 = -p0 I + A + A^T,
+    P1 = -p1 I + B + B^T + Q,   Q = -(A^T)^2 + p0 A^T,
+    det F = 1:  div u1 = (1/2) tr(A A).
+
+The traction ``P N = sigma_f(x) cof(F) N`` (Nanson, ``J = 1``) at first order is::
+
+    t1 = sigma1 N + ((u0 . grad) sigma0) N - sigma0 A^T N,
+    ((u0 . grad) sigma0) e_r = u0_r [-(tau' + cot(theta) tau) e_r + (p' - 3 tau) e_theta] / alpha
+                               + u0_theta / alpha [-(p' + 2 tau) e_r + tau' e_theta],
+
+(on the sphere ``sigma0 = -p I + tau (e_r e_theta + e_theta e_r)``). So ``u1`` solves the
+leading-order problem (incompressible linear elasticity, zero mean axial displacement)::
+
+    int (2 e(u1) - p1 I) : grad w R dX = <l1, w> + int_S (t1 - sigma1 N) . w R ds
+                                         - int Q : grad w R dX,
+    -int q div u1 R dX = -int q tr(A A) / 2 R dX,
+
+``<l1, w>`` the consistent nodal load of the first-order flow. Everything is quadratic in
+the two drives (Poiseuille flow with weight ``p``, body force ``f``): ``u1`` is a quadratic
+and ``V2`` a cubic form in ``(p, f)``, so four solves per ``alpha`` give every ``f``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from skfem import LinearForm, asm
+
+from . import post
+from .axisym import radius
+from .geometry import AXIS_FLUID, INTERFACE, SOLID
+from .oneway import LeadingOrder, check_eps, leading_order
+from .params import check_finite
+from .reflections import SeriesResult, direct, surface_traction
+from .reflections import field as series_field
+from .spaces import facet_basis
+
+#: Step of the central differences in ``theta`` of the series traction.
+_DTHETA = 1e-4
+
+
+# ------------------------------------------------------------------ leading-order flow data
+
+@dataclass(frozen=True)
+class SphereFlow:
+    """The leading-order flow on the sphere for one drive ``(p, f)``: pressure ``p`` (FEM
+    datum, zero at the wall point ``(0, 1)``), shear traction ``tau``, their
+    ``theta``-derivatives and ``tau / sin(theta)`` (finite on the axis)."""
+
+    theta: np.ndarray
+    p: np.ndarray
+    tau: np.ndarray
+    dp: np.ndarray
+    dtau: np.ndarray
+    tau_over_sin: np.ndarray
+
+
+def _series_pt(series: SeriesResult, theta, V, pois):
+    """Series ``(p, tau)`` at any ``theta``, continued by symmetry (``p`` even, ``tau`` odd
+    about the axis) beyond ``[0, pi]`` and finite on it."""
+    theta = np.asarray(theta, float)
+    sign = np.ones_like(theta)
+    t = theta.copy()
+    low, high = t < 0, t > np.pi
+    t[low], sign[low] = -t[low], -1.0
+    t[high], sign[high] = 2 * np.pi - t[high], -1.0
+    on_axis = np.sin(t) < 1e-12
+    t_safe = np.where(on_axis, 0.5, t)
+    srr, srt = surface_traction(series, t_safe, V=V, poiseuille=pois)
+    with np.errstate(invalid="ignore", divide="ignore"):   # its shear is 0/0 on the axis
+        srr0 = surface_traction(series, np.where(t < 1, 0.0, np.pi), V=V, poiseuille=pois)[0]
+    p = np.where(on_axis, -srr0, -srr)
+    tau = np.where(on_axis, 0.0, sign * srt)
+    return p, tau
+
+
+def sphere_flow(series: SeriesResult, theta, p: float, f: float) -> SphereFlow:
+    """:class:`SphereFlow` of Poiseuille weight ``p`` and body force ``f`` at ``theta``."""
+    K, a = series.K, series.alpha
+    V = p * series.V_hat + f * 2 * a**2 / (9 * K)
+    # FEM datum: p = 0 at the wall point (0, 1)
+    shift = (p * series_field(series, 0.0, 1.0, V=0.0).p
+             + V * (series_field(series, 0.0, 1.0, V=1.0).p
+                    - series_field(series, 0.0, 1.0, V=0.0).p))
+    theta = np.asarray(theta, float)
+    pr, tau = _series_pt(series, theta, V, p)
+    pp, tp = _series_pt(series, theta + _DTHETA, V, p)
+    pm, tm = _series_pt(series, theta - _DTHETA, V, p)
+    dp, dtau = (pp - pm) / (2 * _DTHETA), (tp - tm) / (2 * _DTHETA)
+    sn, c = np.sin(theta), np.cos(theta)
+    tos = np.where(np.abs(sn) > 1e-3, tau / np.where(sn == 0, 1, sn), dtau / np.sign(c))
+    return SphereFlow(theta, pr - float(shift), tau, dp, dtau, tos)
+
+
+# --------------------------------------------------------------------- surface helpers
+
+def _dtheta(theta: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``dy/dtheta`` at the interface nodes of the per-facet quadratic interpolant (vertex
+    values averaged over the two facets)."""
+    out = np.zeros_like(y)
+    count = np.zeros_like(y)
+    for k in range(0, len(theta) - 2, 2):
+        t = theta[k:k + 3]
+        v = y[k:k + 3]
+        for i in range(3):
+            d = 0.0
+            for j in range(3):
+                others = [m for m in range(3) if m != j]
+                # derivative of the j-th Lagrange basis at t[i]
+                num = sum(np.prod([t[i] - t[m] for m in others if m != q]) for q in others)
+                d += v[j] * num / np.prod([t[j] - t[m] for m in others])
+            out[k + i] += d
+            count[k + i] += 1
+    return out / count
+
+
+def _sphere_data(spaces, g_r: np.ndarray, g_t: np.ndarray) -> np.ndarray:
+    """Stacked Dirichlet data with spherical components ``(g_r, g_theta)`` at the interface
+    nodes (zero elsewhere; no radial velocity on the axis)."""
+    zd, rd, theta = post.interface_nodes(spaces)
+    c, s = np.cos(theta), np.sin(theta)
+    data = np.zeros(spaces.N)
+    data[zd] = g_r * c - g_t * s
+    data[rd] = g_r * s + g_t * c
+    data[spaces.velocity_dofs(AXIS_FLUID, "r")] = 0.0
+    return data
+
+
+def _spherical(spaces, vector: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(e_r, e_theta)`` components of a vector field at the interface nodes."""
+    s = post.surface_vector(spaces, vector, names=("c_r", "c_theta"))
+    return s.c_r, s.c_theta
+
+
+# ----------------------------------------------------------------------- solid loads
+
+@LinearForm
+def _surface_load(v, w):
+    return (w["t"][0] * v[0] + w["t"][1] * v[1]) * radius(w)
+
+
+@LinearForm
+def _volume_load(v, w):
+    """``-int Q : grad v R`` with ``Q = -(A^T)^2 + p0 A^T`` (hoop entries included)."""
+    u, p0, R = w["u0"], w["p0"], radius(w)
+    A = u.grad
+    AT = np.swapaxes(A, 0, 1)
+    Q = -np.einsum("ik...,kj...->ij...", AT, AT) + p0 * AT
+    hoop = u[1] / R
+    Qtt = -hoop**2 + p0 * hoop
+    return -(np.einsum("ij...,ij...->...", Q, v.grad) + Qtt * v[1] / R) * R
+
+
+@LinearForm
+def _incompressibility(q, w):
+    """``-int q (tr(A A) - tr(A)^2) / 2 R``: the second-order volume constraint (``tr A =
+    div u0`` vanishes in the continuum, only weakly for the discrete ``u0``)."""
+    u, R = w["u0"], radius(w)
+    A = u.grad
+    trAA = np.einsum("ij...,ji...->...", A, A) + (u[1] / R) ** 2
+    trA = A[0, 0] + A[1, 1] + u[1] / R
+    return -0.5 * (trAA - trA**2) * q * R
+
+
+# ------------------------------------------------------------------------ the transfer
+
+@dataclass(frozen=True, eq=False)
+class _Context:
+    """What every drive at one ``alpha`` shares: the leading order, the series, the
+    interface facets (solid side) and the translating sphere's shear traction at the nodes."""
+
+    lo: LeadingOrder
+    series: SeriesResult
+    bI: object
+    theta: np.ndarray
+    tau_T: np.ndarray
+
+    @property
+    def K(self) -> float:
+        return self.lo.rigid.K
+
+
+def _context(lo: LeadingOrder, series: SeriesResult | None = None) -> _Context:
+    series = direct(lo.alpha) if series is None else series
+    fs = lo.rigid.spaces
+    tube = fs.tube
+    theta = post.interface_nodes(fs)[2]
+    tau_T = sphere_flow(series, theta, 0.0, 9 * series.K / (2 * lo.alpha**2)).tau  # V = 1
+    return _Context(lo, series, facet_basis(tube, INTERFACE, tube.elements(SOLID)), theta,
+                    tau_T)
+
+
+def first_order_flow(ctx: _Context, u0r: np.ndarray, flow: SphereFlow):
+    """The first-order flow for the surface displacement ``u0r`` (at the interface nodes):
+    data ``w1 = -u0_r tau e_theta`` on the sphere. Returns ``(V1, x1, l1)``: the velocity,
+    the lab-frame ``(v1, p1)`` and its consistent nodal load on the particle."""
+    rig = ctx.lo.rigid
+    fs, op = rig.spaces, rig.operator
+    G = -u0r * flow.tau
+    x1, = op.solve([_sphere_data(fs, np.zeros_like(G), G)])
+    V1 = op.drag(x1) / (6 * np.pi * ctx.lo.alpha * ctx.K)
+    x1 = x1 + V1 * rig.x_translate
+    return V1, x1, post.nodal_load_of(op, x1)
+
+
+def second_order_velocity(ctx: _Context, u0r, u0t, u1r, flow: SphereFlow, l1):
+    """``V2`` from the transferred no-slip data (module docstring) for the surface
+    displacements ``u0 = (u0r, u0t)``, ``u1r`` at the interface nodes and the first-order
+    load ``l1``.
+
+    By the (discrete) reciprocal theorem the drag of the flow with data ``g`` is
+    ``2 pi int g . t_T r ds``, ``t_T`` the translating sphere's traction. The data term
+    ``-u0_r sigma1_rtheta e_theta`` enters as the reaction functional ``-<l1, a>`` with
+    ``a = u0_r tau_T e_theta`` (superconvergent, like the drag), the rest through the
+    solve. Returns ``(V2, V2_field, x2)``: ``V2_field`` is the drag of the computed field
+    ``x2``, whose data take ``sigma1_rtheta`` pointwise from the projected nodal load (an
+    error estimate of that projection, about 1e-3 of ``V2``).
+    """
+    lo = ctx.lo
+    rig = lo.rigid
+    fs, op = rig.spaces, rig.operator
+    a = lo.alpha
+    theta = ctx.theta
+    dofs = fs.velocity_dofs(INTERFACE)
+    t1 = np.zeros(fs.nu)
+    t1[dofs] = post.interface_projection(fs, l1[dofs])
+    sigma1_rt = _spherical(fs, t1)[1]
+    G = -u0r * flow.tau
+    cot_tau = np.cos(theta) * flow.tau_over_sin
+    dG = -(_dtheta(theta, u0r) * flow.tau + u0r * flow.dtau)
+    conv_r = -u0r * (dG - u0r * cot_tau) / a - u0t * G / a        # (u0 . grad) w1, less
+    conv_t = u0r * G / a + u0t * dG / a                            # the sigma1 term
+    hess_r = -u0r**2 * (flow.dtau + cot_tau) / a - 2 * u0r * u0t / a * flow.tau
+    hess_t = (u0r**2 * (flow.dp - 2 * flow.tau) / a + 2 * u0r * u0t / a * flow.dtau
+              + u0t**2 / a * flow.tau)
+    g_r = -conv_r - 0.5 * hess_r
+    g_t = -u1r * flow.tau - conv_t - 0.5 * hess_t
+    six = 6 * np.pi * a * ctx.K
+    x_g, = op.solve([_sphere_data(fs, g_r, g_t)])
+    weight = _sphere_data(fs, np.zeros_like(u0r), u0r * ctx.tau_T)[: fs.nu]
+    V2 = (op.drag(x_g) - 2 * np.pi * float(l1 @ weight)) / six
+    x_s, = op.solve([_sphere_data(fs, np.zeros_like(u0r), -u0r * sigma1_rt)])
+    x2 = x_g + x_s
+    V2_field = op.drag(x2) / six
+    return V2, V2_field, x2 + V2_field * rig.x_translate
+
+
+def second_order_solid(ctx: _Context, s0: np.ndarray, flow_q: SphereFlow, l1: np.ndarray):
+    """The second-order solid ``(u1, p1)`` and its load imbalance for the leading-order
+    solid state ``s0`` (stacked ``(u0, p0)``), the leading-order flow at the interface
+    quadrature points ``flow_q`` and the first-order load ``l1`` (module docstring)."""
+    sop = ctx.lo.solid
+    ss, bI, a = sop.spaces, ctx.bI, ctx.lo.alpha
+    u0 = s0[: ss.nu]
+    shape = bI.global_coordinates()[0].shape
+    th = flow_q.theta.reshape(shape)
+    P_, T_, dP, dT = (getattr(flow_q, k).reshape(shape) for k in ("p", "tau", "dp", "dtau"))
+    cotT = np.cos(th) * flow_q.tau_over_sin.reshape(shape)
+    uq = bI.interpolate(u0)
+    c, s = np.cos(th), np.sin(th)
+    er, et = np.array([c, s]), np.array([-s, c])
+    ur, ut = uq[0] * c + uq[1] * s, -uq[0] * s + uq[1] * c
+    conv = ((-ur * (dT + cotT) - ut * (dP + 2 * T_)) / a * er
+            + (ur * (dP - 3 * T_) + ut * dT) / a * et)                 # ((u0 . grad) sigma0) N
+    # Nanson: cof(F) N = N + eps (div u0 N - A^T N); div u0 = 0 in the continuum, but the
+    # discrete u0 is divergence-free only weakly, and with the term the surface load has
+    # the exact total of the continuum (the first variation of a surface-independent force)
+    grad = np.asarray(uq.grad)
+    ATN = np.einsum("ji...,j...->i...", grad, er) - (grad[0, 0] + grad[1, 1]
+                                                     + uq[1] / bI.global_coordinates()[1]) * er
+    sig_ATN = -P_ * ATN + T_ * (er * np.einsum("i...,i...->...", et, ATN)
+                                + et * np.einsum("i...,i...->...", er, ATN))
+    u0f, p0f = ss.u.interpolate(u0), ss.p.interpolate(s0[ss.nu:])
+    load = (l1[: ss.nu] + asm(_surface_load, bI, t=conv - sig_ATN)
+            + asm(_volume_load, ss.u, u0=u0f, p0=p0f))
+    mass = asm(_incompressibility, ss.p, u0=u0f)
+    (s1, lam), = sop.solve([np.concatenate([load, mass])])
+    return s1, lam
+
+
+@dataclass(frozen=True, eq=False)
+class DriveSolution:
+    """Second order for one drive: Poiseuille weight ``p``, body force ``f``.
+
+    Attributes
+    ----------
+    V1, V2, V2_field
+        First- and second-order velocities (``V2_field``: the drag of ``x2``, see
+        :func:`second_order_velocity`).
+    x1, x2
+        Lab-frame first- and second-order flows ``(v, p)`` on the fluid spaces.
+    s1
+        Second-order solid ``(u1, p1)`` on the solid spaces.
+    imbalance
+        Pinning multiplier of the second-order solid (the first-order force, ``~V1``).
+    """
+
+    p: float
+    f: float
+    V1: float
+    V2: float
+    V2_field: float
+    x1: np.ndarray
+    x2: np.ndarray
+    s1: np.ndarray
+    imbalance: float
+
+
+def solve_drive(ctx: _Context, p: float, f: float) -> DriveSolution:
+    """First- and second-order flow, second-order solid and ``V2`` for the drive ``(p, f)``."""
+    lo = ctx.lo
+    ss = lo.solid.spaces
+    s0 = p * lo.x_P + f * lo.x_B
+    u0r, u0t = _spherical(ss, s0[: ss.nu])
+    flow = sphere_flow(ctx.series, ctx.theta, p, f)
+    V1, x1, l1 = first_order_flow(ctx, u0r, flow)
+    z, r = ctx.bI.global_coordinates()
+    flow_q = sphere_flow(ctx.series, np.arctan2(np.asarray(r), np.asarray(z)).ravel(), p, f)
+    s1, lam = second_order_solid(ctx, s0, flow_q, l1)
+    u1r = _spherical(ss, s1[: ss.nu])[0]
+    V2, V2_field, x2 = second_order_velocity(ctx, u0r, u0t, u1r, flow, l1)
+    return DriveSolution(p, f, V1, V2, V2_field, x1, x2, s1, lam)
+
+
+# ------------------------------------------------------------------- coefficients, result
+
+@dataclass(frozen=True, eq=False)
+class SecondOrder:
+    """The second order at one ``alpha`` for every drive, by superposition.
+
+    With Poiseuille weight ``p`` (1, or 0 for fluid at rest far away) and body force ``f``::
+
+        V2(p, f) = c0 p^3 + c1 p^2 f + c2 p f^2 + c3 f^3,
+        u1(p, f) = p^2 u1_PP + p f u1_PB + f^2 u1_BB,
+
+    the coefficients from four drives: ``(1, 0)``, ``(0, s)``, ``(1, s)``, ``(1, -s)`` with
+    ``s = 9 K V_hat / (2 alpha^2)`` (the force whose sedimentation speed is ``V_hat``).
+
+    Attributes
+    ----------
+    lo
+        The leading order (rigid and solid operators, both drives).
+    V2_coefficients
+        ``(c0, c1, c2, c3)``.
+    u1_PP, u1_PB, u1_BB
+        Stacked solid ``(u1, p1)`` coefficients.
+    drives
+        The four :class:`DriveSolution` (fields, ``V1``, imbalances).
+    """
+
+    lo: LeadingOrder
+    ctx: _Context = field(repr=False)
+    V2_coefficients: np.ndarray
+    u1_PP: np.ndarray = field(repr=False)
+    u1_PB: np.ndarray = field(repr=False)
+    u1_BB: np.ndarray = field(repr=False)
+    drives: tuple = field(repr=False)
+    seconds: float = 0.0
+
+    @property
+    def alpha(self) -> float:
+        return self.lo.alpha
+
+    def V0(self, f: float, poiseuille: float = 1.0) -> float:
+        return poiseuille * self.lo.rigid.V_hat + 2 * self.alpha**2 * f / (9 * self.lo.rigid.K)
+
+    def V2(self, f, poiseuille: float = 1.0):
+        """``V2`` at body force(s) ``f`` (the cubic; no solve)."""
+        c, p = self.V2_coefficients, poiseuille
+        f = np.asarray(f, float)
+        return c[0] * p**3 + c[1] * p**2 * f + c[2] * p * f**2 + c[3] * f**3
+
+    def u1(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
+        """Stacked second-order solid ``(u1, p1)`` at ``f`` (the quadratic; no solve)."""
+        p = poiseuille
+        return p * p * self.u1_PP + p * f * self.u1_PB + f * f * self.u1_BB
+
+    def surface(self, f: float, poiseuille: float = 1.0) -> post.SurfaceField:
+        """``u1_r``, ``u1_theta`` at the interface nodes."""
+        ss = self.lo.solid.spaces
+        return post.surface_vector(ss, self.u1(f, poiseuille)[: ss.nu], names=("u_r", "u_theta"))
+
+
+def second_order_coefficients(alpha: float, h: float | None = None, L: float | None = None,
+                              lo: LeadingOrder | None = None,
+                              series: SeriesResult | None = None) -> SecondOrder:
+    """Solve the second order at ``alpha`` for the four drives and superpose (class doc)."""
+    t0 = time.perf_counter()
+    lo = leading_order(alpha, h=h, L=L) if lo is None else lo
+    ctx = _context(lo, series)
+    s = 9 * lo.rigid.K * lo.rigid.V_hat / (2 * lo.alpha**2)
+    d = [solve_drive(ctx, p, f) for p, f in ((1.0, 0.0), (0.0, s), (1.0, s), (1.0, -s))]
+    c0, c3 = d[0].V2, d[1].V2 / s**3
+    c2 = ((d[2].V2 + d[3].V2) / 2 - c0) / s**2
+    c1 = ((d[2].V2 - d[3].V2) / 2 - c3 * s**3) / s
+    uPP, uBB = d[0].s1, d[1].s1 / s**2
+    uPB = (d[2].s1 - uPP - s**2 * uBB) / s
+    return SecondOrder(lo, ctx, np.array([c0, c1, c2, c3]), uPP, uPB, uBB, tuple(d),
+                       time.perf_counter() - t0)
+
+
+def oneway_eps_limit(V2: float, tol: float) -> float:
+    """Largest ``eps`` for which the leading-order velocity is within ``tol`` (in units of
+    the centre-line speed) of the elastic one: ``sqrt(tol / |V2|)`` (``inf`` if ``V2 = 0``)."""
+    tol = check_finite("tol", tol)
+    if tol <= 0:
+        raise ValueError(f"tol must be positive, got {tol!r}")
+    return float(np.inf) if V2 == 0 else float(np.sqrt(tol / abs(V2)))
+
+
+@dataclass(frozen=True, eq=False)
+class SecondOrderResult:
+    """Second-order answer at one ``(alpha, f)`` (and optionally ``eps``).
+
+    Attributes
+    ----------
+    alpha, f, poiseuille
+        Parameters (``poiseuille = 0``: body force alone, fluid at rest far away).
+    V0, V1, V2
+        Leading-, first- and second-order velocities (``V1``: computed, theory 0).
+    V2_coefficients
+        ``(c0, c1, c2, c3)`` of the cubic ``V2 = c0 p^3 + c1 p^2 f + c2 p f^2 + c3 f^3``.
+    V2_field
+        Drag of the computed second-order field (its pointwise data; an error estimate).
+    eps, V_predicted
+        ``eps`` (``None`` if not asked) and ``V0 + eps^2 V2``.
+    eps_oneway
+        Largest ``eps`` for which ``V0`` is within ``tol`` of ``V`` (``tol`` = 1e-3 of the
+        centre-line speed): ``sqrt(tol / |V2|)``.
+    theta, u0_r, u0_theta, u1_r, u1_theta
+        Surface nodes; leading-order (per ``eps``) and second-order (per ``eps^2``)
+        displacement there. The shape is ``X + eps u0 + eps^2 u1``.
+    imbalance
+        Pinning multiplier of the second-order solid (zero when the first-order force is).
+    """
+
+    alpha: float
+    f: float
+    poiseuille: float
+    V0: float
+    V1: float
+    V2: float
+    V2_coefficients: list
+    V2_field: float
+    eps: float | None
+    V_predicted: float | None
+    eps_oneway: float
+    imbalance: float
+    h: float
+    L: float
+    seconds: float
+    theta: np.ndarray = field(repr=False)
+    u0_r: np.ndarray = field(repr=False)
+    u0_theta: np.ndarray = field(repr=False)
+    u1_r: np.ndarray = field(repr=False)
+    u1_theta: np.ndarray = field(repr=False)
+    drive: DriveSolution | None = field(default=None, repr=False)
+
+    _SCALARS = ("alpha", "f", "poiseuille", "V0", "V1", "V2", "V2_coefficients", "V2_field",
+                "eps", "V_predicted", "eps_oneway", "imbalance", "h", "L", "seconds")
+    _ARRAYS = ("theta", "u0_r", "u0_theta", "u1_r", "u1_theta")
+
+    def summary(self) -> dict:
+        out = {k: getattr(self, k) for k in self._SCALARS}
+        out["u1_r_front"], out["u1_r_rear"] = float(self.u1_r[0]), float(self.u1_r[-1])
+        out["u0_r_front"], out["u0_r_rear"] = float(self.u0_r[0]), float(self.u0_r[-1])
+        return out
+
+    def shape(self, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Surface ``(z, r)`` at the nodes to second order: ``X + eps u0 + eps^2 u1``."""
+        eps = check_eps(eps)
+        c, s = np.cos(self.theta), np.sin(self.theta)
+        ur = eps * self.u0_r + eps**2 * self.u1_r
+        ut = eps * self.u0_theta + eps**2 * self.u1_theta
+        return self.alpha * c + ur * c - ut * s, self.alpha * s + ur * s + ut * c
+
+    def save(self, path: str | Path) -> Path:
+        """Write the scalars and the surface displacements to ``path`` (``.npz``)."""
+        path = Path(path)
+        np.savez(path, summary=json.dumps(self.summary()),
+                 **{k: getattr(self, k) for k in self._ARRAYS})
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> SecondOrderResult:
+        with np.load(path) as data:
+            s = json.loads(str(data["summary"]))
+            arrays = {k: data[k] for k in cls._ARRAYS}
+        return cls(**{k: s[k] for k in cls._SCALARS}, **arrays)
+
+
+#: Velocity tolerance (centre-line speeds) of the reported one-way validity bound.
+ONEWAY_TOL = 1e-3
+
+
+def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
+                 eps: float | None = None, h: float | None = None, L: float | None = None,
+                 so: SecondOrder | None = None) -> SecondOrderResult:
+    """``V2``, the second-order shape and fields at ``(alpha, f)``.
+
+    Parameters
+    ----------
+    poiseuille
+        1 (default) or 0 (``--no-flow``: the body force alone).
+    eps
+        If given, ``V_predicted = V0 + eps^2 V2``.
+    so
+        Coefficients to reuse (:func:`second_order_coefficients`); the fields of the
+        requested drive cost one more drive solve.
+    """
+    t0 = time.perf_counter()
+    f = check_finite("f (body force)", f)
+    poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
+    if poiseuille not in (0.0, 1.0):
+        raise ValueError(f"poiseuille must be 1 (flow) or 0 (no flow), got {poiseuille!r}")
+    if poiseuille == 0.0 and f == 0.0:
+        raise ValueError("no drive: without Poiseuille flow the body force f must be nonzero")
+    eps = None if eps is None else check_eps(eps)
+    so = second_order_coefficients(alpha, h=h, L=L) if so is None else so
+    lo = so.lo
+    d = solve_drive(so.ctx, poiseuille, f)
+    V2 = float(so.V2(f, poiseuille))
+    ss = lo.solid.spaces
+    u0 = post.surface_vector(ss, (poiseuille * lo.x_P + f * lo.x_B)[: ss.nu])
+    u1 = post.surface_vector(ss, d.s1[: ss.nu], names=("u_r", "u_theta"))
+    V0 = so.V0(f, poiseuille)
+    mesh = lo.rigid.mesh
+    return SecondOrderResult(
+        alpha=lo.alpha, f=f, poiseuille=poiseuille, V0=V0, V1=d.V1, V2=V2,
+        V2_coefficients=[float(c) for c in so.V2_coefficients], V2_field=d.V2_field,
+        eps=eps, V_predicted=None if eps is None else V0 + eps**2 * V2,
+        eps_oneway=oneway_eps_limit(V2, ONEWAY_TOL), imbalance=d.imbalance, h=mesh.h,
+        L=mesh.L, seconds=time.perf_counter() - t0,
+        theta=u1.theta, u0_r=u0.values["r"], u0_theta=u0.values["theta"], u1_r=u1.u_r,
+        u1_theta=u1.u_theta, drive=d)
