@@ -296,8 +296,14 @@ def _oneway(args) -> None:
                           solver=args.solver)
     for w in caught:
         print(f"skfsi: warning: {w.message}", file=sys.stderr)
+    bound = {"V2": None, "eps_oneway": None}   # the series level has no second order
+    if res.leading is not None:     # V2 from the second order on the same leading order
+        from .second_order import ONEWAY_TOL, oneway_eps_limit, second_order_coefficients
+
+        V2 = float(second_order_coefficients(res.alpha, lo=res.leading).V2(res.f))
+        bound = {"V2": V2, "eps_oneway": oneway_eps_limit(V2, ONEWAY_TOL)}
     if args.json:
-        print(json.dumps(res.summary()))
+        print(json.dumps({**res.summary(), **bound}))
     else:
         zmin, zmax = res.sigma_rtheta_min_at, res.sigma_rtheta_max_at
         v1 = ("0 (the series has no odd modes)" if args.method == "reflections"
@@ -311,6 +317,11 @@ def _oneway(args) -> None:
               f"({zmax[0]:.3f}, {zmax[1]:.3f})\n"
               f"critical body force f*(alpha) = {res.f_critical:.4f}\n"
               f"load imbalance {res.imbalance:.1e}; time {res.seconds:.2f} s")
+        if bound["V2"] is not None:
+            print(f"V2 = {bound['V2']:.5e}: the one-way velocity is within {ONEWAY_TOL:g} "
+                  f"(centre-line speeds) of the elastic one for eps < "
+                  f"{bound['eps_oneway']:.4g}" + ("" if res.eps < bound["eps_oneway"] else
+                                                  f" (not at eps = {res.eps:g})"))
     if args.plot:
         from .plotting import plot_shape, save_figure
 

@@ -55,6 +55,7 @@ def test_oneway_json_keys_and_plot(tmp_path, capsys):
             "sigma_rtheta_min", "sigma_rtheta_max"}
     assert keys <= set(out)
     assert abs(out["V1"]) < 1e-5 and out["f_critical"] == pytest.approx(-39.2, abs=0.4)
+    assert out["eps_oneway"] == pytest.approx(np.sqrt(1e-3 / abs(out["V2"])))
     assert png.stat().st_size > 10_000
 
 

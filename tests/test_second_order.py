@@ -173,3 +173,17 @@ def test_cli_second_bad_input(capsys):
         main(["second", "--alpha", "1.2"])
     assert exc.value.code == 2
 
+
+
+@pytest.mark.parametrize("alpha, excess", [(0.4, 1.1), (0.6, 1.25)])
+def test_the_oneway_bound_against_the_ale_level(alpha, excess):
+    """At ``eps = sqrt(1e-3 / |V2|)`` the ALE's ``V0 - V`` is 1e-3 to within the next order
+    (measured 1.06e-3 at alpha = 0.4, 1.20e-3 at 0.6: the departure steepens beyond eps^2),
+    and at half that eps it is ``eps^2 |V2|`` to 5 % (1.3 %, 4.2 %)."""
+    so = second_order_coefficients(alpha, h=H)
+    V2 = float(so.V2(0.0))
+    e = oneway_eps_limit(V2, 1e-3)
+    r = ale(alpha, eps=[e / 2, e], h=H)
+    dep = r.V0 - r.V
+    assert dep[0] == pytest.approx(-V2 * (e / 2) ** 2, rel=0.05)
+    assert 1e-3 < dep[1] < excess * 1e-3
