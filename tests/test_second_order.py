@@ -187,3 +187,11 @@ def test_the_oneway_bound_against_the_ale_level(alpha, excess):
     dep = r.V0 - r.V
     assert dep[0] == pytest.approx(-V2 * (e / 2) ** 2, rel=0.05)
     assert 1e-3 < dep[1] < excess * 1e-3
+
+
+def test_the_sign_of_V2_changes_below_alpha_0_7():
+    """At alpha = 0.7 (f = 0, h = 0.08) the elastic particle is faster than the rigid one:
+    V2 = +0.1518 from both routes (agreement measured 2e-5), against -0.0215 at 0.6."""
+    V2_ale, _ = _ale_coefficients(0.7, 0.0, 1.0, H)
+    V2 = float(second_order_coefficients(0.7, h=H).V2(0.0))
+    assert V2 > 0.1 and V2 == pytest.approx(V2_ale, rel=1e-3)
