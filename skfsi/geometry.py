@@ -124,8 +124,12 @@ def size_field(z, r, p: MeshParams):
 
 
 def cache_dir() -> Path:
-    """Folder of the mesh cache: ``$SKFSI_MESH_DIR`` if set, else ``./meshes``."""
-    return Path(os.environ.get("SKFSI_MESH_DIR", "meshes"))
+    """Folder of the mesh cache: ``$SKFSI_MESH_DIR`` if set, else the user's cache,
+    ``$XDG_CACHE_HOME/skfsi/meshes`` (``~/.cache/skfsi/meshes``) — never the working folder."""
+    if "SKFSI_MESH_DIR" in os.environ:
+        return Path(os.environ["SKFSI_MESH_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "skfsi" / "meshes"
 
 
 def cache_key(p: MeshParams) -> str:

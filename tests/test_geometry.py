@@ -1,5 +1,7 @@
 """Mesh generation: names, curved sphere, grading, cache and bad input."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -70,6 +72,14 @@ def test_several_elements_across_the_gap_at_alpha_095():
     gap = 0.05
     edge = _max_edge(tube.mesh, lambda z, r: (np.abs(z) < 0.02) & (r > 0.95))
     assert edge < gap / 3
+
+
+def test_default_mesh_cache_is_outside_the_working_folder(tmp_path, monkeypatch):
+    monkeypatch.delenv("SKFSI_MESH_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert cache_dir() == tmp_path / "skfsi" / "meshes"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    assert Path.home() in cache_dir().parents
 
 
 def test_mesh_cache_is_reused(tmp_path, monkeypatch):
