@@ -298,9 +298,9 @@ def _oneway(args) -> None:
         print(f"skfsi: warning: {w.message}", file=sys.stderr)
     bound = {"V2": None, "eps_oneway": None}   # the series level has no second order
     if res.leading is not None:     # V2 from the second order on the same leading order
-        from .second_order import ONEWAY_TOL, oneway_eps_limit, second_order_coefficients
+        from .second_order import ONEWAY_TOL, oneway_eps_limit, second_order_V2
 
-        V2 = float(second_order_coefficients(res.alpha, lo=res.leading).V2(res.f))
+        V2 = second_order_V2(res.leading, res.f)
         bound = {"V2": V2, "eps_oneway": oneway_eps_limit(V2, ONEWAY_TOL)}
     if args.json:
         print(json.dumps({**res.summary(), **bound}))

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import post
 from .elasticity import SolidOperator, StressField, solid_operator, stress
-from .geometry import AXIS_FLUID, build_mesh
+from .geometry import build_mesh
 from .params import MeshParams, check_finite
 from .spaces import solid_spaces
 from .stokes import RigidResult, rigid_sphere
@@ -159,12 +159,7 @@ class LeadingOrder:
         spaces, op = rig.spaces, rig.operator
         traction = post.surface_traction(rig, V=self.V0(f))
         g_theta = -self.surface(f).u_r * traction.sigma_rtheta
-        zd, rd, theta = post.interface_nodes(spaces)
-        data = np.zeros(spaces.N)
-        data[zd] = -g_theta * np.sin(theta)
-        data[rd] = g_theta * np.cos(theta)
-        data[spaces.velocity_dofs(AXIS_FLUID, "r")] = 0.0
-        x_g, = op.solve([data])
+        x_g, = op.solve([post.sphere_data(spaces, np.zeros_like(g_theta), g_theta)])
         V1 = op.drag(x_g) / (6.0 * np.pi * self.alpha * rig.K)
         return FirstOrderFlow(f, V1, x_g + V1 * rig.x_translate)
 

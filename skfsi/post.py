@@ -87,6 +87,19 @@ def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceF
                                 "z": vz, "rho": vr})
 
 
+def sphere_data(spaces, g_r: np.ndarray, g_theta: np.ndarray) -> np.ndarray:
+    """Stacked Dirichlet data of a fluid problem: spherical components ``(g_r, g_theta)`` at
+    the interface nodes (:func:`interface_nodes` order), zero elsewhere and no radial
+    velocity on the axis."""
+    zd, rd, theta = interface_nodes(spaces)
+    c, s = np.cos(theta), np.sin(theta)
+    data = np.zeros(spaces.N)
+    data[zd] = g_r * c - g_theta * s
+    data[rd] = g_r * s + g_theta * c
+    data[spaces.velocity_dofs(AXIS_FLUID, "r")] = 0.0
+    return data
+
+
 def surface_traction(result, V: float | None = None) -> SurfaceField:
     """Traction ``sigma_f e_r`` of the fluid on the sphere, recovered from the nodal load.
 

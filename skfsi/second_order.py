@@ -73,7 +73,7 @@ from skfem import LinearForm, asm
 
 from . import post
 from .axisym import radius
-from .geometry import AXIS_FLUID, INTERFACE, SOLID
+from .geometry import INTERFACE, SOLID
 from .oneway import LeadingOrder, check_eps, leading_order
 from .params import check_finite
 from .reflections import SeriesResult, direct, surface_traction
@@ -90,7 +90,8 @@ _DTHETA = 1e-4
 class SphereFlow:
     """The leading-order flow on the sphere for one drive ``(p, f)``: pressure ``p`` (FEM
     datum, zero at the wall point ``(0, 1)``), shear traction ``tau``, their
-    ``theta``-derivatives and ``tau / sin(theta)`` (finite on the axis)."""
+    ``theta``-derivatives and ``tau / sin(theta)`` (finite on the axis). All are linear in
+    the drive: :meth:`mix` combines the two unit flows."""
 
     theta: np.ndarray
     p: np.ndarray
@@ -98,6 +99,13 @@ class SphereFlow:
     dp: np.ndarray
     dtau: np.ndarray
     tau_over_sin: np.ndarray
+
+    _FIELDS = ("p", "tau", "dp", "dtau", "tau_over_sin")
+
+    @staticmethod
+    def mix(P: SphereFlow, T: SphereFlow, p: float, V: float) -> SphereFlow:
+        """``p P + V T``: Poiseuille weight ``p`` (sphere fixed) plus translation at ``V``."""
+        return SphereFlow(P.theta, *(p * getattr(P, k) + V * getattr(T, k) for k in P._FIELDS))
 
 
 def _series_pt(series: SeriesResult, theta, V, pois):
@@ -119,56 +127,46 @@ def _series_pt(series: SeriesResult, theta, V, pois):
     return p, tau
 
 
-def sphere_flow(series: SeriesResult, theta, p: float, f: float) -> SphereFlow:
-    """:class:`SphereFlow` of Poiseuille weight ``p`` and body force ``f`` at ``theta``."""
-    K, a = series.K, series.alpha
-    V = p * series.V_hat + f * 2 * a**2 / (9 * K)
-    # FEM datum: p = 0 at the wall point (0, 1)
-    shift = (p * series_field(series, 0.0, 1.0, V=0.0).p
-             + V * (series_field(series, 0.0, 1.0, V=1.0).p
-                    - series_field(series, 0.0, 1.0, V=0.0).p))
-    theta = np.asarray(theta, float)
-    pr, tau = _series_pt(series, theta, V, p)
-    pp, tp = _series_pt(series, theta + _DTHETA, V, p)
-    pm, tm = _series_pt(series, theta - _DTHETA, V, p)
+def _unit_flow(series: SeriesResult, theta: np.ndarray, pois: float, V: float) -> SphereFlow:
+    """One unit flow (``pois, V`` = ``1, 0`` or ``0, 1``) at ``theta``, FEM pressure datum."""
+    shift = series_field(series, 0.0, 1.0, V=V).p - (1 - pois) * series_field(
+        series, 0.0, 1.0, V=0.0).p
+    pr, tau = _series_pt(series, theta, V, pois)
+    pp, tp = _series_pt(series, theta + _DTHETA, V, pois)
+    pm, tm = _series_pt(series, theta - _DTHETA, V, pois)
     dp, dtau = (pp - pm) / (2 * _DTHETA), (tp - tm) / (2 * _DTHETA)
     sn, c = np.sin(theta), np.cos(theta)
     tos = np.where(np.abs(sn) > 1e-3, tau / np.where(sn == 0, 1, sn), dtau / np.sign(c))
     return SphereFlow(theta, pr - float(shift), tau, dp, dtau, tos)
 
 
+def unit_flows(series: SeriesResult, theta) -> tuple[SphereFlow, SphereFlow]:
+    """The sphere held fixed in Poiseuille flow and the sphere translating at unit speed
+    through fluid at rest, at ``theta`` (the series, evaluated once per set of angles)."""
+    theta = np.asarray(theta, float)
+    return _unit_flow(series, theta, 1.0, 0.0), _unit_flow(series, theta, 0.0, 1.0)
+
+
+def _velocity(series: SeriesResult, p: float, f: float) -> float:
+    return p * series.V_hat + f * 2 * series.alpha**2 / (9 * series.K)
+
+
 # --------------------------------------------------------------------- surface helpers
 
 def _dtheta(theta: np.ndarray, y: np.ndarray) -> np.ndarray:
     """``dy/dtheta`` at the interface nodes of the per-facet quadratic interpolant (vertex
-    values averaged over the two facets)."""
+    values averaged over the two facets): ``q' = d01 + d012 (2 t - t0 - t1)`` with the
+    divided differences of the facet's nodes ``(t0, t1, t2)``."""
+    t0, t1, t2 = theta[0:-2:2], theta[1:-1:2], theta[2::2]
+    y0, y1, y2 = y[0:-2:2], y[1:-1:2], y[2::2]
+    d01, d12 = (y1 - y0) / (t1 - t0), (y2 - y1) / (t2 - t1)
+    d012 = (d12 - d01) / (t2 - t0)
     out = np.zeros_like(y)
     count = np.zeros_like(y)
-    for k in range(0, len(theta) - 2, 2):
-        t = theta[k:k + 3]
-        v = y[k:k + 3]
-        for i in range(3):
-            d = 0.0
-            for j in range(3):
-                others = [m for m in range(3) if m != j]
-                # derivative of the j-th Lagrange basis at t[i]
-                num = sum(np.prod([t[i] - t[m] for m in others if m != q]) for q in others)
-                d += v[j] * num / np.prod([t[j] - t[m] for m in others])
-            out[k + i] += d
-            count[k + i] += 1
+    for i, t in enumerate((t0, t1, t2)):
+        out[i:len(y) - 2 + i:2] += d01 + d012 * (2 * t - t0 - t1)
+        count[i:len(y) - 2 + i:2] += 1
     return out / count
-
-
-def _sphere_data(spaces, g_r: np.ndarray, g_t: np.ndarray) -> np.ndarray:
-    """Stacked Dirichlet data with spherical components ``(g_r, g_theta)`` at the interface
-    nodes (zero elsewhere; no radial velocity on the axis)."""
-    zd, rd, theta = post.interface_nodes(spaces)
-    c, s = np.cos(theta), np.sin(theta)
-    data = np.zeros(spaces.N)
-    data[zd] = g_r * c - g_t * s
-    data[rd] = g_r * s + g_t * c
-    data[spaces.velocity_dofs(AXIS_FLUID, "r")] = 0.0
-    return data
 
 
 def _spherical(spaces, vector: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -212,17 +210,28 @@ def _incompressibility(q, w):
 @dataclass(frozen=True, eq=False)
 class _Context:
     """What every drive at one ``alpha`` shares: the leading order, the series, the
-    interface facets (solid side) and the translating sphere's shear traction at the nodes."""
+    interface facets (solid side), and the two unit flows of the series at the interface
+    nodes and at the facet quadrature points (evaluated once)."""
 
     lo: LeadingOrder
     series: SeriesResult
     bI: object
     theta: np.ndarray
-    tau_T: np.ndarray
+    nodes: tuple     # (P, T) unit SphereFlows at the interface nodes
+    quad: tuple      # ... and at the interface quadrature points (raveled)
 
     @property
     def K(self) -> float:
         return self.lo.rigid.K
+
+    @property
+    def tau_T(self) -> np.ndarray:
+        """Shear traction of the translating sphere at the nodes."""
+        return self.nodes[1].tau
+
+    def flow(self, p: float, f: float, where: str = "nodes") -> SphereFlow:
+        """The leading-order flow of drive ``(p, f)`` at the nodes or quadrature points."""
+        return SphereFlow.mix(*getattr(self, where), p, _velocity(self.series, p, f))
 
 
 def _context(lo: LeadingOrder, series: SeriesResult | None = None) -> _Context:
@@ -230,9 +239,11 @@ def _context(lo: LeadingOrder, series: SeriesResult | None = None) -> _Context:
     fs = lo.rigid.spaces
     tube = fs.tube
     theta = post.interface_nodes(fs)[2]
-    tau_T = sphere_flow(series, theta, 0.0, 9 * series.K / (2 * lo.alpha**2)).tau  # V = 1
-    return _Context(lo, series, facet_basis(tube, INTERFACE, tube.elements(SOLID)), theta,
-                    tau_T)
+    bI = facet_basis(tube, INTERFACE, tube.elements(SOLID))
+    z, r = bI.global_coordinates()
+    theta_q = np.arctan2(np.asarray(r), np.asarray(z)).ravel()
+    return _Context(lo, series, bI, theta, unit_flows(series, theta),
+                    unit_flows(series, theta_q))
 
 
 def first_order_flow(ctx: _Context, u0r: np.ndarray, flow: SphereFlow):
@@ -242,7 +253,7 @@ def first_order_flow(ctx: _Context, u0r: np.ndarray, flow: SphereFlow):
     rig = ctx.lo.rigid
     fs, op = rig.spaces, rig.operator
     G = -u0r * flow.tau
-    x1, = op.solve([_sphere_data(fs, np.zeros_like(G), G)])
+    x1, = op.solve([post.sphere_data(fs, np.zeros_like(G), G)])
     V1 = op.drag(x1) / (6 * np.pi * ctx.lo.alpha * ctx.K)
     x1 = x1 + V1 * rig.x_translate
     return V1, x1, post.nodal_load_of(op, x1)
@@ -281,10 +292,10 @@ def second_order_velocity(ctx: _Context, u0r, u0t, u1r, flow: SphereFlow, l1):
     g_r = -conv_r - 0.5 * hess_r
     g_t = -u1r * flow.tau - conv_t - 0.5 * hess_t
     six = 6 * np.pi * a * ctx.K
-    x_g, = op.solve([_sphere_data(fs, g_r, g_t)])
-    weight = _sphere_data(fs, np.zeros_like(u0r), u0r * ctx.tau_T)[: fs.nu]
+    x_g, = op.solve([post.sphere_data(fs, g_r, g_t)])
+    weight = post.sphere_data(fs, np.zeros_like(u0r), u0r * ctx.tau_T)[: fs.nu]
     V2 = (op.drag(x_g) - 2 * np.pi * float(l1 @ weight)) / six
-    x_s, = op.solve([_sphere_data(fs, np.zeros_like(u0r), -u0r * sigma1_rt)])
+    x_s, = op.solve([post.sphere_data(fs, np.zeros_like(u0r), -u0r * sigma1_rt)])
     x2 = x_g + x_s
     V2_field = op.drag(x2) / six
     return V2, V2_field, x2 + V2_field * rig.x_translate
@@ -357,11 +368,9 @@ def solve_drive(ctx: _Context, p: float, f: float) -> DriveSolution:
     ss = lo.solid.spaces
     s0 = p * lo.x_P + f * lo.x_B
     u0r, u0t = _spherical(ss, s0[: ss.nu])
-    flow = sphere_flow(ctx.series, ctx.theta, p, f)
+    flow = ctx.flow(p, f)
     V1, x1, l1 = first_order_flow(ctx, u0r, flow)
-    z, r = ctx.bI.global_coordinates()
-    flow_q = sphere_flow(ctx.series, np.arctan2(np.asarray(r), np.asarray(z)).ravel(), p, f)
-    s1, lam = second_order_solid(ctx, s0, flow_q, l1)
+    s1, lam = second_order_solid(ctx, s0, ctx.flow(p, f, "quad"), l1)
     u1r = _spherical(ss, s1[: ss.nu])[0]
     V2, V2_field, x2 = second_order_velocity(ctx, u0r, u0t, u1r, flow, l1)
     return DriveSolution(p, f, V1, V2, V2_field, x1, x2, s1, lam)
@@ -442,6 +451,12 @@ def second_order_coefficients(alpha: float, h: float | None = None, L: float | N
     uPB = (d[2].s1 - uPP - s**2 * uBB) / s
     return SecondOrder(lo, ctx, np.array([c0, c1, c2, c3]), uPP, uPB, uBB, tuple(d),
                        time.perf_counter() - t0)
+
+
+def second_order_V2(lo: LeadingOrder, f: float, poiseuille: float = 1.0) -> float:
+    """``V2`` of one drive on the leading order ``lo``: one drive solve (the coefficients of
+    every ``f``, :func:`second_order_coefficients`, cost four)."""
+    return solve_drive(_context(lo), poiseuille, f).V2
 
 
 def oneway_eps_limit(V2: float, tol: float) -> float:
@@ -563,7 +578,8 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
     eps = None if eps is None else check_eps(eps)
     so = second_order_coefficients(alpha, h=h, L=L) if so is None else so
     lo = so.lo
-    d = solve_drive(so.ctx, poiseuille, f)
+    d = next((d for d in so.drives if (d.p, d.f) == (poiseuille, f)), None) \
+        or solve_drive(so.ctx, poiseuille, f)
     V2 = float(so.V2(f, poiseuille))
     ss = lo.solid.spaces
     u0 = post.surface_vector(ss, (poiseuille * lo.x_P + f * lo.x_B)[: ss.nu])

@@ -17,7 +17,6 @@ from skfsi.second_order import (
     second_order_coefficients,
     second_order_velocity,
     solve_drive,
-    sphere_flow,
 )
 
 H = 0.08
@@ -29,7 +28,7 @@ def so06():
 
 
 def _rigid_motion(ctx, u0r, u0t):
-    flow = sphere_flow(ctx.series, ctx.theta, 1.0, 0.0)
+    flow = ctx.flow(1.0, 0.0)
     V1, _, l1 = first_order_flow(ctx, u0r, flow)
     V2, V2_field, _ = second_order_velocity(ctx, u0r, u0t, np.zeros_like(u0r), flow, l1)
     return V1, V2, V2_field
