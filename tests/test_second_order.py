@@ -5,7 +5,9 @@ import json
 
 import numpy as np
 import pytest
+import sympy as sp
 
+from skfsi import post
 from skfsi.ale import ale
 from skfsi.cli import main
 from skfsi.reflections import direct
@@ -104,6 +106,92 @@ def test_poiseuille_flow_agrees_with_the_ale_level():
     assert np.abs(r.u1_r - u1_ale).max() < 2e-3 * np.abs(u1_ale).max()
     # the elastic particle is slower than the rigid one; both poles move downstream
     assert r.V2 < 0 and r.u1_r[0] > 0 and r.u1_r[-1] > 0
+
+
+def _unbounded_second_order():
+    """Exact second order of an incompressible neo-Hookean sphere (radius ``a``) pushed by
+    a uniform body force ``f`` through unbounded fluid at rest, derived here from scratch
+    with sympy (none of the package is used): ``u0 = f/9 (z X - 2 |X|^2 e_z)`` plus a
+    translation is tangential on the sphere (no leading-order shape change, Murata 1980);
+    the second-order solid (module docstring of :mod:`skfsi.second_order`) has a cubic
+    solution, found by a polynomial ansatz; the shape ``r = a + eps^2 s2``,
+    ``s2 = u1 . N + |u0|^2 / (2 a)``, and Brenner's drag of a near-sphere
+    ``6 pi a U (1 + f0 - f2 / 5)`` give ``V2``. Returns ``V2 / (a^4 f^3)`` and the ``P2``
+    coefficient of ``s2 / (a^3 f^2)``: -74/69255 and -37/1539 (an oblate particle, slower than
+    the rigid one, the sign Nasouri et al. 2017 report)."""
+    x, y, z, a, f = sp.symbols("x y z a f", positive=True)
+    X, ez, I3 = sp.Matrix([x, y, z]), sp.Matrix([0, 0, 1]), sp.eye(3)
+    r2 = X.dot(X)
+
+    def grad(v):
+        return v.jacobian(X)
+
+    def div(P):
+        return sp.Matrix([sum(sp.diff(P[i, j], X[j]) for j in range(3)) for i in range(3)])
+
+    u0 = f / 9 * (z * X - 2 * r2 * ez) + f * a**2 / 9 * ez
+    A, p0 = grad(u0), -f / 9 * z
+    assert div(-p0 * I3 + A + A.T) + f * ez == sp.zeros(3, 1)
+    U0, rr = 2 * a**2 * f / 9, sp.sqrt(r2)
+    v = (3 * a / 4 * (U0 * ez / rr + U0 * z * X / rr**3)
+         + a**3 / 4 * (U0 * ez / rr**3 - 3 * U0 * z * X / rr**5))
+    S = -sp.Rational(3, 2) * a * U0 * z / rr**3 * I3 + grad(v) + grad(v).T
+    N = X / a
+    dS = sp.Matrix(3, 3, lambda i, j: sum(u0[k] * sp.diff(S[i, j], X[k]) for k in range(3)))
+    t1 = dS * N - S * A.T * N
+    s = x * x + y * y
+    c = sp.symbols("c0:14")
+
+    def poly(coefficients, monomials):
+        return sum(ci * m for ci, m in zip(coefficients, monomials, strict=True))
+
+    u1 = (poly(c[:4], [1, z, s, z * z]) * sp.Matrix([x, y, 0])
+          + poly(c[4:10], [1, z, s, z * z, s * z, z**3]) * ez)
+    p1 = poly(c[10:], [1, z, s, z * z])
+    B = grad(u1)
+    P1 = B + B.T - p1 * I3 - A.T**2 + p0 * A.T
+    eqs = [c[4]]                                               # no translation
+    for e in list(div(P1)) + [B.trace() - (A * A).trace() / 2]:
+        eqs += sp.Poly(sp.expand(e), x, y, z).coeffs()
+    for n in range(1, 9):                                      # traction, on the meridian
+        t = sp.Rational(n, 5)
+        pt = {x: a * 2 * t / (1 + t * t), y: 0, z: a * (1 - t * t) / (1 + t * t)}
+        eqs += [sp.simplify((P1 * N - t1)[k].subs(pt)) for k in (0, 2)]
+    sol, = sp.solve(eqs, c, dict=True)
+    mu = sp.symbols("mu")
+    pt = {x: a * sp.sqrt(1 - mu**2), y: 0, z: a * mu}
+    s2 = sp.expand(sp.simplify((u1.subs(sol).dot(N) + u0.dot(u0) / (2 * a)).subs(pt)))
+    fk = [sp.integrate((2 * n + 1) / 2 * s2 / a * sp.legendre(n, mu), (mu, -1, 1))
+          for n in range(3)]
+    assert sp.simplify(fk[0]) == 0                             # the volume is kept
+    V2 = U0 * fk[2] / 5
+    return sp.simplify(V2 / (a**4 * f**3)), sp.simplify(fk[2] / (a**2 * f**2))
+
+
+def test_small_particles_under_a_body_force_tend_to_the_unbounded_sphere():
+    """Body force alone, alpha -> 0: the tube's ``V2 = c3 f^3`` tends to the exact unbounded
+    value (above) with a wall correction of order ``alpha^3`` (measured at h = 0.08: ratio
+    0.99962, 0.99608, 0.96675 at alpha = 0.05, 0.1, 0.2; order 3.08 from the last two, the
+    first is at the mesh error, 1e-4), and so does the ``P2`` part of the shape (0.9987,
+    0.9964 at 0.05, 0.1); the leading-order surface displacement is a slip along the surface
+    (its normal part, less a translation, 3e-4 of it at alpha = 0.05)."""
+    V2_exact, f2_exact = (float(v) for v in _unbounded_second_order())
+    ratio = []
+    for alpha, tol in ((0.05, 2e-3), (0.1, 6e-3), (0.2, 0.05)):
+        so = second_order_coefficients(alpha, h=H)
+        ratio.append(so.V2_coefficients[3] / (V2_exact * alpha**4))
+        ss = so.lo.solid.spaces
+        u0 = post.surface_vector(ss, so.lo.x_B[: ss.nu], names=("r", "t"))
+        c, s = np.cos(u0.theta), np.sin(u0.theta)
+        T = (u0.r @ c) / (c @ c)
+        wr, wt = u0.r - T * c, u0.t + T * s
+        assert np.abs(wr).max() < 3 * alpha * tol * np.abs(wt).max()
+        s2 = so.surface(1.0, 0.0).u_r + (wr**2 + wt**2) / (2 * alpha)
+        f2 = 2.5 * np.trapezoid(s2 / alpha * (3 * c * c - 1) / 2 * s, u0.theta)
+        assert f2 / alpha**2 == pytest.approx(f2_exact, rel=tol)
+    assert ratio[0] == pytest.approx(1.0, abs=1e-3)
+    order = np.log2((1 - ratio[2]) / (1 - ratio[1]))
+    assert 2.8 < order < 3.3, (ratio, order)
 
 
 def test_second_order_does_not_depend_on_the_tube_length(so06):
