@@ -1,14 +1,15 @@
 """Second-order level: accuracy and wall time of ``V2``, next to the ALE route.
 
     python benchmarks/second_order_speed.py [--alpha 0.6] [--h 0.12 0.08 0.05] [--ref 0.035]
-                                            [--curve 18] [--ale]
+                                            [--curve 18] [--ale] [--root]
 
 Prints, per mesh, the time of the four drive solves (mesh from the cache, rigid and
 solid factorisations included), ``V2`` with Poiseuille flow and for the body force alone,
 and their errors against the ``--ref`` mesh; then the ``V2(alpha)`` curve (``--curve N``
 values of ``alpha`` in 0.1..0.9, default mesh) with its total time and the ``alpha`` where
 ``V2(alpha, f = 0)`` changes sign; with ``--ale``, the ALE route to the same number (a
-march over eps = 0.005..0.03 at one mesh and a fit) with its time.
+march over eps = 0.005..0.03 at one mesh and a fit) with its time; with ``--root``, that
+``alpha`` refined by Brent's method on each mesh and the reference.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ import numpy as np
 
 from skfsi.geometry import build_mesh
 from skfsi.params import MeshParams
-from skfsi.second_order import second_order_coefficients
+from skfsi.second_order import neutral_alpha, second_order_coefficients
 
 
 def _timed(alpha, h):
@@ -37,6 +38,7 @@ def main(argv=None):
     ap.add_argument("--ref", type=float, default=0.035)
     ap.add_argument("--curve", type=int, default=18)
     ap.add_argument("--ale", action="store_true")
+    ap.add_argument("--root", action="store_true")
     args = ap.parse_args(argv)
     a = args.alpha
     ref, t_ref = _timed(a, args.ref)
@@ -66,6 +68,12 @@ def main(argv=None):
         for k in s:
             x = alphas[k] - V2[k, 0] * (alphas[k + 1] - alphas[k]) / (V2[k + 1, 0] - V2[k, 0])
             print(f"V2(alpha, f = 0) changes sign near alpha = {x:.4f} (linear interpolation)")
+    if args.root:
+        for h in [*args.h, args.ref]:
+            t0 = time.perf_counter()
+            root = neutral_alpha(h=h)
+            print(f"V2(alpha, f = 0) = 0 at alpha = {root:.7f} (h = {h}, "
+                  f"{time.perf_counter() - t0:.1f} s)")
     if args.ale:
         from skfsi.ale import ale
 

@@ -311,43 +311,72 @@ def reflections(alpha: float, f: float = 0.0, N: int = 3, tol: float = 1e-5,
     return _result(sys_, sP, sT, f, "reflections", k, err, t0, history)
 
 
+#: Outputs of :func:`_cylindrical`.
+_CYL_KEYS = ("psi", "psi_z", "psi_rho", "psi_zz", "psi_zrho", "psi_rhorho", "u_z", "u_rho", "p")
+
+
 def _cylindrical(system: SeriesSystem, s: np.ndarray, z: np.ndarray, rho: np.ndarray,
-                 chunk: int = 2000) -> dict:
+                 chunk: int = 2000, keys: tuple = _CYL_KEYS) -> dict:
     """Wall-reflection field of coefficients ``s`` at points: ``psi``, its first and
-    second derivatives in ``(z, rho)``, ``u_z``, ``u_rho`` and ``p``."""
-    lam, w = system.lam, system.wlam
-    p_, q_ = np.tensordot(s, system.PQ, axes=(0, 0))              # scaled P, Q (L,)
-    out = {k: np.empty(z.shape) for k in ("psi", "psi_z", "psi_rho", "psi_zz", "psi_zrho",
-                                          "psi_rhorho", "u_z", "u_rho", "p")}
+    second derivatives in ``(z, rho)``, ``u_z``, ``u_rho`` and ``p`` (those in ``keys``).
+
+    ``s`` may carry trailing axes (several flows at once, sharing the Bessel functions);
+    the outputs then have those axes first.
+    """
+    pq = np.tensordot(np.moveaxis(np.asarray(s), 0, -1), system.PQ, axes=(-1, 0))
+    P, Q = pq[..., 0, None, :], pq[..., 1, None, :]               # scaled P, Q (..., 1, L)
+    lead = P.shape[:-2]
+    out = {k: np.empty(lead + (z.size,)) for k in keys}
     zf, rf = z.ravel(), rho.ravel()
     for start in range(0, zf.size, chunk):
         sl = slice(start, start + chunk)
-        Z, Rr = zf[sl, None], rf[sl, None]
-        x = lam[None, :] * Rr
-        decay = np.exp(-lam[None, :] * (2 - Rr)) * w[None, :]
-        I0, I1, I2 = (ive(k, x) * decay for k in range(3))
-        c, sn = np.cos(lam * Z), np.sin(lam * Z)
-        P, Q, L = p_[None, :], q_[None, :], lam[None, :]
-        A = P * Rr * I1 + Q * Rr**2 * I2                           # psi = int A cos
-        A_r = P * L * Rr * I0 + Q * L * Rr**2 * I1                 # dA/drho
-        A_rr = P * (L * I0 + L**2 * Rr * I1) + Q * (L * Rr * I1 + L**2 * Rr**2 * I0)
-        vals = {"psi": A * c, "psi_z": -L * A * sn, "psi_rho": A_r * c,
-                "psi_zz": -L**2 * A * c, "psi_zrho": -L * A_r * sn, "psi_rhorho": A_rr * c,
-                "u_z": -L * (P * I0 + Q * Rr * I1) * c, "u_rho": -L * (P * I1 + Q * Rr * I2) * sn,
-                "p": -2 * L * Q * I0 * sn}
-        for k, v in vals.items():
-            out[k].ravel()[sl] = v.sum(axis=1)
-    return out
+        vals = _cylindrical_terms(system, P, Q, zf[sl, None], rf[sl, None])
+        for k in keys:
+            out[k][..., sl] = vals[k]().sum(axis=-1)
+    return {k: v.reshape(lead + z.shape) for k, v in out.items()}
+
+
+def _cylindrical_terms(system: SeriesSystem, P, Q, Z, Rr) -> dict:
+    """The integrands in ``lambda`` of :func:`_cylindrical` at points ``(Z, Rr)`` (columns),
+    each evaluated on demand; ``I_2 = I_0 - 2 I_1 / x`` where that does not cancel."""
+    L = system.lam[None, :]
+    x = L * Rr
+    decay = np.exp(-L * (2 - Rr)) * system.wlam[None, :]
+    i0, i1 = ive(0, x), ive(1, x)
+    small = x < 1.0                    # the recurrence cancels there, and P, Q are large
+    i2 = i0 - 2 * np.divide(i1, x, out=np.zeros_like(x), where=~small)
+    i2[small] = ive(2, x[small])
+    I0, I1, I2 = i0 * decay, i1 * decay, i2 * decay
+    c, sn = np.cos(L * Z), np.sin(L * Z)
+
+    def A():                                                       # psi = int A cos
+        return P * Rr * I1 + Q * Rr**2 * I2
+
+    def A_r():                                                     # dA/drho
+        return P * L * Rr * I0 + Q * L * Rr**2 * I1
+
+    return {"psi": lambda: A() * c, "psi_z": lambda: -L * A() * sn,
+            "psi_rho": lambda: A_r() * c, "psi_zz": lambda: -L**2 * A() * c,
+            "psi_zrho": lambda: -L * A_r() * sn,
+            "psi_rhorho": lambda: (P * (L * I0 + L**2 * Rr * I1)
+                                   + Q * (L * Rr * I1 + L**2 * Rr**2 * I0)) * c,
+            "u_z": lambda: -L * (P * I0 + Q * Rr * I1) * c,
+            "u_rho": lambda: -L * (P * I1 + Q * Rr * I2) * sn,
+            "p": lambda: -2 * L * Q * I0 * sn}
 
 
 def _sphere_modes(system: SeriesSystem, s: np.ndarray, z, rho) -> dict:
     """Sphere-mode field of coefficients ``s``: ``psi``, ``psi_r``, ``psi_rr``, ``u_z``,
-    ``u_rho`` and ``p`` (spherical mode sums turned into cylindrical components)."""
+    ``u_rho`` and ``p`` (spherical mode sums turned into cylindrical components). Trailing
+    axes of ``s`` become leading axes of the outputs, as in :func:`_cylindrical`."""
     a = system.alpha
     r = np.hypot(z, rho)
     mu = z / r
     sin = rho / r
-    out = {k: np.zeros(np.shape(z)) for k in ("psi", "psi_r", "psi_rr", "u_r", "u_theta", "p")}
+    s = np.asarray(s)
+    s = s.reshape(s.shape + (1,) * np.ndim(z))
+    shape = s.shape[1:s.ndim - np.ndim(z)] + np.shape(z)
+    out = {k: np.zeros(shape) for k in ("psi", "psi_r", "psi_rr", "u_r", "u_theta", "p")}
     for k, n in enumerate(system.n):
         b, d = s[2 * k], s[2 * k + 1]
         J, Pn1 = gegenbauer(n, mu), eval_legendre(n - 1, mu)
@@ -403,27 +432,30 @@ def field(result: SeriesResult, z, rho, V: float | None = None) -> SeriesField:
                        -4 * z + sph["p"] + cyl["p"])
 
 
-def surface_traction(result: SeriesResult, theta, V: float | None = None,
-                     poiseuille: float = 1.0) -> tuple:
+def surface_traction(result: SeriesResult, theta, V=None, poiseuille=1.0) -> tuple:
     """``(sigma_rr, sigma_rtheta)`` of the fluid on the sphere at polar angles ``theta``.
 
     The flow is ``poiseuille`` times the Poiseuille drive (sphere held fixed) plus the
     sphere translating at ``V`` (default ``V0``). On the rigid no-slip sphere
     ``sigma_rr = -p`` and ``sigma_rtheta = psi'_rr / (a sin theta)`` with
     ``psi' = psi + V rho^2 / 2`` the particle-frame stream function (at rest on the sphere).
+    ``V`` and ``poiseuille`` may be arrays (several flows, one evaluation of the series'
+    Bessel functions); the outputs then have their shape first.
     """
     V = result.V0 if V is None else V
+    V, pois = np.broadcast_arrays(np.asarray(V, float), np.asarray(poiseuille, float))
     theta = np.asarray(theta, float)
     a = result.alpha
     z, rho = a * np.cos(theta), a * np.sin(theta)
-    s = poiseuille * result.s_P + V * result.s_T
-    cyl = _cylindrical(result.system, s, z, rho)
+    s = np.moveaxis(pois[..., None] * result.s_P + V[..., None] * result.s_T, -1, 0)
+    cyl = _cylindrical(result.system, s, z, rho, keys=("psi_zz", "psi_zrho", "psi_rhorho", "p"))
     sph = _sphere_modes(result.system, s, z, rho)
+    V, pois = (v.reshape(v.shape + (1,) * theta.ndim) for v in (V, pois))
     c, sn = np.cos(theta), np.sin(theta)
     J2, J4 = gegenbauer(2, c), gegenbauer(4, c)
-    psi_rr = (poiseuille * (-2 * J2 + 24 / 5 * a**2 * (J2 - J4)) + V * sn**2 + sph["psi_rr"]
+    psi_rr = (pois * (-2 * J2 + 24 / 5 * a**2 * (J2 - J4)) + V * sn**2 + sph["psi_rr"]
               + sn**2 * cyl["psi_rhorho"] + 2 * sn * c * cyl["psi_zrho"] + c**2 * cyl["psi_zz"])
-    p = -4 * poiseuille * z + sph["p"] + cyl["p"]
+    p = -4 * pois * z + sph["p"] + cyl["p"]
     return -p, psi_rr / (a * sn)
 
 

@@ -69,6 +69,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq
 from skfem import LinearForm, asm
 
 from . import post
@@ -110,7 +111,8 @@ class SphereFlow:
 
 def _series_pt(series: SeriesResult, theta, V, pois):
     """Series ``(p, tau)`` at any ``theta``, continued by symmetry (``p`` even, ``tau`` odd
-    about the axis) beyond ``[0, pi]`` and finite on it."""
+    about the axis) beyond ``[0, pi]`` and finite on it; ``V``, ``pois`` as in
+    :func:`skfsi.reflections.surface_traction` (arrays: several flows at once)."""
     theta = np.asarray(theta, float)
     sign = np.ones_like(theta)
     t = theta.copy()
@@ -118,33 +120,32 @@ def _series_pt(series: SeriesResult, theta, V, pois):
     t[low], sign[low] = -t[low], -1.0
     t[high], sign[high] = 2 * np.pi - t[high], -1.0
     on_axis = np.sin(t) < 1e-12
-    t_safe = np.where(on_axis, 0.5, t)
-    srr, srt = surface_traction(series, t_safe, V=V, poiseuille=pois)
+    srr, srt = surface_traction(series, np.where(on_axis, 0.5, t), V=V, poiseuille=pois)
     with np.errstate(invalid="ignore", divide="ignore"):   # its shear is 0/0 on the axis
-        srr0 = surface_traction(series, np.where(t < 1, 0.0, np.pi), V=V, poiseuille=pois)[0]
-    p = np.where(on_axis, -srr0, -srr)
+        poles = surface_traction(series, [0.0, np.pi], V=V, poiseuille=pois)[0]
+    p = np.where(on_axis, -np.where(t < 1, poles[..., :1], poles[..., 1:]), -srr)
     tau = np.where(on_axis, 0.0, sign * srt)
     return p, tau
 
 
-def _unit_flow(series: SeriesResult, theta: np.ndarray, pois: float, V: float) -> SphereFlow:
-    """One unit flow (``pois, V`` = ``1, 0`` or ``0, 1``) at ``theta``, FEM pressure datum."""
-    shift = series_field(series, 0.0, 1.0, V=V).p - (1 - pois) * series_field(
-        series, 0.0, 1.0, V=0.0).p
-    pr, tau = _series_pt(series, theta, V, pois)
-    pp, tp = _series_pt(series, theta + _DTHETA, V, pois)
-    pm, tm = _series_pt(series, theta - _DTHETA, V, pois)
-    dp, dtau = (pp - pm) / (2 * _DTHETA), (tp - tm) / (2 * _DTHETA)
-    sn, c = np.sin(theta), np.cos(theta)
-    tos = np.where(np.abs(sn) > 1e-3, tau / np.where(sn == 0, 1, sn), dtau / np.sign(c))
-    return SphereFlow(theta, pr - float(shift), tau, dp, dtau, tos)
-
-
 def unit_flows(series: SeriesResult, theta) -> tuple[SphereFlow, SphereFlow]:
     """The sphere held fixed in Poiseuille flow and the sphere translating at unit speed
-    through fluid at rest, at ``theta`` (the series, evaluated once per set of angles)."""
+    through fluid at rest, at ``theta``, FEM pressure datum (the series evaluated once for
+    both and for the central differences)."""
     theta = np.asarray(theta, float)
-    return _unit_flow(series, theta, 1.0, 0.0), _unit_flow(series, theta, 0.0, 1.0)
+    V, pois = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+    p_wall = [series_field(series, 0.0, 1.0, V=v).p for v in (0.0, 1.0)]
+    shift = (p_wall[0], p_wall[1] - p_wall[0])
+    p, tau = _series_pt(series, np.concatenate([theta, theta + _DTHETA, theta - _DTHETA]),
+                        V, pois)
+    sn, c = np.sin(theta), np.cos(theta)
+    flows = []
+    for k in range(2):
+        (pr, pp, pm), (tr, tp, tm) = p[k].reshape(3, -1), tau[k].reshape(3, -1)
+        dp, dtau = (pp - pm) / (2 * _DTHETA), (tp - tm) / (2 * _DTHETA)
+        tos = np.where(np.abs(sn) > 1e-3, tr / np.where(sn == 0, 1, sn), dtau / np.sign(c))
+        flows.append(SphereFlow(theta, pr - float(shift[k]), tr, dp, dtau, tos))
+    return tuple(flows)
 
 
 def _velocity(series: SeriesResult, p: float, f: float) -> float:
@@ -457,6 +458,25 @@ def second_order_V2(lo: LeadingOrder, f: float, poiseuille: float = 1.0) -> floa
     """``V2`` of one drive on the leading order ``lo``: one drive solve (the coefficients of
     every ``f``, :func:`second_order_coefficients`, cost four)."""
     return solve_drive(_context(lo), poiseuille, f).V2
+
+
+def neutral_alpha(f: float = 0.0, poiseuille: float = 1.0, h: float | None = None,
+                  L: float | None = None, bracket: tuple[float, float] = (0.55, 0.75),
+                  xtol: float = 1e-6) -> float:
+    """The blockage ratio at which the elastic particle moves as fast as the rigid one to
+    second order, the root of ``V2(alpha; f)`` in ``bracket`` (Brent's method, one drive
+    solve per trial ``alpha``, each on its own mesh). Raises ``ValueError`` if ``V2`` has
+    the same sign at both ends."""
+    lo_a, hi_a = (check_finite("alpha", a) for a in bracket)
+
+    def V2(alpha):
+        return second_order_V2(leading_order(alpha, h=h, L=L), f, poiseuille)
+
+    V_lo, V_hi = V2(lo_a), V2(hi_a)
+    if V_lo * V_hi > 0:
+        raise ValueError(f"V2 does not change sign between alpha = {lo_a:g} ({V_lo:+.3e}) "
+                         f"and {hi_a:g} ({V_hi:+.3e})")
+    return float(brentq(V2, lo_a, hi_a, xtol=xtol))
 
 
 def oneway_eps_limit(V2: float, tol: float) -> float:

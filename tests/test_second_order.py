@@ -14,6 +14,7 @@ from skfsi.reflections import direct
 from skfsi.second_order import (
     SecondOrderResult,
     first_order_flow,
+    neutral_alpha,
     oneway_eps_limit,
     second_order,
     second_order_coefficients,
@@ -282,3 +283,16 @@ def test_the_sign_of_V2_changes_below_alpha_0_7():
     V2_ale, _ = _ale_coefficients(0.7, 0.0, 1.0, H)
     V2 = float(second_order_coefficients(0.7, h=H).V2(0.0))
     assert V2 > 0.1 and V2 == pytest.approx(V2_ale, rel=1e-3)
+
+
+def test_the_neutral_blockage_ratio():
+    """``V2(alpha, f = 0)`` changes sign at alpha = 0.63092 (h = 0.08; 0.630993 / 0.630917 /
+    0.630901 / 0.630898 at h = 0.12 / 0.08 / 0.05 / 0.035, ``benchmarks/second_order_speed.py
+    --root``). The ALE route there gives ``V2`` = -1.3e-5 (against 0.0099 at 0.64 and -0.0094
+    at 0.62: the root to 1.5e-5 in alpha)."""
+    alpha = neutral_alpha(h=H, xtol=1e-5)
+    assert alpha == pytest.approx(0.63092, abs=2e-5)
+    V2_ale, _ = _ale_coefficients(alpha, 0.0, 1.0, H)
+    assert abs(V2_ale) < 5e-5
+    with pytest.raises(ValueError, match="sign"):
+        neutral_alpha(h=0.12, bracket=(0.3, 0.5))
