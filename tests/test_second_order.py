@@ -74,11 +74,18 @@ def test_second_order_solid_is_loaded_in_balance(so06):
     assert all(abs(d.imbalance) < 1e-7 for d in so06.drives)
 
 
-def _ale_coefficients(alpha, f, poiseuille, h):
+#: The ALE fit window: ``eps`` well inside the regular perturbation's range, which shrinks
+#: with the gap like ``delta^(5/2)``, ``delta = (1 - alpha) / alpha`` (paper, section 3):
+#: at alpha = 0.8 the window 0.005..0.03 puts V2 1.4e-3 off on every mesh, 0.001..0.006
+#: 1.4e-4 off.
+EPS_FIT = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
+EPS_FIT_NARROW_GAP = EPS_FIT / 5
+
+
+def _ale_coefficients(alpha, f, poiseuille, h, eps=EPS_FIT):
     """``V2`` and ``u1`` from the ALE level: least squares of ``V(eps) = V0' + eps^2 V2 +
-    eps^3 V3 + eps^4 V4`` and ``u(eps) / eps = u0 + eps u1 + ...`` over eps = 0.005..0.03
+    eps^3 V3 + eps^4 V4`` and ``u(eps) / eps = u0 + eps u1 + ...`` over ``eps``
     (plain Galerkin: the interface penalty enters the eps -> 0 limit)."""
-    eps = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
     r = ale(alpha, f, eps=eps, h=h, poiseuille=poiseuille, penalty=0.0)
     A = np.column_stack([np.ones_like(eps), eps**2, eps**3, eps**4])
     V2 = np.linalg.lstsq(A, r.V, rcond=None)[0][1]
@@ -88,25 +95,43 @@ def _ale_coefficients(alpha, f, poiseuille, h):
 
 
 def test_body_force_alone_agrees_with_the_ale_level():
-    """alpha = 0.6, f = 20, no flow, h = 0.08: V2 to 1e-3 (measured 1e-4), u1 to 2e-3 of
-    its size (measured 1.4e-3, largest near the equator; the issue asks 1e-3)."""
-    V2_ale, u1_ale = _ale_coefficients(0.6, 20.0, 0.0, H)
-    r = second_order(0.6, f=20.0, poiseuille=0.0, h=H)
+    """alpha = 0.6, f = 20, no flow, h = 0.05: V2 to 1e-3 (measured 2.3e-5), u1 to 1e-3 of
+    its size (measured 4.6e-4; 1.4e-3 at h = 0.08)."""
+    V2_ale, u1_ale = _ale_coefficients(0.6, 20.0, 0.0, 0.05)
+    r = second_order(0.6, f=20.0, poiseuille=0.0, h=0.05)
     assert r.V2 == pytest.approx(V2_ale, rel=1e-3)
-    assert np.abs(r.u1_r - u1_ale).max() < 2e-3 * np.abs(u1_ale).max()
+    assert np.abs(r.u1_r - u1_ale).max() < 1e-3 * np.abs(u1_ale).max()
     assert r.V2 < 0 and r.V0 > 0
 
 
-def test_poiseuille_flow_agrees_with_the_ale_level():
-    """alpha = 0.6, f = 0, h = 0.05 (at h = 0.08 the ALE's own mesh error in V2 is 1e-3):
-    V2 to 1e-3 (measured 1.2e-4), u1 to 2e-3 of its size (measured 1.06e-3; the issue
-    asks 1e-3)."""
-    V2_ale, u1_ale = _ale_coefficients(0.6, 0.0, 1.0, 0.05)
-    r = second_order(0.6, h=0.05)
+def _check_flow_against_ale(alpha, h, u1_tol, eps=EPS_FIT):
+    V2_ale, u1_ale = _ale_coefficients(alpha, 0.0, 1.0, h, eps)
+    r = second_order(alpha, h=h)
     assert r.V2 == pytest.approx(V2_ale, rel=1e-3)
-    assert np.abs(r.u1_r - u1_ale).max() < 2e-3 * np.abs(u1_ale).max()
-    # the elastic particle is slower than the rigid one; both poles move downstream
-    assert r.V2 < 0 and r.u1_r[0] > 0 and r.u1_r[-1] > 0
+    assert np.abs(r.u1_r - u1_ale).max() < u1_tol * np.abs(u1_ale).max()
+    return r
+
+
+@pytest.mark.parametrize("alpha, h, u1_tol, eps", [(0.6, 0.05, 2e-3, EPS_FIT),
+                                                   (0.8, 0.08, 1e-3, EPS_FIT_NARROW_GAP)])
+def test_poiseuille_flow_agrees_with_the_ale_level(alpha, h, u1_tol, eps):
+    """Same mesh, Poiseuille flow: V2 to 1e-3 (measured 1.2e-4 at alpha = 0.6, h = 0.05;
+    1.4e-4 at 0.8, h = 0.08), u1 to ``u1_tol`` of its size (measured 1.06e-3 and 6.0e-4; at
+    alpha = 0.6 the two discretisations meet 1e-3 from h = 0.035, the slow test below).
+    At 0.6 the elastic particle is slower than the rigid one, at 0.8 faster; at both the
+    second-order displacement moves both poles downstream."""
+    r = _check_flow_against_ale(alpha, h, u1_tol, eps)
+    assert (r.V2 < 0) == (alpha < 0.63)
+    assert r.u1_r[0] > 0 and r.u1_r[-1] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("alpha", [0.2, 0.4, 0.6])
+def test_poiseuille_flow_agrees_with_the_ale_level_to_1e_3(alpha):
+    """h = 0.035: V2 to 1e-3 (measured 1.5e-5 / 6.6e-5 / 1.1e-5 at alpha = 0.2 / 0.4 / 0.6)
+    and u1 to 1e-3 of its size (6.7e-4 / 7.7e-4 / 5.9e-4; at h = 0.05 1.7e-3 / 2.6e-3 /
+    1.06e-3: the difference is the two routes' discretisation error)."""
+    _check_flow_against_ale(alpha, 0.035, 1e-3)
 
 
 def _unbounded_second_order():
