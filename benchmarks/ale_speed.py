@@ -3,7 +3,7 @@
 For each mesh a fresh process runs the continuation at alpha = 0.6 (Poiseuille flow) over
 eps = 0.05, 0.1, ..., 1.0 until it stops, and reports the unknowns, seconds and Newton
 iterations per step, the peak resident memory, the largest eps reached and why it
-stopped. The errors of V(eps = 0.2) and V(0.4) are taken against the finest mesh.
+stopped. The errors of V(eps) at 0.2, 0.3, 0.35 and 0.4 are taken against the finest mesh.
 ``--gamma`` adds an interfacial tension (0: the paper's model); ``--penalty`` sets the
 interface penalty (default the package's; 0: plain Galerkin).
 
@@ -56,13 +56,14 @@ def main():
         return
     rows = [run(h, args.gamma, args.penalty) for h in args.h]
     ref = dict(zip(rows[-1]["eps"], rows[-1]["V"], strict=True))
+    shown = (0.2, 0.3, 0.35, 0.4)
     print(f"{'h':>6} {'unknowns':>9} {'s/step':>7} {'Newton/step':>11} {'peak MB':>8} "
-          f"{'V(0.2)':>12} {'err':>8} {'V(0.4)':>12} {'err':>8} {'eps max':>8} {'total s':>8}"
-          "  stop")
+          + " ".join(f"{f'V({e})':>12} {'err':>8}" for e in shown)
+          + f" {'eps max':>8} {'total s':>8}  stop")
     for r in rows:
         V = dict(zip(r["eps"], r["V"], strict=True))
         cells = []
-        for e in (0.2, 0.4):
+        for e in shown:
             v = V.get(e, float("nan"))
             cells.append(f"{v:12.8f} {abs(v / ref[e] - 1) if e in ref else float('nan'):8.1e}")
         print(f"{r['h']:>6} {r['unknowns']:>9} {np.mean(r['seconds']):7.2f} "
