@@ -56,6 +56,15 @@ class AleResult:
         (:class:`skfsi.solvers.FoldReport` as a dict) and the smallest continuum short-wave
         determinant at the last state, ``continuum_min_abs_D`` at ``continuum_theta_deg``
         (:func:`skfsi.stability.interface_symbol`), else ``None``.
+    folds
+        The turning points the arclength phase went round, in path order: ``eps``, ``V``,
+        ``direction`` (-1: the branch turned back, +1: forward again), ``det_sign_changed``,
+        ``theta_deg`` where the singular mode's surface displacement is largest and the
+        mode's ``u_r``, ``u_theta`` at the surface nodes (largest component 1).
+    folds_before
+        Per reported ``eps``: how many folds the path passed before it (0: the primary
+        branch from ``eps = 0``; every state is on the branch that starts at ``eps = 0``,
+        reached by following it, never by a jump).
     """
 
     alpha: float
@@ -75,6 +84,8 @@ class AleResult:
     total_seconds: float
     V_eps_max: float = np.nan
     fold: dict | None = None
+    folds: list = field(default_factory=list)
+    folds_before: np.ndarray | None = None
     method: str = "newton"
     gamma: float = 0.0
     penalty: float = 0.0
@@ -102,16 +113,18 @@ class AleResult:
                 float(np.polyfit(le, np.log(self.departure_u), 1)[0]))
 
     def summary(self) -> dict:
+        nf = np.zeros(len(self.eps), int) if self.folds_before is None else self.folds_before
         steps = [{"eps": float(e), "V": float(v), "V0": self.V0, "newton_iterations": int(n),
-                  "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1])}
-                 for e, v, n, s, ur in zip(self.eps, self.V, self.newton_iterations,
-                                           self.seconds, self.u_r, strict=True)]
+                  "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1]),
+                  "folds_before": int(k), "primary_branch": bool(k == 0)}
+                 for e, v, n, s, ur, k in zip(self.eps, self.V, self.newton_iterations,
+                                              self.seconds, self.u_r, nf, strict=True)]
         return {"alpha": self.alpha, "f": self.f, "gamma": self.gamma, "penalty": self.penalty,
                 "method": self.method,
                 "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
-                "fold": self.fold, "total_seconds": self.total_seconds}
+                "fold": self.fold, "folds": self.folds, "total_seconds": self.total_seconds}
 
     def save(self, path: str | Path) -> list[Path]:
         """Write ``path`` (``.npz``: the arrays), ``path.csv`` (eps, V, departures) and, when
@@ -153,7 +166,9 @@ class AleResult:
             s = json.loads(str(data["summary"]))
             arrays = {k: data[k] for k in data.files if k != "summary"}
         return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
-                   V_eps_max=s["V_eps_max"], fold=s["fold"], stop_reason=s["stop_reason"],
+                   V_eps_max=s["V_eps_max"], fold=s["fold"], folds=s.get("folds", []),
+                   folds_before=np.array([st.get("folds_before", 0) for st in s["steps"]]),
+                   stop_reason=s["stop_reason"],
                    total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
                    penalty=s.get("penalty", 0.0), **arrays)
 
@@ -231,7 +246,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress)
     else:
         cont = continuation(system, f, targets, start.y, eps_start,
-                            step0=step0 or max(targets[0], 0.02), progress=progress)
+                            **({"step0": step0} if step0 else {}), progress=progress)
     stop_reason, fold = cont.stop_reason, None
     if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
         # say where the branch turned (two more factorisations, only when it stopped)
@@ -249,6 +264,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
+    folds = [_turning_point(system, solid, tp) for tp in cont.folds]
     theta = sP.theta
     n, m = len(cont.steps), len(theta)
     return AleResult(
@@ -261,9 +277,23 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, m),
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
-        fold=fold, stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
+        fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
+        stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
         gamma=system.gamma, penalty=system.penalty,
         states=[s.y for s in cont.steps], system=system)
+
+
+def _turning_point(system, solid, tp) -> dict:
+    """A :class:`skfsi.solvers.TurningPoint` as plain data: ``V`` there and the singular
+    mode's surface displacement (largest component 1) and where it peaks."""
+    mode = post.surface_vector(solid, system.split(system.T @ tp.mode)[0],
+                               names=("u_r", "u_theta"))
+    mag = np.hypot(mode.u_r, mode.u_theta)
+    scale = mag.max() if mag.max() > 0 else 1.0
+    return {"eps": float(tp.eps), "V": float(system.full(tp.y)[-2]),
+            "direction": tp.direction, "det_sign_changed": tp.det_sign_changed,
+            "theta_deg": float(np.degrees(mode.theta[np.argmax(mag)])),
+            "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
 
 
 def inflated_particle(alpha: float, delta: float, h: float | None = None,

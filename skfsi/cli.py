@@ -166,6 +166,8 @@ def _eps_range(text: str):
 
 
 def _ale(args) -> None:
+    import numpy as np
+
     from .ale import ale
 
     def progress(line):
@@ -183,13 +185,22 @@ def _ale(args) -> None:
               f"({res.method})")
         print(f"{'eps':>8} {'V':>12} {'V - V0':>11} {'u_r front':>10} {'u_r rear':>10} "
               f"{'Newton':>6} {'s':>6}")
-        for e, v, n, t, ur in zip(res.eps, res.V, res.newton_iterations, res.seconds, res.u_r,
-                                  strict=True):
+        nf = np.zeros(len(res.eps), int) if res.folds_before is None else res.folds_before
+        for e, v, n, t, ur, k in zip(res.eps, res.V, res.newton_iterations, res.seconds,
+                                     res.u_r, nf, strict=True):
             print(f"{e:8.4f} {v:12.8f} {v - res.V0:11.2e} {ur[0]:10.5f} {ur[-1]:10.5f} "
-                  f"{n:6d} {t:6.2f}")
+                  f"{n:6d} {t:6.2f}{' *' if k else ''}")
         if len(res.eps) >= 2:
             sV, su = res.slopes()
             print(f"log-log slopes of the departures: V {sV:.2f}, surface {su:.2f}")
+        for fo in res.folds:
+            turn = "turns back" if fo["direction"] < 0 else "turns forward again"
+            print(f"fold: the branch {turn} at eps = {fo['eps']:.5g} (V = {fo['V']:.8f}); "
+                  f"det J {'changes' if fo['det_sign_changed'] else 'keeps'} its sign; the "
+                  f"singular mode is largest at theta = {fo['theta_deg']:.0f} deg")
+        if res.folds_before is not None and res.folds_before.any():
+            print("rows marked * lie beyond a fold pair: on the branch that starts at eps = 0, "
+                  "not on its primary part")
         print(f"largest eps reached: {res.eps_max_reached:.5g} ({res.stop_reason}); "
               f"total {res.total_seconds:.1f} s")
     if args.plot:

@@ -44,6 +44,34 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
     raise ValueError(f"unknown linear solver {solver!r}; choose one of {SOLVERS}")
 
 
+def det_sign(A: sp.spmatrix) -> int:
+    """Sign of ``det A`` from a SuperLU factorisation ``Pr A Pc = L U`` (``L`` unit lower):
+    the signs of ``diag U`` times the parities of the two permutations (0 if singular)."""
+    try:
+        lu = splu(sp.csc_matrix(A), permc_spec="COLAMD")
+    except RuntimeError:
+        return 0
+    d = lu.U.diagonal()
+    return int(np.prod(np.sign(d))) * _parity(lu.perm_r) * _parity(lu.perm_c)
+
+
+def _parity(perm: np.ndarray) -> int:
+    """``+1`` for an even permutation, ``-1`` for an odd one (by its cycles)."""
+    perm = np.asarray(perm)
+    seen = np.zeros(len(perm), dtype=bool)
+    sign = 1
+    for i in range(len(perm)):
+        if not seen[i]:
+            j, n = i, 0
+            while not seen[j]:
+                seen[j] = True
+                j = perm[j]
+                n += 1
+            if n % 2 == 0:
+                sign = -sign
+    return sign
+
+
 #: Largest relative residual ``|A x - b| / |b|`` accepted from the symmetric-ordering path.
 FAST_TOL = 1e-10
 

@@ -89,5 +89,5 @@ def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 
 def picard_continuation(system, f, targets, y_start, eps_start, progress=None, **kw):
     """:func:`skfsi.solvers.continuation` with :func:`picard` as the inner solver (its step
     grows when Picard needs few iterations)."""
-    return continuation(system, f, targets, y_start, eps_start, step0=max(targets[0], 0.02),
-                        progress=progress, solver=picard, easy=15, newton_kw={}, **kw)
+    return continuation(system, f, targets, y_start, eps_start, progress=progress,
+                        solver=picard, easy=15, newton_kw={}, **kw)

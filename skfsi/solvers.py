@@ -111,23 +111,43 @@ COMPLETED = "reached the last target"
 
 @dataclass
 class ContinuationStep:
-    """One converged state of a continuation."""
+    """One converged state of a continuation (``folds_before``: turning points passed on the
+    way from ``eps = 0``; 0 on the primary branch)."""
 
     eps: float
     y: np.ndarray
     iterations: int
     seconds: float
+    folds_before: int = 0
+
+
+@dataclass(frozen=True)
+class TurningPoint:
+    """A fold of the branch found by the arclength phase: ``deps/ds`` changed sign between
+    two consecutive arclength states. ``eps`` is interpolated to ``deps/ds = 0``; ``y`` is
+    the nearer state, ``mode`` the branch tangent's ``y`` part there (the singular mode up
+    to normalisation); ``det_sign_changed``: whether ``det J`` changed sign too (a simple
+    fold), ``direction``: ``-1`` if the branch turned back, ``+1`` forward again."""
+
+    eps: float
+    y: np.ndarray
+    mode: np.ndarray
+    det_sign_changed: bool
+    direction: int
 
 
 @dataclass
 class ContinuationResult:
-    """Converged states in increasing ``eps`` and why the march ended."""
+    """Converged states at the targets in increasing ``eps``, the folds passed and why the
+    march ended."""
 
     steps: list = field(default_factory=list)
     eps_max_reached: float = 0.0
     stop_reason: str = ""
     failures: list = field(default_factory=list)
-    last: ContinuationStep | None = None   #: the converged state at ``eps_max_reached``
+    last: ContinuationStep | None = None   #: the last converged state of the path
+    folds: list = field(default_factory=list)
+    path: list = field(default_factory=list)   #: ``eps`` of every converged path state
 
     @property
     def completed(self) -> bool:
@@ -136,18 +156,24 @@ class ContinuationResult:
 
 
 def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
-                 step0: float = 0.05, step_min: float = 1e-3, step_max: float = 0.1,
+                 step0: float = 0.02, step_min: float = 1e-3, step_max: float = 0.1,
                  grow: float = 1.5, easy: int = 3, progress=None, newton_kw=None,
-                 solver=None) -> ContinuationResult:
-    """March in ``eps`` through ``targets`` (increasing) from a converged state.
+                 solver=None, arclength: bool = True, max_folds: int = 4,
+                 max_arc_steps: int = 80, max_correction: float = 0.3) -> ContinuationResult:
+    """March in ``eps`` from a converged state past every target (increasing).
 
-    Secant predictor from the last two converged states (the first from the stiff state
-    ``y_start`` at ``eps_start``, with its displacement scaled in proportion to ``eps``).
-    ``solver`` replaces :func:`newton` (same signature and result), e.g.
-    :func:`skfsi.picard.picard`. The step grows by ``grow`` when Newton needs at most
-    ``easy`` iterations and halves on a failure (half the step actually tried, which a
-    target may have cut); the march stops when it would fall below ``step_min``. Only
-    converged states are recorded; ``progress`` (e.g. ``print``) gets a line per attempt.
+    The path does not depend on the targets: natural-parameter steps from ``eps_start``,
+    secant predictor (the first from ``y_start`` with its displacement scaled in proportion
+    to ``eps``), the step grown by ``grow`` when the solve needs at most ``easy``
+    iterations, halved on a failure or when the converged state lies further than
+    ``max_correction`` times the predictor's step from the prediction (a sharply curved
+    branch, where a large step could land on another branch). A target passed by a path
+    step is solved on its own from the interpolated state (a side solve that does not
+    change the path) and reported. When the step would fall below ``step_min`` the march
+    switches to pseudo-arclength (:func:`arclength_march`; Newton only: ``arclength=True``
+    and no ``solver``), which follows the branch around its turning points; otherwise it
+    stops there. ``solver`` replaces :func:`newton` (same signature and result), e.g.
+    :func:`skfsi.picard.picard`; ``progress`` (e.g. ``print``) gets a line per attempt.
     """
     newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
@@ -158,9 +184,26 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     older = None
     step = step0
     k = 0
+
+    def report(k, a, b, res, folds_before=0):
+        """Report the targets from ``k`` on that the path step ``a -> b`` passed."""
+        while k < len(targets) and targets[k] <= b[0] + 1e-12:
+            t = targets[k]
+            if np.isclose(t, b[0], rtol=0, atol=1e-12):
+                side = res
+            else:
+                w = (t - a[0]) / (b[0] - a[0])
+                side = solve(system, a[1] + w * (b[1] - a[1]), t, f, **newton_kw)
+            if side.converged:
+                out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
+                                                  folds_before))
+            else:
+                out.failures.append((t, f"target: {side.reason}"))
+            k += 1
+        return k
+
     while k < len(targets):
-        target = targets[k]
-        eps = min(prev[0] + step, target)
+        eps = prev[0] + step
         if older is not None:
             s = (eps - prev[0]) / (prev[0] - older[0])
             guess = prev[1] + s * (prev[1] - older[1])
@@ -171,25 +214,159 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
                      f"(|R| {res.residuals[0]:.1e} -> {res.residuals[-1]:.1e}, "
                      f"{res.seconds:.2f} s, min J_a = {res.min_J:.3f})")
+        jump = (older is not None and np.linalg.norm(res.y - guess)
+                > max_correction * np.linalg.norm(guess - prev[1]))
+        if res.converged and jump:
+            res = NewtonResult(res.y, False, res.iterations, res.residuals,
+                               "corrector far from the predictor", res.min_J, res.seconds)
         if res.converged:
+            k = report(k, prev, (eps, res.y), res)
             older, prev = prev, (eps, res.y)
-            if np.isclose(eps, target, rtol=0, atol=1e-12):
-                out.steps.append(ContinuationStep(eps, res.y, res.iterations, res.seconds))
-                k += 1
+            out.path.append(eps)
             if res.iterations <= easy:
                 step = min(step * grow, step_max)
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, res.y, res.iterations, res.seconds)
-        else:
-            out.failures.append((eps, res.reason))
-            step = (eps - prev[0]) / 2   # the step actually tried (a target may have cut it)
-            if step < step_min:
-                out.stop_reason = (f"step below {step_min:g} after {method} failure "
-                                   f"({res.reason}) at eps = {eps:.5g}")
-                break
+            continue
+        out.failures.append((eps, res.reason))
+        step /= 2
+        if step >= step_min:
+            continue
+        out.stop_reason = (f"step below {step_min:g} after {method} failure "
+                           f"({res.reason}) at eps = {eps:.5g}")
+        if arclength and solver is None and older is not None:
+            arclength_march(system, f, targets, k, prev, older, out, report,
+                            ds0=step_min * 4, max_folds=max_folds, max_steps=max_arc_steps,
+                            progress=progress, newton_kw=newton_kw)
+        break
     else:
         out.stop_reason = COMPLETED
     return out
+
+
+def _dR_deps(system, y, eps, f):
+    """Exact ``dR/deps``: the residual is affine in ``1/eps`` (:func:`branch_tangent`)."""
+    R = system.reduced_residual
+    return -2.0 * (R(y, eps, f) - R(y, 2 * eps, f)) / eps
+
+
+def _bordered(J, r_eps, ty, te, zeta):
+    """The matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength Newton step."""
+    import scipy.sparse as sp
+
+    return sp.bmat([[J, sp.csc_matrix(r_eps[:, None])],
+                    [sp.csr_matrix(zeta * ty[None, :]), sp.csr_matrix([[te]])]]).tocsc()
+
+
+def arclength_march(system, f, targets, k, prev, older, out: ContinuationResult, report,
+                    ds0: float, ds_min: float = 1e-5, ds_max: float = 0.02, grow: float = 1.5,
+                    easy: int = 3, max_folds: int = 4, max_steps: int = 80,
+                    max_back: float = 0.1, tol: float = 1e-9,
+                    max_iter: int = 8, progress=None, newton_kw=None) -> None:
+    """Pseudo-arclength continuation from the converged state ``prev`` (``older`` the one
+    before it), appending to ``out``.
+
+    Unknowns ``(y, eps)``; each step solves ``R(y, eps) = 0`` together with
+    ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` by Newton on the bordered matrix
+    :func:`_bordered` (exact ``dR/deps``), ``(t_y, t_eps)`` the unit tangent in the norm
+    ``zeta |y|^2 + eps^2`` with ``zeta = 1 / |dy/deps|^2`` at the start (so that ``ds`` is
+    about ``sqrt(2) deps`` there). The next tangent solves the bordered system with the
+    right-hand side ``(0, 1)``, which keeps the orientation. A sign change of ``t_eps``
+    is a turning point (:class:`TurningPoint`, with whether ``det J`` changed sign too).
+    Targets beyond every ``eps`` reported so far are reported when a forward step passes
+    them (with the number of folds passed). Stops at the last target, after ``max_folds``
+    folds or ``max_steps`` steps, when the branch has turned back and fallen ``max_back``
+    (relative) below that fold without turning forward again, or when a step fails at
+    ``ds_min``; ``out.stop_reason`` says which.
+    """
+    from .linalg import det_sign
+
+    ty = branch_tangent(system, prev[1], prev[0], f)
+    zeta = 1.0 / max(float(ty @ ty), 1e-30)
+    norm = np.sqrt(zeta * (ty @ ty) + 1.0)
+    ty, te = ty / norm, 1.0 / norm
+    eps_k, y_k = prev
+    sign_k = det_sign(system.reduced_jacobian(y_k, eps_k))
+    ds = ds0
+    base = out.stop_reason
+    for _ in range(max_steps):
+        y, eps = y_k + ds * ty, eps_k + ds * te
+        converged, it, norms = False, 0, []
+        t0 = time.perf_counter()
+        while it <= max_iter:
+            R = system.reduced_residual(y, eps, f)
+            N = zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
+            norms.append(float(np.hypot(np.linalg.norm(R), N)))
+            if np.linalg.norm(R) <= tol and abs(N) <= tol:
+                converged = True
+                break
+            if it == max_iter or not np.all(np.isfinite(R)):
+                break
+            M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
+                          ty, te, zeta)
+            try:
+                dz = factorize(M, symmetric=True)(-np.concatenate([R, [N]]))
+            except ValueError:
+                break
+            it += 1
+            for _ in range(7):                     # damped: the merit |(R, N)| must fall
+                y_t, eps_t = y + dz[:-1], eps + dz[-1]
+                if min_jacobian(system, y_t) > 0:
+                    R_t = system.reduced_residual(y_t, eps_t, f)
+                    N_t = zeta * (ty @ (y_t - y_k)) + te * (eps_t - eps_k) - ds
+                    if np.hypot(np.linalg.norm(R_t), N_t) < norms[-1]:
+                        break
+                dz = dz / 2
+            else:
+                break
+            y, eps = y_t, eps_t
+        if progress is not None:
+            progress(f"arclength ds = {ds:.2e}: eps = {eps:.5g}, "
+                     f"{'converged' if converged else 'failed'} in {it} iterations "
+                     f"(|R| {' '.join(f'{n:.1e}' for n in norms)})")
+        if not converged:
+            out.failures.append((eps, "arclength corrector"))
+            ds /= 2
+            if ds < ds_min:
+                out.stop_reason = (f"{base}; arclength step below {ds_min:g} at eps = "
+                                   f"{eps_k:.5g} ({len(out.folds)} folds passed)")
+                return
+            continue
+        J = system.reduced_jacobian(y, eps)
+        t_new = factorize(_bordered(J, _dR_deps(system, y, eps, f), ty, te, zeta),
+                          symmetric=True)(np.r_[np.zeros(len(y)), 1.0])
+        t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
+        sign = det_sign(J)
+        if np.sign(t_new[-1]) != np.sign(te):
+            w = te / (te - t_new[-1])
+            near = (y, t_new[:-1]) if w > 0.5 else (y_k, ty)
+            out.folds.append(TurningPoint(eps_k + w * (eps - eps_k), near[0], near[1],
+                                          bool(sign != sign_k), int(np.sign(t_new[-1]))))
+        if eps > out.eps_max_reached:
+            if t_new[-1] > 0 and te > 0:        # not across a fold: interpolation holds
+                res = NewtonResult(y, True, it, [], "converged", min_jacobian(system, y),
+                                   time.perf_counter() - t0)
+                k = report(k, (eps_k, y_k), (eps, y), res, len(out.folds))
+            out.eps_max_reached = eps
+            out.last = ContinuationStep(eps, y, it, time.perf_counter() - t0,
+                                        len(out.folds))
+        out.path.append(eps)
+        eps_k, y_k, ty, te, sign_k = eps, y, t_new[:-1], t_new[-1], sign
+        if k >= len(targets):
+            out.stop_reason = COMPLETED
+            return
+        back = [tp.eps for tp in out.folds if tp.direction < 0]
+        if back and out.folds[-1].direction < 0 and eps < (1 - max_back) * back[-1]:
+            out.stop_reason = (f"{base}; the branch turned back at eps = {back[-1]:.5g} and "
+                               f"did not turn forward again down to eps = {eps:.5g}")
+            return
+        if len(out.folds) >= max_folds:
+            out.stop_reason = f"{base}; stopped after {len(out.folds)} folds at eps = {eps:.5g}"
+            return
+        if it <= easy:
+            ds = min(ds * grow, ds_max)
+    out.stop_reason = (f"{base}; {max_steps} arclength steps used ({len(out.folds)} folds, "
+                       f"at eps = {eps_k:.5g})")
 
 
 def branch_tangent(system, y: np.ndarray, eps: float, f: float) -> np.ndarray:
@@ -199,8 +376,7 @@ def branch_tangent(system, y: np.ndarray, eps: float, f: float) -> np.ndarray:
     interface penalty, also divided by ``eps``, carry it), so
     ``dR/deps = -2 (R(eps) - R(2 eps)) / eps`` exactly.
     """
-    dR = -2.0 * (system.reduced_residual(y, eps, f) - system.reduced_residual(y, 2 * eps, f)) / eps
-    return -factorize(system.reduced_jacobian(y, eps), symmetric=True)(dR)
+    return -factorize(system.reduced_jacobian(y, eps), symmetric=True)(_dR_deps(system, y, eps, f))
 
 
 @dataclass(frozen=True)

@@ -36,8 +36,10 @@ def test_departures_are_second_order_with_body_force_alone():
 def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille):
     assert list(poiseuille.eps) == EPS
     assert poiseuille.stop_reason == "reached the last target"
-    assert poiseuille.eps_max_reached == pytest.approx(0.08)
+    # the path's own steps end at the first converged state past the last target
+    assert 0.08 <= poiseuille.eps_max_reached < 0.08 + 0.1
     assert np.all(poiseuille.newton_iterations <= 4)
+    assert poiseuille.folds == [] and not poiseuille.folds_before.any()
 
 
 def test_save_and_load(poiseuille, tmp_path):
@@ -205,3 +207,52 @@ def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_38()
     slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
     assert 1.8 < slope[0] < 2.3 and slope[-1] > slope[1] > 2.3, slope
     assert r.u_r[-1, 0] > 0.28 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6
+
+
+def _every(step, end):
+    return np.round(np.arange(step, end + 1e-9, step), 10)
+
+
+SCHEDULES = [_every(0.01, 0.3), _every(0.05, 0.3), _every(0.1, 0.3), [0.3]]
+
+
+def test_the_path_does_not_depend_on_the_targets():
+    """Targets 0.01, 0.05, 0.1 apart and a single one: the march takes the same steps, so
+    it reaches the same eps and gives the same V at the shared targets (side solves from
+    the same bracketing path states; measured: identical to the last digit)."""
+    runs = [ale(0.6, eps=t, h=0.12) for t in SCHEDULES]
+    assert len({r.eps_max_reached for r in runs}) == 1
+    for r in runs[:-1]:
+        V = dict(zip(np.round(r.eps, 10), r.V, strict=True))
+        assert V[0.3] == pytest.approx(runs[-1].V[-1], abs=1e-8)
+        assert V[0.1] == pytest.approx(dict(zip(np.round(runs[2].eps, 10), runs[2].V,
+                                                strict=True))[0.1], abs=1e-8)
+
+
+def test_arclength_goes_round_the_plain_galerkin_fold():
+    """Plain Galerkin at h = 0.12: the natural-parameter steps fail near 0.302; the
+    arclength phase finds the turning point (``deps/ds`` and ``det J`` change sign at
+    eps = 0.30198, the mode largest behind the equator, theta 96 deg) and follows the
+    branch back until it has fallen 10 % below the fold without turning forward (measured:
+    down to 0.262) — every returned state is on the primary branch."""
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4], h=0.12, penalty=0.0)
+    assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.3]
+    fold = r.folds[0]
+    assert fold["direction"] == -1 and fold["det_sign_changed"]
+    assert 0.29 < fold["eps"] < 0.31 and 60 < fold["theta_deg"] < 120
+    assert fold["V"] < r.V[-1]
+    assert "turned back" in r.stop_reason
+    summary = r.summary()
+    assert summary["folds"][0]["eps"] == fold["eps"]
+    assert all(s["primary_branch"] for s in summary["steps"])
+
+
+@pytest.mark.slow
+def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
+    """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
+    one: the same reach (0.38210 at h = 0.12) and the same fold (0.38198, the mode at the
+    front) from every schedule."""
+    runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
+    assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
+    assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
+    assert 0.37 < runs[0].eps_max_reached < 0.40
