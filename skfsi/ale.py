@@ -19,7 +19,7 @@ from .coupled import ale_system
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
 from .params import PENALTY, MeshParams, check_finite
-from .solvers import continuation, fold_report, newton
+from .solvers import continuation, fold_report, min_jacobian, newton
 from .spaces import solid_spaces
 from .stability import interface_symbol
 from .stokes import rigid_sphere
@@ -189,7 +189,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
         nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
         penalty: float = PENALTY, step0: float | None = None,
-        progress=None) -> AleResult:
+        progress=None, check_folds: bool = False) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
 
@@ -218,6 +218,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         discretisation device that vanishes for smooth solutions to high order: it removes
         the mesh-scale interface mode that folds the plain Galerkin branch near
         ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
+    check_folds
+        Re-run the march on a mesh refined by :data:`FOLD_REFINE` and classify each fold
+        (:func:`classify_folds`): ``kind`` is ``'model'`` if a fold of the same direction
+        lies within :data:`FOLD_TOL` (relative ``eps``) on the refined mesh, else
+        ``'discretisation'``.
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -267,6 +272,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     folds = [_turning_point(system, solid, tp) for tp in cont.folds]
     theta = sP.theta
     n, m = len(cont.steps), len(theta)
+    if check_folds and folds:
+        fine = ale(alpha, f, eps=targets, h=tube.params.h / FOLD_REFINE, L=L, method=method,
+                   mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
+                   penalty=penalty, step0=step0, progress=progress)
+        folds = classify_folds(folds, fine.folds)
     return AleResult(
         alpha=tube.params.alpha, f=f,
         eps=np.array([s.eps for s in cont.steps]),
@@ -283,6 +293,25 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         states=[s.y for s in cont.steps], system=system)
 
 
+#: Mesh refinement factor and relative ``eps`` tolerance of :func:`classify_folds`.
+FOLD_REFINE, FOLD_TOL = 1.5, 0.03
+
+
+def classify_folds(coarse: list, fine: list, tol: float = FOLD_TOL) -> list:
+    """Each fold of ``coarse`` with ``refined_eps`` (the nearest fold of the same direction
+    in ``fine``, or ``None``), ``shift`` (relative) and ``kind``: ``'model'`` when it moved
+    by less than ``tol``, ``'discretisation'`` otherwise (a fold that moves with the mesh,
+    or vanishes, belongs to the discretisation)."""
+    out = []
+    for fo in coarse:
+        same = [g["eps"] for g in fine if g["direction"] == fo["direction"]]
+        near = min(same, key=lambda e: abs(e - fo["eps"])) if same else None
+        shift = None if near is None else abs(near - fo["eps"]) / fo["eps"]
+        kind = "model" if shift is not None and shift < tol else "discretisation"
+        out.append({**fo, "refined_eps": near, "shift": shift, "kind": kind})
+    return out
+
+
 def _turning_point(system, solid, tp) -> dict:
     """A :class:`skfsi.solvers.TurningPoint` as plain data: ``V`` there and the singular
     mode's surface displacement (largest component 1) and where it peaks."""
@@ -290,9 +319,12 @@ def _turning_point(system, solid, tp) -> dict:
                                names=("u_r", "u_theta"))
     mag = np.hypot(mode.u_r, mode.u_theta)
     scale = mag.max() if mag.max() > 0 else 1.0
+    shape = post.surface_vector(solid, system.split(system.full(tp.y))[0])
     return {"eps": float(tp.eps), "V": float(system.full(tp.y)[-2]),
             "direction": tp.direction, "det_sign_changed": tp.det_sign_changed,
             "theta_deg": float(np.degrees(mode.theta[np.argmax(mag)])),
+            "min_J": min_jacobian(system, tp.y),
+            **post.interface_geometry(system.tube.params.alpha, shape),
             "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
 
 

@@ -116,6 +116,9 @@ def _parser() -> argparse.ArgumentParser:
                       help="interface penalty weight (default %(default)s; 0: plain Galerkin)")
     alep.add_argument("--no-flow", action="store_true", dest="no_flow",
                       help="no Poiseuille flow: the body force alone drives the particle")
+    alep.add_argument("--check-folds", action="store_true", dest="check_folds",
+                      help="re-run on a mesh refined 1.5-fold and classify each fold as a "
+                           "property of the model or of the discretisation")
     _add_output_options(alep, "shapes and the departure plot",
                         "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
     alep.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -177,7 +180,7 @@ def _ale(args) -> None:
     res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
               mesh_model=args.mesh_model, nu=args.nu, gamma=args.gamma,
               penalty=args.penalty, poiseuille=0.0 if args.no_flow else 1.0,
-              progress=progress)
+              progress=progress, check_folds=args.check_folds)
     if args.json:
         print(json.dumps(res.summary()))
     else:
@@ -197,7 +200,15 @@ def _ale(args) -> None:
             turn = "turns back" if fo["direction"] < 0 else "turns forward again"
             print(f"fold: the branch {turn} at eps = {fo['eps']:.5g} (V = {fo['V']:.8f}); "
                   f"det J {'changes' if fo['det_sign_changed'] else 'keeps'} its sign; the "
-                  f"singular mode is largest at theta = {fo['theta_deg']:.0f} deg")
+                  f"singular mode is largest at theta = {fo['theta_deg']:.0f} deg; smallest "
+                  f"surface stretch {fo['min_stretch']:.3f} at {fo['min_stretch_theta_deg']:.0f}"
+                  f" deg ({'below' if fo['creasing'] else 'above'} the creasing stretch 0.65), "
+                  f"curvature up to {fo['max_curvature']:.2f} / alpha, min J {fo['min_J']:.3f}")
+            if "kind" in fo:
+                where = ("absent on the refined mesh" if fo["refined_eps"] is None else
+                         f"at {fo['refined_eps']:.5g} on the refined mesh, "
+                         f"{100 * fo['shift']:.1f} % away")
+                print(f"      {where}: a property of the {fo['kind']}")
         if res.folds_before is not None and res.folds_before.any():
             print("rows marked * lie beyond a fold pair: on the branch that starts at eps = 0, "
                   "not on its primary part")

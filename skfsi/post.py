@@ -87,6 +87,37 @@ def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceF
                                 "z": vz, "rho": vr})
 
 
+#: Compressive stretch at which a neo-Hookean half-space creases in plane strain (Hong, Zhao
+#: & Suo 2009), ahead of Biot's surface wrinkling at 0.544.
+CREASE_STRETCH = 0.65
+
+
+def interface_geometry(alpha: float, surface: SurfaceField) -> dict:
+    """Principal stretches and curvature of the deformed interface ``X + u`` from its
+    displacement at the interface nodes (``surface`` with cylindrical parts ``z``, ``rho``).
+
+    Meridional stretch ``|dx/dtheta| / alpha``, hoop stretch ``r / R`` (off the axis), the
+    meridian's curvature ``|x' x x''| / |x'|^3`` (``1 / alpha`` undeformed), by differences
+    over the ordered nodes. Returns the smallest principal stretch and its ``theta``
+    (degrees), the largest and smallest curvature over ``alpha``'s, and whether the smallest
+    stretch is below :data:`CREASE_STRETCH`.
+    """
+    th = surface.theta
+    z = alpha * np.cos(th) + surface.values["z"]
+    r = alpha * np.sin(th) + surface.values["rho"]
+    dz, dr = np.gradient(z, th), np.gradient(r, th)
+    ddz, ddr = np.gradient(dz, th), np.gradient(dr, th)
+    meridional = np.hypot(dz, dr) / alpha
+    off_axis = np.sin(th) > 1e-6
+    hoop = np.where(off_axis, r / np.where(off_axis, alpha * np.sin(th), 1.0), meridional)
+    stretch = np.minimum(meridional, hoop)
+    k = int(np.argmin(stretch))
+    kappa = np.abs(dz * ddr - dr * ddz) / np.hypot(dz, dr) ** 3 * alpha
+    return {"min_stretch": float(stretch[k]), "min_stretch_theta_deg": float(np.degrees(th[k])),
+            "max_curvature": float(kappa.max()), "min_curvature": float(kappa.min()),
+            "creasing": bool(stretch[k] < CREASE_STRETCH)}
+
+
 def sphere_data(spaces, g_r: np.ndarray, g_theta: np.ndarray) -> np.ndarray:
     """Stacked Dirichlet data of a fluid problem: spherical components ``(g_r, g_theta)`` at
     the interface nodes (:func:`interface_nodes` order), zero elsewhere and no radial

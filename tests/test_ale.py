@@ -256,3 +256,17 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
     assert 0.37 < runs[0].eps_max_reached < 0.40
+
+
+def test_fold_classification_by_refinement():
+    """A fold that stays within 3 % of its ``eps`` on the refined mesh (same direction)
+    belongs to the model; one that moves further or vanishes to the discretisation."""
+    from skfsi.ale import classify_folds
+
+    coarse = [{"eps": 0.30, "direction": -1}, {"eps": 0.28, "direction": 1},
+              {"eps": 0.38, "direction": -1}]
+    fine = [{"eps": 0.305, "direction": -1}, {"eps": 0.33, "direction": 1}]
+    kinds = classify_folds(coarse, fine)
+    assert [k["kind"] for k in kinds] == ["model", "discretisation", "discretisation"]
+    assert kinds[0]["refined_eps"] == 0.305 and kinds[1]["shift"] == pytest.approx(0.05 / 0.28)
+    assert classify_folds([{"eps": 0.3, "direction": 1}], [])[0]["refined_eps"] is None
