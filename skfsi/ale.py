@@ -219,10 +219,10 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         the mesh-scale interface mode that folds the plain Galerkin branch near
         ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
     check_folds
-        Re-run the march on a mesh refined by :data:`FOLD_REFINE` and classify each fold
-        (:func:`classify_folds`): ``kind`` is ``'model'`` if a fold of the same direction
-        lies within :data:`FOLD_TOL` (relative ``eps``) on the refined mesh, else
-        ``'discretisation'``.
+        Re-run the march on a mesh refined by :data:`FOLD_REFINE` and with the other
+        interface treatment (penalty off if on, on if off), and classify each fold
+        (:func:`classify_folds`): ``kind`` is ``'model'`` if it stays within
+        :data:`FOLD_TOL` (relative ``eps``) under both changes, else ``'discretisation'``.
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -273,10 +273,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     theta = sP.theta
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
-        fine = ale(alpha, f, eps=targets, h=tube.params.h / FOLD_REFINE, L=L, method=method,
-                   mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
-                   penalty=penalty, step0=step0, progress=progress)
-        folds = classify_folds(folds, fine.folds)
+        again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, nu=nu,
+                     poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress)
+        fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
+        other = ale(alpha, f, h=tube.params.h, penalty=0.0 if penalty else PENALTY, **again)
+        folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)
     return AleResult(
         alpha=tube.params.alpha, f=f,
         eps=np.array([s.eps for s in cont.steps]),
@@ -297,18 +298,29 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
 FOLD_REFINE, FOLD_TOL = 1.5, 0.03
 
 
-def classify_folds(coarse: list, fine: list, tol: float = FOLD_TOL) -> list:
-    """Each fold of ``coarse`` with ``refined_eps`` (the nearest fold of the same direction
-    in ``fine``, or ``None``), ``shift`` (relative) and ``kind``: ``'model'`` when it moved
-    by less than ``tol``, ``'discretisation'`` otherwise (a fold that moves with the mesh,
-    or vanishes, belongs to the discretisation)."""
+def classify_folds(coarse: list, fine: list, other: list | None = None,
+                   other_reach: float = 0.0, tol: float = FOLD_TOL) -> list:
+    """Each fold of ``coarse`` with the nearest fold of the same direction on the refined
+    mesh (``refined_eps``, relative ``shift``) and with the other interface treatment
+    (``other_eps``, ``other_shift``; inconclusive, ``None``, when that march stopped before
+    the fold), and ``kind``: ``'model'`` when it moved by less than ``tol`` under both
+    changes, ``'discretisation'`` otherwise (a fold that moves with the mesh or with the
+    interface treatment, or vanishes, belongs to the discretisation)."""
+    def nearest(fo, folds):
+        same = [g["eps"] for g in folds if g["direction"] == fo["direction"]]
+        near = min(same, key=lambda e: abs(e - fo["eps"])) if same else None
+        return near, (np.inf if near is None else abs(near - fo["eps"]) / fo["eps"])
+
     out = []
     for fo in coarse:
-        same = [g["eps"] for g in fine if g["direction"] == fo["direction"]]
-        near = min(same, key=lambda e: abs(e - fo["eps"])) if same else None
-        shift = None if near is None else abs(near - fo["eps"]) / fo["eps"]
-        kind = "model" if shift is not None and shift < tol else "discretisation"
-        out.append({**fo, "refined_eps": near, "shift": shift, "kind": kind})
+        near, shift = nearest(fo, fine)
+        far_enough = other is not None and other_reach >= fo["eps"] * (1 - tol)
+        o_near, o_shift = nearest(fo, other) if far_enough else (None, None)
+        kind = "model" if shift < tol and (o_shift is None or o_shift < tol) else \
+            "discretisation"
+        out.append({**fo, "refined_eps": near, "shift": None if near is None else shift,
+                    "other_eps": o_near, "other_reached": bool(far_enough),
+                    "other_shift": None if o_near is None else o_shift, "kind": kind})
     return out
 
 

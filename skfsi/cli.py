@@ -205,10 +205,16 @@ def _ale(args) -> None:
                   f" deg ({'below' if fo['creasing'] else 'above'} the creasing stretch 0.65), "
                   f"curvature up to {fo['max_curvature']:.2f} / alpha, min J {fo['min_J']:.3f}")
             if "kind" in fo:
-                where = ("absent on the refined mesh" if fo["refined_eps"] is None else
-                         f"at {fo['refined_eps']:.5g} on the refined mesh, "
-                         f"{100 * fo['shift']:.1f} % away")
-                print(f"      {where}: a property of the {fo['kind']}")
+                mesh = ("absent on the refined mesh" if fo["refined_eps"] is None else
+                        f"at {fo['refined_eps']:.5g} on the refined mesh "
+                        f"({100 * fo['shift']:.1f} % away)")
+                other = ("the other interface treatment stops before it"
+                         if not fo["other_reached"] else
+                         "absent with the other interface treatment"
+                         if fo["other_eps"] is None else
+                         f"at {fo['other_eps']:.5g} with the other interface treatment "
+                         f"({100 * fo['other_shift']:.1f} % away)")
+                print(f"      {mesh}, {other}: a property of the {fo['kind']}")
         if res.folds_before is not None and res.folds_before.any():
             print("rows marked * lie beyond a fold pair: on the branch that starts at eps = 0, "
                   "not on its primary part")

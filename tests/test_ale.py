@@ -259,14 +259,22 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
 
 
 def test_fold_classification_by_refinement():
-    """A fold that stays within 3 % of its ``eps`` on the refined mesh (same direction)
-    belongs to the model; one that moves further or vanishes to the discretisation."""
+    """A fold that stays within 3 % of its ``eps`` on the refined mesh and with the other
+    interface treatment (same direction) belongs to the model; one that moves further or
+    vanishes under either change to the discretisation; the other treatment's verdict is
+    inconclusive where that march stopped before the fold."""
     from skfsi.ale import classify_folds
 
     coarse = [{"eps": 0.30, "direction": -1}, {"eps": 0.28, "direction": 1},
               {"eps": 0.38, "direction": -1}]
-    fine = [{"eps": 0.305, "direction": -1}, {"eps": 0.33, "direction": 1}]
+    fine = [{"eps": 0.305, "direction": -1}, {"eps": 0.33, "direction": 1},
+            {"eps": 0.385, "direction": -1}]
     kinds = classify_folds(coarse, fine)
-    assert [k["kind"] for k in kinds] == ["model", "discretisation", "discretisation"]
+    assert [k["kind"] for k in kinds] == ["model", "discretisation", "model"]
     assert kinds[0]["refined_eps"] == 0.305 and kinds[1]["shift"] == pytest.approx(0.05 / 0.28)
+    # the other treatment reaches 0.32 and has no fold near 0.30: that one is an artefact,
+    # the fold at 0.38 lies beyond its reach (inconclusive)
+    kinds = classify_folds(coarse, fine, [{"eps": 0.25, "direction": -1}], 0.32)
+    assert [k["kind"] for k in kinds] == ["discretisation", "discretisation", "model"]
+    assert kinds[2]["other_eps"] is None
     assert classify_folds([{"eps": 0.3, "direction": 1}], [])[0]["refined_eps"] is None
