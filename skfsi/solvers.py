@@ -6,10 +6,11 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 from skfem import Functional
 
 from .axisym import deformation, det2, radius
-from .linalg import factorize
+from .linalg import det_sign, factorize
 
 
 @dataclass(frozen=True)
@@ -235,9 +236,8 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         out.stop_reason = (f"step below {step_min:g} after {method} failure "
                            f"({res.reason}) at eps = {eps:.5g}")
         if arclength and solver is None and older is not None:
-            arclength_march(system, f, targets, k, prev, older, out, report,
-                            ds0=step_min * 4, max_folds=max_folds, max_steps=max_arc_steps,
-                            progress=progress, newton_kw=newton_kw)
+            arclength_march(system, f, targets, k, prev, out, report, ds0=step_min * 4,
+                            max_folds=max_folds, max_steps=max_arc_steps, progress=progress)
         break
     else:
         out.stop_reason = COMPLETED
@@ -252,19 +252,17 @@ def _dR_deps(system, y, eps, f):
 
 def _bordered(J, r_eps, ty, te, zeta):
     """The matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength Newton step."""
-    import scipy.sparse as sp
-
     return sp.bmat([[J, sp.csc_matrix(r_eps[:, None])],
                     [sp.csr_matrix(zeta * ty[None, :]), sp.csr_matrix([[te]])]]).tocsc()
 
 
-def arclength_march(system, f, targets, k, prev, older, out: ContinuationResult, report,
+def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
                     ds0: float, ds_min: float = 1e-5, ds_max: float = 0.02, grow: float = 1.5,
                     easy: int = 3, max_folds: int = 4, max_steps: int = 80,
                     max_back: float = 0.1, tol: float = 1e-9,
-                    max_iter: int = 8, progress=None, newton_kw=None) -> None:
-    """Pseudo-arclength continuation from the converged state ``prev`` (``older`` the one
-    before it), appending to ``out``.
+                    max_iter: int = 8, progress=None) -> None:
+    """Pseudo-arclength continuation from the converged state ``prev``, appending to
+    ``out`` (``report`` reports the targets from index ``k`` that a step passes).
 
     Unknowns ``(y, eps)``; each step solves ``R(y, eps) = 0`` together with
     ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` by Newton on the bordered matrix
@@ -279,8 +277,6 @@ def arclength_march(system, f, targets, k, prev, older, out: ContinuationResult,
     (relative) below that fold without turning forward again, or when a step fails at
     ``ds_min``; ``out.stop_reason`` says which.
     """
-    from .linalg import det_sign
-
     ty = branch_tangent(system, prev[1], prev[0], f)
     zeta = 1.0 / max(float(ty @ ty), 1e-30)
     norm = np.sqrt(zeta * (ty @ ty) + 1.0)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from skfsi.linalg import factorize
+from skfsi.linalg import det_sign, factorize
 
 
 def _saddle(n, seed=0):
@@ -40,3 +40,13 @@ def test_several_right_hand_sides_and_singular_matrices():
     assert np.allclose(X[:, 1], 2 * X[:, 0])
     with pytest.raises(ValueError, match="singular"):
         factorize(sp.csc_matrix(np.array([[1.0, 1.0], [1.0, 1.0]])), symmetric=True)(np.ones(2))
+
+
+def test_det_sign_against_numpy():
+    """The sign of the determinant from the sparse LU (pivots and both permutations)."""
+    rng = np.random.default_rng(0)
+    for n in (5, 30, 200):
+        for _ in range(4):
+            A = rng.standard_normal((n, n)) + 0.1 * np.eye(n)
+            assert det_sign(sp.csc_matrix(A)) == int(np.sign(np.linalg.det(A)))
+    assert det_sign(sp.csc_matrix(np.zeros((3, 3)))) == 0
