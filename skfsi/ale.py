@@ -227,6 +227,9 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
     targets = parse_eps(eps)
+    if targets[0] <= EPS_START:
+        raise ValueError(f"eps targets must exceed the stiff start eps = {EPS_START:g}, "
+                         f"got {targets[0]:g}")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
@@ -240,7 +243,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     V0 = poiseuille * rig.V_hat + rig.V_tilde
     system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
                         penalty=penalty)
-    eps_start = min(1e-4, targets[0] / 10)
+    eps_start = EPS_START
     start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
     if not start.converged:
         raise ValueError(f"Newton failed in the stiff limit (eps = {eps_start:g}): "
@@ -293,6 +296,10 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         gamma=system.gamma, penalty=system.penalty,
         states=[s.y for s in cont.steps], system=system)
 
+
+#: Where every march starts (Newton from the rigid state); a fixed value, so that the path
+#: does not depend on the targets.
+EPS_START = 1e-4
 
 #: Mesh refinement factor and relative ``eps`` tolerance of :func:`classify_folds`.
 FOLD_REFINE, FOLD_TOL = 1.5, 0.03

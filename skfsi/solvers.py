@@ -148,7 +148,6 @@ class ContinuationResult:
     failures: list = field(default_factory=list)
     last: ContinuationStep | None = None   #: the last converged state of the path
     folds: list = field(default_factory=list)
-    path: list = field(default_factory=list)   #: ``eps`` of every converged path state
 
     @property
     def completed(self) -> bool:
@@ -223,7 +222,6 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         if res.converged:
             k = report(k, prev, (eps, res.y), res)
             older, prev = prev, (eps, res.y)
-            out.path.append(eps)
             if res.iterations <= easy:
                 step = min(step * grow, step_max)
             out.eps_max_reached = eps
@@ -346,7 +344,6 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, y, it, time.perf_counter() - t0,
                                         len(out.folds))
-        out.path.append(eps)
         eps_k, y_k, ty, te, sign_k = eps, y, t_new[:-1], t_new[-1], sign
         if k >= len(targets):
             out.stop_reason = COMPLETED

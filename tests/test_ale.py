@@ -93,6 +93,12 @@ def test_bad_eps(eps):
         parse_eps(eps)
 
 
+def test_targets_below_the_fixed_stiff_start_are_refused():
+    """Every march starts at the same eps (so its path cannot depend on the targets)."""
+    with pytest.raises(ValueError, match="stiff start"):
+        ale(0.6, eps=[5e-5, 0.1], h=0.12)
+
+
 @pytest.mark.parametrize("args", [["--eps", "0.3:0.1"], ["--eps", "x"], ["--eps", "0:0.1:3"]])
 def test_cli_bad_eps(args):
     with pytest.raises(SystemExit) as exc:
