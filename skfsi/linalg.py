@@ -18,9 +18,9 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
               symmetric: bool = False) -> Callable[[np.ndarray], np.ndarray]:
     """Factorise ``A`` once and return ``solve(b)`` for one or several right-hand sides.
 
-    ``symmetric=True`` (SuperLU only) tries the symmetric-ordering factorisation of
-    :func:`_superlu_symmetric` first. Measured: on the ALE Jacobian (18k unknowns, h = 0.08)
-    3.1M nonzeros in L + U and 0.17 s against COLAMD's 9.4M and 0.53 s; on the rigid-sphere
+    ``symmetric=True`` (SuperLU only) tries a symmetric-ordering factorisation first
+    (:class:`_SuperLUSolve`, whose ``det_sign()`` gives the sign of ``det A`` from the same
+    factors). Measured: on the ALE Jacobian (18k unknowns, h = 0.08) 3.1M nonzeros in L + U and 0.17 s against COLAMD's 9.4M and 0.53 s; on the rigid-sphere
     Stokes matrix (19.5k, h = 0.05) 13.3M and 1.6 s against 5.8M and 0.28 s.
 
     Raises
@@ -29,8 +29,7 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
         For an unknown solver name, a missing pypardiso, or a singular matrix.
     """
     if solver == "superlu":
-        A = sp.csc_matrix(A)
-        return _superlu_symmetric(A) if symmetric else _superlu(A)
+        return _SuperLUSolve(sp.csc_matrix(A), symmetric)
     if solver == "pardiso":
         try:
             import pypardiso
@@ -44,15 +43,10 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
     raise ValueError(f"unknown linear solver {solver!r}; choose one of {SOLVERS}")
 
 
-def det_sign(A: sp.spmatrix) -> int:
-    """Sign of ``det A`` from a SuperLU factorisation ``Pr A Pc = L U`` (``L`` unit lower):
-    the signs of ``diag U`` times the parities of the two permutations (0 if singular)."""
-    try:
-        lu = splu(sp.csc_matrix(A), permc_spec="COLAMD")
-    except RuntimeError:
-        return 0
-    d = lu.U.diagonal()
-    return int(np.prod(np.sign(d))) * _parity(lu.perm_r) * _parity(lu.perm_c)
+def _lu_sign(lu) -> int:
+    """Sign of ``det A`` from SuperLU's ``Pr A Pc = L U`` (``L`` unit lower): the signs of
+    ``diag U`` times the parities of the two permutations."""
+    return int(np.prod(np.sign(lu.U.diagonal()))) * _parity(lu.perm_r) * _parity(lu.perm_c)
 
 
 def _parity(perm: np.ndarray) -> int:
@@ -72,42 +66,61 @@ def _parity(perm: np.ndarray) -> int:
     return sign
 
 
-#: Largest relative residual ``|A x - b| / |b|`` accepted from the symmetric-ordering path.
-FAST_TOL = 1e-10
+#: Largest relative residual ``|A x - b| / |b|`` accepted from the symmetric-ordering path,
+#: and the iterative-refinement steps it may take to get there. Next to an ALE fold
+#: (bordered matrix, h = 0.08) every ordering and pivoting tried (COLAMD, MMD with pivot
+#: thresholds 0.1 and 1) stalls at 3e-9 after refinement, as this path does, at 30-60 times
+#: its time and 12-25 times its fill: that floor is the conditioning, not the pivots.
+FAST_TOL, REFINE_STEPS = 1e-8, 3
 
 
-def _superlu(A: sp.csc_matrix) -> Callable[[np.ndarray], np.ndarray]:
+def _superlu(A: sp.csc_matrix):
     """SuperLU with the COLAMD ordering and partial pivoting."""
     try:
-        return splu(A, permc_spec="COLAMD").solve
+        return splu(A, permc_spec="COLAMD")
     except RuntimeError as err:  # "Factor is exactly singular"
         raise ValueError(f"singular system: {err}") from err
 
 
-def _superlu_symmetric(A: sp.csc_matrix) -> Callable[[np.ndarray], np.ndarray]:
-    """SuperLU with a symmetric minimum-degree ordering, diagonal pivots preferred
-    (``SymmetricMode``), refined once and checked on every solve by its residual; on a failed
-    factorisation or a residual above :data:`FAST_TOL` it falls back to :func:`_superlu`."""
-    try:
-        fast = splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                    options={"SymmetricMode": True})
-    except RuntimeError:
-        fast = None
-    safe = None
+class _SuperLUSolve:
+    """``solve(b)`` by one SuperLU factorisation; ``det_sign()`` from the same factors.
 
-    def solve(b):
-        nonlocal fast, safe
+    Symmetric (:func:`factorize`): a symmetric minimum-degree ordering, diagonal pivots
+    preferred (``SymmetricMode``), each solve refined (up to :data:`REFINE_STEPS` steps)
+    and checked by its residual; on a failed factorisation or a residual above
+    :data:`FAST_TOL` it falls back to COLAMD with partial pivoting for good.
+    """
+
+    def __init__(self, A: sp.csc_matrix, symmetric: bool):
+        self.A, self.fast, self.safe = A, None, None
+        if symmetric:
+            try:
+                self.fast = splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                                 options={"SymmetricMode": True})
+            except RuntimeError:
+                pass
+        if self.fast is None:
+            self.safe = _superlu(A)
+
+    def __call__(self, b):
         b = np.asarray(b)
-        if fast is not None:
+        if self.fast is not None:
+            A, lu = self.A, self.fast
             with np.errstate(all="ignore"):
-                x = fast.solve(b)
-                x += fast.solve(b - A @ x)   # one step of iterative refinement
-                r = np.linalg.norm(A @ x - b)
-            if np.isfinite(r) and r <= FAST_TOL * np.linalg.norm(b):
-                return x
-            fast = None
-        if safe is None:
-            safe = _superlu(A)
-        return safe(b)
+                x = lu.solve(b)
+                tol = FAST_TOL * np.linalg.norm(b)
+                for _ in range(REFINE_STEPS):
+                    r = b - A @ x
+                    if not np.isfinite(norm := np.linalg.norm(r)) or norm <= tol:
+                        break
+                    x += lu.solve(r)
+                if np.isfinite(norm := np.linalg.norm(A @ x - b)) and norm <= tol:
+                    return x
+            self.fast = None
+        if self.safe is None:
+            self.safe = _superlu(self.A)
+        return self.safe.solve(b)
 
-    return solve
+    def det_sign(self) -> int:
+        """Sign of ``det A`` from the factors in use."""
+        return _lu_sign(self.fast if self.fast is not None else self.safe)

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 from skfem import Functional
 
 from .axisym import deformation, det2, radius
-from .linalg import det_sign, factorize
+from .linalg import factorize
 
 
 @dataclass(frozen=True)
@@ -275,12 +275,12 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     (relative) below that fold without turning forward again, or when a step fails at
     ``ds_min``; ``out.stop_reason`` says which.
     """
-    ty = branch_tangent(system, prev[1], prev[0], f)
+    eps_k, y_k = prev
+    lu = factorize(system.reduced_jacobian(y_k, eps_k), symmetric=True)
+    ty, sign_k = -lu(_dR_deps(system, y_k, eps_k, f)), lu.det_sign()
     zeta = 1.0 / max(float(ty @ ty), 1e-30)
     norm = np.sqrt(zeta * (ty @ ty) + 1.0)
     ty, te = ty / norm, 1.0 / norm
-    eps_k, y_k = prev
-    sign_k = det_sign(system.reduced_jacobian(y_k, eps_k))
     ds = ds0
     base = out.stop_reason
     for _ in range(max_steps):
@@ -326,11 +326,11 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                                    f"{eps_k:.5g} ({len(out.folds)} folds passed)")
                 return
             continue
-        J = system.reduced_jacobian(y, eps)
-        t_new = factorize(_bordered(J, _dR_deps(system, y, eps, f), ty, te, zeta),
-                          symmetric=True)(np.r_[np.zeros(len(y)), 1.0])
+        lu = factorize(_bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
+                                 ty, te, zeta), symmetric=True)
+        t_new = lu(np.r_[np.zeros(len(y)), 1.0])
+        sign = int(np.sign(t_new[-1])) * lu.det_sign()    # Cramer: t_eps = det J / det M
         t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
-        sign = det_sign(J)
         if np.sign(t_new[-1]) != np.sign(te):
             w = te / (te - t_new[-1])
             near = (y, t_new[:-1]) if w > 0.5 else (y_k, ty)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from skfsi.linalg import det_sign, factorize
+from skfsi.linalg import factorize
 
 
 def _saddle(n, seed=0):
@@ -42,11 +42,15 @@ def test_several_right_hand_sides_and_singular_matrices():
         factorize(sp.csc_matrix(np.array([[1.0, 1.0], [1.0, 1.0]])), symmetric=True)(np.ones(2))
 
 
-def test_det_sign_against_numpy():
-    """The sign of the determinant from the sparse LU (pivots and both permutations)."""
+@pytest.mark.parametrize("symmetric", [True, False])
+def test_det_sign_against_numpy(symmetric):
+    """The sign of the determinant from the sparse LU (pivots and both permutations), from
+    the symmetric-ordering factors and from the pivoted ones; saddle-point matrices too."""
     rng = np.random.default_rng(0)
-    for n in (5, 30, 200):
-        for _ in range(4):
-            A = rng.standard_normal((n, n)) + 0.1 * np.eye(n)
-            assert det_sign(sp.csc_matrix(A)) == int(np.sign(np.linalg.det(A)))
-    assert det_sign(sp.csc_matrix(np.zeros((3, 3)))) == 0
+    mats = [rng.standard_normal((n, n)) + 0.1 * np.eye(n) for n in (5, 30, 200) for _ in range(4)]
+    mats += [_saddle(n, seed)[0].toarray() for n in (30, 60) for seed in range(3)]
+    signs = {int(np.sign(np.linalg.det(A))) for A in mats}
+    assert signs == {-1, 1}
+    for A in mats:
+        assert factorize(sp.csc_matrix(A), symmetric=symmetric).det_sign() == \
+            int(np.sign(np.linalg.det(A)))
