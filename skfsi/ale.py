@@ -45,6 +45,10 @@ class AleResult:
         The leading-order surface displacement per unit ``eps`` (one-way level).
     eps_max_reached, stop_reason
         The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
+    stop_kind
+        The reason as one of :data:`skfsi.solvers.STOP_KINDS`: ``'completed'``, ``'fold'``
+        (the branch turned back), ``'inverted element'``, ``'solver failure'``,
+        ``'budget'``.
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
     gamma
@@ -86,6 +90,7 @@ class AleResult:
     fold: dict | None = None
     folds: list = field(default_factory=list)
     folds_before: np.ndarray | None = None
+    stop_kind: str = ""
     method: str = "newton"
     gamma: float = 0.0
     penalty: float = 0.0
@@ -124,6 +129,7 @@ class AleResult:
                 "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
+                "stop_kind": self.stop_kind,
                 "fold": self.fold, "folds": self.folds, "total_seconds": self.total_seconds}
 
     def save(self, path: str | Path) -> list[Path]:
@@ -168,7 +174,7 @@ class AleResult:
         return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
                    V_eps_max=s["V_eps_max"], fold=s["fold"], folds=s.get("folds", []),
                    folds_before=np.array([st.get("folds_before", 0) for st in s["steps"]]),
-                   stop_reason=s["stop_reason"],
+                   stop_reason=s["stop_reason"], stop_kind=s.get("stop_kind", ""),
                    total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
                    penalty=s.get("penalty", 0.0), **arrays)
 
@@ -189,7 +195,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
         nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
         penalty: float = PENALTY, step0: float | None = None,
-        progress=None, check_folds: bool = False) -> AleResult:
+        progress=None, check_folds: bool = False, arclength: bool = True,
+        max_iterations: int | None = None) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
 
@@ -203,6 +210,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         where the branch turned (:func:`skfsi.solvers.fold_report`).
     method
         ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned).
+    arclength
+        Newton only: switch to pseudo-arclength when the natural step fails
+        (:func:`skfsi.solvers.continuation`); ``False``: stop there.
+    max_iterations
+        Budget of inner iterations over the path (``stop_kind = 'budget'`` when spent).
     mesh_model, nu
         Mesh-motion equation (``'elastic'`` with Poisson ratio ``nu``, or ``'harmonic'``).
     poiseuille
@@ -251,10 +263,12 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     if method == "picard":
         from .picard import picard_continuation
 
-        cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress)
+        cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress,
+                                   max_iterations=max_iterations)
     else:
         cont = continuation(system, f, targets, start.y, eps_start,
-                            **({"step0": step0} if step0 else {}), progress=progress)
+                            **({"step0": step0} if step0 else {}), progress=progress,
+                            arclength=arclength, max_iterations=max_iterations)
     stop_reason, fold = cont.stop_reason, None
     if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
         # say where the branch turned (two more factorisations, only when it stopped)
@@ -277,7 +291,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
         again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, nu=nu,
-                     poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress)
+                     poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress,
+                     arclength=arclength, max_iterations=max_iterations)
         fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
         other = ale(alpha, f, h=tube.params.h, penalty=0.0 if penalty else PENALTY, **again)
         folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)
@@ -292,7 +307,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
         fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
-        stop_reason=stop_reason, total_seconds=time.perf_counter() - t0, method=method,
+        stop_reason=stop_reason, stop_kind=cont.kind, total_seconds=time.perf_counter() - t0,
+        method=method,
         gamma=system.gamma, penalty=system.penalty,
         states=[s.y for s in cont.steps], system=system)
 

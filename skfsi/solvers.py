@@ -148,6 +148,8 @@ class ContinuationResult:
     failures: list = field(default_factory=list)
     last: ContinuationStep | None = None   #: the last converged state of the path
     folds: list = field(default_factory=list)
+    iterations: int = 0                     #: inner iterations spent on the path
+    kind: str = ""                          #: one of :data:`STOP_KINDS`
 
     @property
     def completed(self) -> bool:
@@ -155,11 +157,30 @@ class ContinuationResult:
         return self.stop_reason == COMPLETED
 
 
+#: Why a march ended (``ContinuationResult.kind``): every target reached, the branch turned
+#: back at a fold, an element inverted, the inner solver failed at the smallest step, the
+#: iteration budget was spent.
+STOP_KINDS = ("completed", "fold", "inverted element", "solver failure", "budget")
+
+
+def _kind(out: ContinuationResult) -> str:
+    """The :data:`STOP_KINDS` entry of a finished march."""
+    if out.stop_reason == COMPLETED:
+        return "completed"
+    if any(tp.direction < 0 for tp in out.folds):
+        return "fold"
+    if out.kind:
+        return out.kind
+    last = out.failures[-1][1] if out.failures else ""
+    return "inverted element" if "inverted" in last else "solver failure"
+
+
 def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
                  step0: float = 0.02, step_min: float = 1e-3, step_max: float = 0.1,
                  grow: float = 1.5, easy: int = 3, progress=None, newton_kw=None,
                  solver=None, arclength: bool = True, max_folds: int = 4,
-                 max_arc_steps: int = 80, max_correction: float = 0.3) -> ContinuationResult:
+                 max_arc_steps: int = 80, max_correction: float = 0.3,
+                 max_iterations: int | None = None) -> ContinuationResult:
     """March in ``eps`` from a converged state past every target (increasing).
 
     The path does not depend on the targets: natural-parameter steps from ``eps_start``,
@@ -174,6 +195,9 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     and no ``solver``), which follows the branch around its turning points; otherwise it
     stops there. ``solver`` replaces :func:`newton` (same signature and result), e.g.
     :func:`skfsi.picard.picard`; ``progress`` (e.g. ``print``) gets a line per attempt.
+    ``max_iterations`` caps the inner iterations of the path steps (a budget; the march
+    then stops with ``kind = 'budget'``). ``out.kind`` classifies the end
+    (:data:`STOP_KINDS`).
     """
     newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
@@ -203,6 +227,11 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         return k
 
     while k < len(targets):
+        if max_iterations is not None and out.iterations >= max_iterations:
+            out.stop_reason = (f"iteration budget of {max_iterations} {method} iterations "
+                               f"used at eps = {prev[0]:.5g}")
+            out.kind = "budget"
+            break
         eps = prev[0] + step
         if older is not None:
             s = (eps - prev[0]) / (prev[0] - older[0])
@@ -210,6 +239,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         else:
             guess = _scaled_displacement(system, prev[1], eps / prev[0])
         res = solve(system, guess, eps, f, **newton_kw)
+        out.iterations += res.iterations
         if progress is not None:
             progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
                      f"(|R| {res.residuals[0]:.1e} -> {res.residuals[-1]:.1e}, "
@@ -239,6 +269,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         break
     else:
         out.stop_reason = COMPLETED
+    out.kind = _kind(out)
     return out
 
 
@@ -255,9 +286,9 @@ def _bordered(J, r_eps, ty, te, zeta):
 
 
 def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
-                    ds0: float, ds_min: float = 1e-5, ds_max: float = 0.02, grow: float = 1.5,
+                    ds0: float, ds_min: float = 1e-4, ds_max: float = 0.02, grow: float = 1.5,
                     easy: int = 3, max_folds: int = 4, max_steps: int = 80,
-                    max_back: float = 0.1, tol: float = 1e-9,
+                    max_back: float = 0.05, tol: float = 1e-9,
                     max_iter: int = 8, progress=None) -> None:
     """Pseudo-arclength continuation from the converged state ``prev``, appending to
     ``out`` (``report`` reports the targets from index ``k`` that a step passes).
@@ -285,7 +316,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     base = out.stop_reason
     for _ in range(max_steps):
         y, eps = y_k + ds * ty, eps_k + ds * te
-        converged, it, norms = False, 0, []
+        converged, it, norms, inverted = False, 0, [], False
         t0 = time.perf_counter()
         while it <= max_iter:
             R = system.reduced_residual(y, eps, f)
@@ -303,9 +334,11 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             except ValueError:
                 break
             it += 1
+            inverted = True
             for _ in range(7):                     # damped: the merit |(R, N)| must fall
                 y_t, eps_t = y + dz[:-1], eps + dz[-1]
                 if min_jacobian(system, y_t) > 0:
+                    inverted = False
                     R_t = system.reduced_residual(y_t, eps_t, f)
                     N_t = zeta * (ty @ (y_t - y_k)) + te * (eps_t - eps_k) - ds
                     if np.hypot(np.linalg.norm(R_t), N_t) < norms[-1]:
@@ -319,7 +352,8 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                      f"{'converged' if converged else 'failed'} in {it} iterations "
                      f"(|R| {' '.join(f'{n:.1e}' for n in norms)})")
         if not converged:
-            out.failures.append((eps, "arclength corrector"))
+            out.failures.append((eps, "arclength corrector" + (": inverted element"
+                                                               if inverted else "")))
             ds /= 2
             if ds < ds_min:
                 out.stop_reason = (f"{base}; arclength step below {ds_min:g} at eps = "

@@ -239,8 +239,8 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     """Plain Galerkin at h = 0.12: the natural-parameter steps fail near 0.302; the
     arclength phase finds the turning point (``deps/ds`` and ``det J`` change sign at
     eps = 0.30198, the mode largest behind the equator, theta 96 deg) and follows the
-    branch back until it has fallen 10 % below the fold without turning forward (measured:
-    down to 0.262) — every returned state is on the primary branch."""
+    branch back until it has fallen 5 % below the fold without turning forward — every
+    returned state is on the primary branch."""
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4], h=0.12, penalty=0.0)
     assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.3]
     fold = r.folds[0]
