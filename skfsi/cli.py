@@ -11,7 +11,7 @@ import json
 import sys
 
 from .linalg import SOLVERS
-from .params import PENALTY, MeshParams
+from .params import MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
 
 _MESH_DEFAULTS = MeshParams(0.5)
 
@@ -139,6 +139,27 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_options(second, "the second-order shape (one alpha) or V2(alpha)",
                         "FILE.npz (one alpha) or FILE.json (a table)")
     second.set_defaults(run=_second)
+
+    smap = sub.add_parser("stability-map",
+                          help="how far each ALE method gets in eps, and why it stops")
+    smap.add_argument("--alpha", type=_alpha_range, default="0.1:0.9:9",
+                      help="START:STOP:NUM or a,b,c (default %(default)s)")
+    smap.add_argument("--loads", nargs="+", default=list(MAP_LOADS), choices=MAP_LOADS,
+                      help="load cases (default: all)")
+    smap.add_argument("--methods", nargs="+", default=list(MAP_METHODS), choices=MAP_METHODS,
+                      help="continuation methods (default: all)")
+    smap.add_argument("--quick", action="store_true",
+                      help="5 values of alpha from 0.1 to 0.9, arclength Newton only, folds "
+                           "not re-checked on the refined mesh")
+    smap.add_argument("--no-check", action="store_true", dest="no_check",
+                      help="do not re-check folds on the refined mesh")
+    smap.add_argument("--h", type=float, default=MAP_H,
+                      help="element size in the near region (default %(default)s)")
+    smap.add_argument("--workers", type=int, default=None,
+                      help="processes (default: the number of cores)")
+    smap.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_output_options(smap, "draw the map", "FILE (writes FILE.json and FILE.csv)")
+    smap.set_defaults(run=_stability_map)
     return parser
 
 
@@ -166,6 +187,40 @@ def _eps_range(text: str):
             or np.any(np.diff(values) <= 0):
         raise argparse.ArgumentTypeError(f"eps values must be positive and increasing: {text!r}")
     return values
+
+
+def _stability_map(args) -> None:
+    import numpy as np
+
+    from .stability_map import stability_map
+
+    alphas, methods, check = args.alpha, args.methods, not args.no_check
+    if args.quick:
+        alphas, methods, check = np.linspace(0.1, 0.9, 5), ["arclength"], False
+
+    def progress(line):
+        if not args.quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    res = stability_map(alphas, loads=args.loads, methods=methods, h=args.h, check=check,
+                        workers=args.workers, progress=progress)
+    if args.json:
+        print(json.dumps([{**r} for r in res.table()]))
+    else:
+        print(f"{'alpha':>6} {'load':>10} {'method':>9} {'eps reached':>11} "
+              f"{'eps 1%':>8} {'small strain':>12}  stop")
+        for r in res.table():
+            print(f"{r['alpha']:6.3f} {r['load']:>10} {r['method']:>9} "
+                  f"{r['eps_reached']:11.4f} {r.get('eps_1pct', np.nan):8.4f} "
+                  f"{r.get('eps_small_strain', np.nan):12.4f}  {r['stop']}")
+        print(f"{len(res.points)} marches in {res.seconds:.0f} s on {res.workers} processes "
+              f"(h = {res.h:g})")
+    if args.plot:
+        from .plotting import plot_stability_map, save_figure
+
+        save_figure(plot_stability_map(res), args.plot)
+    if args.save:
+        res.save(args.save)
 
 
 def _ale(args) -> None:

@@ -20,8 +20,9 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
 
     ``symmetric=True`` (SuperLU only) tries a symmetric-ordering factorisation first
     (:class:`_SuperLUSolve`, whose ``det_sign()`` gives the sign of ``det A`` from the same
-    factors). Measured: on the ALE Jacobian (18k unknowns, h = 0.08) 3.1M nonzeros in L + U and 0.17 s against COLAMD's 9.4M and 0.53 s; on the rigid-sphere
-    Stokes matrix (19.5k, h = 0.05) 13.3M and 1.6 s against 5.8M and 0.28 s.
+    factors). Measured: on the ALE Jacobian (18k unknowns, h = 0.08) 3.1M nonzeros in
+    L + U and 0.17 s against COLAMD's 9.4M and 0.53 s; on the rigid-sphere Stokes matrix
+    (19.5k, h = 0.05) 13.3M and 1.6 s against 5.8M and 0.28 s.
 
     Raises
     ------

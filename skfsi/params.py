@@ -22,6 +22,13 @@ SAFE_HALF_LENGTH = 2.5
 #: (:func:`skfsi.coupled.interface_penalty`; README, "Where the ALE march stops").
 PENALTY = 0.5
 
+#: Stability map (:mod:`skfsi.stability_map`): its load cases, continuation methods and
+#: default element size (coarser than the ALE level's 0.08: every point is a full march,
+#: and the check of a fold repeats it on a mesh refined 1.5-fold).
+MAP_LOADS = ("poiseuille", "body", "critical")
+MAP_METHODS = ("arclength", "natural", "picard")
+MAP_H = 0.12
+
 
 def check_finite(name: str, value: float) -> float:
     """Return ``float(value)`` or raise ``ValueError`` if it is not a finite number."""

@@ -299,3 +299,56 @@ def plot_second_alpha(rows, ax=None):
     ax.yaxis.set_tick_params(labelsize=7)
     ax.legend(fontsize=8)
     return ax
+
+
+#: Marker per stop reason of the stability map.
+_STOP_MARKERS = {"end of range": "^", "genuine fold": "*", "spurious fold": "x",
+                 "fold (not checked)": "+", "Newton failure": "o", "inverted element": "v",
+                 "Picard not converging": "s", "Picard iteration budget": "D"}
+
+
+def plot_stability_map(smap, axes=None):
+    """The stability map: per load case the largest ``eps`` of each method against
+    ``alpha`` (marker: the stop reason) over the asymptotic scales; the series' ``N = 3``
+    error in the last panel."""
+    import matplotlib.pyplot as plt
+
+    loads = list(dict.fromkeys(p.load for p in smap.points))
+    if axes is None:
+        _, axes = plt.subplots(1, len(loads) + 1, figsize=(4.2 * (len(loads) + 1), 4),
+                               layout="constrained")
+    axes = np.atleast_1d(axes)
+    colors = {"arclength": "C0", "natural": "C1", "picard": "C2"}
+    for ax, load in zip(axes, loads, strict=False):
+        sc = sorted((s for s in smap.scales if s.load == load), key=lambda s: s.alpha)
+        a = np.array([s.alpha for s in sc])
+        if len(a):
+            ax.plot(a, [s.eps_1pct for s in sc], "k--", lw=1, label="leading order within 1 %")
+            ax.plot(a, [s.eps_small_strain for s in sc], "k:", lw=1,
+                    label="eps max|u0| = 0.25 alpha")
+            ax.plot(a, [s.lubrication for s in sc], color="0.6", lw=1, label="delta^(5/2)")
+        for method, color in colors.items():
+            pts = sorted((p for p in smap.points if p.load == load and p.method == method),
+                         key=lambda p: p.alpha)
+            if not pts:
+                continue
+            ax.plot([p.alpha for p in pts], [p.eps_reached for p in pts], "-", color=color,
+                    lw=1, label=method)
+            for p in pts:
+                ax.plot(p.alpha, p.eps_reached, _STOP_MARKERS.get(p.stop, "."), color=color,
+                        ms=6, mfc="none")
+        ax.set(xlabel="alpha", ylabel="largest eps reached", yscale="log",
+               title=f"{load} (h = {smap.h:g})")
+        ax.title.set_fontsize(9)
+    for stop, m in _STOP_MARKERS.items():
+        if any(p.stop == stop for p in smap.points):
+            axes[0].plot([], [], m, color="k", mfc="none", label=stop)
+    axes[0].legend(fontsize=6, loc="lower left")
+    if len(axes) > len(loads):
+        ax = axes[len(loads)]
+        sc = sorted({s.alpha: s for s in smap.scales}.values(), key=lambda s: s.alpha)
+        ax.semilogy([s.alpha for s in sc], [s.series_N3_error for s in sc], "ko-", ms=3)
+        ax.set(xlabel="alpha", ylabel="relative error of V_hat",
+               title="series with N = 3 sphere modes")
+        ax.title.set_fontsize(9)
+    return axes[0]

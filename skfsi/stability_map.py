@@ -1,0 +1,276 @@
+"""The stability map of the ALE march: how far in ``eps`` each method gets, and why it stops.
+
+For each blockage ``alpha`` and load case the full nonlinear problem is continued from the
+stiff limit by three methods — Newton with pseudo-arclength (``'arclength'``), plain
+natural-parameter Newton (``'natural'``) and the partitioned Picard iteration
+(``'picard'``, within an iteration budget) — and each point records the largest converged
+``eps`` and the stop reason (:data:`STOP_REASONS`). A fold found by the arclength march is
+re-checked on a mesh refined by :data:`skfsi.ale.FOLD_REFINE` and called ``'genuine
+fold'`` if its ``eps`` moves by less than :data:`skfsi.ale.FOLD_TOL` (relative), else
+``'spurious fold'`` (:func:`skfsi.ale.classify_folds`).
+
+The map carries the scales that say where the march is needed at all and where the
+asymptotics end, per ``alpha`` and load:
+
+* ``eps_1pct``: below it the leading order is within 1 % of the nonlinear velocity,
+  ``eps^2 |V2| = 0.01 |V0|`` (:mod:`skfsi.second_order`);
+* ``eps_small_strain``: the small-strain bound ``eps max|u0| = 0.25 alpha`` of the one-way
+  level (:data:`skfsi.oneway.SMALL_STRAIN_LIMIT`);
+* ``delta^(5/2)`` with ``delta = 1 - alpha``, the lubrication scale of the regular
+  expansion's range as the gap closes;
+* ``series_N3_error``: the relative error of the series' ``V_hat`` with ``N = 3`` sphere
+  modes (the paper's truncation) against the converged series.
+
+Points are independent: :func:`stability_map` runs them in a process pool.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .ale import FOLD_REFINE, ale, classify_folds
+from .oneway import SMALL_STRAIN_LIMIT, leading_order
+from .params import MAP_H, MAP_LOADS, MAP_METHODS, check_alpha
+from .reflections import direct
+from .second_order import second_order_coefficients
+
+#: Load cases: Poiseuille flow alone, the body force :data:`F_BODY` alone in fluid at
+#: rest (the paper's sedimentation case, Fig. 6), and Poiseuille flow with the critical
+#: force ``f*(alpha)`` at which the front does not move at leading order.
+LOADS, METHODS = MAP_LOADS, MAP_METHODS
+F_BODY = 10.0
+
+#: Stop reasons of a point.
+STOP_REASONS = ("end of range", "genuine fold", "spurious fold", "fold (not checked)",
+                "Newton failure", "inverted element", "Picard not converging",
+                "Picard iteration budget")
+
+#: The largest ``eps`` a march is asked for; a point that gets there is ``'end of range'``.
+EPS_END = 2.0
+#: Picard's budget of iterations over one march.
+PICARD_BUDGET = 150
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    """One march of the map: its inputs, how far it got and why it stopped."""
+
+    alpha: float
+    load: str
+    method: str
+    f: float
+    poiseuille: float
+    eps_reached: float
+    V: float
+    stop: str
+    fold_eps: float = float("nan")
+    refined_fold_eps: float = float("nan")
+    seconds: float = 0.0
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class ScalesRow:
+    """The asymptotic scales at one ``(alpha, load)`` (module doc)."""
+
+    alpha: float
+    load: str
+    f: float
+    poiseuille: float
+    V0: float
+    V2: float
+    eps_1pct: float
+    eps_small_strain: float
+    lubrication: float
+    series_N3_error: float
+
+
+@dataclass(frozen=True, eq=False)
+class StabilityMap:
+    """Points and scales of the map, with the mesh and the wall time."""
+
+    points: list
+    scales: list
+    h: float
+    seconds: float
+    workers: int = 1
+    meta: dict = field(default_factory=dict)
+
+    def table(self) -> list[dict]:
+        """One row per point, its scales joined on ``(alpha, load)``."""
+        sc = {(s.alpha, s.load): asdict(s) for s in self.scales}
+        return [{**sc.get((p.alpha, p.load), {}), **asdict(p)} for p in self.points]
+
+    def reach(self, load: str, method: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(alpha, eps_reached)`` of one load and method, sorted by ``alpha``."""
+        pts = sorted((p.alpha, p.eps_reached) for p in self.points
+                     if p.load == load and p.method == method)
+        a, e = (np.array(x) for x in zip(*pts, strict=True)) if pts else ([], [])
+        return np.asarray(a), np.asarray(e)
+
+    def save(self, path: str | Path) -> list[Path]:
+        """Write ``path.json`` (everything) and ``path.csv`` (:meth:`table`)."""
+        path = Path(path)
+        js, cs = path.with_suffix(".json"), path.with_suffix(".csv")
+        js.write_text(json.dumps({"points": [asdict(p) for p in self.points],
+                                  "scales": [asdict(s) for s in self.scales], "h": self.h,
+                                  "seconds": self.seconds, "workers": self.workers,
+                                  "meta": self.meta}, indent=1))
+        rows = self.table()
+        with cs.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["alpha"])
+            w.writeheader()
+            w.writerows(rows)
+        return [js, cs]
+
+    @classmethod
+    def load(cls, path: str | Path) -> StabilityMap:
+        d = json.loads(Path(path).with_suffix(".json").read_text())
+        return cls(points=[MapPoint(**p) for p in d["points"]],
+                   scales=[ScalesRow(**s) for s in d["scales"]], h=d["h"],
+                   seconds=d["seconds"], workers=d.get("workers", 1), meta=d.get("meta", {}))
+
+
+def load_case(alpha: float, load: str, h: float, f_critical: float | None = None
+              ) -> tuple[float, float]:
+    """``(poiseuille, f)`` of a load case (:data:`LOADS`) at ``alpha``; ``f_critical``
+    (computed on the mesh ``h`` if not given) is used by ``'critical'`` only."""
+    if load not in LOADS:
+        raise ValueError(f"load must be one of {LOADS}, got {load!r}")
+    if load == "poiseuille":
+        return 1.0, 0.0
+    if load == "body":
+        return 0.0, F_BODY
+    if f_critical is None:
+        f_critical = leading_order(alpha, h=h).f_critical
+    return 1.0, float(f_critical)
+
+
+def _stop(r, method: str) -> str:
+    """The :data:`STOP_REASONS` entry of a march before any fold check."""
+    kind = r.stop_kind
+    if kind == "completed":
+        return "end of range"
+    if kind == "fold":
+        return "fold (not checked)"
+    if kind == "inverted element":
+        return "inverted element"
+    if method == "picard":
+        return "Picard iteration budget" if kind == "budget" else "Picard not converging"
+    return "Newton failure"
+
+
+def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
+                check: bool = True) -> MapPoint:
+    """One point: the march of ``method`` at ``(alpha, load)`` to :data:`EPS_END`, and for
+    a fold of the arclength march (``check``) the same march on the refined mesh."""
+    t0 = time.perf_counter()
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    p, f = load_case(alpha, load, h)
+    kw = dict(eps=[EPS_END], h=h, poiseuille=p)
+    if method == "picard":
+        kw.update(method="picard", max_iterations=PICARD_BUDGET)
+    else:
+        kw.update(arclength=method == "arclength")
+    r = ale(alpha, f, **kw)
+    stop, fold_eps, refined = _stop(r, method), np.nan, np.nan
+    back = [fo for fo in r.folds if fo["direction"] < 0]
+    if back:
+        fold_eps = back[0]["eps"]
+    if stop == "fold (not checked)" and check:
+        fine = ale(alpha, f, **{**kw, "h": h / FOLD_REFINE})
+        c = classify_folds(back[:1], fine.folds)[0]
+        refined = c["refined_eps"] if c["refined_eps"] is not None else np.nan
+        stop = "genuine fold" if c["kind"] == "model" else "spurious fold"
+    return MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
+                    poiseuille=float(p), eps_reached=float(r.eps_max_reached),
+                    V=float(r.V_eps_max), stop=stop, fold_eps=float(fold_eps),
+                    refined_fold_eps=float(refined), seconds=time.perf_counter() - t0,
+                    reason=r.stop_reason)
+
+
+def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
+    """The asymptotic scales of every load case at ``alpha`` (module doc): one second-order
+    solve (four drives), the leading-order shapes and two series solves."""
+    so = second_order_coefficients(alpha, h=h)
+    lo = so.lo
+    sP, s1 = lo.surface(0.0), lo.surface(1.0)
+    exact = direct(alpha).V_hat
+    n3 = abs(direct(alpha, N=3).V_hat / exact - 1)
+    rows = []
+    for load in LOADS:
+        p, f = load_case(alpha, load, h, lo.f_critical)
+        ur = p * sP.u_r + f * (s1.u_r - sP.u_r)
+        ut = p * sP.u_theta + f * (s1.u_theta - sP.u_theta)
+        V0, V2 = so.V0(f, p), float(so.V2(f, p))
+        rows.append(ScalesRow(
+            alpha=float(alpha), load=load, f=f, poiseuille=p, V0=V0, V2=V2,
+            eps_1pct=float(np.sqrt(0.01 * abs(V0) / abs(V2))) if V2 else float("inf"),
+            eps_small_strain=float(SMALL_STRAIN_LIMIT * alpha / np.hypot(ur, ut).max()),
+            lubrication=float((1 - alpha) ** 2.5), series_N3_error=float(n3)))
+    return rows
+
+
+def _run(task):
+    kind, args = task
+    return kind, (march_point(*args) if kind == "point" else scales(*args))
+
+
+def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
+                  check: bool = True, workers: int | None = None,
+                  progress=None) -> StabilityMap:
+    """The map over ``alphas`` x ``loads`` x ``methods`` (module doc), every march and every
+    ``alpha``'s scales a task of a pool of ``workers`` processes (default: the cores; 1 runs
+    them in this process). ``progress`` gets a line per finished task."""
+    t0 = time.perf_counter()
+    alphas = [check_alpha(a) for a in np.atleast_1d(np.asarray(alphas, float))]
+    if not alphas:
+        raise ValueError("no alpha values given")
+    for name, given, allowed in (("load", loads, LOADS), ("method", methods, METHODS)):
+        bad = [x for x in given if x not in allowed]
+        if bad or not given:
+            raise ValueError(f"{name}s must be a non-empty subset of {allowed}, got {given}")
+    tasks = [("scales", (a, h)) for a in alphas]
+    tasks += [("point", (a, load, m, h, check)) for a in alphas for load in loads
+              for m in methods]
+    workers = (os.cpu_count() or 1) if workers is None else max(1, int(workers))
+    points, rows = [], []
+
+    def take(kind, value, n):
+        if kind == "point":
+            points.append(value)
+            line = (f"alpha = {value.alpha:g}, {value.load}, {value.method}: eps "
+                    f"{value.eps_reached:.4f}, {value.stop} ({value.seconds:.1f} s)")
+        else:
+            rows.extend(value)
+            line = f"alpha = {value[0].alpha:g}: scales"
+        if progress is not None:
+            progress(f"[{n}/{len(tasks)}, {time.perf_counter() - t0:.0f} s] {line}")
+
+    if workers == 1:
+        for n, task in enumerate(tasks, 1):
+            take(*_run(task), n)
+    else:
+        # the longest tasks (arclength marches at small alpha) first
+        order = sorted(tasks, key=lambda t: (t[0] != "point", t[1][0]))
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_run, t) for t in order]
+            for n, fut in enumerate(as_completed(futures), 1):
+                take(*fut.result(), n)
+    key = {(a, load, m): i for i, (a, load, m) in enumerate(
+        (a, load, m) for a in alphas for load in loads for m in methods)}
+    points.sort(key=lambda p: key[(p.alpha, p.load, p.method)])
+    rows.sort(key=lambda s: (s.alpha, LOADS.index(s.load)))
+    return StabilityMap(points=points, scales=rows, h=h, seconds=time.perf_counter() - t0,
+                        workers=workers, meta={"eps_end": EPS_END, "f_body": F_BODY,
+                                               "picard_budget": PICARD_BUDGET,
+                                               "check_folds": check})

@@ -1,0 +1,109 @@
+"""The stability map: how far each method marches, why it stops, and the scales beside it."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from skfsi import stability_map as sm
+from skfsi.ale import ale
+from skfsi.cli import main
+from skfsi.oneway import SmallStrainWarning, one_way
+from skfsi.reflections import direct
+from skfsi.stokes import rigid_sphere
+
+
+def test_each_method_at_alpha_06():
+    """Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march goes round the fold at
+    0.38198 (README) and says so; natural-parameter Newton stops just before it with a
+    Newton failure; Picard, with a budget of 20 iterations, stops on the budget."""
+    arc = sm.march_point(0.6, "poiseuille", "arclength", check=False)
+    assert arc.stop == "fold (not checked)"
+    assert arc.fold_eps == pytest.approx(0.38198, abs=1e-4)
+    nat = sm.march_point(0.6, "poiseuille", "natural")
+    assert nat.stop == "Newton failure" and np.isnan(nat.fold_eps)
+    assert 0.37 < nat.eps_reached <= arc.eps_reached
+    assert nat.V == pytest.approx(arc.V, abs=1e-3)       # the same branch, near its end
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(sm, "PICARD_BUDGET", 20)
+        pic = sm.march_point(0.6, "poiseuille", "picard")
+    assert pic.stop == "Picard iteration budget" and "budget of 20" in pic.reason
+    assert 0 < pic.eps_reached < arc.eps_reached
+
+
+def test_the_scales_against_the_levels_they_come_from():
+    """At alpha = 0.6 under the body force alone the ALE velocity at ``eps_1pct`` is 1 %
+    away from the leading order (to the next order); the small-strain bound is where the
+    one-way level starts warning; at alpha = 0.9 the series' N = 3 error is its distance
+    from the FEM rigid sphere."""
+    rows = {r.load: r for r in sm.scales(0.6)}
+    body = rows["body"]
+    assert body.f == sm.F_BODY and body.poiseuille == 0.0
+    r = ale(0.6, sm.F_BODY, eps=[body.eps_1pct], h=sm.MAP_H, poiseuille=0.0)
+    assert abs(r.V[0] / body.V0 - 1) == pytest.approx(0.01, rel=0.1)
+    crit = rows["critical"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SmallStrainWarning)
+        one_way(0.6, crit.f, eps=0.99 * crit.eps_small_strain, h=sm.MAP_H)
+        with pytest.raises(SmallStrainWarning):
+            one_way(0.6, crit.f, eps=1.01 * crit.eps_small_strain, h=sm.MAP_H)
+    assert rows["poiseuille"].lubrication == pytest.approx(0.4**2.5)
+    err = sm.scales(0.9)[0].series_N3_error
+    fem = rigid_sphere(0.9).V_hat
+    assert err == pytest.approx(abs(direct(0.9, N=3).V_hat / fem - 1), rel=1e-2)
+    assert 1e-3 < err < 1e-2
+
+
+def _points(smap):
+    """The points as JSON (NaN equal to NaN), wall times left out."""
+    return json.dumps([{k: v for k, v in p.__dict__.items() if k != "seconds"}
+                       for p in smap.points])
+
+
+def test_pool_and_serial_give_the_same_map(tmp_path):
+    """Two processes or one: the same points (seconds aside); saved and reloaded whole."""
+    kw = dict(loads=["poiseuille", "critical"], methods=["natural"], check=False)
+    one = sm.stability_map([0.1], workers=1, **kw)
+    two = sm.stability_map([0.1], workers=2, **kw)
+    assert _points(one) == _points(two)
+    pois, crit = one.points
+    assert pois.stop == "end of range" and pois.eps_reached > sm.EPS_END
+    assert crit.stop == "inverted element" and crit.eps_reached < 0.02
+    js, cs = one.save(tmp_path / "map")
+    back = sm.StabilityMap.load(js)
+    assert _points(back) == _points(one) and back.scales == one.scales
+    header = cs.read_text().splitlines()[0].split(",")
+    assert {"alpha", "load", "method", "eps_reached", "stop", "eps_1pct",
+            "eps_small_strain", "series_N3_error"} <= set(header)
+
+
+def test_bad_requests_are_refused():
+    with pytest.raises(ValueError, match="loads must be"):
+        sm.stability_map([0.5], loads=["shear"])
+    with pytest.raises(ValueError, match="methods must be"):
+        sm.stability_map([0.5], methods=[])
+    with pytest.raises(ValueError, match="alpha"):
+        sm.stability_map([1.2])
+    with pytest.raises(ValueError, match="method must be"):
+        sm.march_point(0.5, "body", "secant")
+
+
+def test_cli_writes_the_table_the_json_and_the_figure(tmp_path, capsys):
+    out = tmp_path / "m"
+    assert main(["stability-map", "--alpha", "0.1", "--loads", "critical", "--methods",
+                 "natural", "--no-check", "--workers", "1", "--quiet", "--json",
+                 "--save", str(out), "--plot", str(tmp_path / "m.png")]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["stop"] for r in rows] == ["inverted element"]
+    assert out.with_suffix(".json").exists() and out.with_suffix(".csv").exists()
+    assert (tmp_path / "m.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_the_fold_check_calls_the_alpha_06_fold_spurious():
+    """The fold at 0.38198 (h = 0.12) moves to 0.39647 on the mesh refined 1.5-fold:
+    3.8 %, more than the 3 % of a property of the model."""
+    p = sm.march_point(0.6, "poiseuille", "arclength", check=True)
+    assert p.stop == "spurious fold"
+    assert p.refined_fold_eps == pytest.approx(0.39647, abs=2e-4)
