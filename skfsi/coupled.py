@@ -30,11 +30,13 @@ tangent) adds its first variation to the interface displacement rows. It also da
 mesh-scale interface mode at which the plain Galerkin march stops (README).
 
 Optional interface penalty ``penalty`` (a discretisation device, default 0 here; ``ale``
-switches it on): ``(penalty / eps) sum_v h_v^2 R_v |[d_s]_v|^2 / 2`` over the interior
+switches it on): ``penalty eps sum_v h_v^2 R_v |[d_s]_v|^2 / 2`` over the interior
 interface vertices, ``[d_s]`` the jump of the arclength derivative of the P2 trace of ``d``
-(a continuous interior penalty). It vanishes for smooth ``d`` to high order and damps the
-mesh-scale interface wiggle that folds the discrete branch (README, "Where the ALE march
-stops").
+(a continuous interior penalty), in units of the viscous stress. Against the elastic
+energy, which carries ``1 / eps``, its weight is ``penalty eps^2``: it vanishes in the
+stiff limit faster than the ``O(eps^2)`` departure from the one-way level, vanishes for
+smooth ``d`` as ``h -> 0``, and damps the mesh-scale interface wiggle that folds the
+discrete branch at finite ``eps`` (README, "Where the ALE march stops").
 
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding
@@ -358,7 +360,7 @@ class AleSystem:
         if self.gamma:
             Rd += self.gamma * asm(_tension_residual, self.bI, d=self.bI.interpolate(d))
         if self.penalty:
-            Rd += self.penalty / eps * (self.penalty_matrix @ d)
+            Rd += self.penalty * eps * (self.penalty_matrix @ d)
         Rps = asm(_linear(sf, "scalar"), self.bpS)
         sz = self.index["v_interface_z"]
         RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
@@ -393,7 +395,7 @@ class AleSystem:
             d = self.split(x)[0]
             Jdd = Jdd + self.gamma * asm(_tension_jacobian, self.bI, d=self.bI.interpolate(d))
         if self.penalty:
-            Jdd = Jdd + self.penalty / eps * self.penalty_matrix
+            Jdd = Jdd + self.penalty * eps * self.penalty_matrix
         body = sp.csr_matrix(self.body[:, None])
         sz = self.index["v_interface_z"]
         sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
@@ -434,7 +436,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
     inflow (0: fluid at rest far away, the body force alone drives the particle); ``gamma``
     is the interfacial tension (viscous stress times tube radius; 0 in the paper's model);
-    ``penalty`` the weight of :func:`interface_penalty` (relative to the shear modulus).
+    ``penalty`` the weight of :func:`interface_penalty` (times ``eps``, in units of the
+    viscous stress; relative to the shear modulus ``penalty eps^2``).
     """
     if mesh_model not in MESH_MODELS:
         raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")

@@ -18,9 +18,10 @@ MIN_CLEARANCE = 1.0
 #: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
 SAFE_HALF_LENGTH = 2.5
 
-#: Default weight of the ALE level's interface penalty relative to the shear modulus
-#: (:func:`skfsi.coupled.interface_penalty`; README, "Where the ALE march stops").
-PENALTY = 0.5
+#: Default weight of the ALE level's interface penalty: ``PENALTY eps^2`` relative to the
+#: shear modulus (:func:`skfsi.coupled.interface_penalty`; README, "Where the ALE march
+#: stops").
+PENALTY = 5.0
 
 #: Stability map (:mod:`skfsi.stability_map`): its load cases, continuation methods and
 #: default element size (coarser than the ALE level's 0.08: every point is a full march,

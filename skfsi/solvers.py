@@ -274,9 +274,15 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
 
 
 def _dR_deps(system, y, eps, f):
-    """Exact ``dR/deps``: the residual is affine in ``1/eps`` (:func:`branch_tangent`)."""
+    """Exact ``dR/deps`` (:func:`branch_tangent`): with ``R(e) = A + B / e + e C``,
+    ``u = B / eps`` and ``v = eps C`` follow from ``R`` at ``eps``, ``2 eps``, ``eps / 2``:
+    ``R(eps) - R(2 eps) = u / 2 - v``, ``R(eps / 2) - R(eps) = u - v / 2``; then
+    ``dR/deps = (v - u) / eps``."""
     R = system.reduced_residual
-    return -2.0 * (R(y, eps, f) - R(y, 2 * eps, f)) / eps
+    r1, r2, r3 = (R(y, e, f) for e in (eps, 2 * eps, eps / 2))
+    v = (r3 - 3 * r1 + 2 * r2) / 1.5
+    u = 2 * (r1 - r2) + 2 * v
+    return (v - u) / eps
 
 
 def _bordered(J, r_eps, ty, te, zeta):
@@ -399,9 +405,9 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
 def branch_tangent(system, y: np.ndarray, eps: float, f: float) -> np.ndarray:
     """Tangent ``dy/deps`` of the solution branch at a converged state: ``J t = -dR/deps``.
 
-    The residual is affine in ``1/eps`` (only the elastic stress ``(F - F^-T)/eps`` and the
-    interface penalty, also divided by ``eps``, carry it), so
-    ``dR/deps = -2 (R(eps) - R(2 eps)) / eps`` exactly.
+    The residual is ``A + B / eps + eps C`` in ``eps`` (``B``: the elastic stress
+    ``(F - F^-T)``, ``C``: the interface penalty), so three residuals give ``dR/deps``
+    exactly (:func:`_dR_deps`).
     """
     return -factorize(system.reduced_jacobian(y, eps), symmetric=True)(_dR_deps(system, y, eps, f))
 

@@ -7,6 +7,7 @@ import pytest
 
 from skfsi.ale import AleResult, ale, parse_eps
 from skfsi.cli import main
+from skfsi.params import PENALTY
 
 EPS = [0.01, 0.02, 0.04, 0.08]
 
@@ -201,10 +202,9 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
 
 
 def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_38():
-    """The default interface penalty changes V(0.2) by less than the mesh error (7.6e-6 at
-    h = 0.12) and removes the fold near 0.31: the march reaches 0.38 (it stops at 0.394
-    with the pinned inlet and outlet; 0.4 before, when the tube length still entered), the
-    departure steepens beyond eps^2 and the particle is a bullet."""
+    """The default interface penalty changes V(0.2) by 8e-7, less than the mesh error
+    (7.8e-6 at h = 0.12), and removes the fold near 0.30: the march reaches 0.38 (its fold
+    is at 0.38234), the departure steepens beyond eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35, 0.38], h=0.12)
     assert r.penalty > 0 and r.stop_reason == "reached the last target"
@@ -213,6 +213,26 @@ def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_38()
     slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
     assert 1.8 < slope[0] < 2.3 and slope[-1] > slope[1] > 2.3, slope
     assert r.u_r[-1, 0] > 0.28 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6
+
+
+def test_the_penalty_enters_neither_V2_nor_u1():
+    """Against the elasticity the penalty weighs ``PENALTY eps^2``: it changes the shape at
+    ``O(eps^3)`` and the velocity beyond ``eps^2``, so the second-order coefficients fitted
+    from the penalised march are those of plain Galerkin (measured at h = 0.12: V2 5e-6,
+    u0 3.5e-7, u1 2.6e-4 apart, relative; the 1/eps-weighted penalty of before changed the
+    leading-order shape itself by about 1e-4)."""
+    eps = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
+    fits = []
+    for penalty in (0.0, PENALTY):
+        r = ale(0.6, eps=eps, h=0.12, penalty=penalty)
+        A = np.column_stack([np.ones_like(eps), eps**2, eps**3, eps**4])
+        B = np.column_stack([np.ones_like(eps), eps, eps**2, eps**3])
+        fits.append((np.linalg.lstsq(A, r.V, rcond=None)[0][1],
+                     np.linalg.lstsq(B, r.u_r / eps[:, None], rcond=None)[0][:2]))
+    (V2p, (u0p, u1p)), (V2, (u0, u1)) = fits
+    assert V2 == pytest.approx(V2p, rel=1e-4)
+    assert np.abs(u0 - u0p).max() < 1e-5 * np.abs(u0).max()
+    assert np.abs(u1 - u1p).max() < 1e-3 * np.abs(u1).max()
 
 
 def _every(step, end):
@@ -256,7 +276,7 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach (0.38210 at h = 0.12) and the same fold (0.38198, the mode at the
+    one: the same reach (0.38243 at h = 0.12) and the same fold (0.38234, the mode at the
     front) from every schedule."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1

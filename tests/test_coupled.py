@@ -68,10 +68,14 @@ def test_stiff_limit_is_the_rigid_sphere(system):
                                                abs=1e-7)
 
 
-def test_branch_tangent_is_the_derivative_of_the_solution(system):
-    """``dy/deps`` from ``J t = -dR/deps`` against a central difference of two solves."""
+@pytest.mark.parametrize("penalty", [0.0, 5.0])
+def test_branch_tangent_is_the_derivative_of_the_solution(system, penalty):
+    """``dy/deps`` from ``J t = -dR/deps`` against a central difference of two solves,
+    with and without the interface penalty (whose ``eps`` factor ``dR/deps`` must see)."""
     from skfsi.solvers import branch_tangent
 
+    if penalty:
+        system = ale_system(system.tube, penalty=penalty)
     eps, de = 0.1, 1e-4
     y0, _ = _newton(system, eps, 0.0)
     yp, _ = _newton(system, eps + de, 0.0, y=y0.copy())

@@ -16,11 +16,11 @@ from skfsi.stokes import rigid_sphere
 
 def test_each_method_at_alpha_06():
     """Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march goes round the fold at
-    0.38198 (README) and says so; natural-parameter Newton stops just before it with a
+    0.38234 (README) and says so; natural-parameter Newton stops just before it with a
     Newton failure; Picard, with a budget of 20 iterations, stops on the budget."""
     arc = sm.march_point(0.6, "poiseuille", "arclength", check=False)
     assert arc.stop == "fold (not checked)"
-    assert arc.fold_eps == pytest.approx(0.38198, abs=1e-4)
+    assert arc.fold_eps == pytest.approx(0.38234, abs=1e-4)
     nat = sm.march_point(0.6, "poiseuille", "natural")
     assert nat.stop == "Newton failure" and np.isnan(nat.fold_eps)
     assert 0.37 < nat.eps_reached <= arc.eps_reached
@@ -69,7 +69,9 @@ def test_pool_and_serial_give_the_same_map(tmp_path):
     assert _points(one) == _points(two)
     pois, crit = one.points
     assert pois.stop == "end of range" and pois.eps_reached > sm.EPS_END
-    assert crit.stop == "inverted element" and crit.eps_reached < 0.02
+    # f* = -2.9e3 at alpha = 0.1: the branch folds near eps = 0.008 (arclength), where the
+    # natural march's step floor 1e-3 is an eighth of eps
+    assert crit.stop == "Newton failure" and 0.004 < crit.eps_reached < 0.008
     js, cs = one.save(tmp_path / "map")
     back = sm.StabilityMap.load(js)
     assert _points(back) == _points(one) and back.scales == one.scales
@@ -95,15 +97,16 @@ def test_cli_writes_the_table_the_json_and_the_figure(tmp_path, capsys):
                  "natural", "--no-check", "--workers", "1", "--quiet", "--json",
                  "--save", str(out), "--plot", str(tmp_path / "m.png")]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert [r["stop"] for r in rows] == ["inverted element"]
+    assert [r["stop"] for r in rows] == ["Newton failure"]
     assert out.with_suffix(".json").exists() and out.with_suffix(".csv").exists()
     assert (tmp_path / "m.png").stat().st_size > 10_000
 
 
 @pytest.mark.slow
 def test_the_fold_check_calls_the_alpha_06_fold_spurious():
-    """The fold at 0.38198 (h = 0.12) moves to 0.39647 on the mesh refined 1.5-fold:
-    3.8 %, more than the 3 % of a property of the model."""
+    """The fold at 0.38234 (h = 0.12) is not there on the mesh refined 1.5-fold (that march
+    passes 0.3965 and stops on a failed arclength corrector): not a property of the model
+    at this resolution."""
     p = sm.march_point(0.6, "poiseuille", "arclength", check=True)
-    assert p.stop == "spurious fold"
-    assert p.refined_fold_eps == pytest.approx(0.39647, abs=2e-4)
+    assert p.stop == "spurious fold" and np.isnan(p.refined_fold_eps)
+    assert p.fold_eps == pytest.approx(0.38234, abs=1e-4)
