@@ -125,3 +125,71 @@ class _SuperLUSolve:
     def det_sign(self) -> int:
         """Sign of ``det A`` from the factors in use."""
         return _lu_sign(self.fast if self.fast is not None else self.safe)
+
+    def raw(self, b):
+        """``A^-1 b`` by the factors in use, unchecked (for a caller that checks)."""
+        return (self.fast if self.fast is not None else self.safe).solve(np.asarray(b))
+
+    def pivoted(self) -> bool:
+        """Switch to the pivoted COLAMD factors; ``False`` if they are already in use."""
+        if self.fast is None:
+            return False
+        self.fast, self.safe = None, _superlu(self.A)
+        return True
+
+
+class BorderedSolve:
+    """``solve(rhs)`` for ``M = [[A, b], [c^T, d]]`` from the factors of ``A`` alone
+    (block elimination, then refinement on ``M`` itself), and the sign of ``det M``.
+
+    With ``x2 = A^-1 b`` and the Schur complement ``s = d - c . x2``:
+    ``z = (r2 - c . A^-1 r1) / s``, ``x = A^-1 r1 - x2 z``, and ``det M = s det A``. The
+    factors of ``A`` keep its sparsity: a dense border in the matrix itself fills an LU
+    (COLAMD on the bordered ALE matrix at h = 0.08: 27-80M nonzeros against 3-9M for ``A``).
+    ``A`` is factorised as by :func:`factorize` with ``symmetric=True``, but its solves are
+    checked only through ``M``: each solve is refined up to :data:`REFINE_STEPS` times and
+    must reach a relative residual :data:`FAST_TOL` on ``M`` (next to a fold ``A`` alone is
+    ill-conditioned where ``M`` is not); if it does not, once more with the pivoted factors
+    of ``A``, then ``ValueError`` (also for a zero ``s``).
+    """
+
+    def __init__(self, A: sp.spmatrix, b: np.ndarray, c: np.ndarray, d: float):
+        self.A = sp.csc_matrix(A)
+        self.b, self.c, self.d = np.asarray(b, float), np.asarray(c, float), float(d)
+        self.lu = _SuperLUSolve(self.A, symmetric=True)
+        self._schur()
+
+    def _schur(self):
+        self.x2 = self.lu.raw(self.b)
+        self.s = self.d - self.c @ self.x2
+        if not np.isfinite(self.s) or self.s == 0:
+            raise ValueError("singular bordered system (zero Schur complement)")
+
+    def _eliminate(self, r):
+        x1 = self.lu.raw(r[:-1])
+        z = (r[-1] - self.c @ x1) / self.s
+        return np.r_[x1 - self.x2 * z, z]
+
+    def _residual(self, x, r):
+        return r - np.r_[self.A @ x[:-1] + self.b * x[-1], self.c @ x[:-1] + self.d * x[-1]]
+
+    def __call__(self, r):
+        r = np.asarray(r, float)
+        tol = FAST_TOL * np.linalg.norm(r)
+        while True:
+            with np.errstate(all="ignore"):
+                x = self._eliminate(r)
+                for _ in range(REFINE_STEPS):
+                    res = self._residual(x, r)
+                    if np.linalg.norm(res) <= tol:
+                        return x
+                    x += self._eliminate(res)
+                if np.linalg.norm(self._residual(x, r)) <= tol:
+                    return x
+            if not self.lu.pivoted():
+                raise ValueError("bordered solve did not reach its tolerance")
+            self._schur()
+
+    def det_sign(self) -> int:
+        """Sign of ``det M = s det A``."""
+        return int(np.sign(self.s)) * self.lu.det_sign()

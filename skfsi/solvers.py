@@ -6,11 +6,10 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 from skfem import Functional
 
 from .axisym import deformation, det2, radius
-from .linalg import factorize
+from .linalg import BorderedSolve, factorize
 
 
 @dataclass(frozen=True)
@@ -285,10 +284,10 @@ def _dR_deps(system, y, eps, f):
     return (v - u) / eps
 
 
-def _bordered(J, r_eps, ty, te, zeta):
-    """The matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength Newton step."""
-    return sp.bmat([[J, sp.csc_matrix(r_eps[:, None])],
-                    [sp.csr_matrix(zeta * ty[None, :]), sp.csr_matrix([[te]])]]).tocsc()
+def _bordered(J, r_eps, ty, te, zeta) -> BorderedSolve:
+    """The factorised matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength
+    Newton step."""
+    return BorderedSolve(J, r_eps, zeta * ty, te)
 
 
 def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
@@ -333,10 +332,10 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 break
             if it == max_iter or not np.all(np.isfinite(R)):
                 break
-            M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
-                          ty, te, zeta)
             try:
-                dz = factorize(M, symmetric=True)(-np.concatenate([R, [N]]))
+                M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
+                              ty, te, zeta)
+                dz = M(-np.concatenate([R, [N]]))
             except ValueError:
                 break
             it += 1
@@ -357,6 +356,13 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             progress(f"arclength ds = {ds:.2e}: eps = {eps:.5g}, "
                      f"{'converged' if converged else 'failed'} in {it} iterations "
                      f"(|R| {' '.join(f'{n:.1e}' for n in norms)})")
+        if converged:
+            try:
+                M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
+                              ty, te, zeta)
+                t_new = M(np.r_[np.zeros(len(y)), 1.0])
+            except ValueError:
+                converged, inverted = False, False
         if not converged:
             out.failures.append((eps, "arclength corrector" + (": inverted element"
                                                                if inverted else "")))
@@ -366,10 +372,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                                    f"{eps_k:.5g} ({len(out.folds)} folds passed)")
                 return
             continue
-        lu = factorize(_bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
-                                 ty, te, zeta), symmetric=True)
-        t_new = lu(np.r_[np.zeros(len(y)), 1.0])
-        sign = int(np.sign(t_new[-1])) * lu.det_sign()    # Cramer: t_eps = det J / det M
+        sign = M.lu.det_sign()
         t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
         if np.sign(t_new[-1]) != np.sign(te):
             w = te / (te - t_new[-1])

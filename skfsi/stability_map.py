@@ -183,7 +183,9 @@ def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
         kw.update(arclength=method == "arclength")
     r = ale(alpha, f, **kw)
     stop, fold_eps, refined = _stop(r, method), np.nan, np.nan
+    reached, V, reason = float(r.eps_max_reached), float(r.V_eps_max), r.stop_reason
     back = [fo for fo in r.folds if fo["direction"] < 0]
+    del r                                   # its system and states, before the refined march
     if back:
         fold_eps = back[0]["eps"]
     if stop == "fold (not checked)" and check:
@@ -192,10 +194,9 @@ def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
         refined = c["refined_eps"] if c["refined_eps"] is not None else np.nan
         stop = "genuine fold" if c["kind"] == "model" else "spurious fold"
     return MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
-                    poiseuille=float(p), eps_reached=float(r.eps_max_reached),
-                    V=float(r.V_eps_max), stop=stop, fold_eps=float(fold_eps),
-                    refined_fold_eps=float(refined), seconds=time.perf_counter() - t0,
-                    reason=r.stop_reason)
+                    poiseuille=float(p), eps_reached=reached, V=V, stop=stop,
+                    fold_eps=float(fold_eps), refined_fold_eps=float(refined),
+                    seconds=time.perf_counter() - t0, reason=reason)
 
 
 def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:

@@ -54,3 +54,23 @@ def test_det_sign_against_numpy(symmetric):
     for A in mats:
         assert factorize(sp.csc_matrix(A), symmetric=symmetric).det_sign() == \
             int(np.sign(np.linalg.det(A)))
+
+
+def test_bordered_solve_against_the_assembled_matrix():
+    """Block elimination on the factors of ``A`` solves ``[[A, b], [c^T, d]]`` to round-off
+    and gives the sign of its determinant; a zero Schur complement is refused."""
+    from skfsi.linalg import BorderedSolve
+
+    rng = np.random.default_rng(3)
+    A, _ = _saddle(60, seed=2)
+    n = A.shape[0]
+    for _ in range(4):
+        b, c = rng.standard_normal(n), rng.standard_normal(n)
+        d = rng.standard_normal()
+        M = np.block([[A.toarray(), b[:, None]], [c[None, :], np.array([[d]])]])
+        rhs = rng.standard_normal(n + 1)
+        B = BorderedSolve(A, b, c, d)
+        assert np.linalg.norm(M @ B(rhs) - rhs) < 1e-10 * np.linalg.norm(rhs)
+        assert B.det_sign() == int(np.sign(np.linalg.det(M)))
+    with pytest.raises(ValueError, match="singular"):
+        BorderedSolve(sp.identity(3, format="csc"), np.ones(3), np.ones(3), 3.0)
