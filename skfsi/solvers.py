@@ -314,6 +314,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     eps_k, y_k = prev
     lu = factorize(system.reduced_jacobian(y_k, eps_k), symmetric=True)
     ty, sign_k = -lu(_dR_deps(system, y_k, eps_k, f)), lu.det_sign()
+    lu = M = None                               # factors live only while they are used
     zeta = 1.0 / max(float(ty @ ty), 1e-30)
     norm = np.sqrt(zeta * (ty @ ty) + 1.0)
     ty, te = ty / norm, 1.0 / norm
@@ -333,6 +334,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             if it == max_iter or not np.all(np.isfinite(R)):
                 break
             try:
+                M = None
                 M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
                               ty, te, zeta)
                 dz = M(-np.concatenate([R, [N]]))
@@ -358,6 +360,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                      f"(|R| {' '.join(f'{n:.1e}' for n in norms)})")
         if converged:
             try:
+                M = None
                 M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
                               ty, te, zeta)
                 t_new = M(np.r_[np.zeros(len(y)), 1.0])
