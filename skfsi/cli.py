@@ -205,7 +205,7 @@ def _stability_map(args) -> None:
     res = stability_map(alphas, loads=args.loads, methods=methods, h=args.h, check=check,
                         workers=args.workers, progress=progress)
     if args.json:
-        print(json.dumps([{**r} for r in res.table()]))
+        print(json.dumps(res.table()))
     else:
         print(f"{'alpha':>6} {'load':>10} {'method':>9} {'eps reached':>11} "
               f"{'eps 1%':>8} {'small strain':>12}  stop")

@@ -75,6 +75,21 @@ def _parity(perm: np.ndarray) -> int:
 FAST_TOL, REFINE_STEPS = 1e-8, 3
 
 
+def _refined(apply, solve, b):
+    """``solve(b)`` refined up to :data:`REFINE_STEPS` times against ``apply`` (the matrix);
+    ``None`` unless the relative residual reaches :data:`FAST_TOL`."""
+    tol = FAST_TOL * np.linalg.norm(b)
+    with np.errstate(all="ignore"):
+        x = solve(b)
+        for _ in range(REFINE_STEPS):
+            r = b - apply(x)
+            if not np.isfinite(norm := np.linalg.norm(r)) or norm <= tol:
+                break
+            x += solve(r)
+        ok = np.isfinite(norm := np.linalg.norm(apply(x) - b)) and norm <= tol
+    return x if ok else None
+
+
 def _superlu(A: sp.csc_matrix):
     """SuperLU with the COLAMD ordering and partial pivoting."""
     try:
@@ -106,17 +121,9 @@ class _SuperLUSolve:
     def __call__(self, b):
         b = np.asarray(b)
         if self.fast is not None:
-            A, lu = self.A, self.fast
-            with np.errstate(all="ignore"):
-                x = lu.solve(b)
-                tol = FAST_TOL * np.linalg.norm(b)
-                for _ in range(REFINE_STEPS):
-                    r = b - A @ x
-                    if not np.isfinite(norm := np.linalg.norm(r)) or norm <= tol:
-                        break
-                    x += lu.solve(r)
-                if np.isfinite(norm := np.linalg.norm(A @ x - b)) and norm <= tol:
-                    return x
+            x = _refined(lambda x: self.A @ x, self.fast.solve, b)
+            if x is not None:
+                return x
             self.fast = None
         if self.safe is None:
             self.safe = _superlu(self.A)
@@ -170,25 +177,16 @@ class BorderedSolve:
         z = (r[-1] - self.c @ x1) / self.s
         return np.r_[x1 - self.x2 * z, z]
 
-    def _residual(self, x, r):
-        return r - np.r_[self.A @ x[:-1] + self.b * x[-1], self.c @ x[:-1] + self.d * x[-1]]
+    def _apply(self, x):
+        return np.r_[self.A @ x[:-1] + self.b * x[-1], self.c @ x[:-1] + self.d * x[-1]]
 
     def __call__(self, r):
         r = np.asarray(r, float)
-        tol = FAST_TOL * np.linalg.norm(r)
-        while True:
-            with np.errstate(all="ignore"):
-                x = self._eliminate(r)
-                for _ in range(REFINE_STEPS):
-                    res = self._residual(x, r)
-                    if np.linalg.norm(res) <= tol:
-                        return x
-                    x += self._eliminate(res)
-                if np.linalg.norm(self._residual(x, r)) <= tol:
-                    return x
+        while (x := _refined(self._apply, self._eliminate, r)) is None:
             if not self.lu.pivoted():
                 raise ValueError("bordered solve did not reach its tolerance")
             self._schur()
+        return x
 
     def det_sign(self) -> int:
         """Sign of ``det M = s det A``."""

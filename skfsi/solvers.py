@@ -284,10 +284,11 @@ def _dR_deps(system, y, eps, f):
     return (v - u) / eps
 
 
-def _bordered(J, r_eps, ty, te, zeta) -> BorderedSolve:
+def _bordered(system, y, eps, f, ty, te, zeta) -> BorderedSolve:
     """The factorised matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength
-    Newton step."""
-    return BorderedSolve(J, r_eps, zeta * ty, te)
+    Newton step at ``(y, eps)``."""
+    return BorderedSolve(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
+                         zeta * ty, te)
 
 
 def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
@@ -334,9 +335,8 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             if it == max_iter or not np.all(np.isfinite(R)):
                 break
             try:
-                M = None
-                M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
-                              ty, te, zeta)
+                M = None                  # the previous factors go before the next are built
+                M = _bordered(system, y, eps, f, ty, te, zeta)
                 dz = M(-np.concatenate([R, [N]]))
             except ValueError:
                 break
@@ -361,8 +361,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         if converged:
             try:
                 M = None
-                M = _bordered(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
-                              ty, te, zeta)
+                M = _bordered(system, y, eps, f, ty, te, zeta)
                 t_new = M(np.r_[np.zeros(len(y)), 1.0])
             except ValueError:
                 converged, inverted = False, False

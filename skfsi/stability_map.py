@@ -109,13 +109,6 @@ class StabilityMap:
         sc = {(s.alpha, s.load): asdict(s) for s in self.scales}
         return [{**sc.get((p.alpha, p.load), {}), **asdict(p)} for p in self.points]
 
-    def reach(self, load: str, method: str) -> tuple[np.ndarray, np.ndarray]:
-        """``(alpha, eps_reached)`` of one load and method, sorted by ``alpha``."""
-        pts = sorted((p.alpha, p.eps_reached) for p in self.points
-                     if p.load == load and p.method == method)
-        a, e = (np.array(x) for x in zip(*pts, strict=True)) if pts else ([], [])
-        return np.asarray(a), np.asarray(e)
-
     def save(self, path: str | Path) -> list[Path]:
         """Write ``path.json`` (everything) and ``path.csv`` (:meth:`table`)."""
         path = Path(path)
@@ -261,7 +254,7 @@ def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
         for n, task in enumerate(tasks, 1):
             take(*_run(task), n)
     else:
-        # the longest tasks (arclength marches at small alpha) first
+        # marches before the scales, small alpha (long marches to large eps) first
         order = sorted(tasks, key=lambda t: (t[0] != "point", t[1][0]))
         with ProcessPoolExecutor(max_workers=workers) as pool:
             futures = [pool.submit(_run, t) for t in order]
