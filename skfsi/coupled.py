@@ -49,6 +49,7 @@ Force balance: ``sum_{interface, z} R_v = (2/3) alpha^3 f`` (i.e. ``F_z + f (4/3
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -163,44 +164,75 @@ def _tangent(fn, like2, like):
     return [fn(g, v) for g, v in _unit_increments(like2, like)]
 
 
-def _contract(coefs, u):
-    """Apply the tangent ``coefs`` (from :func:`_tangent`) to a vector trial field ``u``."""
-    G = u.grad
-    terms = [G[0][0], G[0][1], G[1][0], G[1][1], u[1]]
-    n = len(coefs[0])
-    return tuple(sum(c[i] * t for c, t in zip(coefs, terms, strict=True)) for i in range(n))
+def _flux_terms(fluxes, vector: bool) -> np.ndarray:
+    """The entries of ``fluxes = (A, a_tt, m)`` that pair with a test function's terms
+    (:class:`_Terms`): ``A`` and ``a_tt`` for a vector test function, ``m`` for a scalar."""
+    A, att, m = fluxes[0], fluxes[1], fluxes[2]
+    return np.stack([A[0][0], A[0][1], A[1][0], A[1][1], att]) if vector else m[None]
 
 
-def _vector_test(out, w):
-    dA, datt = out[0], out[1]
-    return ddot(dA, w.grad) + datt * w[1]
+class _Terms:
+    """The shape functions of a cell basis as the terms a flux pairs with, at the
+    quadrature points, precomputed for assembly: for a vector P2 basis ``w`` the four
+    entries of ``Grad w`` and ``w_r`` (``A : Grad w + a_tt w_r``), for a scalar one ``q``.
+
+    ``linear(fluxes)`` is ``int (A : Grad w + a_tt w_r) dX`` (or ``int m q dX``) for every
+    test function; the same as scikit-fem's ``asm`` of that ``LinearForm``, without its
+    per-basis-function loop.
+    """
+
+    def __init__(self, basis: Basis):
+        first = basis.basis[0][0]
+        self.vector = np.ndim(first) == 3
+        per = []
+        for j in range(basis.Nbfun):
+            phi = basis.basis[j][0]
+            G = phi.grad
+            per.append([G[0][0], G[0][1], G[1][0], G[1][1], phi[1]] if self.vector
+                       else [np.asarray(phi)])
+        self.values = np.ascontiguousarray(np.array(per).transpose(2, 1, 0, 3))  # e, term, j, q
+        self.dofs, self.N, self.dx = basis.element_dofs, basis.N, basis.dx
+
+    def linear(self, fluxes) -> np.ndarray:
+        F = _flux_terms(fluxes, self.vector) * self.dx
+        local = np.einsum("beq,ebjq->je", F, self.values)
+        return np.bincount(self.dofs.ravel(), local.ravel(), minlength=self.N)
 
 
-def _bilinear(coefs, trial: str, test: str, pick=None):
-    """A bilinear form from a tangent: ``trial``/``test`` are ``'vector'`` or ``'scalar'``;
-    ``pick`` selects the flux (0, 1 for momentum, 2 for mass)."""
+class _Pair:
+    """Assembly of the bilinear forms between a trial and a test :class:`_Terms` (same
+    cells and quadrature), the sparsity pattern computed once.
 
-    last = [None, None]   # scikit-fem loops over test functions inside the trial loop
+    ``bilinear(coefs)``, ``coefs[a]`` the fluxes of the ``a``-th trial term (a tangent of
+    :func:`_tangent`, or ``[fluxes]`` per unit scalar trial function), is the matrix of
+    ``int sum_a,b C_ab phi_a psi_b dX`` with ``C_ab`` the flux entry of ``coefs[a]`` that
+    pairs with the test term ``psi_b``; element matrices by one batched product, summed
+    into the CSR pattern by ``bincount``.
+    """
 
-    def form(u, w, wf):
-        if last[0] is not u:
-            last[:] = u, (_contract(coefs, u) if trial == "vector"
-                          else tuple(c * u for c in coefs))
-        out = last[1]
-        if test == "vector":
-            return _vector_test(out, w)
-        return out[2] * w
+    def __init__(self, trial: _Terms, test: _Terms):
+        if trial.dx.shape != test.dx.shape:
+            raise ValueError("trial and test terms on different cells or quadrature")
+        self.trial, self.test = trial, test
+        rows = np.broadcast_to(test.dofs[:, None, :], (len(test.dofs), len(trial.dofs),
+                                                       test.dofs.shape[1]))
+        cols = np.broadcast_to(trial.dofs[None, :, :], rows.shape)
+        key = (rows.transpose(2, 0, 1).astype(np.int64) * trial.N
+               + cols.transpose(2, 0, 1)).ravel()
+        unique, self.slot = np.unique(key, return_inverse=True)
+        r, c = np.divmod(unique, trial.N)
+        self.indptr = np.searchsorted(r, np.arange(test.N + 1))
+        self.indices, self.nnz = c.astype(np.int32), len(unique)
 
-    return BilinearForm(form)
-
-
-def _linear(fluxes, test: str):
-    def form(w, wf):
-        if test == "vector":
-            return ddot(fluxes[0], w.grad) + fluxes[1] * w[1]
-        return fluxes[2] * w
-
-    return LinearForm(form)
+    def bilinear(self, coefs) -> sp.csr_matrix:
+        C = np.stack([_flux_terms(c, self.test.vector) for c in coefs]) * self.trial.dx
+        B = np.einsum("abeq,eajq->ebqj", C, self.trial.values, optimize=True)
+        ne, nb, nq, nj = B.shape
+        Psi = self.test.values.transpose(0, 2, 1, 3).reshape(ne, -1, nb * nq)
+        K = Psi @ B.reshape(ne, nb * nq, nj)
+        data = np.bincount(self.slot, K.ravel(), minlength=self.nnz)
+        return sp.csr_matrix((data, self.indices, self.indptr),
+                             shape=(self.test.N, self.trial.N))
 
 
 @LinearForm
@@ -334,6 +366,16 @@ class AleSystem:
         return (x[:n2], x[n2:2 * n2], x[2 * n2:2 * n2 + n1], x[2 * n2 + n1:2 * n2 + 2 * n1],
                 x[-2], x[-1])
 
+    @cached_property
+    def _kernels(self) -> tuple[dict, dict]:
+        """The :class:`_Terms` of the four bases and the :class:`_Pair` (trial, test) of
+        each Jacobian block, built on first use."""
+        terms = {"dF": _Terms(self.bdF), "pF": _Terms(self.bpF), "dS": _Terms(self.bdS),
+                 "pS": _Terms(self.bpS)}
+        blocks = (("dF", "dF"), ("pF", "dF"), ("dF", "pF"), ("dS", "dS"), ("pS", "dS"),
+                  ("dS", "pS"))
+        return terms, {b: _Pair(terms[b[0]], terms[b[1]]) for b in blocks}
+
     # -- residual and Jacobian of the full (unreduced) system
     def _states(self, x, eps):
         d, v, pf, ps, _, _ = self.split(x)
@@ -354,14 +396,14 @@ class AleSystem:
         fluid, solid = self._states(x, eps)
         d, _, _, _, _, lam = self.split(x)
         ff, sf = fluid_flux(fluid), solid_flux(solid)
-        Rv = asm(_linear(ff, "vector"), self.bdF)
-        Rpf = asm(_linear(ff, "scalar"), self.bpF)
-        Rd = asm(_linear(sf, "vector"), self.bdS) + (lam - f) * self.body + self.mesh_matrix @ d
+        terms = self._kernels[0]
+        Rv, Rpf = terms["dF"].linear(ff), terms["pF"].linear(ff)
+        Rd = terms["dS"].linear(sf) + (lam - f) * self.body + self.mesh_matrix @ d
         if self.gamma:
             Rd += self.gamma * asm(_tension_residual, self.bI, d=self.bI.interpolate(d))
         if self.penalty:
             Rd += self.penalty * eps * (self.penalty_matrix @ d)
-        Rps = asm(_linear(sf, "scalar"), self.bpS)
+        Rps = terms["pS"].linear(sf)
         sz = self.index["v_interface_z"]
         RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
         Rlam = self.body @ d
@@ -370,7 +412,6 @@ class AleSystem:
     def jacobian(self, x: np.ndarray, eps: float) -> sp.csr_matrix:
         """Exact Jacobian of :meth:`residual` (full system)."""
         fluid, solid = self._states(x, eps)
-        bdF, bpF, bdS, bpS = self.bdF, self.bpF, self.bdS, self.bpS
         zero2, zero, Gv = np.zeros_like(fluid["F2"]), np.zeros_like(fluid["J"]), fluid["Gv"]
 
         def fl(Gd_, dr_, Gv_, vr_, p_):
@@ -382,14 +423,12 @@ class AleSystem:
         zs2, zs = np.zeros_like(solid["F2"]), np.zeros_like(solid["Ftt"])
         s_d = _tangent(lambda g, v: solid_flux_derivative(solid, g, v, zs), zs2, zs)
         s_p = solid_flux_derivative(solid, zs2, zs, np.ones_like(zs))
-        Jvd = asm(_bilinear(t_d, "vector", "vector"), bdF, bdF)
-        Jvv = asm(_bilinear(t_v, "vector", "vector"), bdF, bdF)
-        Jvp = asm(_bilinear(t_p, "scalar", "vector"), bpF, bdF)
-        Jpd = asm(_bilinear(t_d, "vector", "scalar"), bdF, bpF)
-        Jpv = asm(_bilinear(t_v, "vector", "scalar"), bdF, bpF)
-        Jdd = asm(_bilinear(s_d, "vector", "vector"), bdS, bdS)
-        Jdp = asm(_bilinear(s_p, "scalar", "vector"), bpS, bdS)
-        Jsd = asm(_bilinear(s_d, "vector", "scalar"), bdS, bpS)
+        pair = self._kernels[1]
+        Jvd, Jvv = pair["dF", "dF"].bilinear(t_d), pair["dF", "dF"].bilinear(t_v)
+        Jvp = pair["pF", "dF"].bilinear([t_p])
+        Jpd, Jpv = pair["dF", "pF"].bilinear(t_d), pair["dF", "pF"].bilinear(t_v)
+        Jdd, Jdp = pair["dS", "dS"].bilinear(s_d), pair["pS", "dS"].bilinear([s_p])
+        Jsd = pair["dS", "pS"].bilinear(s_d)
         Jdd = Jdd + self.mesh_matrix
         if self.gamma:
             d = self.split(x)[0]
@@ -553,13 +592,15 @@ def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None
     n2 = bdS.N
     d, p, lam = np.zeros(n2), np.zeros(bpS.N), 0.0
     RS = np.asarray(bdS.global_coordinates()[1])
+    tdS, tpS = _Terms(bdS), _Terms(bpS)
+    pairs = [_Pair(tdS, tdS), _Pair(tpS, tdS), _Pair(tdS, tpS), _Pair(tpS, tpS)]
     for it in range(max_iter + 1):
         dS = bdS.interpolate(d)
         st = solid_state(np.asarray(dS.grad), np.asarray(dS[1]), np.asarray(bpS.interpolate(p)),
                          RS, eps, bulk)
         fl = solid_flux(st)
-        Rd = asm(_linear(fl, "vector"), bdS) + lam * body - load
-        Rp = asm(_linear(fl, "scalar"), bpS)
+        Rd = tdS.linear(fl) + lam * body - load
+        Rp = tpS.linear(fl)
         R = np.concatenate([Rd[d_free], Rp[p_all], [body @ d]])
         if np.linalg.norm(R) <= tol:
             return d, p, lam, it
@@ -568,10 +609,10 @@ def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None
         z2, z = np.zeros_like(st["F2"]), np.zeros_like(st["Ftt"])
         s_d = _tangent(lambda g, v, st=st, z=z: solid_flux_derivative(st, g, v, z), z2, z)
         s_p = solid_flux_derivative(st, z2, z, np.ones_like(z))
-        Jdd = asm(_bilinear(s_d, "vector", "vector"), bdS, bdS)[d_free][:, d_free]
-        Jdp = asm(_bilinear(s_p, "scalar", "vector"), bpS, bdS)[d_free][:, p_all]
-        Jpd = asm(_bilinear(s_d, "vector", "scalar"), bdS, bpS)[p_all][:, d_free]
-        Jpp = asm(_bilinear(s_p, "scalar", "scalar"), bpS, bpS)[p_all][:, p_all]
+        Jdd = pairs[0].bilinear(s_d)[d_free][:, d_free]
+        Jdp = pairs[1].bilinear([s_p])[d_free][:, p_all]
+        Jpd = pairs[2].bilinear(s_d)[p_all][:, d_free]
+        Jpp = pairs[3].bilinear([s_p])[p_all][:, p_all]
         b = sp.csr_matrix(body[d_free][:, None])
         A = sp.bmat([[Jdd, Jdp, b], [Jpd, Jpp, None], [b.T, None, None]], format="csc")
         step = factorize(A)(R)

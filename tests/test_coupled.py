@@ -140,3 +140,48 @@ def test_interface_penalty_sees_wiggles_not_smooth_fields(system):
 def test_bad_penalty():
     with pytest.raises(ValueError, match="penalty"):
         ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=-1.0)
+
+
+def test_precomputed_assembly_is_scikit_fems():
+    """The residual and Jacobian blocks assembled from precomputed shape-function terms
+    (``_Terms``, ``_Pair``) equal scikit-fem's ``asm`` of the same forms, written out."""
+    from skfem import BilinearForm, ElementTriP1, LinearForm, asm
+    from skfem.helpers import ddot
+
+    from skfsi.coupled import _Pair, _Terms
+
+    bd = ale_system(build_mesh(MeshParams(0.6, h=0.2))).bdF
+    bp = bd.with_element(ElementTriP1())
+    rng = np.random.default_rng(0)
+    shape2, shape = (2, 2) + bd.dx.shape, bd.dx.shape
+    A, att, m = rng.standard_normal(shape2), rng.standard_normal(shape), rng.standard_normal(shape)
+    tv, tp = _Terms(bd), _Terms(bp)
+    ref_v = asm(LinearForm(lambda w, _: ddot(A, w.grad) + att * w[1]), bd)
+    ref_p = asm(LinearForm(lambda q, _: m * q), bp)
+    assert np.abs(tv.linear((A, att, m)) - ref_v).max() < 1e-12 * np.abs(ref_v).max()
+    assert np.abs(tp.linear((A, att, m)) - ref_p).max() < 1e-12 * np.abs(ref_p).max()
+    # a tangent: the fluxes of each of the five trial terms (Grad u entries, u_r)
+    coefs = [(rng.standard_normal(shape2), rng.standard_normal(shape),
+              rng.standard_normal(shape)) for _ in range(5)]
+
+    def trial_terms(u):
+        G = u.grad
+        return [G[0][0], G[0][1], G[1][0], G[1][1], u[1]]
+
+    @BilinearForm
+    def vv(u, w, _):
+        return sum(ddot(c[0], w.grad) * t + c[1] * w[1] * t
+                   for c, t in zip(coefs, trial_terms(u), strict=True))
+
+    @BilinearForm
+    def vp(u, q, _):
+        return sum(c[2] * q * t for c, t in zip(coefs, trial_terms(u), strict=True))
+
+    @BilinearForm
+    def pv(p, w, _):
+        return (ddot(coefs[0][0], w.grad) + coefs[0][1] * w[1]) * p
+
+    for fast, ref in ((_Pair(tv, tv).bilinear(coefs), asm(vv, bd)),
+                      (_Pair(tv, tp).bilinear(coefs), asm(vp, bd, bp)),
+                      (_Pair(tp, tv).bilinear(coefs[:1]), asm(pv, bp, bd))):
+        assert abs(fast - ref).max() < 1e-12 * abs(ref).max()
