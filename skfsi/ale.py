@@ -48,7 +48,7 @@ class AleResult:
     stop_kind
         The reason as one of :data:`skfsi.solvers.STOP_KINDS`: ``'completed'``, ``'fold'``
         (the branch turned back), ``'inverted element'``, ``'solver failure'``,
-        ``'budget'``.
+        ``'budget'``, ``'branch point'``.
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
     gamma

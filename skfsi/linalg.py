@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 
 import numpy as np
@@ -166,8 +167,19 @@ class BorderedSolve:
         self.lu = _SuperLUSolve(self.A, symmetric=True)
         self._schur()
 
+    def rebordered(self, c: np.ndarray, d: float) -> BorderedSolve:
+        """The same ``A`` and ``b`` with a new last row ``(c^T, d)``, on the same factors
+        (no factorisation, no solve: ``x2 = A^-1 b`` is kept)."""
+        new = copy.copy(self)
+        new.c, new.d = np.asarray(c, float), float(d)
+        new._complement()
+        return new
+
     def _schur(self):
         self.x2 = self.lu.raw(self.b)
+        self._complement()
+
+    def _complement(self):
         self.s = self.d - self.c @ self.x2
         if not np.isfinite(self.s) or self.s == 0:
             raise ValueError("singular bordered system (zero Schur complement)")

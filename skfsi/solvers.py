@@ -31,6 +31,11 @@ class NewtonResult:
         ``'max iterations'``.
     min_J
         Smallest ``J_a = det F2 F_tt`` over the mesh at the last iterate.
+    seconds
+        Wall time of the solve.
+    det_sign
+        Sign of ``det J`` from the last factorisation (at the iterate before the last;
+        0 if none was made or the solver has no Jacobian).
     """
 
     y: np.ndarray
@@ -40,6 +45,7 @@ class NewtonResult:
     reason: str
     min_J: float
     seconds: float
+    det_sign: int = 0
 
 
 def min_jacobian(system, y) -> float:
@@ -66,6 +72,7 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
     residuals = [float(np.linalg.norm(R))]
     reason = "max iterations"
     it = 0
+    lu = None
     while True:
         norm = residuals[-1]
         if not np.isfinite(norm):
@@ -80,7 +87,9 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
         if it == max_iter:
             break
         try:
-            step = factorize(system.reduced_jacobian(y, eps), symmetric=True)(R)
+            lu = None                     # the previous factors go before the next are built
+            lu = factorize(system.reduced_jacobian(y, eps), symmetric=True)
+            step = lu(R)
         except ValueError:
             reason = "singular Jacobian"
             break
@@ -103,7 +112,8 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
         residuals.append(n_trial)
         reason = "max iterations"
     return NewtonResult(y, reason == "converged", it, residuals, reason,
-                        min_jacobian(system, y), time.perf_counter() - t0)
+                        min_jacobian(system, y), time.perf_counter() - t0,
+                        lu.det_sign() if lu is not None else 0)
 
 
 COMPLETED = "reached the last target"
@@ -158,8 +168,10 @@ class ContinuationResult:
 
 #: Why a march ended (``ContinuationResult.kind``): every target reached, the branch turned
 #: back at a fold, an element inverted, the inner solver failed at the smallest step, the
-#: iteration budget was spent.
-STOP_KINDS = ("completed", "fold", "inverted element", "solver failure", "budget")
+#: iteration budget was spent, ``det J`` changed sign without a fold at every arclength
+#: step down to the smallest (a branch point).
+STOP_KINDS = ("completed", "fold", "inverted element", "solver failure", "budget",
+              "branch point")
 
 
 def _kind(out: ContinuationResult) -> str:
@@ -179,7 +191,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
                  grow: float = 1.5, easy: int = 3, progress=None, newton_kw=None,
                  solver=None, arclength: bool = True, max_folds: int = 4,
                  max_arc_steps: int = 80, max_correction: float = 0.3,
-                 max_iterations: int | None = None) -> ContinuationResult:
+                 max_iterations: int | None = None, patience: int = 2) -> ContinuationResult:
     """March in ``eps`` from a converged state past every target (increasing).
 
     The path does not depend on the targets: natural-parameter steps from ``eps_start``,
@@ -187,16 +199,19 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     to ``eps``), the step grown by ``grow`` when the solve needs at most ``easy``
     iterations, halved on a failure or when the converged state lies further than
     ``max_correction`` times the predictor's step from the prediction (a sharply curved
-    branch, where a large step could land on another branch). A target passed by a path
-    step is solved on its own from the interpolated state (a side solve that does not
-    change the path) and reported. When the step would fall below ``step_min`` the march
-    switches to pseudo-arclength (:func:`arclength_march`; Newton only: ``arclength=True``
-    and no ``solver``), which follows the branch around its turning points; otherwise it
-    stops there. ``solver`` replaces :func:`newton` (same signature and result), e.g.
-    :func:`skfsi.picard.picard`; ``progress`` (e.g. ``print``) gets a line per attempt.
-    ``max_iterations`` caps the inner iterations of the path steps (a budget; the march
-    then stops with ``kind = 'budget'``). ``out.kind`` classifies the end
-    (:data:`STOP_KINDS`).
+    branch, where a large step could land on another branch), or when the sign of
+    ``det J`` (:attr:`NewtonResult.det_sign`) differs from the last state's (the step
+    crossed a fold or a branch point). A target passed by a path step is solved on its own
+    from the interpolant of the step (:func:`_lagrange` through the last three states; a
+    side solve that does not change the path) and reported; one whose solve fails is named
+    in ``stop_reason``. After ``patience`` failures in a row, or when the step would fall
+    below ``step_min``, the march switches to pseudo-arclength (:func:`arclength_march`;
+    Newton only: ``arclength=True`` and no ``solver``), which follows the branch around its
+    turning points; otherwise it stops when the step falls below ``step_min``. ``solver``
+    replaces :func:`newton` (same signature and result), e.g. :func:`skfsi.picard.picard`;
+    ``progress`` (e.g. ``print``) gets a line per attempt. ``max_iterations`` caps the
+    inner iterations of the path steps (a budget; the march then stops with
+    ``kind = 'budget'``). ``out.kind`` classifies the end (:data:`STOP_KINDS`).
     """
     newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
@@ -206,17 +221,17 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     prev = (eps_start, y_start)
     older = None
     step = step0
-    k = 0
+    k = fails = sign = 0                    # sign: of det J on the path (0: not known)
 
-    def report(k, a, b, res, folds_before=0):
-        """Report the targets from ``k`` on that the path step ``a -> b`` passed."""
+    def report(k, b, res, guess, folds_before=0):
+        """Report the targets from ``k`` on that the path step ending at ``b`` passed, each
+        solved from ``guess(eps)`` (an interpolant of the step)."""
         while k < len(targets) and targets[k] <= b[0] + 1e-12:
             t = targets[k]
             if np.isclose(t, b[0], rtol=0, atol=1e-12):
                 side = res
             else:
-                w = (t - a[0]) / (b[0] - a[0])
-                side = solve(system, a[1] + w * (b[1] - a[1]), t, f, **newton_kw)
+                side = solve(system, guess(t), t, f, **newton_kw)
             if side.converged:
                 out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
                                                   folds_before))
@@ -245,11 +260,16 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
                      f"{res.seconds:.2f} s, min J_a = {res.min_J:.3f})")
         jump = (older is not None and np.linalg.norm(res.y - guess)
                 > max_correction * np.linalg.norm(guess - prev[1]))
-        if res.converged and jump:
+        crossed = res.det_sign * sign < 0
+        if res.converged and (jump or crossed):
             res = NewtonResult(res.y, False, res.iterations, res.residuals,
-                               "corrector far from the predictor", res.min_J, res.seconds)
+                               "det J changed sign within the step (a fold or a branch "
+                               "point)" if crossed else "corrector far from the predictor",
+                               res.min_J, res.seconds)
         if res.converged:
-            k = report(k, prev, (eps, res.y), res)
+            fails, sign = 0, res.det_sign or sign
+            points = [q for q in (older, prev, (eps, res.y)) if q is not None]
+            k = report(k, points[-1], res, lambda t, p=points: _lagrange(p, t))
             older, prev = prev, (eps, res.y)
             if res.iterations <= easy:
                 step = min(step * grow, step_max)
@@ -258,16 +278,27 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             continue
         out.failures.append((eps, res.reason))
         step /= 2
-        if step >= step_min:
+        fails += 1
+        switch = arclength and solver is None and older is not None
+        if step >= step_min and not (switch and fails >= patience):
             continue
         out.stop_reason = (f"step below {step_min:g} after {method} failure "
-                           f"({res.reason}) at eps = {eps:.5g}")
-        if arclength and solver is None and older is not None:
-            arclength_march(system, f, targets, k, prev, out, report, ds0=step_min * 4,
-                            max_folds=max_folds, max_steps=max_arc_steps, progress=progress)
+                           if step < step_min else f"{fails} {method} failures in a row "
+                           ) + f"({res.reason}) at eps = {eps:.5g}"
+        if switch:
+            arclength_march(system, f, targets, k, prev, out, report,
+                            ds0=max(step, 4 * step_min), max_folds=max_folds,
+                            max_steps=max_arc_steps, progress=progress)
         break
     else:
         out.stop_reason = COMPLETED
+    solved = {st.eps for st in out.steps}
+    missed = [e for e, why in out.failures if why.startswith("target:") and e not in solved]
+    if missed:
+        out.stop_reason = ("the path passed every target" if out.stop_reason == COMPLETED
+                           else out.stop_reason) + (
+            "; no converged state at the target(s) eps = "
+            + ", ".join(f"{e:.5g}" for e in missed) + " that it passed")
     out.kind = _kind(out)
     return out
 
@@ -294,8 +325,8 @@ def _bordered(system, y, eps, f, ty, te, zeta) -> BorderedSolve:
 def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
                     ds0: float, ds_min: float = 1e-4, ds_max: float = 0.02, grow: float = 1.5,
                     easy: int = 3, max_folds: int = 4, max_steps: int = 80,
-                    max_back: float = 0.05, tol: float = 1e-9,
-                    max_iter: int = 8, progress=None) -> None:
+                    max_back: float = 0.05, tol: float = 1e-9, max_iter: int = 8,
+                    contraction: float = 0.5, progress=None) -> None:
     """Pseudo-arclength continuation from the converged state ``prev``, appending to
     ``out`` (``report`` reports the targets from index ``k`` that a step passes).
 
@@ -304,8 +335,14 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     :func:`_bordered` (exact ``dR/deps``), ``(t_y, t_eps)`` the unit tangent in the norm
     ``zeta |y|^2 + eps^2`` with ``zeta = 1 / |dy/deps|^2`` at the start (so that ``ds`` is
     about ``sqrt(2) deps`` there). The next tangent solves the bordered system with the
-    right-hand side ``(0, 1)``, which keeps the orientation. A sign change of ``t_eps``
-    is a turning point (:class:`TurningPoint`, with whether ``det J`` changed sign too).
+    right-hand side ``(0, 1)``, which keeps the orientation; the first corrector iteration
+    of the next step is a chord step on those factors (:meth:`BorderedSolve.rebordered`).
+    A corrector whose merit ``|(R, N)|`` falls by less than the factor ``contraction`` in
+    an iteration is abandoned (Newton's rate at a singular point is 1/2), and ``ds`` is
+    halved, and not grown on the next step. A sign change of ``t_eps`` is a turning point
+    (:class:`TurningPoint`, with whether ``det J`` changed sign too); a sign change of
+    ``det J`` without one (a branch point crossed, or a jump to another branch) refuses
+    the step, and stops the march (``kind = 'branch point'``) if it persists to ``ds_min``.
     Targets beyond every ``eps`` reported so far are reported when a forward step passes
     them (with the number of folds passed). Stops at the last target, after ``max_folds``
     folds or ``max_steps`` steps, when the branch has turned back and fallen ``max_back``
@@ -319,8 +356,9 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     zeta = 1.0 / max(float(ty @ ty), 1e-30)
     norm = np.sqrt(zeta * (ty @ ty) + 1.0)
     ty, te = ty / norm, 1.0 / norm
-    ds = ds0
+    ds = min(ds0, ds_max)
     base = out.stop_reason
+    chord, retry = None, False
     for _ in range(max_steps):
         y, eps = y_k + ds * ty, eps_k + ds * te
         converged, it, norms, inverted = False, 0, [], False
@@ -332,11 +370,15 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             if np.linalg.norm(R) <= tol and abs(N) <= tol:
                 converged = True
                 break
-            if it == max_iter or not np.all(np.isfinite(R)):
+            if (it == max_iter or not np.all(np.isfinite(R))
+                    or it and norms[-1] > contraction * norms[-2]):
                 break
             try:
-                M = None                  # the previous factors go before the next are built
-                M = _bordered(system, y, eps, f, ty, te, zeta)
+                if chord is not None:
+                    M, chord = chord.rebordered(zeta * ty, te), None
+                else:
+                    M = None              # the previous factors go before the next are built
+                    M = _bordered(system, y, eps, f, ty, te, zeta)
                 dz = M(-np.concatenate([R, [N]]))
             except ValueError:
                 break
@@ -357,24 +399,37 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         if progress is not None:
             progress(f"arclength ds = {ds:.2e}: eps = {eps:.5g}, "
                      f"{'converged' if converged else 'failed'} in {it} iterations "
-                     f"(|R| {' '.join(f'{n:.1e}' for n in norms)})")
+                     f"(|R| {' '.join(f'{n:.1e}' for n in norms)}, "
+                     f"min J_a = {min_jacobian(system, y):.3f})")
+        crossed = False
         if converged:
             try:
                 M = None
                 M = _bordered(system, y, eps, f, ty, te, zeta)
                 t_new = M(np.r_[np.zeros(len(y)), 1.0])
+                sign = M.lu.det_sign()
+                crossed = sign != sign_k and np.sign(t_new[-1]) == np.sign(te)
             except ValueError:
                 converged, inverted = False, False
-        if not converged:
-            out.failures.append((eps, "arclength corrector" + (": inverted element"
+        if not converged or crossed:
+            out.failures.append((eps, "arclength: det J changed sign without a fold" if crossed
+                                 else "arclength corrector" + (": inverted element"
                                                                if inverted else "")))
+            chord, retry = None, True
             ds /= 2
             if ds < ds_min:
-                out.stop_reason = (f"{base}; arclength step below {ds_min:g} at eps = "
-                                   f"{eps_k:.5g} ({len(out.folds)} folds passed)")
+                out.stop_reason = f"{base}; " + (
+                    f"det J changes sign without a fold after eps = {eps_k:.5g} at every step "
+                    f"down to {ds_min:g}: a branch point, beyond which the branch from "
+                    f"eps = 0 is not known" if crossed else
+                    f"arclength step below {ds_min:g} at eps = {eps_k:.5g}"
+                ) + f" ({len(out.folds)} folds passed)"
+                out.kind = "branch point" if crossed else ""
                 return
             continue
-        sign = M.lu.det_sign()
+        chord = M
+        if progress is not None:
+            progress(f"  sign det J = {sign:+d}, deps/ds = {t_new[-1]:+.3e}")
         t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
         if np.sign(t_new[-1]) != np.sign(te):
             w = te / (te - t_new[-1])
@@ -385,7 +440,9 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             if t_new[-1] > 0 and te > 0:        # not across a fold: interpolation holds
                 res = NewtonResult(y, True, it, [], "converged", min_jacobian(system, y),
                                    time.perf_counter() - t0)
-                k = report(k, (eps_k, y_k), (eps, y), res, len(out.folds))
+                ends = ((eps_k, y_k, ty / te), (eps, y, t_new[:-1] / t_new[-1]))
+                k = report(k, (eps, y), res, lambda t, e=ends: _hermite(*e, t),
+                           len(out.folds))
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, y, it, time.perf_counter() - t0,
                                         len(out.folds))
@@ -401,8 +458,9 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         if len(out.folds) >= max_folds:
             out.stop_reason = f"{base}; stopped after {len(out.folds)} folds at eps = {eps:.5g}"
             return
-        if it <= easy:
+        if it <= easy and not retry:
             ds = min(ds * grow, ds_max)
+        retry = False
     out.stop_reason = (f"{base}; {max_steps} arclength steps used ({len(out.folds)} folds, "
                        f"at eps = {eps_k:.5g})")
 
@@ -451,6 +509,23 @@ def fold_report(system, f: float, early: tuple, late: tuple) -> FoldReport:
     z, r = system.bpF.doflocs[:, k]
     return FoldReport(early[0], late[0], growth, float(z), float(r),
                       float(np.degrees(np.arctan2(r, z))))
+
+
+def _lagrange(points, t):
+    """The polynomial through the states ``points = [(eps_i, y_i), ...]`` at ``eps = t``."""
+    out = 0.0
+    for i, (ei, yi) in enumerate(points):
+        w = np.prod([(t - ej) / (ei - ej) for j, (ej, _) in enumerate(points) if j != i])
+        out = out + w * yi
+    return out
+
+
+def _hermite(a, b, t):
+    """The cubic through ``a = (eps_a, y_a, dy/deps)`` and ``b`` (same) at ``eps = t``."""
+    (e0, y0, m0), (e1, y1, m1) = a, b
+    h, s = e1 - e0, (t - e0) / (e1 - e0)
+    return ((1 + 2 * s) * (1 - s) ** 2 * y0 + s * (1 - s) ** 2 * h * m0
+            + s**2 * (3 - 2 * s) * y1 - s**2 * (1 - s) * h * m1)
 
 
 def _scaled_displacement(system, y, factor):

@@ -50,7 +50,7 @@ F_BODY = 10.0
 
 #: Stop reasons of a point.
 STOP_REASONS = ("end of range", "genuine fold", "spurious fold", "fold (not checked)",
-                "Newton failure", "inverted element", "Picard not converging",
+                "branch point", "Newton failure", "inverted element", "Picard not converging",
                 "Picard iteration budget")
 
 #: The largest ``eps`` a march is asked for; a point that gets there is ``'end of range'``.
@@ -154,8 +154,8 @@ def _stop(r, method: str) -> str:
         return "end of range"
     if kind == "fold":
         return "fold (not checked)"
-    if kind == "inverted element":
-        return "inverted element"
+    if kind in ("inverted element", "branch point"):
+        return kind
     if method == "picard":
         return "Picard iteration budget" if kind == "budget" else "Picard not converging"
     return "Newton failure"

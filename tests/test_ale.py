@@ -8,6 +8,7 @@ import pytest
 from skfsi.ale import AleResult, ale, parse_eps
 from skfsi.cli import main
 from skfsi.params import PENALTY
+from skfsi.solvers import newton
 
 EPS = [0.01, 0.02, 0.04, 0.08]
 
@@ -144,15 +145,15 @@ def test_inflated_particle_bad_delta():
 
 @pytest.mark.slow
 def test_continuation_stops_cleanly_at_the_fold(capsys):
-    """Plain Galerkin (no interface penalty): beyond the fold near eps = 0.31 (alpha = 0.6,
+    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.2835 (alpha = 0.6,
     h = 0.12) the march stops, says why and where the branch turns, and returns only the
     converged targets."""
-    assert main(["ale", "--eps", "0.1,0.2,0.3,0.4", "--h", "0.12", "--penalty", "0", "--json",
-                 "--quiet"]) == 0
+    assert main(["ale", "--eps", "0.1,0.2,0.28,0.4", "--h", "0.12", "--penalty", "0",
+                 "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.3])
-    assert 0.3 <= out["eps_max_reached"] < 0.34
-    assert "Newton failure" in out["stop_reason"]
+    assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.28])
+    assert 0.28 <= out["eps_max_reached"] < 0.29
+    assert "Newton failures" in out["stop_reason"] and out["stop_kind"] == "fold"
     fold = out["fold"]
     assert "the branch turns" in out["stop_reason"]
     # the mode sat near the front (theta < 45 deg) while the tube length still entered;
@@ -201,18 +202,23 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     assert 1.8 < sV[0] < 2.3, sV
 
 
-def test_interface_penalty_leaves_the_solution_and_carries_the_march_past_0_38():
+def test_interface_penalty_leaves_the_solution_and_moves_the_coarse_fold():
     """The default interface penalty changes V(0.2) by 8e-7, less than the mesh error
-    (7.8e-6 at h = 0.12), and removes the fold near 0.30: the march reaches 0.38 (its fold
-    is at 0.38234), the departure steepens beyond eps^2 and the particle is a bullet."""
+    (7.8e-6 at h = 0.12), and moves the first fold at h = 0.12 from 0.2835 (plain) to
+    0.31815; it does not remove it (an earlier march that stepped over folds with natural
+    steps of 0.1 seemed to reach 0.38: a step of the march that crosses a sign change of
+    det J is now refused). Before the fold the departure steepens beyond eps^2 and the
+    particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
-    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35, 0.38], h=0.12)
-    assert r.penalty > 0 and r.stop_reason == "reached the last target"
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35], h=0.12)
+    assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3] and r.stop_kind == "fold"
+    assert r.folds[0]["eps"] == pytest.approx(0.31815, abs=1e-4)
+    assert "det J changed sign within the step" in r.stop_reason
     assert abs(r.V[1] - plain.V[1]) < 2e-6
     assert np.all(np.diff(r.V) < 0)
     slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
-    assert 1.8 < slope[0] < 2.3 and slope[-1] > slope[1] > 2.3, slope
-    assert r.u_r[-1, 0] > 0.28 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6
+    assert 1.8 < slope[0] < 2.3 and slope[1] > 2.3, slope
+    assert r.u_r[-1, 0] > 0.2 * 0.6 and r.u_r[-1, -1] < -0.15 * 0.6
 
 
 def test_the_penalty_enters_neither_V2_nor_u1():
@@ -256,32 +262,43 @@ def test_the_path_does_not_depend_on_the_targets():
 
 
 def test_arclength_goes_round_the_plain_galerkin_fold():
-    """Plain Galerkin at h = 0.12: the natural-parameter steps fail near 0.302; the
-    arclength phase finds the turning point (``deps/ds`` and ``det J`` change sign at
-    eps = 0.30198, the mode largest behind the equator, theta 96 deg) and follows the
+    """Plain Galerkin at h = 0.12: the arclength phase finds the turning point (``deps/ds``
+    and ``det J`` change sign at eps = 0.28354, the mode largest at the front, theta 0; the
+    0.302 of an earlier march, mode behind the equator, lay beyond a step over this fold)
+    and follows the
     branch back until it has fallen 5 % below the fold without turning forward — every
-    returned state is on the primary branch."""
-    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4], h=0.12, penalty=0.0)
-    assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.3]
+    returned state is on the primary branch. Checked by another route: natural steps of
+    5e-4 from the state at 0.28 converge up to the fold and fail on the first step past it."""
+    r = ale(0.6, eps=[0.1, 0.2, 0.28, 0.3], h=0.12, penalty=0.0)
+    assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.28]
     fold = r.folds[0]
     assert fold["direction"] == -1 and fold["det_sign_changed"]
-    assert 0.29 < fold["eps"] < 0.31 and 60 < fold["theta_deg"] < 120
+    assert 0.28 < fold["eps"] < 0.29 and fold["theta_deg"] < 10
     assert fold["V"] < r.V[-1]
     assert "turned back" in r.stop_reason
     summary = r.summary()
     assert summary["folds"][0]["eps"] == fold["eps"]
     assert all(s["primary_branch"] for s in summary["steps"])
+    path = [(0.28, r.states[-1])]
+    for eps in 0.28 + 5e-4 * np.arange(1, 21):
+        e1, y1 = path[-1]
+        guess = y1 + (y1 - path[-2][1]) if len(path) > 1 else y1
+        res = newton(r.system, guess, eps, 0.0, max_iter=10)
+        if not res.converged:
+            break
+        path.append((eps, res.y))
+    assert e1 < fold["eps"] < eps < fold["eps"] + 5e-4
 
 
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach (0.38243 at h = 0.12) and the same fold (0.38234, the mode at the
-    front) from every schedule."""
+    one: the same reach (0.31819 at h = 0.12) and the same fold (0.31815) from every
+    schedule."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
-    assert 0.37 < runs[0].eps_max_reached < 0.40
+    assert runs[0].folds[0]["eps"] == pytest.approx(0.31815, abs=1e-4)
 
 
 def test_fold_classification_by_refinement():
@@ -304,3 +321,23 @@ def test_fold_classification_by_refinement():
     assert [k["kind"] for k in kinds] == ["discretisation", "discretisation", "model"]
     assert kinds[2]["other_eps"] is None
     assert classify_folds([{"eps": 0.3, "direction": 1}], [])[0]["refined_eps"] is None
+
+
+def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
+    """A target whose own solve fails is not silently dropped: the march does not call
+    itself completed and names the target."""
+    import skfsi.solvers as solvers
+
+    real = solvers.newton
+
+    def failing_at_015(system, y0, eps, f, **kw):
+        res = real(system, y0, eps, f, **kw)
+        if abs(eps - 0.15) < 1e-12:
+            return solvers.NewtonResult(y0, False, 1, res.residuals[:1], "no descent",
+                                        res.min_J, res.seconds)
+        return res
+
+    monkeypatch.setattr(solvers, "newton", failing_at_015)
+    r = ale(0.6, eps=[0.1, 0.15, 0.2], h=0.12)
+    assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
+    assert "no converged state at the target(s) eps = 0.15" in r.stop_reason

@@ -74,3 +74,22 @@ def test_bordered_solve_against_the_assembled_matrix():
         assert B.det_sign() == int(np.sign(np.linalg.det(M)))
     with pytest.raises(ValueError, match="singular"):
         BorderedSolve(sp.identity(3, format="csc"), np.ones(3), np.ones(3), 3.0)
+
+
+def test_a_new_border_row_on_the_same_factors():
+    """``rebordered(c, d)`` (the arclength's chord step) solves the matrix with the new last
+    row, to round-off, without touching the original."""
+    from skfsi.linalg import BorderedSolve
+
+    rng = np.random.default_rng(5)
+    A, _ = _saddle(60, seed=4)
+    n = A.shape[0]
+    b, c, c2 = rng.standard_normal(n), rng.standard_normal(n), rng.standard_normal(n)
+    B = BorderedSolve(A, b, c, 0.3)
+    B2 = B.rebordered(c2, -1.2)
+    M2 = np.block([[A.toarray(), b[:, None]], [c2[None, :], np.array([[-1.2]])]])
+    rhs = rng.standard_normal(n + 1)
+    assert np.linalg.norm(M2 @ B2(rhs) - rhs) < 1e-10 * np.linalg.norm(rhs)
+    assert B2.det_sign() == int(np.sign(np.linalg.det(M2)))
+    M = np.block([[A.toarray(), b[:, None]], [c[None, :], np.array([[0.3]])]])
+    assert np.linalg.norm(M @ B(rhs) - rhs) < 1e-10 * np.linalg.norm(rhs)
