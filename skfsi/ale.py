@@ -252,7 +252,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     sP, s1 = lo.surface(0.0), lo.surface(1.0)
     u0_r = poiseuille * sP.u_r + f * (s1.u_r - sP.u_r)
     u0_t = poiseuille * sP.u_theta + f * (s1.u_theta - sP.u_theta)
-    V0 = poiseuille * rig.V_hat + rig.V_tilde
+    V0, theta = poiseuille * rig.V_hat + rig.V_tilde, sP.theta
+    del rig, lo, sP, s1                 # the leading-order solution and its factors: not needed
     system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
                         penalty=penalty)
     eps_start = EPS_START
@@ -287,7 +288,6 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
     folds = [_turning_point(system, solid, tp) for tp in cont.folds]
-    theta = sP.theta
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
         again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, nu=nu,

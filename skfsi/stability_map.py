@@ -256,7 +256,9 @@ def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
     else:
         # marches before the scales, small alpha (long marches to large eps) first
         order = sorted(tasks, key=lambda t: (t[0] != "point", t[1][0]))
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        # one task per process: each march's memory is returned when it ends (a long-lived
+        # worker's heap only grows; measured 555 MB after many tasks, 320 MB per task)
+        with ProcessPoolExecutor(max_workers=workers, max_tasks_per_child=1) as pool:
             futures = [pool.submit(_run, t) for t in order]
             for n, fut in enumerate(as_completed(futures), 1):
                 take(*fut.result(), n)
