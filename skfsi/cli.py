@@ -160,6 +160,20 @@ def _parser() -> argparse.ArgumentParser:
     smap.add_argument("--quiet", action="store_true", help="no progress lines")
     _add_output_options(smap, "draw the map", "FILE (writes FILE.json and FILE.csv)")
     smap.set_defaults(run=_stability_map)
+
+    study = sub.add_parser("study", help="reproduce a result of the paper: run a study, "
+                                         "write its figure (PNG, PDF) and data (JSON)")
+    study.add_argument("name", nargs="?", help="a study (see --list) or 'all'")
+    study.add_argument("--list", action="store_true", help="name the studies and their figures")
+    study.add_argument("--quick", action="store_true",
+                       help="the coarse, fast run of the test suite")
+    study.add_argument("--out", default=".",
+                       help="folder for NAME.png, NAME.pdf and NAME.json (default: here)")
+    study.set_defaults(run=_study)
+
+    cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
+    cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
+    cache.set_defaults(run=_cache)
     return parser
 
 
@@ -481,6 +495,52 @@ def _rigid(args) -> None:
         if args.method == "reflections":
             raise ValueError("--save is available for --method fem only")
         res.save(args.save)
+
+
+def _study(args):
+    import time
+    from pathlib import Path
+
+    import matplotlib
+    import numpy as np
+
+    from .studies import FIGURES, describe, jsonable, load
+
+    if args.list or not args.name:
+        for name, figure in FIGURES.items():
+            print(f"{name:20s} {figure:12s} {describe(name)}")
+        return
+    names = list(FIGURES) if args.name == "all" else [args.name]
+    for name in names:
+        load(name)                                      # unknown names fail before any run
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for k, name in enumerate(names, 1):
+        study, t0 = load(name), time.perf_counter()
+        print(f"[{k}/{len(names)}] {name} ({FIGURES[name]}) ...", file=sys.stderr, flush=True)
+        data = study.run(quick=args.quick)
+        fig = np.ravel(study.plot(data))[0].figure
+        for ext in ("png", "pdf"):
+            fig.savefig(out / f"{name}.{ext}", dpi=110)
+        plt.close(fig)
+        numbers = jsonable(study.numbers(data) if hasattr(study, "numbers") else data)
+        (out / f"{name}.json").write_text(json.dumps(numbers, indent=1))
+        print(f"[{k}/{len(names)}] {name}: {time.perf_counter() - t0:.1f} s -> "
+              f"{out / name}.png, .pdf, .json", file=sys.stderr, flush=True)
+
+
+def _cache(args):
+    from .geometry import cache_dir, cached_meshes, clear_cache
+
+    files = cached_meshes()
+    size = sum(p.stat().st_size for p in files) / 1e6
+    print(f"mesh cache: {cache_dir()} ({len(files)} meshes, {size:.1f} MB; "
+          f"$SKFSI_MESH_DIR overrides it)")
+    if args.clear:
+        print(f"removed {clear_cache()} meshes")
 
 
 def main(argv: list[str] | None = None) -> int:

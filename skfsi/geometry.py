@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import platformdirs
 from skfem import MeshTri1, MeshTri2
 
 from .params import MeshParams
@@ -124,12 +125,27 @@ def size_field(z, r, p: MeshParams):
 
 
 def cache_dir() -> Path:
-    """Folder of the mesh cache: ``$SKFSI_MESH_DIR`` if set, else the user's cache,
-    ``$XDG_CACHE_HOME/skfsi/meshes`` (``~/.cache/skfsi/meshes``) — never the working folder."""
+    """Folder of the mesh cache: ``$SKFSI_MESH_DIR`` if set, else ``meshes`` in the
+    platform's user cache folder (``platformdirs.user_cache_path('skfsi')``:
+    ``~/.cache/skfsi/meshes`` on Linux, ``~/Library/Caches/skfsi/meshes`` on macOS) —
+    never the working folder."""
     if "SKFSI_MESH_DIR" in os.environ:
         return Path(os.environ["SKFSI_MESH_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "skfsi" / "meshes"
+    return platformdirs.user_cache_path("skfsi") / "meshes"
+
+
+def cached_meshes() -> list[Path]:
+    """The mesh files in :func:`cache_dir`."""
+    folder = cache_dir()
+    return sorted(folder.glob("*.npz")) if folder.is_dir() else []
+
+
+def clear_cache() -> int:
+    """Delete the cached meshes (they are rebuilt on demand); returns how many."""
+    files = cached_meshes()
+    for path in files:
+        path.unlink()
+    return len(files)
 
 
 def cache_key(p: MeshParams) -> str:

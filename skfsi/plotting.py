@@ -105,10 +105,13 @@ def _mirrored(ax, z, r, **kw):
 
 
 def plot_shape(result, ax=None, exaggerate: bool = True):
-    """Undeformed sphere and the leading-order shape ``x + eps u0`` at the result's ``eps``.
+    """Undeformed sphere, the tube wall and the leading-order shape ``x + eps u0`` at the
+    result's ``eps``.
 
     When the deformation is too small to see, a second curve is scaled so that the largest
-    radial surface displacement is 15 % of the radius; its ``eps`` is given in the legend.
+    surface displacement ``|u0|`` (both components) is 15 % of the radius, or half the gap
+    ``1 - alpha`` if that is less (so the drawn shape stays inside the tube); its ``eps`` is
+    given in the legend.
     """
     import matplotlib.pyplot as plt
 
@@ -119,14 +122,16 @@ def plot_shape(result, ax=None, exaggerate: bool = True):
     _mirrored(ax, a * np.cos(th), a * np.sin(th), color="0.5", lw=1, label="undeformed")
     z, r = result.shape()
     _mirrored(ax, z, r, color="C0", label=f"eps = {result.eps:g}")
-    amp = np.abs(result.u_r).max()
+    amp = np.hypot(result.u_r, result.u_theta).max()
     if exaggerate and amp > 0:
-        eps_x = 0.15 * a / amp
+        eps_x = min(0.15 * a, 0.5 * (1 - a)) / amp
         if eps_x > 1.5 * result.eps:
             z, r = result.shape(eps_x)
             _mirrored(ax, z, r, color="C3", ls="--", label=f"exaggerated: eps = {eps_x:.3g}")
+    for wall in (1, -1):
+        ax.axhline(wall, color="k", lw=1.5)
     ax.axhline(0, color="0.8", lw=0.6)
-    ax.set(aspect="equal", xlabel="z", ylabel="r",
+    ax.set(aspect="equal", xlabel="z", ylabel="r", ylim=(-1.1, 1.1),
            title=f"alpha = {a:g}, f = {result.f:g}: u0_r front {result.u_r_front:+.4f}, "
                  f"rear {result.u_r_rear:+.4f}")
     ax.title.set_fontsize(9)
@@ -234,11 +239,13 @@ def plot_ale(result, axes=None):
         _, axes = plt.subplots(1, 2, figsize=(11, 4.5), layout="constrained")
     ax, bx = axes
     a, th = result.alpha, result.theta
-    ax.plot(a * np.cos(th), a * np.sin(th), color="0.5", lw=1, label="undeformed")
+    ax.plot(a * np.cos(th), a * np.sin(th), "k:", lw=1, label="undeformed")
     c, s = np.cos(th), np.sin(th)
+    colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, max(len(result.eps), 1)))
     for k, e in enumerate(result.eps):
         ur, ut = result.u_r[k], result.u_theta[k]
-        line, = ax.plot(a * c + ur * c - ut * s, a * s + ur * s + ut * c, label=f"eps = {e:g}")
+        line, = ax.plot(a * c + ur * c - ut * s, a * s + ur * s + ut * c, color=colours[k],
+                        label=f"eps = {e:g}")
         ur0, ut0 = e * result.u0_r, e * result.u0_theta
         ax.plot(a * c + ur0 * c - ut0 * s, a * s + ur0 * s + ut0 * c, ls="--",
                 color=line.get_color(), lw=0.8)

@@ -38,6 +38,11 @@ def run(quick=False, alpha=0.6):
     return {"alpha": alpha, "rows": rows, "leading": lo}
 
 
+def numbers(data):
+    """The key numbers (the leading-order solution itself is not saved)."""
+    return {"alpha": data["alpha"], "rows": data["rows"]}
+
+
 def plot(data, ax=None):
     """Streamlines of v0 (top row) and v1 (bottom row) for each force."""
     import matplotlib.pyplot as plt

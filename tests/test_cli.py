@@ -133,3 +133,21 @@ def test_oneway_and_phase_from_the_series(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["method"] == "reflections"
     assert out["f_critical"][1] == pytest.approx(-39.156, abs=2e-3)
+
+
+def test_the_mesh_cache_lives_outside_the_working_folder(tmp_path, monkeypatch, capsys):
+    """Meshes go to the per-user cache (here ``$SKFSI_MESH_DIR``), never into the folder a
+    command runs in; ``skfsi cache`` says where and how big, ``--clear`` empties it."""
+    from skfsi.geometry import build_mesh, cache_dir
+    from skfsi.params import MeshParams
+
+    monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path / "cache"))
+    monkeypatch.chdir(tmp_path)
+    build_mesh(MeshParams(0.5, h=0.3))
+    assert [p.name for p in tmp_path.iterdir()] == ["cache"]
+    assert main(["cache"]) == 0
+    assert f"{cache_dir()} (1 meshes" in capsys.readouterr().out
+    assert main(["cache", "--clear"]) == 0
+    assert "removed 1 meshes" in capsys.readouterr().out and not list(cache_dir().iterdir())
+    monkeypatch.delenv("SKFSI_MESH_DIR")
+    assert cache_dir().parts[-2:] == ("skfsi", "meshes") and tmp_path not in cache_dir().parents

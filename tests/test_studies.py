@@ -1,19 +1,13 @@
-"""Each study runs with quick=True and gives the number it is about."""
+"""Each study runs with quick=True and gives the number it is about; ``skfsi study``
+writes its figure and data."""
 
-import importlib.util
-from pathlib import Path
+import json
 
 import numpy as np
 import pytest
 
-STUDIES = Path(__file__).resolve().parent.parent / "studies"
-
-
-def load(name):
-    spec = importlib.util.spec_from_file_location(name, STUDIES / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from skfsi.cli import main
+from skfsi.studies import FIGURES, load
 
 
 def test_rigid_convergence_quick():
@@ -68,3 +62,30 @@ def test_ale_departure_quick():
     data = study.run(quick=True)
     assert 1.8 < data["slope_V"] < 2.3 and 1.8 < data["slope_u"] < 2.3
     assert study.plot(data) is not None
+
+
+def test_every_study_is_tested_here():
+    import inspect
+    import sys
+
+    tested = {name.removeprefix("test_").removesuffix("_quick")
+              for name, _ in inspect.getmembers(sys.modules[__name__], inspect.isfunction)}
+    assert set(FIGURES) <= tested
+
+
+def test_the_study_command(tmp_path, capsys):
+    """``--list`` names every study with its figure; a run writes the figure as PNG and PDF
+    and the data as JSON into ``--out``, with a progress line and the wall time; an
+    unknown name is a one-line error before anything runs."""
+    assert main(["study", "--list"]) == 0
+    listing = capsys.readouterr().out
+    assert all(name in listing and FIGURES[name] in listing for name in FIGURES)
+    assert main(["study", "wall_factors", "--quick", "--out", str(tmp_path / "figs")]) == 0
+    err = capsys.readouterr().err
+    assert "[1/1] wall_factors" in err and " s -> " in err
+    files = sorted(p.name for p in (tmp_path / "figs").iterdir())
+    assert files == ["wall_factors.json", "wall_factors.pdf", "wall_factors.png"]
+    data = json.loads((tmp_path / "figs" / "wall_factors.json").read_text())
+    assert data["alpha"][2] == pytest.approx(0.4) and len(data["K"]) == 5
+    assert main(["study", "no_such_study"]) == 2
+    assert "unknown study 'no_such_study'" in capsys.readouterr().err

@@ -1,0 +1,60 @@
+"""Studies: one per result of the paper, each ``run(quick=False)`` (computes, prints its key
+numbers) and ``plot(data, ax=None)`` (draws); ``skfsi study NAME`` runs one and writes its
+figure and data.
+
+This folder is installed as ``skfsi.studies`` (``pyproject.toml`` maps it), so the command
+works from a pip install; ``python studies/NAME.py`` runs one from a checkout.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from importlib import import_module
+
+import numpy as np
+
+#: Each study and the figure(s) of the paper it reproduces.
+FIGURES = {
+    "wall_factors": "Figs. 2, 3a",
+    "rigid_convergence": "mesh convergence of the rigid level (cf. Fig. B.2)",
+    "phase_diagram": "Fig. 8",
+    "stress_range": "Fig. 9",
+    "first_order_flow": "Fig. 10",
+    "ale_departure": "Figs. 3b, 5",
+}
+
+
+def load(name: str):
+    """The study module ``name`` (one of :data:`FIGURES`)."""
+    if name not in FIGURES:
+        raise ValueError(f"unknown study {name!r}; choose one of {', '.join(FIGURES)} or 'all'")
+    return import_module(f"{__name__}.{name}")
+
+
+def describe(name: str) -> str:
+    """The first line of the study's docstring."""
+    return (load(name).__doc__ or "").strip().splitlines()[0]
+
+
+def jsonable(data):
+    """A study's data as JSON-ready values: arrays as lists, results by their ``summary()``,
+    dataclasses by their fields; what has neither (a solver's spaces, say) is left out."""
+    if isinstance(data, dict):
+        out = {str(k): jsonable(v) for k, v in data.items()}
+        return {k: v for k, v in out.items() if v is not _SKIP}
+    if isinstance(data, (list, tuple)):
+        return [v for v in map(jsonable, data) if v is not _SKIP]
+    if isinstance(data, np.ndarray):
+        return data.tolist()
+    if isinstance(data, np.generic):
+        return data.item()
+    if data is None or isinstance(data, (bool, int, float, str)):
+        return data
+    if callable(getattr(data, "summary", None)):
+        return jsonable(data.summary())
+    if dataclasses.is_dataclass(data):
+        return jsonable({f.name: getattr(data, f.name) for f in dataclasses.fields(data)})
+    return _SKIP
+
+
+_SKIP = object()
