@@ -508,7 +508,7 @@ def _study(args):
 
     if args.list or not args.name:
         for name, figure in FIGURES.items():
-            print(f"{name:20s} {figure:12s} {describe(name)}")
+            print(f"{name:24s} {figure:14s} {describe(name)}")
         return
     names = list(FIGURES) if args.name == "all" else [args.name]
     for name in names:

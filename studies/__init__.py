@@ -15,12 +15,14 @@ import numpy as np
 
 #: Each study and the figure(s) of the paper it reproduces.
 FIGURES = {
-    "wall_factors": "Figs. 2, 3a",
-    "rigid_convergence": "mesh convergence of the rigid level (cf. Fig. B.2)",
+    "wall_factors": "Figs. 2, 6a",
+    "rigid_convergence": "cf. Fig. B.2",
     "phase_diagram": "Fig. 8",
     "stress_range": "Fig. 9",
     "first_order_flow": "Fig. 10",
     "ale_departure": "Figs. 3b, 5",
+    "reflection_convergence": "Fig. A.1",
+    "sphere_modes": "Fig. A.2",
 }
 
 

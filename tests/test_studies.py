@@ -20,10 +20,43 @@ def test_rigid_convergence_quick():
 
 
 def test_wall_factors_quick():
+    """Fig. 2: FEM and series agree; K(0.6) is the paper's 11.09; Haberman & Sayre hold at
+    0.3 and not at 0.6; the lubrication limit is approached from above; the sedimentation
+    velocity peaks at 0.4 (Fig. 6a)."""
     study = load("wall_factors")
     data = study.run(quick=True)
+    K, Ks, D, Ds = (np.array(data[k]) for k in ("K", "K_series", "D", "D_series"))
+    assert np.abs(K / Ks - 1).max() < 1e-4 and np.abs(D / Ds - 1).max() < 1e-4
+    assert Ks[-1] == pytest.approx(11.09, rel=1e-3)                      # alpha = 0.6
+    hs = np.array(data["K_haberman_sayre"]) / Ks - 1
+    assert abs(hs[0]) < 1e-3 and abs(hs[-1]) > 1e-2
+    assert np.all(np.diff(np.array(data["K_lubrication"]) / Ks) < 0)   # -> 1 as alpha -> 1
     assert data["alpha"][int(np.argmax(data["V_tilde"]))] == pytest.approx(0.4)
-    assert np.all(np.diff(data["K"]) > 0) and np.all(np.diff(data["V_hat"]) < 0)
+    assert np.all(np.diff(K) > 0) and np.all(np.diff(data["V_hat"]) < 0)
+    assert study.plot(data) is not None
+
+
+def test_reflection_convergence_quick():
+    """Fig. A.1: the paper's rule takes 32 reflections at alpha = 0.4 and 100 at 0.6, the
+    error shrinking per reflection by a factor that approaches 1 as alpha grows, down to
+    the three-mode floor."""
+    study = load("reflection_convergence")
+    data = study.run(quick=True)
+    assert data["paper_rule"] == [32, 100]
+    assert 0.5 < data["rate"][0] < data["rate"][1] < 1
+    for err, floor in zip(data["error"], data["floor"], strict=True):
+        assert err[-1] == pytest.approx(floor, rel=1e-2) and err[0] > 1e3 * floor
+    assert study.plot(data) is not None
+
+
+def test_sphere_modes_quick():
+    """Fig. A.2: three modes beat two, and the error grows steeply with alpha (5.5e-4 at
+    0.8 with three, the map's series error)."""
+    study = load("sphere_modes")
+    data = study.run(quick=True)
+    assert all(e3 < e2 for e2, e3 in zip(data["N2"], data["N3"], strict=True))
+    assert np.all(np.diff(np.log(data["N3"])) > 2)
+    assert data["N3"][-1] == pytest.approx(5.5e-4, rel=0.05)
     assert study.plot(data) is not None
 
 
@@ -86,6 +119,6 @@ def test_the_study_command(tmp_path, capsys):
     files = sorted(p.name for p in (tmp_path / "figs").iterdir())
     assert files == ["wall_factors.json", "wall_factors.pdf", "wall_factors.png"]
     data = json.loads((tmp_path / "figs" / "wall_factors.json").read_text())
-    assert data["alpha"][2] == pytest.approx(0.4) and len(data["K"]) == 5
+    assert data["alpha"][2] == pytest.approx(0.4) and len(data["K_series"]) == 6
     assert main(["study", "no_such_study"]) == 2
     assert "unknown study 'no_such_study'" in capsys.readouterr().err
