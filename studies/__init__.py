@@ -3,7 +3,7 @@ numbers) and ``plot(data, ax=None)`` (draws); ``skfsi study NAME`` runs one and 
 figure and data.
 
 This folder is installed as ``skfsi.studies`` (``pyproject.toml`` maps it), so the command
-works from a pip install; ``python studies/NAME.py`` runs one from a checkout.
+works from a pip install.
 """
 
 from __future__ import annotations

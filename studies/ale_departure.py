@@ -23,10 +23,3 @@ def plot(data, ax=None):
     from skfsi.plotting import plot_ale
 
     return plot_ale(data["result"], ax)
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("ale_departure.png", dpi=110)

@@ -53,10 +53,3 @@ def plot(data, ax=None):
     for k, row in enumerate(data["rows"]):
         plot_flows(data["leading"], row["f"], axes[:, k])
     return axes
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("first_order_flow.png", dpi=110)

@@ -22,10 +22,3 @@ def plot(data, ax=None):
     from skfsi.plotting import plot_phase
 
     return plot_phase(data, ax)
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("phase_diagram.png", dpi=120)

@@ -54,10 +54,3 @@ def plot(data, ax=None):
     ax.set_xscale("symlog", linthresh=10)
     ax.legend(fontsize=8)
     return ax
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("reflection_convergence.png", dpi=120)

@@ -4,7 +4,7 @@ Richardson extrapolation of the three finest meshes (with the order they show) g
 converged values; the table reports the relative error of every mesh against them, and
 in particular of the default ``h``. This is where the README's accuracy table comes from:
 
-    python studies/rigid_convergence.py            # full run, a few minutes
+    skfsi study rigid_convergence            # full run, a few minutes
 """
 
 from __future__ import annotations
@@ -62,10 +62,3 @@ def plot(data, ax=None):
     ax.set(xlabel="h", ylabel="relative error", title="rigid sphere: mesh convergence")
     ax.legend(fontsize=7)
     return ax
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("rigid_convergence.png", dpi=120)

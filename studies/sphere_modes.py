@@ -37,10 +37,3 @@ def plot(data, ax=None):
            title="Fig. A.2: projection onto N sphere modes")
     ax.legend(fontsize=8)
     return ax
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("sphere_modes.png", dpi=120)

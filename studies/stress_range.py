@@ -46,10 +46,3 @@ def plot(data, ax=None):
         plot_solid_field(data["leading"], f, axm)
         axm.set(aspect="equal", title=f"f = {f:g}", xticks=[], yticks=[])
     return ax
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("stress_range.png", dpi=120)

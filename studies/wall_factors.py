@@ -54,10 +54,3 @@ def plot(data, ax=None):
            title="Fig. 2: wall-correction factors")
     ax.legend(fontsize=8)
     return ax
-
-
-if __name__ == "__main__":
-    import matplotlib.pyplot as plt
-
-    plot(run())
-    plt.savefig("wall_factors.png", dpi=120)
