@@ -1,0 +1,36 @@
+"""The classroom notebook runs from top to bottom and says what it should."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+NOTEBOOK = Path(__file__).resolve().parent.parent / "docs" / "walkthrough.ipynb"
+
+
+def test_the_walkthrough_runs_and_its_numbers_hold():
+    """Every cell executes (figures inline); the rigid-sphere FEM and series agree, the
+    departures of the nonlinear solution have slope 2, and what V0 + eps^2 V2 leaves of the
+    ALE's V falls faster than eps^2."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()
+    text = "\n".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
+                     for o in c.get("outputs", []) if o.get("output_type") == "stream")
+    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code"
+                 for o in c.get("outputs", []))
+    assert images >= 4
+
+    def numbers(after):
+        return [float(x) for x in re.findall(r"[-+]?\d+\.\d+(?:e[-+]?\d+)?",
+                                             text.split(after)[1].splitlines()[0])]
+
+    assert numbers("relative difference in V_hat: ")[0] < 1e-5
+    sV, su = numbers("shape departure: ")
+    assert 1.8 < sV < 2.3 and 1.8 < su < 2.3
+    rows = {e: numbers(f"eps = {e}: V - V0 = ") for e in ("0.02", "0.05", "0.1", "0.2")}
+    for e in ("0.05", "0.1", "0.2"):                # the second order removes the eps^2 term
+        assert abs(rows[e][-1]) < 0.2 * abs(rows[e][0])
+    assert abs(rows["0.2"][-1] / rows["0.1"][-1]) > 2**2.5
