@@ -169,6 +169,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="the coarse, fast run of the test suite")
     study.add_argument("--out", default=".",
                        help="folder for NAME.png, NAME.pdf and NAME.json (default: here)")
+    study.add_argument("--dpi", type=int, default=110, help="PNG resolution (default 110)")
     study.set_defaults(run=_study)
 
     cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
@@ -524,7 +525,7 @@ def _study(args):
         data = study.run(quick=args.quick)
         fig = np.ravel(study.plot(data))[0].figure
         for ext in ("png", "pdf"):
-            fig.savefig(out / f"{name}.{ext}", dpi=110)
+            fig.savefig(out / f"{name}.{ext}", dpi=args.dpi)
         plt.close(fig)
         numbers = jsonable(study.numbers(data) if hasattr(study, "numbers") else data)
         (out / f"{name}.json").write_text(json.dumps(numbers, indent=1))

@@ -15,7 +15,8 @@ import numpy as np
 
 #: Each study and the figure(s) of the paper it reproduces.
 FIGURES = {
-    "wall_factors": "Figs. 2, 6a",
+    "wall_factors": "Fig. 2",
+    "velocity_alpha": "Figs. 3a, 6a",
     "rigid_convergence": "cf. Fig. B.2",
     "phase_diagram": "Fig. 8",
     "stress_range": "Fig. 9",

@@ -122,3 +122,26 @@ def test_the_study_command(tmp_path, capsys):
     assert data["alpha"][2] == pytest.approx(0.4) and len(data["K_series"]) == 6
     assert main(["study", "no_such_study"]) == 2
     assert "unknown study 'no_such_study'" in capsys.readouterr().err
+
+
+def test_velocity_alpha_quick():
+    """Figs. 3a, 6a: the first reflection is Murata's unbounded result (Faxen's
+    ``1 - 2 alpha^2 / 3`` with flow, Stokes' law sedimenting); series and FEM agree; the
+    elastic particle is slower than the rigid one, by ``eps^2``; sedimentation is fastest
+    near ``alpha = 0.4``."""
+    from skfsi.reference import faxen_V_hat
+
+    study = load("velocity_alpha")
+    data = study.run(quick=True)
+    a = np.array(data["alpha"])
+    flow, sed = data["poiseuille"], data["sedimentation"]
+    assert np.allclose(flow["murata"], faxen_V_hat(a), rtol=1e-12)
+    assert np.allclose(sed["murata"], 2 * a**2 * 10 / 9, rtol=1e-12)
+    for d in (flow, sed):
+        series = dict(zip(data["alpha"], d["series"], strict=True))
+        for alpha, fem, V in zip(data["alpha_fem"], d["fem"], d["ale"], strict=True):
+            assert fem == pytest.approx(series[alpha], rel=1e-4)
+            assert V[0] < fem and V[1] < V[0]
+            assert 3 < (fem - V[1]) / (fem - V[0]) < 5              # eps = 0.2 against 0.1
+    assert a[int(np.argmax(sed["series"]))] == pytest.approx(0.4, abs=0.051)
+    assert study.plot(data) is not None

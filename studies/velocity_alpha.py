@@ -1,0 +1,73 @@
+"""Particle velocity against alpha, with flow (paper, Fig. 3a) and sedimenting (Fig. 6a).
+
+Left: ``V_hat`` with Poiseuille flow and ``f = 0``; right: ``V_tilde`` with ``f = 10`` and
+the fluid at rest far away. The series (converged) and the rigid FEM, the nonlinear ALE at
+three ``eps``, and the unbounded-fluid results that the first reflection reproduces
+(Murata 1981 / 1980: ``K = 1``, ``D = 1 - 2 alpha^2 / 3``), with Bungay & Brenner's
+lubrication ``K`` for the sedimenting particle as ``alpha -> 1``. The elastic particle is
+slower than the rigid one wherever the march reaches (``alpha <= 0.8``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skfsi.ale import ale
+from skfsi.reference import lubrication_K
+from skfsi.reflections import direct, reflections
+from skfsi.stokes import rigid_sphere
+
+F_SED = 10.0
+DRIVES = {"poiseuille": (1.0, 0.0), "sedimentation": (0.0, F_SED)}
+
+
+def run(quick=False):
+    """Series and Murata on a fine ``alpha`` grid; the rigid FEM (default mesh) and the ALE
+    (``h = 0.12``) on a coarse one."""
+    fine = np.round(np.arange(0.1, 0.951, 0.05), 2)
+    coarse = (0.4, 0.6) if quick else (0.2, 0.4, 0.6, 0.8)
+    eps = (0.1, 0.2) if quick else (0.1, 0.2, 0.3)
+    h = 0.12
+    first = [reflections(a, N=3, max_reflections=1, tol=1e30).history[0] for a in fine]
+    out = {"alpha": fine.tolist(), "alpha_fem": list(coarse), "eps": list(eps)}
+    for name, (p, f) in DRIVES.items():
+        series = [direct(a, f=f) for a in fine]
+        out[name] = {
+            "series": [p * s.V_hat + s.V_tilde for s in series],
+            "murata": [p * D / K + 2 * a**2 * f / (9 * K) for a, (D, K) in
+                       zip(fine, first, strict=True)],
+            "fem": [(lambda r, p=p: p * r.V_hat + r.V_tilde)(rigid_sphere(a, f=f))
+                    for a in coarse],
+            "ale": [list(ale(a, f, eps=eps, h=h, poiseuille=p).V) for a in coarse],
+        }
+        if f:
+            out[name]["bungay_brenner"] = [2 * a**2 * f / (9 * lubrication_K(a)) for a in fine]
+        for a, fem, row in zip(coarse, out[name]["fem"], out[name]["ale"], strict=True):
+            print(f"{name}, alpha = {a}: rigid {fem:.6f}, ALE at eps = {eps}: "
+                  + ", ".join(f"{v:.6f}" for v in row))
+    return out
+
+
+def plot(data, ax=None):
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    for axis, (name, label) in zip(ax, (("poiseuille", "V_hat (f = 0), Fig. 3a"),
+                                        ("sedimentation", "V_tilde (f = 10), Fig. 6a")),
+                                   strict=True):
+        d = data[name]
+        axis.plot(data["alpha"], d["series"], "k-", label="series")
+        axis.plot(data["alpha"], d["murata"], "k--", lw=0.8, label="Murata (first reflection)")
+        if "bungay_brenner" in d:
+            axis.plot(data["alpha"], d["bungay_brenner"], "k:", lw=0.8,
+                      label="Bungay & Brenner (lubrication K)")
+        axis.plot(data["alpha_fem"], d["fem"], "ks", mfc="none", label="rigid FEM")
+        for k, e in enumerate(data["eps"]):
+            axis.plot(data["alpha_fem"], [row[k] if k < len(row) else np.nan
+                                          for row in d["ale"]], "o", ms=4,
+                      label=f"ALE, eps = {e:g}")
+        axis.set(xlabel="alpha", ylabel="particle velocity", title=label)
+        axis.legend(fontsize=7)
+    ax[1].set_ylim(0, 1.5 * max(data["sedimentation"]["series"]))
+    return ax
