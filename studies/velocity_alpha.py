@@ -5,7 +5,8 @@ the fluid at rest far away. The series (converged) and the rigid FEM, the nonlin
 three ``eps``, and the unbounded-fluid results that the first reflection reproduces
 (Murata 1981 / 1980: ``K = 1``, ``D = 1 - 2 alpha^2 / 3``), with Bungay & Brenner's
 lubrication ``K`` for the sedimenting particle as ``alpha -> 1``. The elastic particle is
-slower than the rigid one wherever the march reaches (``alpha <= 0.8``).
+slower than the rigid one, by ``eps^2``, at ``alpha <= 0.6`` and faster at 0.8 (1.8 % at
+``eps = 0.1`` with flow), as the paper finds toward ``alpha -> 1``.
 """
 
 from __future__ import annotations
