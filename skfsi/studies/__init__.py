@@ -2,8 +2,7 @@
 numbers) and ``plot(data, ax=None)`` (draws); ``skfsi study NAME`` runs one and writes its
 figure and data.
 
-This folder is installed as ``skfsi.studies`` (``pyproject.toml`` maps it), so the command
-works from a pip install.
+They sit on top of the package: only :mod:`skfsi.cli` imports them.
 """
 
 from __future__ import annotations
