@@ -145,3 +145,18 @@ def test_velocity_alpha_quick():
             assert 3 < (fem - V[1]) / (fem - V[0]) < 5              # eps = 0.2 against 0.1
     assert a[int(np.argmax(sed["series"]))] == pytest.approx(0.4, abs=0.051)
     assert study.plot(data) is not None
+
+
+def test_surface_shapes_quick():
+    """Figs. 4, 7: against the ALE surface the one-way shape is off by O(eps) of its size and
+    the second-order shape by O(eps^2) (ratios between the two eps within 25 % of eps and
+    eps^2), for the flow and for the body force alone."""
+    study = load("surface_shapes")
+    data = study.run(quick=True)
+    for case in ("flow", "body"):
+        (a, b) = data[case]["rows"]
+        ratio = b["eps"] / a["eps"]
+        assert b["oneway_error"] / a["oneway_error"] == pytest.approx(ratio, rel=0.25)
+        assert b["second_error"] / a["second_error"] == pytest.approx(ratio**2, rel=0.25)
+        assert a["second_error"] < 0.2 * a["oneway_error"]
+    assert study.plot(data) is not None

@@ -21,6 +21,7 @@ FIGURES = {
     "stress_range": "Fig. 9",
     "first_order_flow": "Fig. 10",
     "ale_departure": "Figs. 3b, 5",
+    "surface_shapes": "Figs. 4, 7",
     "reflection_convergence": "Fig. A.1",
     "sphere_modes": "Fig. A.2",
 }
