@@ -35,7 +35,7 @@ class NewtonResult:
         Wall time of the solve.
     det_sign
         Sign of ``det J`` from the last factorisation (at the iterate before the last;
-        0 if none was made or the solver has no Jacobian).
+        0 if not asked for, none was made or the solver has no Jacobian).
     """
 
     y: np.ndarray
@@ -57,14 +57,17 @@ def min_jacobian(system, y) -> float:
 
 
 def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
-           max_iter: int = 15, divergence: float = 1e4, max_halvings: int = 6) -> NewtonResult:
+           max_iter: int = 15, divergence: float = 1e4, max_halvings: int = 6,
+           sign: bool = False) -> NewtonResult:
     """Damped Newton on the reduced ALE system with the exact Jacobian.
 
     Each full step is halved (up to ``max_halvings`` times) until it keeps every element
     valid (``J_a > 0``) and does not increase the residual. Stops on ``||R|| <= tol``
     (converged), a residual ``divergence`` times the first one, a non-finite residual, no
     acceptable step (``'inverted element'`` or ``'no descent'``), or ``max_iter`` steps.
-    Never raises for a failed solve: the caller reads ``reason``.
+    ``sign``: also return the sign of ``det J`` (``det_sign``; reading it makes SciPy copy
+    the factors, so only the continuation's path steps ask). Never raises for a failed
+    solve: the caller reads ``reason``.
     """
     t0 = time.perf_counter()
     y = y0.copy()
@@ -113,7 +116,7 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
         reason = "max iterations"
     return NewtonResult(y, reason == "converged", it, residuals, reason,
                         min_jacobian(system, y), time.perf_counter() - t0,
-                        lu.det_sign() if lu is not None else 0)
+                        lu.det_sign() if sign and lu is not None else 0)
 
 
 COMPLETED = "reached the last target"
@@ -252,7 +255,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             guess = prev[1] + s * (prev[1] - older[1])
         else:
             guess = _scaled_displacement(system, prev[1], eps / prev[0])
-        res = solve(system, guess, eps, f, **newton_kw)
+        res = solve(system, guess, eps, f, **newton_kw, **({} if solver else {"sign": True}))
         out.iterations += res.iterations
         if progress is not None:
             progress(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "

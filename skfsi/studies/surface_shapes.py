@@ -28,11 +28,9 @@ def run(quick=False):
         r = ale(ALPHA, f, eps=list(eps), h=h, poiseuille=p)
         reached = dict(zip(np.round(r.eps, 10), range(len(r.eps)), strict=True))
         rows = []
+        u0 = np.interp(r.theta, so.theta, so.u0_r), np.interp(r.theta, so.theta, so.u0_theta)
+        u1 = np.interp(r.theta, so.theta, so.u1_r), np.interp(r.theta, so.theta, so.u1_theta)
         for e in eps:
-            u0 = np.interp(r.theta, so.theta, so.u0_r), np.interp(r.theta, so.theta,
-                                                                  so.u0_theta)
-            u1 = np.interp(r.theta, so.theta, so.u1_r), np.interp(r.theta, so.theta,
-                                                                  so.u1_theta)
             row = {"eps": e, "ale": None, "oneway_error": None, "second_error": None}
             if (k := reached.get(round(e, 10))) is not None:
                 ale_u = np.array([r.u_r[k], r.u_theta[k]])

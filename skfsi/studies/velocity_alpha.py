@@ -31,14 +31,16 @@ def run(quick=False):
     h = 0.12
     first = [reflections(a, N=3, max_reflections=1, tol=1e30).history[0] for a in fine]
     out = {"alpha": fine.tolist(), "alpha_fem": list(coarse), "eps": list(eps)}
+    # one solve per alpha gives both drives (V0 = p V_hat + V_tilde: superposition)
+    series = [direct(a, f=F_SED) for a in fine]
+    rigid = [rigid_sphere(a, f=F_SED) for a in coarse]
     for name, (p, f) in DRIVES.items():
-        series = [direct(a, f=f) for a in fine]
+        share = f / F_SED                                     # of V_tilde, linear in f
         out[name] = {
-            "series": [p * s.V_hat + s.V_tilde for s in series],
+            "series": [p * s.V_hat + share * s.V_tilde for s in series],
             "murata": [p * D / K + 2 * a**2 * f / (9 * K) for a, (D, K) in
                        zip(fine, first, strict=True)],
-            "fem": [(lambda r, p=p: p * r.V_hat + r.V_tilde)(rigid_sphere(a, f=f))
-                    for a in coarse],
+            "fem": [p * r.V_hat + share * r.V_tilde for r in rigid],
             "ale": [list(ale(a, f, eps=eps, h=h, poiseuille=p).V) for a in coarse],
         }
         if f:
