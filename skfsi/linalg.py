@@ -19,11 +19,12 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
               symmetric: bool = False) -> Callable[[np.ndarray], np.ndarray]:
     """Factorise ``A`` once and return ``solve(b)`` for one or several right-hand sides.
 
-    ``symmetric=True`` (SuperLU only) tries a symmetric-ordering factorisation first
-    (:class:`_SuperLUSolve`, whose ``det_sign()`` gives the sign of ``det A`` from the same
-    factors). Measured: on the ALE Jacobian (18k unknowns, h = 0.08) 3.1M nonzeros in
-    L + U and 0.17 s against COLAMD's 9.4M and 0.53 s; on the rigid-sphere Stokes matrix
-    (19.5k, h = 0.05) 13.3M and 1.6 s against 5.8M and 0.28 s.
+    ``symmetric=True`` (SuperLU only) tries a symmetric-ordering factorisation first, then
+    threshold pivoting (:data:`STAGES`, :class:`_SuperLUSolve`, whose ``det_sign()`` gives
+    the sign of ``det A`` from the same factors). Measured: on the ALE Jacobian (18k
+    unknowns, h = 0.08) 3.1M nonzeros in L + U and 0.17 s against COLAMD's 9.4M and 0.53 s;
+    on the rigid-sphere Stokes matrix (19.5k, h = 0.05) 13.3M and 1.6 s against 5.8M and
+    0.28 s.
 
     Raises
     ------
@@ -91,58 +92,67 @@ def _refined(apply, solve, b):
     return x if ok else None
 
 
-def _superlu(A: sp.csc_matrix):
-    """SuperLU with the COLAMD ordering and partial pivoting."""
-    try:
-        return splu(A, permc_spec="COLAMD")
-    except RuntimeError as err:  # "Factor is exactly singular"
-        raise ValueError(f"singular system: {err}") from err
+#: The SuperLU factorisations :class:`_SuperLUSolve` tries in turn: a symmetric
+#: minimum-degree ordering with diagonal pivots; COLAMD with threshold pivoting (a pivot
+#: within 1e-2 of the column's largest); COLAMD with partial pivoting. Measured on the
+#: refined ALE Jacobian (alpha = 0.7, h = 0.08, 21.8k unknowns), where the first is unstable
+#: (residual 37): 8.7M nonzeros in L + U and a residual of 1e-11 for the second against
+#: 11.3M for the third; the march of that task peaks at 372 MB against 430 MB, with the same
+#: fold to 1e-10.
+STAGES = (dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+               options={"SymmetricMode": True}),
+          dict(permc_spec="COLAMD", diag_pivot_thresh=0.01),
+          dict(permc_spec="COLAMD"))
 
 
 class _SuperLUSolve:
     """``solve(b)`` by one SuperLU factorisation; ``det_sign()`` from the same factors.
 
-    Symmetric (:func:`factorize`): a symmetric minimum-degree ordering, diagonal pivots
-    preferred (``SymmetricMode``), each solve refined (up to :data:`REFINE_STEPS` steps)
-    and checked by its residual; on a failed factorisation or a residual above
-    :data:`FAST_TOL` it falls back to COLAMD with partial pivoting for good.
+    Starts with the first of :data:`STAGES` (``symmetric``) or the last; a stage whose
+    factorisation fails, or whose solve does not reach the relative residual
+    :data:`FAST_TOL` in :data:`REFINE_STEPS` refinement steps, gives way to the next for
+    good. The last stage's solves are not checked here (:class:`BorderedSolve` checks
+    its own).
     """
 
     def __init__(self, A: sp.csc_matrix, symmetric: bool):
-        self.A, self.fast, self.safe = A, None, None
-        if symmetric:
+        self.A, self.lu = A, None
+        self.stage = 0 if symmetric else len(STAGES) - 1
+        self._factor()
+
+    def _factor(self):
+        self.lu = None                   # the old factors go before the new are built
+        while self.lu is None:
             try:
-                self.fast = splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                                 options={"SymmetricMode": True})
-            except RuntimeError:
-                pass
-        if self.fast is None:
-            self.safe = _superlu(A)
+                self.lu = splu(self.A, **STAGES[self.stage])
+            except RuntimeError as err:  # "Factor is exactly singular"
+                if self.stage == len(STAGES) - 1:
+                    raise ValueError(f"singular system: {err}") from err
+                self.stage += 1
 
     def __call__(self, b):
         b = np.asarray(b)
-        if self.fast is not None:
-            x = _refined(lambda x: self.A @ x, self.fast.solve, b)
+        while self.stage < len(STAGES) - 1:
+            x = _refined(lambda x: self.A @ x, self.lu.solve, b)
             if x is not None:
                 return x
-            self.fast = None
-        if self.safe is None:
-            self.safe = _superlu(self.A)
-        return self.safe.solve(b)
+            self.pivoted()
+        return self.lu.solve(b)
 
     def det_sign(self) -> int:
         """Sign of ``det A`` from the factors in use."""
-        return _lu_sign(self.fast if self.fast is not None else self.safe)
+        return _lu_sign(self.lu)
 
     def raw(self, b):
         """``A^-1 b`` by the factors in use, unchecked (for a caller that checks)."""
-        return (self.fast if self.fast is not None else self.safe).solve(np.asarray(b))
+        return self.lu.solve(np.asarray(b))
 
     def pivoted(self) -> bool:
-        """Switch to the pivoted COLAMD factors; ``False`` if they are already in use."""
-        if self.fast is None:
+        """Go on to the next of :data:`STAGES`; ``False`` if at the last already."""
+        if self.stage == len(STAGES) - 1:
             return False
-        self.fast, self.safe = None, _superlu(self.A)
+        self.stage += 1
+        self._factor()
         return True
 
 
@@ -157,8 +167,8 @@ class BorderedSolve:
     ``A`` is factorised as by :func:`factorize` with ``symmetric=True``, but its solves are
     checked only through ``M``: each solve is refined up to :data:`REFINE_STEPS` times and
     must reach a relative residual :data:`FAST_TOL` on ``M`` (next to a fold ``A`` alone is
-    ill-conditioned where ``M`` is not); if it does not, once more with the pivoted factors
-    of ``A``, then ``ValueError`` (also for a zero ``s``).
+    ill-conditioned where ``M`` is not); if it does not, again with each later stage of
+    :data:`STAGES`, then ``ValueError`` (also for a zero ``s``).
     """
 
     def __init__(self, A: sp.spmatrix, b: np.ndarray, c: np.ndarray, d: float):

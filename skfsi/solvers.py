@@ -137,10 +137,11 @@ class ContinuationStep:
 @dataclass(frozen=True)
 class TurningPoint:
     """A fold of the branch found by the arclength phase: ``deps/ds`` changed sign between
-    two consecutive arclength states. ``eps`` is interpolated to ``deps/ds = 0``; ``y`` is
-    the nearer state, ``mode`` the branch tangent's ``y`` part there (the singular mode up
-    to normalisation); ``det_sign_changed``: whether ``det J`` changed sign too (a simple
-    fold), ``direction``: ``-1`` if the branch turned back, ``+1`` forward again."""
+    two consecutive arclength states. ``eps`` and ``y``: the state where ``deps/ds = 0``
+    (located by :func:`_locate_fold`), ``mode`` the unit branch tangent's ``y`` part there
+    (the singular mode up to normalisation); ``det_sign_changed``: whether ``det J``
+    changed sign too (a simple fold), ``direction``: ``-1`` if the branch turned back,
+    ``+1`` forward again."""
 
     eps: float
     y: np.ndarray
@@ -325,6 +326,97 @@ def _bordered(system, y, eps, f, ty, te, zeta) -> BorderedSolve:
                          zeta * ty, te)
 
 
+def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contraction):
+    """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
+    the predictor ``start + ds t`` (``chord``: a list that may hold factors for a first
+    chord iteration; they are taken out of it, so that they go when used), damped so that
+    the merit ``|(R, N)|`` falls, abandoned when it falls by less than ``contraction`` in
+    an iteration. Returns ``(converged, y, eps, iterations, merits,
+    inverted)`` (``inverted``: the last iteration failed only by inverting an element)."""
+    (eps_k, y_k), (ty, te) = start, tangent
+    y, eps = y_k + ds * ty, eps_k + ds * te
+    converged, it, norms, inverted = False, 0, [], False
+    while it <= max_iter:
+        R = system.reduced_residual(y, eps, f)
+        N = zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
+        norms.append(float(np.hypot(np.linalg.norm(R), N)))
+        if np.linalg.norm(R) <= tol and abs(N) <= tol:
+            converged = True
+            break
+        if (it == max_iter or not np.all(np.isfinite(R))
+                or it and norms[-1] > contraction * norms[-2]):
+            break
+        try:
+            if chord:
+                M = chord.pop().rebordered(zeta * ty, te)
+            else:
+                M = None                  # the previous factors go before the next are built
+                M = _bordered(system, y, eps, f, ty, te, zeta)
+            dz = M(-np.concatenate([R, [N]]))
+        except ValueError:
+            break
+        M = None
+        it += 1
+        inverted = True
+        for _ in range(7):                         # damped: the merit |(R, N)| must fall
+            y_t, eps_t = y + dz[:-1], eps + dz[-1]
+            if min_jacobian(system, y_t) > 0:
+                inverted = False
+                R_t = system.reduced_residual(y_t, eps_t, f)
+                N_t = zeta * (ty @ (y_t - y_k)) + te * (eps_t - eps_k) - ds
+                if np.hypot(np.linalg.norm(R_t), N_t) < norms[-1]:
+                    break
+            dz = dz / 2
+        else:
+            break
+        y, eps = y_t, eps_t
+    return converged, y, eps, it, norms, inverted
+
+
+#: Relative size of ``deps/ds`` (against its value at the step's start) at which
+#: :func:`_locate_fold` stops, and its largest number of corrector solves: the fold's
+#: ``eps`` is then off by about ``(tol t_eps)^2 / (2 |d2eps/ds2|)``, below 1e-9 here.
+FOLD_TOL, FOLD_SOLVES = 1e-4, 6
+
+
+def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter):
+    """The turning point inside an arclength step from ``start`` (``s = 0``, ``deps/ds =
+    t_eps``) to ``end = (eps, y, t)`` (``s = ds``, ``deps/ds = slope``, of the other sign):
+    the root of ``g(s) = deps/ds`` by regula falsi (Illinois) on corrector solves from
+    ``start`` along the same tangent, to :data:`FOLD_TOL`. Located this way the fold does
+    not depend on where the march's steps happened to fall (interpolating ``eps`` between
+    the two states did, by up to 1e-3). Returns ``(eps, y, mode)`` of the last converged
+    state (``mode``: the unit branch tangent's ``y`` part there); if a solve fails, the
+    better of the two ends."""
+    ty, te = tangent
+    a, ga, b, gb = 0.0, te, ds, slope
+    best = (end[0], end[1], end[2][:-1]) if abs(slope) < abs(te) else (*start, ty)
+    side = 0
+    for _ in range(FOLD_SOLVES):
+        s = (a * gb - b * ga) / (gb - ga)
+        ok, y, eps, *_ = _corrector(system, f, start, tangent, zeta, s, [], tol, max_iter,
+                                    0.5)
+        if not ok:
+            break
+        try:
+            t = _bordered(system, y, eps, f, ty, te, zeta)(np.r_[np.zeros(len(y)), 1.0])
+        except ValueError:
+            break
+        best = (eps, y, t[:-1] / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2))
+        g = t[-1]
+        if abs(g) <= FOLD_TOL * abs(te):
+            break
+        if np.sign(g) == np.sign(ga):
+            a, ga = s, g
+            gb = gb / 2 if side < 0 else gb
+            side = -1
+        else:
+            b, gb = s, g
+            ga = ga / 2 if side > 0 else ga
+            side = 1
+    return best
+
+
 def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
                     ds0: float, ds_min: float = 1e-4, ds_max: float = 0.02, grow: float = 1.5,
                     easy: int = 3, max_folds: int = 4, max_steps: int = 80,
@@ -361,44 +453,12 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     ty, te = ty / norm, 1.0 / norm
     ds = min(ds0, ds_max)
     base = out.stop_reason
-    chord, retry = None, False
+    chord, retry = [], False
     for _ in range(max_steps):
-        y, eps = y_k + ds * ty, eps_k + ds * te
-        converged, it, norms, inverted = False, 0, [], False
         t0 = time.perf_counter()
-        while it <= max_iter:
-            R = system.reduced_residual(y, eps, f)
-            N = zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
-            norms.append(float(np.hypot(np.linalg.norm(R), N)))
-            if np.linalg.norm(R) <= tol and abs(N) <= tol:
-                converged = True
-                break
-            if (it == max_iter or not np.all(np.isfinite(R))
-                    or it and norms[-1] > contraction * norms[-2]):
-                break
-            try:
-                if chord is not None:
-                    M, chord = chord.rebordered(zeta * ty, te), None
-                else:
-                    M = None              # the previous factors go before the next are built
-                    M = _bordered(system, y, eps, f, ty, te, zeta)
-                dz = M(-np.concatenate([R, [N]]))
-            except ValueError:
-                break
-            it += 1
-            inverted = True
-            for _ in range(7):                     # damped: the merit |(R, N)| must fall
-                y_t, eps_t = y + dz[:-1], eps + dz[-1]
-                if min_jacobian(system, y_t) > 0:
-                    inverted = False
-                    R_t = system.reduced_residual(y_t, eps_t, f)
-                    N_t = zeta * (ty @ (y_t - y_k)) + te * (eps_t - eps_k) - ds
-                    if np.hypot(np.linalg.norm(R_t), N_t) < norms[-1]:
-                        break
-                dz = dz / 2
-            else:
-                break
-            y, eps = y_t, eps_t
+        converged, y, eps, it, norms, inverted = _corrector(
+            system, f, (eps_k, y_k), (ty, te), zeta, ds, chord, tol, max_iter, contraction)
+        chord.clear()
         if progress is not None:
             progress(f"arclength ds = {ds:.2e}: eps = {eps:.5g}, "
                      f"{'converged' if converged else 'failed'} in {it} iterations "
@@ -410,6 +470,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 M = None
                 M = _bordered(system, y, eps, f, ty, te, zeta)
                 t_new = M(np.r_[np.zeros(len(y)), 1.0])
+                slope = t_new[-1]             # deps/ds along the step's own ds (row: t_k)
                 sign = M.lu.det_sign()
                 crossed = sign != sign_k and np.sign(t_new[-1]) == np.sign(te)
             except ValueError:
@@ -418,7 +479,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             out.failures.append((eps, "arclength: det J changed sign without a fold" if crossed
                                  else "arclength corrector" + (": inverted element"
                                                                if inverted else "")))
-            chord, retry = None, True
+            retry = True
             ds /= 2
             if ds < ds_min:
                 out.stop_reason = f"{base}; " + (
@@ -430,15 +491,19 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 out.kind = "branch point" if crossed else ""
                 return
             continue
-        chord = M
+        chord.append(M)
+        M = None
         if progress is not None:
             progress(f"  sign det J = {sign:+d}, deps/ds = {t_new[-1]:+.3e}")
         t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
         if np.sign(t_new[-1]) != np.sign(te):
-            w = te / (te - t_new[-1])
-            near = (y, t_new[:-1]) if w > 0.5 else (y_k, ty)
-            out.folds.append(TurningPoint(eps_k + w * (eps - eps_k), near[0], near[1],
-                                          bool(sign != sign_k), int(np.sign(t_new[-1]))))
+            chord.clear()                        # its factors go before the fold's solves
+            e_f, y_f, m_f = _locate_fold(system, f, (eps_k, y_k), (ty, te), zeta, ds,
+                                         slope, (eps, y, t_new), tol, max_iter)
+            out.folds.append(TurningPoint(e_f, y_f, m_f, bool(sign != sign_k),
+                                          int(np.sign(t_new[-1]))))
+            if progress is not None:
+                progress(f"  fold at eps = {e_f:.7g}")
         if eps > out.eps_max_reached:
             if t_new[-1] > 0 and te > 0:        # not across a fold: interpolation holds
                 res = NewtonResult(y, True, it, [], "converged", min_jacobian(system, y),

@@ -205,14 +205,14 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
 def test_interface_penalty_leaves_the_solution_and_moves_the_coarse_fold():
     """The default interface penalty changes V(0.2) by 8e-7, less than the mesh error
     (7.8e-6 at h = 0.12), and moves the first fold at h = 0.12 from 0.2835 (plain) to
-    0.31815; it does not remove it (an earlier march that stepped over folds with natural
+    0.31820; it does not remove it (an earlier march that stepped over folds with natural
     steps of 0.1 seemed to reach 0.38: a step of the march that crosses a sign change of
     det J is now refused). Before the fold the departure steepens beyond eps^2 and the
     particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35], h=0.12)
     assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3] and r.stop_kind == "fold"
-    assert r.folds[0]["eps"] == pytest.approx(0.31815, abs=1e-4)
+    assert r.folds[0]["eps"] == pytest.approx(0.318195, abs=1e-5)
     assert "det J changed sign within the step" in r.stop_reason
     assert abs(r.V[1] - plain.V[1]) < 2e-6
     assert np.all(np.diff(r.V) < 0)
@@ -293,12 +293,12 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach (0.31819 at h = 0.12) and the same fold (0.31815) from every
+    one: the same reach (0.31819 at h = 0.12) and the same fold (0.31820) from every
     schedule."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
-    assert runs[0].folds[0]["eps"] == pytest.approx(0.31815, abs=1e-4)
+    assert runs[0].folds[0]["eps"] == pytest.approx(0.318195, abs=1e-5)
 
 
 def test_fold_classification_by_refinement():

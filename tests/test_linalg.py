@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from skfsi.linalg import factorize
+from skfsi.linalg import STAGES, factorize
 
 
 def _saddle(n, seed=0):
@@ -22,8 +22,8 @@ def test_solves_a_saddle_point_system_to_round_off():
 
 
 def test_a_rejected_fast_solve_falls_back_to_the_pivoted_one(monkeypatch):
-    """When the residual check rejects the unpivoted solve, COLAMD with partial pivoting
-    gives the answer (forced here by a negative tolerance)."""
+    """When the residual check rejects the unpivoted solve and the threshold-pivoted one,
+    COLAMD with partial pivoting gives the answer (forced here by a negative tolerance)."""
     import skfsi.linalg as linalg
 
     monkeypatch.setattr(linalg, "FAST_TOL", -1.0)
@@ -32,6 +32,17 @@ def test_a_rejected_fast_solve_falls_back_to_the_pivoted_one(monkeypatch):
     solve = factorize(M, symmetric=True)
     assert solve(b) == pytest.approx(np.linalg.solve(M.toarray(), b))
     assert solve(2 * b) == pytest.approx(2 * np.linalg.solve(M.toarray(), b))
+    assert solve.stage == len(STAGES) - 1 and not solve.pivoted()
+
+
+def test_an_unstable_symmetric_factorisation_gives_way_to_threshold_pivoting():
+    """Diagonal pivots of 1e-15 in a dense random matrix: the unpivoted factors miss the
+    residual check by orders of magnitude, the threshold-pivoted ones (second stage) pass."""
+    A = np.random.default_rng(0).standard_normal((50, 50))
+    np.fill_diagonal(A, 1e-15)
+    solve = factorize(sp.csc_matrix(A), symmetric=True)
+    x = solve(np.ones(50))
+    assert solve.stage == 1 and np.abs(A @ x - 1).max() < 1e-12
 
 
 def test_several_right_hand_sides_and_singular_matrices():
@@ -42,18 +53,20 @@ def test_several_right_hand_sides_and_singular_matrices():
         factorize(sp.csc_matrix(np.array([[1.0, 1.0], [1.0, 1.0]])), symmetric=True)(np.ones(2))
 
 
-@pytest.mark.parametrize("symmetric", [True, False])
-def test_det_sign_against_numpy(symmetric):
+@pytest.mark.parametrize("stage", range(len(STAGES)))
+def test_det_sign_against_numpy(stage):
     """The sign of the determinant from the sparse LU (pivots and both permutations), from
-    the symmetric-ordering factors and from the pivoted ones; saddle-point matrices too."""
+    the factors of each stage; saddle-point matrices too."""
     rng = np.random.default_rng(0)
     mats = [rng.standard_normal((n, n)) + 0.1 * np.eye(n) for n in (5, 30, 200) for _ in range(4)]
     mats += [_saddle(n, seed)[0].toarray() for n in (30, 60) for seed in range(3)]
     signs = {int(np.sign(np.linalg.det(A))) for A in mats}
     assert signs == {-1, 1}
     for A in mats:
-        assert factorize(sp.csc_matrix(A), symmetric=symmetric).det_sign() == \
-            int(np.sign(np.linalg.det(A)))
+        lu = factorize(sp.csc_matrix(A), symmetric=True)
+        for _ in range(stage):
+            lu.pivoted()
+        assert lu.det_sign() == int(np.sign(np.linalg.det(A)))
 
 
 def test_bordered_solve_against_the_assembled_matrix():
