@@ -47,3 +47,18 @@ def stokes_drag(alpha: float, U: float = 1.0) -> float:
 def lubrication_K(alpha: float) -> float:
     """Leading lubrication term ``(9 pi sqrt(2) / 24) (1 - alpha)^(-5/2)`` (Bungay & Brenner)."""
     return BUNGAY_BRENNER_K * (1.0 - alpha) ** -2.5
+
+
+def lubrication_V_hat(alpha: float) -> float:
+    """Tight-fit limit of ``V_hat`` (the lubrication theory of Bungay & Brenner 1973):
+    ``V_hat = (1 + 4 h0 / 3) / 2`` with the gap ``h0 = 1 - alpha``.
+
+    The sphere leaks the flux ``Q = pi / 2`` of the Poiseuille flow ``1 - rho^2`` through
+    the gap ``h = h0 + z^2 / (2 alpha)``: there ``dp/dz = 12 (pi V - Q) / (2 pi h^3) - 6 V /
+    h^2`` (moving sphere, fixed wall), and the force, ``-pi`` times the pressure drop at
+    ``O(h0^-5/2)`` and ``O(h0^-3/2)``, vanishes when ``pi V - Q = (4 pi / 3) V h0`` (the
+    integrals of ``h^-3`` and ``h^-2`` are ``3 pi / 8`` and ``pi / 2`` times ``sqrt(2
+    alpha) h0^-5/2``, ``h0^-3/2``): the mean speed 1/2 plus ``2 h0 / 3``. Same integrals
+    as :func:`lubrication_K`; against the converged series the error is ``0.11 h0^2``.
+    """
+    return 0.5 + 2.0 * (1.0 - alpha) / 3.0

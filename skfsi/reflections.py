@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.special import eval_legendre, gammaln, ive, kve
@@ -309,6 +309,24 @@ def reflections(alpha: float, f: float = 0.0, N: int = 3, tol: float = 1e-5,
         warnings.warn(f"reflections at alpha = {alpha:g} did not reach {tol:g} in "
                       f"{max_reflections} reflections", TruncationWarning, stacklevel=2)
     return _result(sys_, sP, sT, f, "reflections", k, err, t0, history)
+
+
+def unbounded(alpha: float, f: float = 0.0, N: int = 3) -> SeriesResult:
+    """The sphere in unbounded fluid: the first reflection ``s1`` alone, no wall field
+    (Murata 1980, 1981; the paper's reflection number ``j = 1``).
+
+    ``K = 1`` and ``D = 1 - 2 alpha^2 / 3`` (Faxen's law), and the fields, tractions and
+    solid (:func:`surface_traction`, :func:`series_solid`) of that flow: the sphere's own
+    modes in the Poiseuille flow ``1 - rho^2`` continued without the tube. Under a body force
+    alone the traction is uniform and the leading-order shape vanishes (Murata 1980).
+    """
+    t0 = time.perf_counter()
+    alpha = check_alpha(alpha)
+    f = check_finite("f (body force)", f)
+    system = build_system(alpha, _check_N(N))
+    system = replace(system, T=np.zeros_like(system.T), PQ=np.zeros_like(system.PQ))
+    sP, sT = system.s1["P"].copy(), system.s1["T"].copy()
+    return _result(system, sP, sT, f, "unbounded", 0, 0.0, t0, [factors_from(system, sP, sT)])
 
 
 #: Outputs of :func:`_cylindrical`.

@@ -14,6 +14,8 @@ from skfsi.reflections import (
     factors_from,
     lambda_quadrature,
     reflections,
+    series_solid,
+    unbounded,
     wall_data,
 )
 
@@ -104,6 +106,18 @@ def test_direct_reaches_1e9_up_to_alpha_09():
 def test_lubrication_limit_approached_at_alpha_099():
     ratios = [direct(a, tol=1e-8).K / reference.lubrication_K(a) for a in (0.95, 0.97, 0.99)]
     assert np.all(np.diff(ratios) > 0) and 0.985 < ratios[-1] < 1.0, ratios
+
+
+def test_V_hat_approaches_the_mean_speed_with_the_lubrication_correction():
+    """``V_hat -> 1/2 + 2 (1 - alpha) / 3``: the series' error falls like ``(1 - alpha)^2``
+    (measured order 2.1-2.2 between 0.9 and 0.98, a log factor slowly creeping in), where
+    the mean speed alone is off at first order."""
+    gaps = np.array([0.1, 0.05, 0.02])
+    err = [abs(direct(1 - g, tol=1e-8).V_hat - reference.lubrication_V_hat(1 - g)) for g in gaps]
+    order = np.diff(np.log(err)) / np.diff(np.log(gaps))
+    assert np.all((1.9 < order) & (order < 2.4)), order
+    mean = [abs(direct(1 - g, tol=1e-8).V_hat - 0.5) for g in gaps]
+    assert np.all(np.diff(np.log(mean)) / np.diff(np.log(gaps)) < 1.1)
 
 
 def test_reflections_converge_to_direct_at_rate_one_minus_one_over_K():
@@ -233,3 +247,22 @@ def test_paper_three_mode_tractions_explain_its_critical_force(solids):
     th = np.linspace(0, np.pi, 91)
     u, u3 = s.surface(0.0, th)[0], s3.surface(0.0, th)[0]
     assert 3e-3 < np.abs(u - u3).max() / np.abs(u).max() < 2e-2
+
+
+def test_unbounded_is_murata_faxen_and_the_tube_enters_at_alpha_to_the_fifth():
+    """The first reflection alone (Murata): ``K = 1``, ``D = 1 - 2 alpha^2 / 3`` (Faxen); no
+    change of shape under a body force alone (Murata 1980: ``u_r = 0`` on the surface, the
+    material only slides along it); and its Poiseuille shape departs from the bounded
+    series' by ``O(alpha^5)`` (relative rms)."""
+    theta = np.linspace(0, np.pi, 41)
+    rel = []
+    for a in (0.05, 0.1, 0.2):
+        r = unbounded(a)
+        assert r.K == 1.0 and r.D == pytest.approx(1 - 2 * a**2 / 3, rel=1e-14)
+        solid = series_solid(r)
+        body = np.subtract(solid.surface(1.0, theta), solid.surface(0.0, theta))
+        assert np.abs(body[0]).max() < 1e-14 * a**2 < np.abs(body[1]).max()
+        m, b = solid.surface(0.0, theta), series_solid(direct(a)).surface(0.0, theta)
+        rel.append(np.sqrt(np.sum(np.subtract(m, b) ** 2) / np.sum(np.square(b))))
+    order = np.diff(np.log(rel)) / np.diff(np.log([0.05, 0.1, 0.2]))
+    assert np.all((4.8 < order) & (order < 5.2)), order

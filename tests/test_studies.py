@@ -91,9 +91,19 @@ def test_first_order_flow_quick():
 
 
 def test_ale_departure_quick():
+    """Figs. 3b, 5, 6b: the ALE departs from the leading order as eps^2 in V (with flow and
+    sedimenting) and in the shape from the one-way one, as eps from Murata's (the paper:
+    2.17, 2.00, 1.07, 2.00); at eps = 0.02 the departure of V is the second order's
+    eps^2 |V2| to 1 % (measured 0.05-0.5 %: the two routes share only the mesh)."""
     study = load("ale_departure")
     data = study.run(quick=True)
-    assert 1.8 < data["slope_V"] < 2.3 and 1.8 < data["slope_u"] < 2.3
+    for name in ("poiseuille", "sedimentation"):
+        for row in data[name]:
+            assert 1.9 < row["slope_V"] < 2.1 and 1.9 < row["slope_u_oneway"] < 2.1
+            assert row["dV"][0] / (row["eps"][0] ** 2 * abs(row["V2"])) == pytest.approx(
+                1, abs=0.01)
+    mean = data["poiseuille_mean_slopes"]
+    assert 0.95 < mean["u_murata"] < 1.2 and mean["u_oneway"] == pytest.approx(2, abs=0.05)
     assert study.plot(data) is not None
 
 
@@ -126,7 +136,8 @@ def test_the_study_command(tmp_path, capsys):
 
 def test_velocity_alpha_quick():
     """Figs. 3a, 6a: the first reflection is Murata's unbounded result (Faxen's
-    ``1 - 2 alpha^2 / 3`` with flow, Stokes' law sedimenting); series and FEM agree; the
+    ``1 - 2 alpha^2 / 3`` with flow, Stokes' law sedimenting), the lubrication limit is
+    approached as ``alpha -> 1``; series and FEM agree; the
     elastic particle is slower than the rigid one, by ``eps^2``; sedimentation is fastest
     near ``alpha = 0.4``."""
     from skfsi.reference import faxen_V_hat
@@ -144,6 +155,8 @@ def test_velocity_alpha_quick():
             assert V[0] < fem and V[1] < V[0]
             assert 3 < (fem - V[1]) / (fem - V[0]) < 5              # eps = 0.2 against 0.1
     assert a[int(np.argmax(sed["series"]))] == pytest.approx(0.4, abs=0.051)
+    gap = dict(zip(a, np.abs(np.subtract(flow["series"], flow["bungay_brenner"])), strict=True))
+    assert gap[0.95] < 3e-4 < gap[0.8] < 5e-3                 # the lubrication limit, 0.11 h0^2
     assert study.plot(data) is not None
 
 

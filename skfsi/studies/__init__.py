@@ -20,7 +20,7 @@ FIGURES = {
     "phase_diagram": "Fig. 8",
     "stress_range": "Fig. 9",
     "first_order_flow": "Fig. 10",
-    "ale_departure": "Figs. 3b, 5",
+    "ale_departure": "Figs. 3b, 5, 6b",
     "surface_shapes": "Figs. 4, 7",
     "reflection_convergence": "Fig. A.1",
     "sphere_modes": "Fig. A.2",

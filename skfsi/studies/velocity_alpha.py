@@ -3,8 +3,9 @@
 Left: ``V_hat`` with Poiseuille flow and ``f = 0``; right: ``V_tilde`` with ``f = 10`` and
 the fluid at rest far away. The series (converged) and the rigid FEM, the nonlinear ALE at
 three ``eps``, and the unbounded-fluid results that the first reflection reproduces
-(Murata 1981 / 1980: ``K = 1``, ``D = 1 - 2 alpha^2 / 3``), with Bungay & Brenner's
-lubrication ``K`` for the sedimenting particle as ``alpha -> 1``. The elastic particle is
+(Murata 1981 / 1980: ``K = 1``, ``D = 1 - 2 alpha^2 / 3``), with the lubrication limits
+as ``alpha -> 1`` (Bungay & Brenner): ``V_hat -> 1/2 + 2 (1 - alpha) / 3`` with flow, the
+lubrication ``K`` sedimenting. The elastic particle is
 slower than the rigid one, by ``eps^2``, at ``alpha <= 0.6`` and faster at 0.8 (1.8 % at
 ``eps = 0.1`` with flow), as the paper finds toward ``alpha -> 1``.
 """
@@ -14,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from skfsi.ale import ale
-from skfsi.reference import lubrication_K
+from skfsi.reference import lubrication_K, lubrication_V_hat
 from skfsi.reflections import direct, reflections
 from skfsi.stokes import rigid_sphere
 
@@ -43,8 +44,8 @@ def run(quick=False):
             "fem": [p * r.V_hat + share * r.V_tilde for r in rigid],
             "ale": [list(ale(a, f, eps=eps, h=h, poiseuille=p).V) for a in coarse],
         }
-        if f:
-            out[name]["bungay_brenner"] = [2 * a**2 * f / (9 * lubrication_K(a)) for a in fine]
+        out[name]["bungay_brenner"] = [p * lubrication_V_hat(a)
+                                       + 2 * a**2 * f / (9 * lubrication_K(a)) for a in fine]
         for a, fem, row in zip(coarse, out[name]["fem"], out[name]["ale"], strict=True):
             print(f"{name}, alpha = {a}: rigid {fem:.6f}, ALE at eps = {eps}: "
                   + ", ".join(f"{v:.6f}" for v in row))
@@ -62,9 +63,9 @@ def plot(data, ax=None):
         d = data[name]
         axis.plot(data["alpha"], d["series"], "k-", label="series")
         axis.plot(data["alpha"], d["murata"], "k--", lw=0.8, label="Murata (first reflection)")
-        if "bungay_brenner" in d:
-            axis.plot(data["alpha"], d["bungay_brenner"], "k:", lw=0.8,
-                      label="Bungay & Brenner (lubrication K)")
+        tight = np.array(data["alpha"]) >= 0.5
+        axis.plot(np.array(data["alpha"])[tight], np.array(d["bungay_brenner"])[tight], "k:",
+                  lw=0.8, label="Bungay & Brenner (lubrication)")
         axis.plot(data["alpha_fem"], d["fem"], "ks", mfc="none", label="rigid FEM")
         for k, e in enumerate(data["eps"]):
             axis.plot(data["alpha_fem"], [row[k] if k < len(row) else np.nan
