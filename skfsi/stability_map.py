@@ -29,9 +29,10 @@ from __future__ import annotations
 import csv
 import json
 import os
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -75,6 +76,7 @@ class MapPoint:
     refined_fold_eps: float = float("nan")
     seconds: float = 0.0
     reason: str = ""
+    peak_MB: float = float("nan")   #: the task's process peak (pool runs: one per task)
 
 
 @dataclass(frozen=True)
@@ -214,9 +216,21 @@ def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
     return rows
 
 
-def _run(task):
+def _run(task, own_process: bool = False):
+    """A task's result; in a process of its own a point carries that process's peak
+    resident memory (``ru_maxrss``, Unix)."""
     kind, args = task
-    return kind, (march_point(*args) if kind == "point" else scales(*args))
+    if kind != "point":
+        return kind, scales(*args)
+    point = march_point(*args)
+    if own_process:
+        try:
+            import resource
+        except ImportError:                 # not on Windows
+            return kind, point
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        point = replace(point, peak_MB=peak / (1 << 20 if sys.platform == "darwin" else 1024))
+    return kind, point
 
 
 def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
@@ -243,7 +257,8 @@ def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
         if kind == "point":
             points.append(value)
             line = (f"alpha = {value.alpha:g}, {value.load}, {value.method}: eps "
-                    f"{value.eps_reached:.4f}, {value.stop} ({value.seconds:.1f} s)")
+                    f"{value.eps_reached:.4f}, {value.stop} ({value.seconds:.1f} s"
+                    + (f", {value.peak_MB:.0f} MB)" if np.isfinite(value.peak_MB) else ")"))
         else:
             rows.extend(value)
             line = f"alpha = {value[0].alpha:g}: scales"
@@ -259,7 +274,7 @@ def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
         # one task per process: each march's memory is returned when it ends (a long-lived
         # worker's heap only grows; measured 555 MB after many tasks, 320 MB per task)
         with ProcessPoolExecutor(max_workers=workers, max_tasks_per_child=1) as pool:
-            futures = [pool.submit(_run, t) for t in order]
+            futures = [pool.submit(_run, t, True) for t in order]
             for n, fut in enumerate(as_completed(futures), 1):
                 take(*fut.result(), n)
     key = {(a, load, m): i for i, (a, load, m) in enumerate(

@@ -56,8 +56,8 @@ def test_the_scales_against_the_levels_they_come_from():
 
 
 def _points(smap):
-    """The points as JSON (NaN equal to NaN), wall times left out."""
-    return json.dumps([{k: v for k, v in p.__dict__.items() if k != "seconds"}
+    """The points as JSON (NaN equal to NaN), wall times and memory left out."""
+    return json.dumps([{k: v for k, v in p.__dict__.items() if k not in ("seconds", "peak_MB")}
                        for p in smap.points])
 
 
@@ -67,6 +67,8 @@ def test_pool_and_serial_give_the_same_map(tmp_path):
     one = sm.stability_map([0.1], workers=1, **kw)
     two = sm.stability_map([0.1], workers=2, **kw)
     assert _points(one) == _points(two)
+    assert all(np.isnan(p.peak_MB) for p in one.points)       # one process: not per task
+    assert all(50 < p.peak_MB < 400 for p in two.points)      # a process per task
     pois, crit = one.points
     assert pois.stop == "end of range" and pois.eps_reached > sm.EPS_END
     # f* = -2.9e3 at alpha = 0.1: the branch folds near eps = 0.008 (arclength), where the

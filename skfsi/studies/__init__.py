@@ -24,6 +24,7 @@ FIGURES = {
     "surface_shapes": "Figs. 4, 7",
     "reflection_convergence": "Fig. A.1",
     "sphere_modes": "Fig. A.2",
+    "verification": "Figs. B.1, B.2",
 }
 
 

@@ -2,8 +2,10 @@
 force alone (Fig. 7).
 
 Per ``eps``: the one-way (leading-order) shape ``X + eps u0``, the second-order shape
-``X + eps u0 + eps^2 u1`` and the nonlinear ALE surface (``h = 0.08``), each compared with
-the ALE by the rms distance of the surface displacement over its size. The paper's
+``X + eps u0 + eps^2 u1``, Murata's shape (the leading order in unbounded fluid,
+:func:`skfsi.reflections.unbounded`; under the body force alone it is the sphere itself)
+and the nonlinear ALE surface (``h = 0.08``), each compared with the ALE by the rms
+distance of the surface displacement over its size. The paper's
 ``eps`` are 0.08, 0.2, 0.4 (flow) and 0.1, 0.4, 0.7 (``f = 10``, no flow); an ``eps``
 beyond the ALE march's reach on this mesh is drawn without the ALE and says so.
 """
@@ -13,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from skfsi.ale import ale
+from skfsi.reflections import series_solid, unbounded
 from skfsi.second_order import second_order
 
 ALPHA = 0.6
@@ -22,6 +25,7 @@ CASES = {"flow": (1.0, 0.0, (0.08, 0.2, 0.4)), "body": (0.0, 10.0, (0.1, 0.4, 0.
 def run(quick=False):
     h = 0.12 if quick else 0.08
     out = {"alpha": ALPHA, "h": h}
+    murata = series_solid(unbounded(ALPHA))
     for name, (p, f, eps) in CASES.items():
         eps = eps[:2] if quick else eps
         so = second_order(ALPHA, f=f, poiseuille=p, h=h)
@@ -30,8 +34,11 @@ def run(quick=False):
         rows = []
         u0 = np.interp(r.theta, so.theta, so.u0_r), np.interp(r.theta, so.theta, so.u0_theta)
         u1 = np.interp(r.theta, so.theta, so.u1_r), np.interp(r.theta, so.theta, so.u1_theta)
+        uP, uB = (np.array(murata.surface(x, r.theta)) for x in (0.0, 1.0))
+        um = p * uP + f * (uB - uP)
         for e in eps:
-            row = {"eps": e, "ale": None, "oneway_error": None, "second_error": None}
+            row = {"eps": e, "ale": None, "oneway_error": None, "second_error": None,
+                   "murata_error": None}
             if (k := reached.get(round(e, 10))) is not None:
                 ale_u = np.array([r.u_r[k], r.u_theta[k]])
                 size = np.sqrt(np.mean(ale_u**2))
@@ -39,14 +46,17 @@ def run(quick=False):
                 two = one + e**2 * np.array(u1)
                 row.update(ale={"u_r": r.u_r[k].tolist(), "u_theta": r.u_theta[k].tolist()},
                            oneway_error=float(np.sqrt(np.mean((one - ale_u) ** 2)) / size),
-                           second_error=float(np.sqrt(np.mean((two - ale_u) ** 2)) / size))
+                           second_error=float(np.sqrt(np.mean((two - ale_u) ** 2)) / size),
+                           murata_error=float(np.sqrt(np.mean((e * um - ale_u) ** 2)) / size))
             rows.append(row)
             print(f"{name}, eps = {e:g}: " + (
-                f"one-way {row['oneway_error']:.2e}, second order {row['second_error']:.2e} "
-                "from the ALE surface (rms, relative)" if row["ale"] else
+                f"one-way {row['oneway_error']:.2e}, second order {row['second_error']:.2e}, "
+                f"Murata {row['murata_error']:.2e} from the ALE surface (rms, relative)"
+                if row["ale"] else
                 f"beyond the ALE reach ({r.eps_max_reached:.4g}, {r.stop_kind})"))
         out[name] = {"poiseuille": p, "f": f, "theta": r.theta.tolist(),
                      "u0": [u.tolist() for u in u0], "u1": [u.tolist() for u in u1],
+                     "murata": um.tolist(),
                      "rows": rows, "reach": r.eps_max_reached}
     return out
 
@@ -67,12 +77,13 @@ def plot(data, ax=None):
     for i, name in enumerate(CASES):
         d = data[name]
         th = np.array(d["theta"])
-        u0, u1 = np.array(d["u0"]), np.array(d["u1"])
+        u0, u1, um = np.array(d["u0"]), np.array(d["u1"]), np.array(d["murata"])
         for j, row in enumerate(d["rows"]):
             axis, e = ax[i][j], row["eps"]
             _draw(axis, a, th, 0 * th, 0 * th, color="k", lw=0.8)
             _draw(axis, a, th, *(e * u0), color="C0", ls="--", label="one-way")
             _draw(axis, a, th, *(e * u0 + e**2 * u1), color="C1", label="second order")
+            _draw(axis, a, th, *(e * um), color="C2", ls="-.", lw=0.8, label="Murata")
             if row["ale"]:
                 _draw(axis, a, th, np.array(row["ale"]["u_r"]), np.array(row["ale"]["u_theta"]),
                       ls="none", marker="o", ms=2, color="C3", label="ALE")
