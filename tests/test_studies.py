@@ -65,6 +65,10 @@ def test_phase_diagram_quick():
     data = study.run(quick=True)
     assert data.f_critical[1] == pytest.approx(-39.2, abs=0.3)      # alpha = 0.6
     assert np.all(np.diff(data.f_critical) > 0)
+    paper = study.against_paper(data)
+    assert paper["f_critical"][0] == pytest.approx(paper["f_critical"][1], abs=0.3)
+    assert paper["V0_critical"][0] == pytest.approx(paper["V0_critical"][1], abs=0.002)
+    assert all(v == pytest.approx(w, abs=0.002) for v, w in paper["V0"].values())
     assert study.plot(data) is not None
 
 
@@ -87,6 +91,7 @@ def test_first_order_flow_quick():
     assert rows[100.3]["recirculation"] and not rows[-39.3]["recirculation"]
     assert not rows[-107.7]["recirculation"]
     assert all(abs(r["V1"]) < 1e-4 for r in data["rows"])
+    assert all(r["V0"] == pytest.approx(r["V0_paper"], abs=0.002) for r in data["rows"])
     assert study.plot(data) is not None
 
 

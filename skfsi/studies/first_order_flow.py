@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from skfsi.oneway import leading_order
+from skfsi.reference import PUBLISHED_ALPHA_06
 
 FORCES = (-107.7, -39.3, 100.3)
 
@@ -30,11 +31,13 @@ def recirculates(lo, f) -> bool:
 
 def run(quick=False, alpha=0.6):
     lo = leading_order(alpha, h=0.08 if quick else None)
-    rows = [{"f": f, "V0": lo.V0(f), "V1": lo.first_order(f).V1,
+    paper = PUBLISHED_ALPHA_06["f_to_V0"] if alpha == 0.6 else {}
+    rows = [{"f": f, "V0": lo.V0(f), "V0_paper": paper.get(f), "V1": lo.first_order(f).V1,
              "recirculation": recirculates(lo, f)} for f in FORCES]
     for r in rows:
-        print(f"f = {r['f']:7.1f}: V0 = {r['V0']:.4f}, V1 = {r['V1']:.1e}, "
-              f"recirculation in the gap: {r['recirculation']}")
+        print(f"f = {r['f']:7.1f}: V0 = {r['V0']:.4f}"
+              + ("" if r["V0_paper"] is None else f" (paper {r['V0_paper']:g})")
+              + f", V1 = {r['V1']:.1e}, recirculation in the gap: {r['recirculation']}")
     return {"alpha": alpha, "rows": rows, "leading": lo}
 
 
