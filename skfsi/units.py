@@ -1,0 +1,164 @@
+"""Physical units in and out: an experiment's quantities to ``(alpha, eps, f)`` and back.
+
+Scalings (``MODEL.md``): lengths on the tube radius ``rho0``, velocities on the centre-line
+Poiseuille speed ``U_c``, stresses on ``mu_f U_c / rho0``, the body-force density on
+``mu_f U_c / rho0^2``. Hence ``alpha = a0 / rho0``, ``eps = mu_f U_c / (mu_s rho0)`` and
+``f = b rho0^2 / (mu_f U_c)`` for an axial force density ``b`` (``Delta rho g``, or an
+applied force over the particle's volume). The drive fixes ``U_c``: a flow rate ``Q``
+(``U_c = 2 Q / (pi rho0^2)``), the mean speed (``U_c`` is twice it), the centre-line speed,
+or the pressure gradient ``G = -dp/dz`` (``U_c = G rho0^2 / (4 mu_f)``). Without a flow the
+body force sets the speed scale, ``U_c = b rho0^2 / mu_f`` (so ``f = 1``; the paper's
+sedimentation scaling), and the dimensionless problem has no Poiseuille drive.
+
+Quantities are given as :mod:`pint` quantities or strings (``"50um"``, ``"1 mPa*s"``,
+``"1 uL/min"``); each is checked for its dimension and sign, with a one-line
+``ValueError`` naming the quantity. Axial quantities (drive, force, ``g``) are positive
+along the flow; a negative ``g`` is gravity against it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import pint
+
+from .params import check_alpha
+
+ureg = pint.get_application_registry()
+
+#: Standard gravity along the flow (a tube held vertical, flow downward).
+G_EARTH = "9.80665 m/s^2"
+
+#: The dimension each named input must have.
+DIMENSIONS = {
+    "tube radius": "[length]", "particle radius": "[length]",
+    "viscosity": "[mass] / [length] / [time]", "shear modulus": "[mass] / [length] / [time]**2",
+    "Young's modulus": "[mass] / [length] / [time]**2",
+    "flow rate": "[length]**3 / [time]", "mean speed": "[length] / [time]",
+    "centre-line speed": "[length] / [time]",
+    "pressure gradient": "[mass] / [length]**2 / [time]**2",
+    "density difference": "[mass] / [length]**3", "g": "[length] / [time]**2",
+    "force": "[mass] * [length] / [time]**2",
+}
+
+
+def quantity(name: str, value) -> pint.Quantity:
+    """``value`` (a pint quantity, or a string pint parses) as a quantity of the dimension
+    :data:`DIMENSIONS` gives ``name``; ``ValueError`` otherwise, naming it."""
+    try:
+        q = ureg.Quantity(value) if isinstance(value, str) else value
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError) as err:
+        raise ValueError(f"{name}: cannot read {value!r} as a quantity ({err})") from None
+    if not isinstance(q, pint.Quantity):
+        raise ValueError(f"{name} needs units (for example '50 um', '1 mPa*s'), got {value!r}")
+    if not q.check(DIMENSIONS[name]):
+        raise ValueError(f"{name} must have the dimension {DIMENSIONS[name]}, got {q:~P} "
+                         f"({q.dimensionality})")
+    if not math.isfinite(q.to_base_units().magnitude):
+        raise ValueError(f"{name} must be finite, got {q:~P}")
+    return q
+
+
+def _si(name: str, value, positive: bool = True) -> float:
+    x = float(quantity(name, value).to_base_units().magnitude)
+    if positive and x <= 0:
+        raise ValueError(f"{name} must be positive, got {value}")
+    return x
+
+
+@dataclass(frozen=True)
+class PhysicalProblem:
+    """An experiment in SI units and its dimensionless parameters.
+
+    ``speed_scale`` is ``U_c`` (m/s), ``poiseuille`` 1 with a flow and 0 without,
+    ``force_density`` the axial body force per unit volume (N/m^3).
+    """
+
+    tube_radius: float
+    particle_radius: float
+    viscosity: float
+    shear_modulus: float
+    speed_scale: float
+    poiseuille: float
+    force_density: float = 0.0
+
+    @property
+    def alpha(self) -> float:
+        return self.particle_radius / self.tube_radius
+
+    @property
+    def eps(self) -> float:
+        """``mu_f U_c / (mu_s rho0)``."""
+        return self.viscosity * self.speed_scale / (self.shear_modulus * self.tube_radius)
+
+    @property
+    def f(self) -> float:
+        """``b rho0^2 / (mu_f U_c)``."""
+        return self.force_density * self.tube_radius**2 / (self.viscosity * self.speed_scale)
+
+    def velocity(self, V: float) -> float:
+        """A dimensionless velocity in m/s."""
+        return V * self.speed_scale
+
+    def length(self, x):
+        """A dimensionless length (a displacement ``eps u0``, say) in metres."""
+        return x * self.tube_radius
+
+    def stress(self, s):
+        """A dimensionless stress in Pa."""
+        return s * self.viscosity * self.speed_scale / self.tube_radius
+
+    def summary(self) -> dict:
+        return {"alpha": self.alpha, "eps": self.eps, "f": self.f,
+                "poiseuille": self.poiseuille, "speed_scale_m_per_s": self.speed_scale,
+                "tube_radius_m": self.tube_radius, "particle_radius_m": self.particle_radius,
+                "viscosity_Pa_s": self.viscosity, "shear_modulus_Pa": self.shear_modulus,
+                "force_density_N_per_m3": self.force_density}
+
+
+def physical(tube_radius, particle_radius, viscosity, shear_modulus=None,
+             youngs_modulus=None, flow_rate=None, mean_speed=None, centreline_speed=None,
+             pressure_gradient=None, density_difference=None, g=G_EARTH,
+             force=None) -> PhysicalProblem:
+    """The :class:`PhysicalProblem` of an experiment (module doc for the scalings).
+
+    One modulus (shear, or Young's ``E = 3 mu_s`` of the incompressible solid); at most one
+    drive (flow rate, mean or centre-line speed, pressure gradient); an optional body force,
+    as a density difference (times ``g``) or an applied force on the particle, not both.
+    Without a drive the body force is required (the particle sediments in fluid at rest).
+    """
+    rho0 = _si("tube radius", tube_radius)
+    a0 = _si("particle radius", particle_radius)
+    if a0 >= rho0:
+        raise ValueError(f"the particle (radius {particle_radius}) must be narrower than the "
+                         f"tube (radius {tube_radius})")
+    check_alpha(a0 / rho0)
+    mu_f = _si("viscosity", viscosity)
+    if (shear_modulus is None) == (youngs_modulus is None):
+        raise ValueError("give one of shear modulus and Young's modulus")
+    mu_s = (_si("shear modulus", shear_modulus) if shear_modulus is not None
+            else _si("Young's modulus", youngs_modulus) / 3.0)
+    drives = {k: v for k, v in (("flow rate", flow_rate), ("mean speed", mean_speed),
+                                ("centre-line speed", centreline_speed),
+                                ("pressure gradient", pressure_gradient)) if v is not None}
+    if len(drives) > 1:
+        raise ValueError(f"give at most one drive, got {', '.join(drives)}")
+    if density_difference is not None and force is not None:
+        raise ValueError("give the body force as a density difference or as a force, not both")
+    b = 0.0
+    if density_difference is not None:
+        b = _si("density difference", density_difference, positive=False) * _si(
+            "g", g, positive=False)
+    elif force is not None:
+        b = _si("force", force, positive=False) / (4.0 / 3.0 * math.pi * a0**3)
+    if not drives:
+        if b == 0.0:
+            raise ValueError("give a drive (flow rate, mean or centre-line speed, pressure "
+                             "gradient) or a nonzero body force")
+        return PhysicalProblem(rho0, a0, mu_f, mu_s, abs(b) * rho0**2 / mu_f, 0.0, b)
+    (name, value), = drives.items()
+    x = _si(name, value)
+    U_c = {"flow rate": 2 * x / (math.pi * rho0**2), "mean speed": 2 * x,
+           "centre-line speed": x, "pressure gradient": x * rho0**2 / (4 * mu_f)}[name]
+    return PhysicalProblem(rho0, a0, mu_f, mu_s, U_c, 1.0, b)
