@@ -172,6 +172,33 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--dpi", type=int, default=110, help="PNG resolution (default 110)")
     study.set_defaults(run=_study)
 
+    pred = sub.add_parser(
+        "predict", help="an experiment in physical units: velocity and shape from the "
+                        "cheapest level accurate to --tol",
+        description="Quantities with units, e.g. --tube-radius 50um --particle-radius 30um "
+                    "--viscosity 1mPa*s --shear-modulus 2kPa --flow-rate 1uL/min. Axial "
+                    "quantities are positive along the flow.")
+    for name, what in (("tube-radius", "tube radius (required)"),
+                       ("particle-radius", "undeformed particle radius (required)"),
+                       ("viscosity", "fluid viscosity (required)"),
+                       ("shear-modulus", "particle shear modulus"),
+                       ("youngs-modulus", "or Young's modulus (incompressible: 3 x shear)"),
+                       ("flow-rate", "drive: volume flow rate"),
+                       ("mean-speed", "or the mean speed of the flow"),
+                       ("centreline-speed", "or its centre-line speed"),
+                       ("pressure-gradient", "or the pressure gradient -dp/dz"),
+                       ("density-difference", "body force: particle minus fluid density"),
+                       ("g", "its gravity along the flow (default 9.80665 m/s^2)"),
+                       ("force", "or an applied axial force on the particle")):
+        pred.add_argument(f"--{name}", dest=name.replace("-", "_"), metavar="QUANTITY",
+                          help=what)
+    pred.add_argument("--tol", type=float, default=1e-3,
+                      help="relative error allowed in the velocity (default %(default)s)")
+    pred.add_argument("--h", type=float, default=None,
+                      help="element size (default: the levels' own)")
+    pred.add_argument("--json", action="store_true", help="print one JSON object")
+    pred.set_defaults(run=_predict)
+
     cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
     cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
     cache.set_defaults(run=_cache)
@@ -542,6 +569,35 @@ def _cache(args):
           f"$SKFSI_MESH_DIR overrides it)")
     if args.clear:
         print(f"removed {clear_cache()} meshes")
+
+
+def _predict(args) -> None:
+    from .predict import predict
+    from .units import G_EARTH, physical
+
+    for name in ("tube_radius", "particle_radius", "viscosity"):
+        if getattr(args, name) is None:
+            raise ValueError(f"--{name.replace('_', '-')} is required")
+    problem = physical(args.tube_radius, args.particle_radius, args.viscosity,
+                       shear_modulus=args.shear_modulus, youngs_modulus=args.youngs_modulus,
+                       flow_rate=args.flow_rate, mean_speed=args.mean_speed,
+                       centreline_speed=args.centreline_speed,
+                       pressure_gradient=args.pressure_gradient,
+                       density_difference=args.density_difference,
+                       g=G_EARTH if args.g is None else args.g, force=args.force)
+    res = predict(problem, tol=args.tol, h=args.h)
+    if res.warning:
+        print(f"skfsi: warning: {res.warning}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({**res.summary(), **problem.summary()}))
+        return
+    print(f"alpha = {res.alpha:.4g}, eps = {res.eps:.4g}, f = {res.f:.4g}"
+          + ("" if res.poiseuille else " (no flow: velocities on the sedimentation scale)"))
+    print(f"level: {res.level} ({res.reason})")
+    print(f"V = {res.V:.6g} (V0 = {res.V0:.6g}, V2 = {res.V2:.4g}): "
+          f"{res.velocity_m_per_s * 1e3:.6g} mm/s")
+    print(f"front and rear move out by {res.front_m * 1e6:.4g} um and "
+          f"{res.rear_m * 1e6:.4g} um (radially)")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -98,14 +98,14 @@ class LeadingOrder:
         """Leading-order velocity ``V_hat + 2 alpha^2 f / (9 K)``."""
         return self.rigid.V_hat + 2.0 * self.alpha**2 * f / (9.0 * self.rigid.K)
 
-    def solid_state(self, f: float) -> np.ndarray:
-        """Stacked solid ``(u0, p0)`` for body force ``f``."""
-        return self.x_P + f * self.x_B
+    def solid_state(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
+        """Stacked solid ``(u0, p0)`` for body force ``f`` and ``poiseuille`` times the flow."""
+        return poiseuille * self.x_P + f * self.x_B
 
-    def surface(self, f: float) -> post.SurfaceField:
+    def surface(self, f: float, poiseuille: float = 1.0) -> post.SurfaceField:
         """Surface displacement per unit ``eps``: ``u_r``, ``u_theta`` (and ``z``, ``rho``)."""
-        return post.surface_vector(self.solid.spaces, self.solid_state(f)[: self.solid.spaces.nu],
-                                   names=("u_r", "u_theta"))
+        state = self.solid_state(f, poiseuille)[: self.solid.spaces.nu]
+        return post.surface_vector(self.solid.spaces, state, names=("u_r", "u_theta"))
 
     def front_rear(self, f: float) -> tuple[float, float]:
         """``u0_r`` at ``theta = 0`` (front, ``+z``) and ``theta = pi`` (rear)."""

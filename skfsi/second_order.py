@@ -421,19 +421,28 @@ class SecondOrder:
 
     def V2(self, f, poiseuille: float = 1.0):
         """``V2`` at body force(s) ``f`` (the cubic; no solve)."""
-        c, p = self.V2_coefficients, poiseuille
-        f = np.asarray(f, float)
-        return c[0] * p**3 + c[1] * p**2 * f + c[2] * p * f**2 + c[3] * f**3
+        return cubic(self.V2_coefficients, f, poiseuille)
 
     def u1(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
         """Stacked second-order solid ``(u1, p1)`` at ``f`` (the quadratic; no solve)."""
-        p = poiseuille
-        return p * p * self.u1_PP + p * f * self.u1_PB + f * f * self.u1_BB
+        return quadratic((self.u1_PP, self.u1_PB, self.u1_BB), f, poiseuille)
 
     def surface(self, f: float, poiseuille: float = 1.0) -> post.SurfaceField:
         """``u1_r``, ``u1_theta`` at the interface nodes."""
         ss = self.lo.solid.spaces
         return post.surface_vector(ss, self.u1(f, poiseuille)[: ss.nu], names=("u_r", "u_theta"))
+
+
+def cubic(c, f, poiseuille: float = 1.0):
+    """``V2 = c0 p^3 + c1 p^2 f + c2 p f^2 + c3 f^3`` (``p``: the Poiseuille drive)."""
+    p, f = poiseuille, np.asarray(f, float)
+    return c[0] * p**3 + c[1] * p**2 * f + c[2] * p * f**2 + c[3] * f**3
+
+
+def quadratic(u, f: float, poiseuille: float = 1.0):
+    """``u1 = p^2 u_PP + p f u_PB + f^2 u_BB`` from ``u = (u_PP, u_PB, u_BB)``."""
+    p = poiseuille
+    return p * p * u[0] + p * f * u[1] + f * f * u[2]
 
 
 def second_order_coefficients(alpha: float, h: float | None = None, L: float | None = None,

@@ -199,14 +199,13 @@ def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
     solve (four drives), the leading-order shapes and two series solves."""
     so = second_order_coefficients(alpha, h=h)
     lo = so.lo
-    sP, s1 = lo.surface(0.0), lo.surface(1.0)
     exact = direct(alpha).V_hat
     n3 = abs(direct(alpha, N=3).V_hat / exact - 1)
     rows = []
     for load in LOADS:
         p, f = load_case(alpha, load, h, lo.f_critical)
-        ur = p * sP.u_r + f * (s1.u_r - sP.u_r)
-        ut = p * sP.u_theta + f * (s1.u_theta - sP.u_theta)
+        u0 = lo.surface(f, p)
+        ur, ut = u0.u_r, u0.u_theta
         V0, V2 = so.V0(f, p), float(so.V2(f, p))
         rows.append(ScalesRow(
             alpha=float(alpha), load=load, f=f, poiseuille=p, V0=V0, V2=V2,

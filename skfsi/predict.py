@@ -1,0 +1,200 @@
+"""What an experiment's particle does, from the cheapest level that is accurate enough.
+
+:func:`predict` takes a :class:`skfsi.units.PhysicalProblem` and a relative tolerance on the
+velocity. One second-order solve (:func:`skfsi.second_order.second_order_coefficients`,
+the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
+
+* **rigid / one-way** (``V = V0``, shape ``eps u0``; ``V1 = 0``) while the second-order
+  correction is below the tolerance: ``eps^2 |V2| <= tol |V0|``;
+* **second order** (``V = V0 + eps^2 V2``, shape ``eps u0 + eps^2 u1``) while the estimate
+  of the next term is: ``s eps^2 |V2| <= tol |V0|`` with the largest leading-order strain
+  ``s = eps max|u0| / alpha`` (:data:`NEXT_TERM`);
+* **ALE** (the nonlinear march to ``eps``) beyond, with a warning when the march does not
+  reach ``eps`` (a fold or a failure: the request lies past what the continuation reaches,
+  see ``skfsi stability-map``).
+
+``|V0|`` is replaced by the speed scale of the drive when the particle is (nearly) pinned,
+``|V0| < |V_hat|`` (with a flow), so that the tolerance stays meaningful at ``V0 = 0``.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .ale import ale
+from .geometry import cache_dir
+from .params import MeshParams, check_alpha
+from .results import velocity_from_factors
+from .second_order import cubic, quadratic, second_order_coefficients
+from .units import PhysicalProblem
+
+LEVELS = ("rigid", "second", "ale")
+
+#: The second order's error, ``|V - V0 - eps^2 V2|``, against the estimate ``s eps^2 |V2|``
+#: (ALE at h = 0.08): 0.04-0.9 at ``eps <= 0.2`` for alpha 0.2, 0.4, 0.6 with flow and 0.6
+#: under ``f = 10`` alone (the error goes as ``eps^4``, the estimate as ``eps^3``); 1.7 at
+#: alpha = 0.6, eps = 0.3, next to the fold.
+NEXT_TERM = "s eps^2 |V2|"
+
+
+#: A request whose largest leading-order strain ``eps max|u0| / alpha`` exceeds this is not
+#: marched: every ALE march of the stability map ended before 1.28 times the small-strain
+#: bound 0.25 (``docs/stability_map.csv``).
+REACH_STRAIN = 1.5 * 0.25
+
+
+@dataclass(frozen=True, eq=False)
+class Coefficients:
+    """The leading and second orders at one ``(alpha, h)`` on the interface nodes ``theta``:
+    ``V_hat``, ``K``, the ``V2`` cubic, ``u0`` of the two drives and ``u1`` of the three
+    products (``(u_r, u_theta)`` each) — all :func:`predict` needs for any ``(eps, f)``."""
+
+    alpha: float
+    h: float
+    V_hat: float
+    K: float
+    V2_coefficients: np.ndarray
+    theta: np.ndarray
+    u0_P: np.ndarray
+    u0_B: np.ndarray
+    u1_PP: np.ndarray
+    u1_PB: np.ndarray
+    u1_BB: np.ndarray
+
+    def V0(self, f: float, poiseuille: float = 1.0) -> float:
+        V_hat, V_tilde = velocity_from_factors(self.V_hat * self.K, self.K, self.alpha, f)
+        return poiseuille * V_hat + V_tilde
+
+    def V2(self, f: float, poiseuille: float = 1.0) -> float:
+        return float(cubic(self.V2_coefficients, f, poiseuille))
+
+    def u0(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
+        return poiseuille * self.u0_P + f * self.u0_B
+
+    def u1(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
+        return quadratic((self.u1_PP, self.u1_PB, self.u1_BB), f, poiseuille)
+
+
+def _pair(surface) -> np.ndarray:
+    return np.array([surface.u_r, surface.u_theta])
+
+
+def _path(alpha: float, h: float) -> Path:
+    return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_v{__version__}.npz"
+
+
+def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> Coefficients:
+    """:class:`Coefficients` at ``(alpha, h)`` from the cache (beside the meshes, keyed by
+    ``alpha``, ``h`` and the package version; written atomically), else solved
+    (:func:`skfsi.second_order.second_order_coefficients`) and stored."""
+    alpha = check_alpha(alpha)
+    h = MeshParams(alpha).h if h is None else MeshParams(alpha, h=h).h
+    path = _path(alpha, h)
+    if use_cache and path.is_file():
+        with np.load(path) as d:
+            return Coefficients(**{k.name: (float(d[k.name]) if d[k.name].ndim == 0
+                                            else d[k.name]) for k in fields(Coefficients)})
+    so = second_order_coefficients(alpha, h=h)
+    lo = so.lo
+    sP, sB = lo.surface(0.0), lo.surface(1.0)
+    c = Coefficients(
+        alpha=alpha, h=h, V_hat=lo.rigid.V_hat, K=lo.rigid.K,
+        V2_coefficients=np.asarray(so.V2_coefficients), theta=np.asarray(sP.theta),
+        u0_P=_pair(sP), u0_B=_pair(sB) - _pair(sP), u1_PP=_pair(so.surface(0.0, 1.0)),
+        u1_BB=_pair(so.surface(1.0, 0.0)),
+        u1_PB=_pair(so.surface(1.0, 1.0)) - _pair(so.surface(0.0, 1.0)) - _pair(
+            so.surface(1.0, 0.0)))
+    if use_cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **{k.name: getattr(c, k.name) for k in fields(Coefficients)})
+        os.replace(tmp, path)
+    return c
+
+
+@dataclass(frozen=True)
+class PredictResult:
+    """The answer, the level that gave it and why (``reason``), in both unit systems."""
+
+    level: str
+    reason: str
+    alpha: float
+    eps: float
+    f: float
+    poiseuille: float
+    V0: float
+    V2: float
+    V: float
+    error_estimate: float           #: relative, of the level used (``nan`` for the ALE)
+    velocity_m_per_s: float
+    front_m: float                  #: radial displacement of the front (theta = 0)
+    rear_m: float                   #: and of the rear (theta = pi)
+    warning: str = ""
+    seconds: float = 0.0
+
+    def summary(self) -> dict:
+        return asdict(self)
+
+
+def _scale(c: Coefficients, p: float, f: float, V0: float) -> float:
+    """``|V0|``, or the drive's own speed when the particle is nearly pinned."""
+    drive = abs(c.V0(0.0, p)) if p else abs(c.V0(f, 0.0))
+    return max(abs(V0), drive)
+
+
+def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
+            progress=None) -> PredictResult:
+    """The particle velocity and front/rear displacement of ``problem`` (module doc)."""
+    t0 = time.perf_counter()
+    if not (np.isfinite(tol) and 0 < tol < 1):
+        raise ValueError(f"tol (relative error in the velocity) must lie in (0, 1), got {tol}")
+    a, eps, f, p = problem.alpha, problem.eps, problem.f, problem.poiseuille
+    c = coefficients(a, h)
+    V0, V2 = c.V0(f, p), c.V2(f, p)
+    u0, u1 = c.u0(f, p), c.u1(f, p)
+    second = eps**2 * abs(V2) / _scale(c, p, f, V0)
+    strain = eps * float(np.hypot(*u0).max()) / a
+    nxt = strain * second
+    warning = ""
+    if second <= tol:
+        level, V, est = "rigid", V0, second
+        front, rear = eps * u0[0, 0], eps * u0[0, -1]
+        reason = (f"eps^2 |V2| / |V0| = {second:.1e} <= tol {tol:g}: the rigid sphere's V0 "
+                  f"(V1 = 0), the one-way shape eps u0")
+    elif nxt <= tol:
+        level, V, est = "second", V0 + eps**2 * V2, nxt
+        front = eps * u0[0, 0] + eps**2 * u1[0, 0]
+        rear = eps * u0[0, -1] + eps**2 * u1[0, -1]
+        reason = (f"eps^2 |V2| / |V0| = {second:.1e} > tol {tol:g}, the next term's estimate "
+                  f"{NEXT_TERM} / |V0| = {nxt:.1e} <= tol: the second order")
+    else:
+        level, est = "ale", float("nan")
+        V = front = rear = float("nan")
+        reason = (f"the second order's next term ({NEXT_TERM} / |V0| = {nxt:.1e}) exceeds tol "
+                  f"{tol:g}: the nonlinear ALE march")
+        if strain > REACH_STRAIN:
+            warning = (f"the leading-order strain eps max|u0| / alpha = {strain:.2f} exceeds "
+                       f"{REACH_STRAIN:g}, beyond every ALE march of the stability map: no "
+                       f"level answers this request (not marched)")
+        else:
+            r = ale(a, f, eps=[eps], h=h, poiseuille=p, progress=progress)
+            if len(r.eps) and np.isclose(r.eps[-1], eps):
+                V, front, rear = float(r.V[-1]), float(r.u_r[-1][0]), float(r.u_r[-1][-1])
+            else:
+                warning = (f"eps = {eps:.4g} is beyond what the ALE continuation reaches here "
+                           f"({r.eps_max_reached:.4g}, {r.stop_kind}; see skfsi "
+                           f"stability-map): no level answers this request")
+    return PredictResult(level=level, reason=reason, alpha=a, eps=eps, f=f, poiseuille=p,
+                         V0=V0, V2=V2, V=float(V), error_estimate=float(est),
+                         velocity_m_per_s=problem.velocity(float(V)),
+                         front_m=float(problem.length(front)),
+                         rear_m=float(problem.length(rear)), warning=warning,
+                         seconds=time.perf_counter() - t0)
