@@ -199,6 +199,27 @@ def _parser() -> argparse.ArgumentParser:
     pred.add_argument("--json", action="store_true", help="print one JSON object")
     pred.set_defaults(run=_predict)
 
+    sw = sub.add_parser("sweep", help="a table over grids of alpha, f and eps at one level "
+                                      "(process pool or Dask; points cached, resumable)")
+    sw.add_argument("--level", choices=("rigid", "oneway", "second", "ale"), required=True)
+    sw.add_argument("--alpha", type=_alpha_range, required=True,
+                    help="a value, a,b,c or START:STOP:NUM")
+    sw.add_argument("--f", type=lambda t: _values(t, "f"), default="0",
+                    help="body forces, as --alpha (default 0)")
+    sw.add_argument("--eps", type=lambda t: _values(t, "eps"), default="0.1",
+                    help="stiffness ratios, as --alpha (default 0.1; unused by rigid)")
+    sw.add_argument("--no-flow", action="store_true", dest="no_flow",
+                    help="no Poiseuille flow: the body force alone")
+    sw.add_argument("--h", type=float, default=None, help="element size (default the levels')")
+    sw.add_argument("--out", required=True, metavar="FILE.csv",
+                    help="the table: CSV, or Parquet for FILE.parquet (needs pyarrow)")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="local processes (default: the cores; 1: this process)")
+    sw.add_argument("--dask", metavar="ADDRESS", default=None,
+                    help="run on this dask.distributed scheduler instead (skfsi[dask])")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(run=_sweep)
+
     cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
     cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
     cache.set_defaults(run=_cache)
@@ -325,8 +346,8 @@ def _ale(args) -> None:
         res.save(args.save)
 
 
-def _alpha_range(text: str):
-    """Parse ``START:STOP:NUM`` or ``a,b,c`` into an array of alpha values."""
+def _values(text: str, name: str = "value"):
+    """Parse ``START:STOP:NUM`` or ``a,b,c`` into an array of finite numbers."""
     import numpy as np
 
     try:
@@ -337,8 +358,18 @@ def _alpha_range(text: str):
             values = np.array([float(x) for x in text.split(",")])
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"malformed alpha range {text!r}: use START:STOP:NUM or a,b,c") from None
-    if values.size == 0 or not np.all((values > 0) & (values < 1)):
+            f"malformed {name} range {text!r}: use START:STOP:NUM or a,b,c") from None
+    if values.size == 0 or not np.all(np.isfinite(values)):
+        raise argparse.ArgumentTypeError(f"no finite {name} values in {text!r}")
+    return values
+
+
+def _alpha_range(text: str):
+    """Parse ``START:STOP:NUM`` or ``a,b,c`` into an array of alpha values."""
+    import numpy as np
+
+    values = _values(text, "alpha")
+    if not np.all((values > 0) & (values < 1)):
         raise argparse.ArgumentTypeError(f"alpha values must lie in (0, 1), got {text!r}")
     return values
 
@@ -598,6 +629,23 @@ def _predict(args) -> None:
           f"{res.velocity_m_per_s * 1e3:.6g} mm/s")
     print(f"front and rear move out by {res.front_m * 1e6:.4g} um and "
           f"{res.rear_m * 1e6:.4g} um (radially)")
+
+
+def _sweep(args) -> None:
+    import time
+
+    from .sweep import grid, sweep, write_table
+
+    t0 = time.perf_counter()
+    tasks = grid(args.level, args.alpha, args.f, args.eps,
+                 poiseuille=0.0 if args.no_flow else 1.0, h=args.h)
+    rows = sweep(tasks, workers=args.workers, dask=args.dask,
+                 progress=not args.quiet and sys.stderr.isatty())
+    path = write_table(rows, args.out)
+    failed = sum(r.get("stop") != "ok" for r in rows)
+    if not args.quiet:
+        print(f"{len(rows)} points ({failed} not ok) in {time.perf_counter() - t0:.1f} s: "
+              f"{path}")
 
 
 def main(argv: list[str] | None = None) -> int:
