@@ -199,6 +199,25 @@ def _parser() -> argparse.ArgumentParser:
     pred.add_argument("--json", action="store_true", help="print one JSON object")
     pred.set_defaults(run=_predict)
 
+    fitp = sub.add_parser(
+        "fit", help="the shear modulus from a measured velocity and/or shape",
+        description="The experiment as for predict (no modulus), and one or more "
+                    "observations VALUE+-ERROR, e.g. --front 1.2um+-0.1um --aspect 1.05+-0.01.")
+    for name in ("tube-radius", "particle-radius", "viscosity", "flow-rate", "mean-speed",
+                 "centreline-speed", "pressure-gradient", "density-difference", "g", "force"):
+        fitp.add_argument(f"--{name}", dest=name.replace("-", "_"), metavar="QUANTITY")
+    for name, what in (("velocity", "particle velocity (m/s units)"),
+                       ("relative-velocity", "velocity over the mean flow speed"),
+                       ("front", "radial displacement of the front"),
+                       ("rear", "radial displacement of the rear"),
+                       ("aspect", "length over width"),
+                       ("deformation", "RT-DC deformation, 1 - circularity")):
+        fitp.add_argument(f"--{name}", dest=f"obs_{name.replace('-', '_')}",
+                          metavar="VALUE+-ERROR", help=what)
+    fitp.add_argument("--h", type=float, default=None, help="element size")
+    fitp.add_argument("--json", action="store_true", help="print one JSON object")
+    fitp.set_defaults(run=_fit)
+
     sw = sub.add_parser("sweep", help="a table over grids of alpha, f and eps at one level "
                                       "(process pool or Dask; points cached, resumable)")
     sw.add_argument("--level", choices=("rigid", "oneway", "second", "ale"), required=True)
@@ -629,6 +648,53 @@ def _predict(args) -> None:
           f"{res.velocity_m_per_s * 1e3:.6g} mm/s")
     print(f"front and rear move out by {res.front_m * 1e6:.4g} um and "
           f"{res.rear_m * 1e6:.4g} um (radially)")
+
+
+def _measured(name: str, text: str) -> tuple[float, float]:
+    """``VALUE+-ERROR`` (or ``VALUE±ERROR``) in SI units."""
+    from .units import ureg
+
+    parts = text.replace("±", "+-").split("+-")
+    if len(parts) != 2:
+        raise ValueError(f"--{name}: give VALUE+-ERROR, got {text!r}")
+    try:
+        value, err = (ureg.Quantity(x.strip()) for x in parts)
+    except Exception as exc:  # pint raises many kinds
+        raise ValueError(f"--{name}: cannot read {text!r} ({exc})") from None
+    if isinstance(value, ureg.Quantity):
+        try:
+            err = err.to(value.units) if isinstance(err, ureg.Quantity) else err * value.units
+        except Exception:
+            raise ValueError(f"--{name}: value and error have different units") from None
+        return float(value.to_base_units().magnitude), float(err.to_base_units().magnitude)
+    return float(value), float(err)
+
+
+def _fit(args) -> None:
+    from .fit import fit
+    from .units import G_EARTH, physical
+
+    for name in ("tube_radius", "particle_radius", "viscosity"):
+        if getattr(args, name) is None:
+            raise ValueError(f"--{name.replace('_', '-')} is required")
+    problem = physical(args.tube_radius, args.particle_radius, args.viscosity,
+                       shear_modulus="1 Pa", flow_rate=args.flow_rate,
+                       mean_speed=args.mean_speed, centreline_speed=args.centreline_speed,
+                       pressure_gradient=args.pressure_gradient,
+                       density_difference=args.density_difference,
+                       g=G_EARTH if args.g is None else args.g, force=args.force)
+    obs = {k.removeprefix("obs_"): _measured(k.removeprefix("obs_").replace("_", "-"), v)
+           for k, v in vars(args).items() if k.startswith("obs_") and v is not None}
+    res = fit(problem, obs, h=args.h)
+    if not res.consistent:
+        print(f"skfsi: warning: {res.message}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(res.summary()))
+        return
+    for e in res.estimates:
+        print(f"{e.observable}: eps = {e.eps:.5g} +- {e.eps_sigma:.2g} ({e.model})")
+    print(f"eps = {res.eps:.5g} +- {res.eps_sigma:.2g}: shear modulus "
+          f"{res.shear_modulus_Pa:.5g} +- {res.shear_modulus_sigma_Pa:.2g} Pa")
 
 
 def _sweep(args) -> None:

@@ -1,0 +1,192 @@
+"""The inverse problem: the particle's shear modulus from what was seen in the capillary.
+
+Observables (each a value and its standard error): the velocity (m/s, or relative to the
+mean flow speed), the radial displacement of the front and of the rear (m), the
+length-to-width ratio ``aspect`` and RT-DC's ``deformation`` ``1 - circularity``
+(:func:`skfsi.post.shape_measures`). Each is a function ``g(eps)`` at the experiment's
+``(alpha, f)``; its root ``g(eps) = measured`` gives ``eps``, hence ``mu_s = mu_f U_c /
+(eps rho0)``, and ``sigma_eps = sigma / |g'(eps)|``.
+
+``g`` comes from the second order (closed form once ``u0``, ``u1``, ``V2`` are known:
+``V0 + eps^2 V2``, the shape ``X + eps u0 + eps^2 u1``) while the leading-order strain
+``eps max|u0| / alpha`` stays below :data:`SECOND_STRAIN`, and beyond it from a table of
+ALE states over ``eps`` at ``(alpha, f)`` (one march, cached beside the meshes, made on
+demand), interpolated; a measurement beyond the table's last ``eps`` is an error, not an
+extrapolation. Several observables are combined by their weights, and two that disagree
+(by more than two standard errors) are reported as such.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.optimize import brentq
+
+from . import __version__
+from .geometry import cache_dir
+from .post import outline, shape_measures
+from .predict import coefficients
+from .units import PhysicalProblem
+
+OBSERVABLES = ("velocity", "relative_velocity", "front", "rear", "aspect", "deformation")
+
+#: The second order serves as the forward model up to this leading-order strain: its shape
+#: is off the ALE's by 0.4 % of its size at eps = 0.08 and 2.9 % at 0.2 (alpha = 0.6 with
+#: flow, strain 0.08 and 0.19; ``surface_shapes`` study), so 0.1 keeps ``eps`` to ~1 %.
+SECOND_STRAIN = 0.1
+
+#: The ALE table's targets (the march stops where the continuation does).
+TABLE_EPS = tuple(np.round(np.geomspace(0.005, 1.0, 40), 6))
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """``eps`` from one observable, the model that gave it and its standard error."""
+
+    observable: str
+    measured: float
+    sigma: float
+    eps: float
+    eps_sigma: float
+    model: str
+
+
+@dataclass(frozen=True)
+class FitResult:
+    eps: float
+    eps_sigma: float
+    shear_modulus_Pa: float
+    shear_modulus_sigma_Pa: float
+    estimates: list = field(default_factory=list)
+    consistent: bool = True
+    message: str = ""
+
+    def summary(self) -> dict:
+        return asdict(self)
+
+
+def _dimensionless(problem: PhysicalProblem, name: str, value: float) -> float:
+    if name == "velocity":
+        return value / problem.speed_scale
+    if name == "relative_velocity":
+        if not problem.poiseuille:
+            raise ValueError("a velocity relative to the mean flow needs a flow")
+        return 2 * value                    # U_mean = U_c / 2
+    if name in ("front", "rear"):
+        return value / problem.tube_radius
+    return value
+
+
+def _measures(alpha, theta, u_r, u_theta, V) -> dict:
+    m = shape_measures(*outline(alpha, theta, u_r, u_theta))
+    return {"velocity": V, "relative_velocity": V, "front": u_r[0], "rear": u_r[-1],
+            "aspect": m["aspect"], "deformation": m["deformation"]}
+
+
+def _second_model(problem, h):
+    c = coefficients(problem.alpha, h)
+    f, p = problem.f, problem.poiseuille
+    u0, u1, V0, V2 = c.u0(f, p), c.u1(f, p), c.V0(f, p), c.V2(f, p)
+    eps_max = SECOND_STRAIN * problem.alpha / float(np.hypot(*u0).max())
+
+    def g(eps, name):
+        u = eps * u0 + eps**2 * u1
+        return _measures(problem.alpha, c.theta, u[0], u[1], V0 + eps**2 * V2)[name]
+
+    return g, eps_max
+
+
+def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None) -> dict:
+    """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
+    ``u_r``, ``u_theta`` (cached beside the meshes by its parameters and the version)."""
+    from .ale import ale
+    from .params import MeshParams
+
+    hh = MeshParams(alpha).h if h is None else h
+    path = cache_dir() / (f"ale_table_a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{hh:.6g}_"
+                          f"v{__version__}.npz")
+    if path.is_file():
+        with np.load(path) as d:
+            return {k: d[k] for k in d.files}
+    r = ale(alpha, f, eps=list(TABLE_EPS), h=hh, poiseuille=poiseuille)
+    table = {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
+             "V0": np.array(r.V0)}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
+    with os.fdopen(fd, "wb") as fh:
+        np.savez(fh, **table)
+    os.replace(tmp, path)
+    return table
+
+
+def _ale_model(problem, h):
+    t = ale_table(problem.alpha, problem.f, problem.poiseuille, h)
+    if len(t["eps"]) < 4:
+        raise ValueError(f"the ALE table at alpha = {problem.alpha:.4g}, f = {problem.f:.4g} "
+                         f"has {len(t['eps'])} states: too few to interpolate")
+    rows = [_measures(problem.alpha, t["theta"], ur, ut, V)
+            for ur, ut, V in zip(t["u_r"], t["u_theta"], t["V"], strict=True)]
+    zero = _measures(problem.alpha, t["theta"], 0 * t["theta"], 0 * t["theta"],
+                     float(t["V0"]))
+    eps = np.r_[0.0, t["eps"]]
+    splines = {k: CubicSpline(eps, [zero[k]] + [r[k] for r in rows]) for k in OBSERVABLES}
+    return (lambda e, name: float(splines[name](e))), float(t["eps"][-1])
+
+
+def _root(g, name, target, eps_max):
+    """``eps`` in ``(0, eps_max]`` with ``g(eps) = target``, or ``None``."""
+    lo, hi = 1e-8, eps_max
+    a, b = g(lo, name) - target, g(hi, name) - target
+    if a * b > 0:
+        return None
+    return brentq(lambda e: g(e, name) - target, lo, hi, xtol=1e-12, rtol=1e-12)
+
+
+def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) -> FitResult:
+    """``eps`` and the shear modulus from ``observations`` (``name: (value, sigma)`` in SI
+    units, names from :data:`OBSERVABLES`); ``problem``'s own modulus is not used."""
+    if not observations:
+        raise ValueError(f"give at least one observation: {', '.join(OBSERVABLES)}")
+    second = _second_model(problem, h)
+    ale_model = None
+    estimates = []
+    for name, (value, sigma) in observations.items():
+        if name not in OBSERVABLES:
+            raise ValueError(f"unknown observable {name!r}; choose from {OBSERVABLES}")
+        if not (np.isfinite(value) and np.isfinite(sigma) and sigma > 0):
+            raise ValueError(f"{name}: the value must be finite and its error positive")
+        target = _dimensionless(problem, name, value)
+        sig = abs(_dimensionless(problem, name, sigma))
+        g, eps_max = second
+        eps, model = _root(g, name, target, eps_max), "second"
+        if eps is None:
+            ale_model = _ale_model(problem, h) if ale_model is None else ale_model
+            g, eps_max = ale_model
+            eps, model = _root(g, name, target, eps_max), "ale"
+        if eps is None:
+            raise ValueError(f"{name} = {value:g}: no eps up to {eps_max:.4g} (the ALE "
+                             f"table's end at alpha = {problem.alpha:.4g}) reproduces it; "
+                             f"not extrapolated")
+        step = 1e-4 * max(eps, 1e-3)
+        slope = (g(eps + step, name) - g(max(eps - step, 1e-9), name)) / (
+            eps + step - max(eps - step, 1e-9))
+        estimates.append(Estimate(name, value, sigma, eps,
+                                  sig / abs(slope) if slope else np.inf, model))
+    w = np.array([1 / e.eps_sigma**2 for e in estimates])
+    eps = float(np.sum(w * [e.eps for e in estimates]) / w.sum())
+    eps_sigma = float(1 / np.sqrt(w.sum()))
+    consistent, message = True, ""
+    for i, a in enumerate(estimates):
+        for b in estimates[i + 1:]:
+            if abs(a.eps - b.eps) > 2 * np.hypot(a.eps_sigma, b.eps_sigma):
+                consistent = False
+                message += (f"{a.observable} gives eps = {a.eps:.4g} +- {a.eps_sigma:.2g}, "
+                            f"{b.observable} {b.eps:.4g} +- {b.eps_sigma:.2g}: they disagree; ")
+    scale = problem.viscosity * problem.speed_scale / problem.tube_radius
+    return FitResult(eps=eps, eps_sigma=eps_sigma, shear_modulus_Pa=scale / eps,
+                     shear_modulus_sigma_Pa=scale * eps_sigma / eps**2,
+                     estimates=estimates, consistent=consistent, message=message.strip("; "))

@@ -1,0 +1,70 @@
+"""The inverse problem (:mod:`skfsi.fit`): forward ALE states at known eps, recovered."""
+
+import json
+
+import pytest
+
+from skfsi.ale import ale
+from skfsi.cli import main
+from skfsi.fit import fit
+from skfsi.post import outline, shape_measures
+from skfsi.units import physical
+
+H = 0.12
+EXPERIMENT = dict(viscosity="1 mPa*s", shear_modulus="1 Pa", centreline_speed="1 mm/s")
+
+
+def _observed(alpha, eps):
+    """Front displacement (m), aspect and velocity (m/s) of the ALE state at ``eps``."""
+    r = ale(alpha, eps=[eps], h=H)
+    m = shape_measures(*outline(alpha, r.theta, r.u_r[-1], r.u_theta[-1]))
+    return {"front": (r.u_r[-1][0] * 50e-6, 1e-9), "aspect": (m["aspect"], 1e-4),
+            "velocity": (r.V[-1] * 1e-3, 1e-10)}
+
+
+def _problem(alpha):
+    return physical("50 um", f"{50 * alpha} um", **EXPERIMENT)
+
+
+@pytest.mark.parametrize("alpha, eps, model", [
+    (0.6, 0.05, "second"), (0.6, 0.25, "ale"), (0.2, 0.1, "second"),
+    pytest.param(0.4, 0.05, "second", marks=pytest.mark.slow),
+    pytest.param(0.4, 0.35, "ale", marks=pytest.mark.slow),
+    pytest.param(0.2, 0.6, "ale", marks=pytest.mark.slow)])
+def test_round_trip_recovers_eps_to_one_percent(alpha, eps, model):
+    """Small eps by the second order's closed form, large eps by the ALE table (measured:
+    0.05 -> 0.05004 / 0.05015 from the front / the aspect at alpha 0.6; 0.25 -> 0.25000)."""
+    obs = _observed(alpha, eps)
+    res = fit(_problem(alpha), {"front": obs["front"], "aspect": obs["aspect"]}, h=H)
+    assert all(e.model == model for e in res.estimates)
+    assert all(e.eps == pytest.approx(eps, rel=0.01) for e in res.estimates)
+    assert res.eps == pytest.approx(eps, rel=0.01) and res.consistent
+    assert res.shear_modulus_Pa == pytest.approx(1e-3 * 1e-3 / 50e-6 / res.eps)
+
+
+def test_velocity_alone_at_small_eps():
+    obs = _observed(0.6, 0.05)
+    res = fit(_problem(0.6), {"velocity": obs["velocity"]}, h=H)
+    assert res.eps == pytest.approx(0.05, rel=0.01)
+
+
+def test_disagreeing_observables_and_the_table_edge():
+    obs = _observed(0.6, 0.05)
+    res = fit(_problem(0.6), {"front": obs["front"], "aspect": (1.005, 0.002)}, h=H)
+    assert not res.consistent and "disagree" in res.message
+    with pytest.raises(ValueError, match="not extrapolated"):
+        fit(_problem(0.6), {"front": (20e-6, 1e-8)}, h=H)       # far past the fold
+    with pytest.raises(ValueError, match="needs a flow"):
+        sed = physical("50 um", "30 um", "1 mPa*s", shear_modulus="1 Pa",
+                       density_difference="50 kg/m^3")
+        fit(sed, {"relative_velocity": (1.5, 0.01)}, h=H)
+
+
+def test_cli_fit(capsys):
+    args = ["fit", "--tube-radius", "50um", "--particle-radius", "30um", "--viscosity",
+            "1mPa*s", "--centreline-speed", "1mm/s", "--front", "0.5um+-0.02um", "--h", str(H)]
+    assert main(args + ["--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["eps"] == pytest.approx(0.0269, rel=0.01) and out["consistent"]
+    assert main(args[:-4] + ["--front", "0.5um"]) == 2
+    assert "VALUE+-ERROR" in capsys.readouterr().err
