@@ -77,6 +77,9 @@ def _parser() -> argparse.ArgumentParser:
                         help="axial body-force density (default %(default)s)")
     oneway.add_argument("--eps", type=float, default=0.1,
                         help="stiffness ratio mu_f U_c / (mu_s rho0) (default %(default)s)")
+    oneway.add_argument("--nu", type=float, default=0.5,
+                        help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
+                             "incompressible; fem only, no V2)")
     _add_mesh_options(oneway)
     oneway.add_argument("--method", choices=("fem", "reflections"), default="fem",
                         help="finite elements or the semi-analytic series (default %(default)s)")
@@ -465,14 +468,16 @@ def _oneway(args) -> None:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         if args.method == "reflections":
+            if args.nu != 0.5:
+                raise ValueError("--nu: the series solves the incompressible particle only")
             res = one_way_series(args.alpha, f=args.f, eps=args.eps)
         else:
             res = one_way(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L,
-                          solver=args.solver)
+                          solver=args.solver, nu=args.nu)
     for w in caught:
         print(f"skfsi: warning: {w.message}", file=sys.stderr)
     bound = {"V2": None, "eps_oneway": None}   # the series level has no second order
-    if res.leading is not None:     # V2 from the second order on the same leading order
+    if res.leading is not None and args.nu == 0.5:   # V2 from the second order on it
         from .second_order import ONEWAY_TOL, oneway_eps_limit, second_order_V2
 
         V2 = second_order_V2(res.leading, res.f)

@@ -1,4 +1,4 @@
-"""Leading-order solid problem: incompressible linear elasticity of the particle.
+"""Leading-order solid problem: linear elasticity of the particle, incompressible or not.
 
 Weak form on the solid half-disc (Taylor-Hood P2-P1, weight ``r``, shear modulus 1): find
 ``(u, p, lam)`` with ``u_r = 0`` on the axis such that for all ``(w, q, mu)``
@@ -6,8 +6,12 @@ Weak form on the solid half-disc (Taylor-Hood P2-P1, weight ``r``, shear modulus
 ::
 
     int 2 e(u) : e(w) r dA - int p div w r dA + lam int w_z r dA = <b, w>,
-    - int q div u r dA = 0,
+    - int q div u r dA - (1 / lambda) int p q r dA = 0,
     mu int u_z r dA = 0,
+
+with the Lame constant ``lambda = 2 nu / (1 - 2 nu)`` of the Poisson ratio ``nu`` (in
+shear moduli; ``p = -lambda div u``, ``sigma = -p I + 2 e(u)``); ``nu = 1/2`` drops the
+``1 / lambda`` term (incompressible, the paper's model).
 
 where ``<b, w>`` is the load: the consistent nodal load of the fluid on the interface plus
 the body force ``int f w_z r dA``. The multiplier ``lam`` pins the rigid axial translation
@@ -44,6 +48,7 @@ class SolidOperator:
     matrix: sp.csr_matrix
     body: np.ndarray
     solver: str = "superlu"
+    nu: float = 0.5                  #: Poisson ratio (1/2: incompressible)
     _lu: dict = field(default_factory=dict, repr=False)
 
     def solve(self, loads: list[np.ndarray]) -> list[tuple[np.ndarray, float]]:
@@ -75,12 +80,26 @@ class SolidOperator:
         return out
 
 
-def solid_operator(spaces: MixedSpaces, solver: str = "superlu") -> SolidOperator:
-    """Assemble the incompressible linear-elastic system on the solid spaces."""
+def check_poisson(nu: float) -> float:
+    """The Poisson ratio, or ``ValueError`` unless ``0 < nu <= 1/2``."""
+    try:
+        x = float(nu)
+    except (TypeError, ValueError):
+        raise ValueError(f"nu (Poisson ratio) must be a number, got {nu!r}") from None
+    if not 0.0 < x <= 0.5:
+        raise ValueError(f"nu (Poisson ratio) must lie in (0, 1/2], got {nu!r}")
+    return x
+
+
+def solid_operator(spaces: MixedSpaces, solver: str = "superlu",
+                   nu: float = 0.5) -> SolidOperator:
+    """Assemble the linear-elastic system (module doc) on the solid spaces."""
+    nu = check_poisson(nu)
     A = asm(forms.viscous, spaces.u)
     B = asm(forms.divergence, spaces.u, spaces.p)
+    C = None if nu == 0.5 else -(1 - 2 * nu) / (2 * nu) * asm(forms.scalar_mass, spaces.p)
     body = np.concatenate([asm(axial_unit, spaces.u), np.zeros(spaces.p.N)])
-    return SolidOperator(spaces, sp.bmat([[A, B.T], [B, None]], format="csr"), body, solver)
+    return SolidOperator(spaces, sp.bmat([[A, B.T], [B, C]], format="csr"), body, solver, nu)
 
 
 @dataclass(frozen=True)

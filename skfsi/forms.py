@@ -30,6 +30,12 @@ def divergence(u, q, w):
 
 
 @BilinearForm
+def scalar_mass(p, q, w):
+    """``int p q r dA`` (a pressure mass matrix)."""
+    return p * q * radius(w)
+
+
+@BilinearForm
 def mass(u, v, w):
     """``m(u, v) = int u . v r`` on cells or facets."""
     return dot(u, v) * radius(w)

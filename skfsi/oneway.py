@@ -165,8 +165,10 @@ class LeadingOrder:
 
 
 def leading_order(alpha: float, h: float | None = None, L: float | None = None,
-                  solver: str = "superlu", rigid: RigidResult | None = None) -> LeadingOrder:
-    """Solve the leading-order fluid and solid problems at ``alpha`` for both drives.
+                  solver: str = "superlu", rigid: RigidResult | None = None,
+                  nu: float = 0.5) -> LeadingOrder:
+    """Solve the leading-order fluid and solid problems at ``alpha`` for both drives
+    (solid Poisson ratio ``nu``; 1/2, incompressible, by default).
 
     Loads: drive P gets the consistent nodal load of the flow ``x_P + V_hat x_T`` and no
     body force; drive B the load of ``(2 alpha^2 / 9K) x_T`` and the unit body force
@@ -176,7 +178,7 @@ def leading_order(alpha: float, h: float | None = None, L: float | None = None,
         kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
         rigid = rigid_sphere(alpha, tube=build_mesh(MeshParams(alpha, **kw)), solver=solver)
     tube = rigid.spaces.tube
-    sop = solid_operator(solid_spaces(tube), solver)
+    sop = solid_operator(solid_spaces(tube), solver, nu=nu)
     V_B = 2.0 * rigid.alpha**2 / (9.0 * rigid.K)
     load_P = post.nodal_load(rigid, V=rigid.V_hat)
     load_B = V_B * post.nodal_load_of(rigid.operator, rigid.x_translate) + sop.body[: sop.spaces.nu]
@@ -283,8 +285,9 @@ def _small_strain(u_r, u_theta, eps, alpha) -> bool:
 
 def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = None,
             L: float | None = None, solver: str = "superlu",
-            lo: LeadingOrder | None = None) -> OneWayResult:
-    """Leading-order deformation, stress and first-order velocity at ``(alpha, f, eps)``.
+            lo: LeadingOrder | None = None, nu: float = 0.5) -> OneWayResult:
+    """Leading-order deformation, stress and first-order velocity at ``(alpha, f, eps)``
+    (solid Poisson ratio ``nu``, used when ``lo`` is not given).
 
     Warns with :class:`SmallStrainWarning` when the surface displacement at ``eps``
     exceeds ``SMALL_STRAIN_LIMIT`` of the radius.
@@ -294,7 +297,7 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
     eps = check_eps(eps)
-    lo = leading_order(alpha, h=h, L=L, solver=solver) if lo is None else lo
+    lo = leading_order(alpha, h=h, L=L, solver=solver, nu=nu) if lo is None else lo
     surf = lo.surface(f)
     front, rear = float(surf.u_r[0]), float(surf.u_r[-1])
     ext = lo.stress(f).extremes("sigma_rtheta")

@@ -236,6 +236,9 @@ class _Context:
 
 
 def _context(lo: LeadingOrder, series: SeriesResult | None = None) -> _Context:
+    if lo.solid.nu != 0.5:
+        raise ValueError(f"the second order is built on the incompressible solid; this "
+                         f"leading order has nu = {lo.solid.nu:g}")
     series = direct(lo.alpha) if series is None else series
     fs = lo.rigid.spaces
     tube = fs.tube

@@ -91,3 +91,65 @@ def test_equilibrium_of_loads_and_multiplier():
     assert volume == pytest.approx(2 / 3 * ALPHA**3, rel=1e-6)
     (_, lam), = op.solve([load + 5.0 * unit])
     assert lam == pytest.approx(5.0, rel=1e-4)
+
+
+@Functional
+def compressible_error_sq(wf):
+    z, r = wf.x
+    return ((wf["u"][0] - z**2 - wf["shift"]) ** 2 + (wf["u"][1] - r * z) ** 2) * radius(wf)
+
+
+@pytest.mark.parametrize("nu", [0.1, 0.3, 0.45])
+def test_compressible_manufactured_solution_converges(nu):
+    """``u = (z^2, r z)``, ``div u = 4 z``, ``p = -4 lambda z``: the body force ``-div sigma =
+    (-(4 lambda + 6), 0)`` and the traction of the exact stress on the sphere. P2 would hold
+    it exactly but for the polygonal interface: third order in ``h`` (up to the rigid shift
+    that the zero-mean pin takes out)."""
+    lam_ = 2 * nu / (1 - 2 * nu)
+
+    @LinearForm
+    def load_body(w, wf):
+        return -(4 * lam_ + 6) * w[0] * radius(wf)
+
+    @LinearForm
+    def load_traction(w, wf):
+        z, r = wf.x
+        szz, szr, srr = 4 * lam_ * z + 4 * z, r, 4 * lam_ * z + 2 * z
+        nz, nr = z / ALPHA, r / ALPHA
+        return ((szz * nz + szr * nr) * w[0] + (szr * nz + srr * nr) * w[1]) * radius(wf)
+
+    errors = []
+    for h in (0.2, 0.1):
+        tube = build_mesh(MeshParams(ALPHA, h=h, L=1.8))
+        spaces = solid_spaces(tube)
+        load = asm(load_body, spaces.u) + asm(
+            load_traction, facet_basis(tube, INTERFACE, tube.elements(SOLID)))
+        (x, _), = solid_operator(spaces, nu=nu).solve([load])
+        u = spaces.u.interpolate(spaces.split(x)[0])
+        # the pin takes out the exact field's mean axial displacement
+        shift = -Functional(lambda w: w.x[0] ** 2 * radius(w)).assemble(spaces.u) / \
+            Functional(lambda w: radius(w)).assemble(spaces.u)
+        errors.append(np.sqrt(compressible_error_sq.assemble(spaces.u, u=u, shift=shift)))
+    assert errors[1] < 1e-6 and np.log2(errors[0] / errors[1]) > 2.6, errors
+
+
+def test_the_compressible_operator_is_the_linearised_neo_hookean_solid():
+    """The nonlinear compressible solid (:func:`skfsi.coupled.solve_solid`, bulk parameter
+    ``kappa``) under a small load is the linear one with ``lambda = kappa``, ``nu = kappa /
+    (2 (1 + kappa))`` — an independent code; and ``nu -> 1/2`` is the incompressible solid."""
+    from skfsi.coupled import solve_solid
+
+    tube = build_mesh(MeshParams(ALPHA, h=0.15, L=1.8))
+    spaces = solid_spaces(tube)
+    load = 1e-5 * asm(traction, facet_basis(tube, INTERFACE, tube.elements(SOLID)))
+    kappa, eps = 2.0, 0.5
+    d = solve_solid(tube, eps, load, bulk=kappa)[0]
+    (x, _), = solid_operator(spaces, nu=kappa / (2 * (1 + kappa))).solve([eps * load])
+    u = spaces.split(x)[0]
+    assert np.abs(d - u).max() < 1e-4 * np.abs(u).max()
+    (xi, _), = solid_operator(spaces).solve([load])
+    (xn, _), = solid_operator(spaces, nu=0.5 - 1e-7).solve([load])
+    ui, un = spaces.split(xi)[0], spaces.split(xn)[0]
+    assert np.abs(ui - un).max() < 1e-5 * np.abs(ui).max()
+    with pytest.raises(ValueError, match="Poisson ratio"):
+        solid_operator(spaces, nu=0.6)
