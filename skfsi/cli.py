@@ -616,14 +616,15 @@ def _study(args):
 
 
 def _cache(args):
-    from .geometry import cache_dir, cached_meshes, clear_cache
+    from .geometry import cache_dir, cached_files, cached_meshes, clear_cache
 
-    files = cached_meshes()
+    files = cached_files()
     size = sum(p.stat().st_size for p in files) / 1e6
-    print(f"mesh cache: {cache_dir()} ({len(files)} meshes, {size:.1f} MB; "
-          f"$SKFSI_MESH_DIR overrides it)")
+    n_mesh = len(cached_meshes())
+    print(f"cache: {cache_dir()} ({n_mesh} meshes and {len(files) - n_mesh} other results, "
+          f"{size:.1f} MB; $SKFSI_MESH_DIR overrides it)")
     if args.clear:
-        print(f"removed {clear_cache()} meshes")
+        print(f"removed {clear_cache()} files")
 
 
 def _predict(args) -> None:

@@ -137,14 +137,23 @@ def cache_dir() -> Path:
 def cached_meshes() -> list[Path]:
     """The mesh files in :func:`cache_dir`."""
     folder = cache_dir()
-    return sorted(folder.glob("*.npz")) if folder.is_dir() else []
+    return sorted(folder.glob("tube_*.npz")) if folder.is_dir() else []
+
+
+def cached_files() -> list[Path]:
+    """Everything in :func:`cache_dir`: meshes, and what the levels keep beside them
+    (second-order coefficients, ALE tables, sweep points)."""
+    folder = cache_dir()
+    return sorted(p for p in folder.rglob("*") if p.is_file()) if folder.is_dir() else []
 
 
 def clear_cache() -> int:
-    """Delete the cached meshes (they are rebuilt on demand); returns how many."""
-    files = cached_meshes()
+    """Delete everything cached (it is rebuilt on demand); returns how many files."""
+    files = cached_files()
     for path in files:
         path.unlink()
+    for d in sorted((p for p in cache_dir().rglob("*") if p.is_dir()), reverse=True):
+        d.rmdir()
     return len(files)
 
 

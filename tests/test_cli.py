@@ -144,10 +144,13 @@ def test_the_mesh_cache_lives_outside_the_working_folder(tmp_path, monkeypatch, 
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path / "cache"))
     monkeypatch.chdir(tmp_path)
     build_mesh(MeshParams(0.5, h=0.3))
+    point = cache_dir() / "points" / "rigid" / "x.json"      # what a sweep keeps there
+    point.parent.mkdir(parents=True)
+    point.write_text("{}")
     assert [p.name for p in tmp_path.iterdir()] == ["cache"]
     assert main(["cache"]) == 0
-    assert f"{cache_dir()} (1 meshes" in capsys.readouterr().out
+    assert f"{cache_dir()} (1 meshes and 1 other results" in capsys.readouterr().out
     assert main(["cache", "--clear"]) == 0
-    assert "removed 1 meshes" in capsys.readouterr().out and not list(cache_dir().iterdir())
+    assert "removed 2 files" in capsys.readouterr().out and not list(cache_dir().iterdir())
     monkeypatch.delenv("SKFSI_MESH_DIR")
     assert cache_dir().parts[-2:] == ("skfsi", "meshes") and tmp_path not in cache_dir().parents
