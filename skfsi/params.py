@@ -50,9 +50,19 @@ def check_positive(name: str, value: float) -> float:
     return x
 
 
+def canonical(x: float) -> float:
+    """``x`` to 12 significant digits: a geometric parameter that differs in the last bits
+    (``np.linspace(0.1, 0.9, 9)[6]`` is 0.7000000000000001, ``0.12 / 1.5`` is
+    0.07999999999999999) names the same mesh. (gmsh meshes a sphere of radius 0.7 and one
+    1e-16 larger differently: 2979 and 2975 nodes at h = 0.12, and the coarse-mesh fold at
+    that alpha moved from 0.25290 to 0.25416.)"""
+    return float(f"{x:.12g}")
+
+
 def check_alpha(alpha: float) -> float:
-    """Return the blockage ratio ``alpha`` or raise ``ValueError`` unless ``0 < alpha < 1``."""
-    a = check_finite("alpha", alpha)
+    """Return the blockage ratio ``alpha`` (:func:`canonical`) or raise ``ValueError``
+    unless ``0 < alpha < 1``."""
+    a = canonical(check_finite("alpha", alpha))
     if not 0.0 < a < 1.0:
         raise ValueError(f"alpha (particle radius / tube radius) must lie in (0, 1), got {alpha!r}")
     return a
@@ -80,13 +90,13 @@ class MeshParams:
 
     def __post_init__(self):
         object.__setattr__(self, "alpha", check_alpha(self.alpha))
-        h = check_positive("h (mesh size)", self.h)
+        h = canonical(check_positive("h (mesh size)", self.h))
         if h > 0.5:
             raise ValueError(f"h (mesh size) must be at most 0.5 tube radii, got {self.h!r}")
         if h < 2e-3:
             raise ValueError(f"h (mesh size) below 2e-3 would need millions of elements, got {h!r}")
         object.__setattr__(self, "h", h)
-        L = check_positive("L (tube half-length)", self.L)
+        L = canonical(check_positive("L (tube half-length)", self.L))
         if L < self.alpha + MIN_CLEARANCE:
             raise ValueError(
                 f"tube too short: L = {L:g} must be at least alpha + {MIN_CLEARANCE:g} = "

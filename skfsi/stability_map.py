@@ -31,7 +31,7 @@ import json
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
@@ -163,11 +163,8 @@ def _stop(r, method: str) -> str:
     return "Newton failure"
 
 
-def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
-                check: bool = True) -> MapPoint:
-    """One point: the march of ``method`` at ``(alpha, load)`` to :data:`EPS_END`, and for
-    a fold of the arclength march (``check``) the same march on the refined mesh."""
-    t0 = time.perf_counter()
+def _march_kw(alpha: float, load: str, method: str, h: float) -> tuple[float, dict]:
+    """The body force and the :func:`skfsi.ale.ale` arguments of a map march."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     p, f = load_case(alpha, load, h)
@@ -176,22 +173,39 @@ def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
         kw.update(method="picard", max_iterations=PICARD_BUDGET)
     else:
         kw.update(arclength=method == "arclength")
+    return f, kw
+
+
+def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
+                check: bool = True) -> MapPoint:
+    """One point: the march of ``method`` at ``(alpha, load)`` to :data:`EPS_END`, and for
+    a fold of the arclength march (``check``) :func:`check_fold`."""
+    t0 = time.perf_counter()
+    f, kw = _march_kw(alpha, load, method, h)
     r = ale(alpha, f, **kw)
-    stop, fold_eps, refined = _stop(r, method), np.nan, np.nan
-    reached, V, reason = float(r.eps_max_reached), float(r.V_eps_max), r.stop_reason
     back = [fo for fo in r.folds if fo["direction"] < 0]
-    del r                                   # its system and states, before the refined march
-    if back:
-        fold_eps = back[0]["eps"]
-    if stop == "fold (not checked)" and check:
-        fine = ale(alpha, f, **{**kw, "h": h / FOLD_REFINE})
-        c = classify_folds(back[:1], fine.folds)[0]
-        refined = c["refined_eps"] if c["refined_eps"] is not None else np.nan
-        stop = "genuine fold" if c["kind"] == "model" else "spurious fold"
-    return MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
-                    poiseuille=float(p), eps_reached=reached, V=V, stop=stop,
-                    fold_eps=float(fold_eps), refined_fold_eps=float(refined),
-                    seconds=time.perf_counter() - t0, reason=reason)
+    point = MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
+                     poiseuille=float(kw["poiseuille"]), eps_reached=float(r.eps_max_reached),
+                     V=float(r.V_eps_max), stop=_stop(r, method),
+                     fold_eps=float(back[0]["eps"]) if back else np.nan,
+                     seconds=time.perf_counter() - t0, reason=r.stop_reason)
+    return check_fold(point, h) if check else point
+
+
+def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
+    """A point that stopped at an unchecked fold, with the same march on the mesh refined
+    :data:`FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within the tolerance of
+    :func:`skfsi.ale.classify_folds`, ``spurious fold`` otherwise (other points unchanged).
+    The map runs it as a task of its own, in a fresh process."""
+    if point.stop != "fold (not checked)":
+        return point
+    t0 = time.perf_counter()
+    _, kw = _march_kw(point.alpha, point.load, point.method, h)
+    fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
+    c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
+    return replace(point, stop="genuine fold" if c["kind"] == "model" else "spurious fold",
+                   refined_fold_eps=np.nan if c["refined_eps"] is None else c["refined_eps"],
+                   seconds=point.seconds + time.perf_counter() - t0)
 
 
 def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
@@ -216,19 +230,21 @@ def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
 
 
 def _run(task, own_process: bool = False):
-    """A task's result; in a process of its own a point carries that process's peak
-    resident memory (``ru_maxrss``, Unix)."""
+    """A task's result: ``scales``, a ``point`` (:func:`march_point`) or a ``check``
+    (:func:`check_fold`); in a process of its own a point carries the largest peak resident
+    memory (``ru_maxrss``, Unix) of the processes that made it."""
     kind, args = task
-    if kind != "point":
+    if kind == "scales":
         return kind, scales(*args)
-    point = march_point(*args)
+    point = march_point(*args) if kind == "point" else check_fold(*args)
     if own_process:
         try:
             import resource
         except ImportError:                 # not on Windows
             return kind, point
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        point = replace(point, peak_MB=peak / (1 << 20 if sys.platform == "darwin" else 1024))
+        peak /= 1 << 20 if sys.platform == "darwin" else 1024
+        point = replace(point, peak_MB=float(np.nanmax([peak, point.peak_MB])))
     return kind, point
 
 
@@ -268,14 +284,27 @@ def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
         for n, task in enumerate(tasks, 1):
             take(*_run(task), n)
     else:
-        # marches before the scales, small alpha (long marches to large eps) first
+        # marches before the scales, small alpha (long marches to large eps) first; a fold
+        # check is a task of its own, submitted when its march ends
         order = sorted(tasks, key=lambda t: (t[0] != "point", t[1][0]))
+        order = [(k, a[:4] + (False,)) if k == "point" else (k, a) for k, a in order]
         # one task per process: each march's memory is returned when it ends (a long-lived
-        # worker's heap only grows; measured 555 MB after many tasks, 320 MB per task)
+        # worker's heap only grows; measured 555 MB after many tasks, 320 MB per task), and
+        # a fold check starts from a clean process (the coarse march left 70 MB behind)
         with ProcessPoolExecutor(max_workers=workers, max_tasks_per_child=1) as pool:
-            futures = [pool.submit(_run, t, True) for t in order]
-            for n, fut in enumerate(as_completed(futures), 1):
-                take(*fut.result(), n)
+            pending = {pool.submit(_run, t, True) for t in order}
+            n = 0
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    kind, value = fut.result()
+                    if kind == "point" and check and value.stop == "fold (not checked)":
+                        pending.add(pool.submit(_run, ("check", (value, h)), True))
+                        continue
+                    if kind == "check":
+                        kind = "point"
+                    n += 1
+                    take(kind, value, n)
     key = {(a, load, m): i for i, (a, load, m) in enumerate(
         (a, load, m) for a in alphas for load in loads for m in methods)}
     points.sort(key=lambda p: key[(p.alpha, p.load, p.method)])

@@ -123,3 +123,15 @@ def test_gmsh_error_becomes_mesh_error(monkeypatch):
     monkeypatch.setattr(gmsh.model.mesh, "generate", generate)
     with pytest.raises(MeshError, match="overlapping"):
         build_mesh(MeshParams(0.5, h=0.1), use_cache=False)
+
+
+def test_parameters_that_differ_in_the_last_bits_name_one_mesh():
+    """``linspace``'s 0.7000000000000001 is 0.7 and ``0.12 / 1.5`` is 0.08: the same mesh
+    (gmsh meshed a sphere 1e-16 larger with 2975 nodes instead of 2979)."""
+    import numpy as np
+
+    from skfsi.geometry import cache_key
+
+    a = float(np.linspace(0.1, 0.9, 9)[6])
+    assert a != 0.7 and MeshParams(a).alpha == 0.7
+    assert cache_key(MeshParams(a, h=0.12 / 1.5)) == cache_key(MeshParams(0.7, h=0.08))
