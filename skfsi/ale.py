@@ -16,6 +16,7 @@ import numpy as np
 
 from . import post
 from .coupled import ale_system
+from .elasticity import check_poisson
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
 from .params import PENALTY, MeshParams, check_finite
@@ -196,7 +197,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
         penalty: float = PENALTY, step0: float | None = None,
         progress=None, check_folds: bool = False, arclength: bool = True,
-        max_iterations: int | None = None) -> AleResult:
+        max_iterations: int | None = None, solid_nu: float = 0.5) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
 
@@ -230,6 +231,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         discretisation device that vanishes for smooth solutions to high order: it removes
         the mesh-scale interface mode that folds the plain Galerkin branch near
         ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
+    solid_nu
+        Poisson ratio of the particle: 1/2 (default) the incompressible neo-Hookean solid,
+        below it the compressible one with ``kappa = lambda = 2 nu / (1 - 2 nu)`` (shear
+        moduli; :func:`skfsi.coupled.solid_flux`), whose small-strain limit is the one-way
+        level's solid of the same ``nu``. Newton only.
     check_folds
         Re-run the march on a mesh refined by :data:`FOLD_REFINE` and with the other
         interface treatment (penalty off if on, on if off), and classify each fold
@@ -247,15 +253,18 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
     tube = build_mesh(MeshParams(alpha, **kw))
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
+    solid_nu = check_poisson(solid_nu)
+    if solid_nu < 0.5 and method != "newton":
+        raise ValueError("a compressible particle (solid_nu < 1/2) needs method 'newton'")
     rig = rigid_sphere(alpha, f=f, tube=tube)
-    lo = leading_order(alpha, rigid=rig)
-    sP, s1 = lo.surface(0.0), lo.surface(1.0)
-    u0_r = poiseuille * sP.u_r + f * (s1.u_r - sP.u_r)
-    u0_t = poiseuille * sP.u_theta + f * (s1.u_theta - sP.u_theta)
-    V0, theta = poiseuille * rig.V_hat + rig.V_tilde, sP.theta
-    del rig, lo, sP, s1                 # the leading-order solution and its factors: not needed
+    lo = leading_order(alpha, rigid=rig, nu=solid_nu)
+    u0 = lo.surface(f, poiseuille)
+    u0_r, u0_t, theta = u0.u_r, u0.u_theta, u0.theta
+    V0 = poiseuille * rig.V_hat + rig.V_tilde
+    del rig, lo, u0                     # the leading-order solution and its factors: not needed
     system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
-                        penalty=penalty)
+                        penalty=penalty,
+                        bulk=None if solid_nu == 0.5 else 2 * solid_nu / (1 - 2 * solid_nu))
     eps_start = EPS_START
     start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
     if not start.converged:
@@ -292,7 +301,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     if check_folds and folds:
         again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, nu=nu,
                      poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress,
-                     arclength=arclength, max_iterations=max_iterations)
+                     arclength=arclength, max_iterations=max_iterations, solid_nu=solid_nu)
         fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
         other = ale(alpha, f, h=tube.params.h, penalty=0.0 if penalty else PENALTY, **again)
         folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)

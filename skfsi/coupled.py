@@ -344,6 +344,7 @@ class AleSystem:
     bI: object = field(default=None, repr=False)   # interface facets, solid-side traces
     penalty: float = 0.0
     penalty_matrix: sp.csr_matrix | None = field(default=None, repr=False)
+    bulk: float | None = None     #: the solid's kappa (compressible); None: incompressible
 
     @property
     def alpha(self) -> float:
@@ -373,7 +374,7 @@ class AleSystem:
         terms = {"dF": _Terms(self.bdF), "pF": _Terms(self.bpF), "dS": _Terms(self.bdS),
                  "pS": _Terms(self.bpS)}
         blocks = (("dF", "dF"), ("pF", "dF"), ("dF", "pF"), ("dS", "dS"), ("pS", "dS"),
-                  ("dS", "pS"))
+                  ("dS", "pS"), ("pS", "pS"))
         return terms, {b: _Pair(terms[b[0]], terms[b[1]]) for b in blocks}
 
     # -- residual and Jacobian of the full (unreduced) system
@@ -388,7 +389,7 @@ class AleSystem:
         RS = self.bdS.global_coordinates()[1]
         solid = solid_state(np.asarray(dS.grad), np.asarray(dS[1]),
                             np.asarray(self.bpS.interpolate(ps)),
-                            np.asarray(RS), eps)
+                            np.asarray(RS), eps, self.bulk)
         return fluid, solid
 
     def residual(self, x: np.ndarray, eps: float, f: float) -> np.ndarray:
@@ -429,6 +430,7 @@ class AleSystem:
         Jpd, Jpv = pair["dF", "pF"].bilinear(t_d), pair["dF", "pF"].bilinear(t_v)
         Jdd, Jdp = pair["dS", "dS"].bilinear(s_d), pair["pS", "dS"].bilinear([s_p])
         Jsd = pair["dS", "pS"].bilinear(s_d)
+        Jss = None if self.bulk is None else pair["pS", "pS"].bilinear([s_p])
         Jdd = Jdd + self.mesh_matrix
         if self.gamma:
             d = self.split(x)[0]
@@ -445,7 +447,7 @@ class AleSystem:
             [Jdd, None, None, Jdp, zero_V, body],
             [Jvd, Jvv, Jvp, None, None, None],
             [Jpd, Jpv, None, None, None, None],
-            [Jsd, None, None, None, None, None],
+            [Jsd, None, None, Jss, None, None],
             [JVd, JVv, JVp, None, None, None],
             [body.T, None, None, None, None, None],
         ], format="csr")
@@ -469,14 +471,15 @@ def _vec_dofs(basis, tube, names, component=None):
 
 def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
                stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0,
-               penalty: float = 0.0) -> AleSystem:
+               penalty: float = 0.0, bulk: float | None = None) -> AleSystem:
     """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
 
     ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
     inflow (0: fluid at rest far away, the body force alone drives the particle); ``gamma``
     is the interfacial tension (viscous stress times tube radius; 0 in the paper's model);
     ``penalty`` the weight of :func:`interface_penalty` (times ``eps``, in units of the
-    viscous stress; relative to the shear modulus ``penalty eps^2``).
+    viscous stress; relative to the shear modulus ``penalty eps^2``); ``bulk`` the
+    compressible solid's ``kappa`` (:func:`solid_flux`; ``None``: incompressible).
     """
     if mesh_model not in MESH_MODELS:
         raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
@@ -488,6 +491,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
         raise ValueError(f"interfacial tension gamma must be finite and >= 0, got {gamma!r}")
     if not (np.isfinite(penalty) and penalty >= 0):
         raise ValueError(f"interface penalty must be finite and >= 0, got {penalty!r}")
+    if bulk is not None and not (np.isfinite(bulk) and bulk > 0):
+        raise ValueError(f"solid bulk parameter kappa must be positive, got {bulk!r}")
     mesh = tube.mesh
     fl, so = tube.elements(FLUID), tube.elements(SOLID)
     bd = Basis(mesh, vector_p2(), intorder=INTORDER)
@@ -568,7 +573,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     bI = facet_basis(tube, INTERFACE, so) if gamma else None
     return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index,
                      float(gamma), bI, float(penalty),
-                     interface_penalty(tube, bd) if penalty else None)
+                     interface_penalty(tube, bd) if penalty else None,
+                     None if bulk is None else float(bulk))
 
 
 def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,

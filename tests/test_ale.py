@@ -341,3 +341,16 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
     r = ale(0.6, eps=[0.1, 0.15, 0.2], h=0.12)
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
     assert "no converged state at the target(s) eps = 0.15" in r.stop_reason
+
+
+def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_order():
+    """The compressible ALE (``solid_nu = 0.3``) departs from the one-way shape of the same
+    Poisson ratio as ``eps^2`` (slope 2.003 measured), and V by ``eps^2`` too; it deforms
+    more than the incompressible particle; Picard is refused."""
+    r = ale(0.6, eps=[0.005, 0.01, 0.02], h=0.12, solid_nu=0.3)
+    inc = ale(0.6, eps=[0.02], h=0.12)
+    sV, su = r.slopes()
+    assert 1.95 < sV < 2.1 and 1.98 < su < 2.02
+    assert r.u_r[-1, 0] > 1.3 * inc.u_r[-1, 0]
+    with pytest.raises(ValueError, match="needs method 'newton'"):
+        ale(0.6, eps=[0.02], h=0.12, solid_nu=0.3, method="picard")

@@ -194,3 +194,15 @@ def test_verification_quick():
     assert data["fluid"][0.6]["slope"] > 2.5
     assert data["solid"]["slope"] == pytest.approx(3, abs=0.3)
     assert study.plot(data) is not None
+
+
+def test_compressibility_quick():
+    """Sedimenting at alpha = 0.2, V2 changes sign with the Poisson ratio (measured at
+    h = 0.12: -1.65e-3 at nu = 1/2, -5.4e-4 at 0.3, +1.5e-3 at 0.1), as Murata (1980) found
+    for the unbounded particle."""
+    study = load("compressibility")
+    data = study.run(quick=True)
+    (case,) = data["cases"]
+    assert case["V2"][0] == pytest.approx(-1.65e-3, rel=0.05)
+    assert case["V2"][0] < case["V2"][1] < 0 < case["V2"][2]
+    assert study.plot(data) is not None

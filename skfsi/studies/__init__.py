@@ -25,6 +25,7 @@ FIGURES = {
     "reflection_convergence": "Fig. A.1",
     "sphere_modes": "Fig. A.2",
     "verification": "Figs. B.1, B.2",
+    "compressibility": "outlook (Murata 1980)",
 }
 
 
