@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import copy
+import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -105,6 +106,28 @@ STAGES = (dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
           dict(permc_spec="COLAMD"))
 
 
+def _glibc_trim():
+    try:
+        import ctypes
+
+        return ctypes.CDLL("libc.so.6").malloc_trim
+    except (OSError, AttributeError):    # not glibc: nothing to do
+        return None
+
+
+_TRIM = _glibc_trim() if sys.platform.startswith("linux") else None
+
+
+def _release_freed_memory() -> None:
+    """Hand the heap's free pages back to the system before a factorisation (glibc's
+    ``malloc_trim``; elsewhere nothing). SuperLU's factors are freed into the heap, which
+    keeps them: on the refined ALE mesh at alpha = 0.9 the stiff start's 10.5M-nonzero
+    factors left the process at 341 MB when the march's 5.5M ones were built on top (peak
+    397 MB)."""
+    if _TRIM is not None:
+        _TRIM(0)
+
+
 class _SuperLUSolve:
     """``solve(b)`` by one SuperLU factorisation; ``det_sign()`` from the same factors.
 
@@ -122,6 +145,7 @@ class _SuperLUSolve:
 
     def _factor(self):
         self.lu = None                   # the old factors go before the new are built
+        _release_freed_memory()
         while self.lu is None:
             try:
                 self.lu = splu(self.A, **STAGES[self.stage])
