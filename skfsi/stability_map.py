@@ -232,20 +232,33 @@ def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
 def _run(task, own_process: bool = False):
     """A task's result: ``scales``, a ``point`` (:func:`march_point`) or a ``check``
     (:func:`check_fold`); in a process of its own a point carries the largest peak resident
-    memory (``ru_maxrss``, Unix) of the processes that made it."""
+    memory of the processes that made it (:func:`peak_memory_MB`)."""
     kind, args = task
     if kind == "scales":
         return kind, scales(*args)
     point = march_point(*args) if kind == "point" else check_fold(*args)
-    if own_process:
-        try:
-            import resource
-        except ImportError:                 # not on Windows
-            return kind, point
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        peak /= 1 << 20 if sys.platform == "darwin" else 1024
+    if own_process and np.isfinite(peak := peak_memory_MB()):
         point = replace(point, peak_MB=float(np.nanmax([peak, point.peak_MB])))
     return kind, point
+
+
+def peak_memory_MB() -> float:
+    """This process's peak resident memory: ``VmHWM`` (Linux; ``ru_maxrss`` would also count
+    the parent's pages the process had mapped before its ``exec``), else ``ru_maxrss``
+    (macOS, in bytes), else NaN."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    try:
+        import resource
+    except ImportError:                     # Windows
+        return float("nan")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / (1 << 20 if sys.platform == "darwin" else 1024)
 
 
 def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,

@@ -112,3 +112,20 @@ def test_the_fold_check_calls_the_alpha_06_fold_spurious():
     p = sm.march_point(0.6, "poiseuille", "arclength", check=True)
     assert p.stop == "spurious fold" and np.isnan(p.refined_fold_eps)
     assert p.fold_eps == pytest.approx(0.318195, abs=1e-5)
+
+
+def _peaks():
+    import resource
+
+    return sm.peak_memory_MB(), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def test_a_task_s_peak_memory_is_its_own_not_its_parent_s():
+    """A process spawned from a parent holding 480 MB: ``ru_maxrss`` counts the parent's
+    pages it mapped before ``exec`` (measured 539 MB), ``VmHWM`` does not (81 MB)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    big = np.ones(60_000_000)
+    with ProcessPoolExecutor(1, max_tasks_per_child=1) as pool:
+        own, inherited = pool.submit(_peaks).result()
+    assert big.sum() == 60_000_000 and own < 250 < 400 < inherited
