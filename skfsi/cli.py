@@ -627,20 +627,26 @@ def _cache(args):
         print(f"removed {clear_cache()} files")
 
 
-def _predict(args) -> None:
-    from .predict import predict
+def _experiment(args, **modulus):
+    """The :class:`skfsi.units.PhysicalProblem` of ``predict``'s and ``fit``'s options."""
     from .units import G_EARTH, physical
 
     for name in ("tube_radius", "particle_radius", "viscosity"):
         if getattr(args, name) is None:
             raise ValueError(f"--{name.replace('_', '-')} is required")
-    problem = physical(args.tube_radius, args.particle_radius, args.viscosity,
-                       shear_modulus=args.shear_modulus, youngs_modulus=args.youngs_modulus,
-                       flow_rate=args.flow_rate, mean_speed=args.mean_speed,
-                       centreline_speed=args.centreline_speed,
-                       pressure_gradient=args.pressure_gradient,
-                       density_difference=args.density_difference,
-                       g=G_EARTH if args.g is None else args.g, force=args.force)
+    return physical(args.tube_radius, args.particle_radius, args.viscosity, **modulus,
+                    flow_rate=args.flow_rate, mean_speed=args.mean_speed,
+                    centreline_speed=args.centreline_speed,
+                    pressure_gradient=args.pressure_gradient,
+                    density_difference=args.density_difference,
+                    g=G_EARTH if args.g is None else args.g, force=args.force)
+
+
+def _predict(args) -> None:
+    from .predict import predict
+
+    problem = _experiment(args, shear_modulus=args.shear_modulus,
+                          youngs_modulus=args.youngs_modulus)
     res = predict(problem, tol=args.tol, h=args.h)
     if res.warning:
         print(f"skfsi: warning: {res.warning}", file=sys.stderr)
@@ -678,17 +684,8 @@ def _measured(name: str, text: str) -> tuple[float, float]:
 
 def _fit(args) -> None:
     from .fit import fit
-    from .units import G_EARTH, physical
 
-    for name in ("tube_radius", "particle_radius", "viscosity"):
-        if getattr(args, name) is None:
-            raise ValueError(f"--{name.replace('_', '-')} is required")
-    problem = physical(args.tube_radius, args.particle_radius, args.viscosity,
-                       shear_modulus="1 Pa", flow_rate=args.flow_rate,
-                       mean_speed=args.mean_speed, centreline_speed=args.centreline_speed,
-                       pressure_gradient=args.pressure_gradient,
-                       density_difference=args.density_difference,
-                       g=G_EARTH if args.g is None else args.g, force=args.force)
+    problem = _experiment(args, shear_modulus="1 Pa")     # the modulus is what is sought
     obs = {k.removeprefix("obs_"): _measured(k.removeprefix("obs_").replace("_", "-"), v)
            for k, v in vars(args).items() if k.startswith("obs_") and v is not None}
     res = fit(problem, obs, h=args.h)

@@ -18,8 +18,6 @@ extrapolation. Several observables are combined by their weights, and two that d
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -27,7 +25,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
 from . import __version__
-from .geometry import cache_dir
+from .geometry import cache_dir, store
 from .post import outline, shape_measures
 from .predict import coefficients
 from .units import PhysicalProblem
@@ -115,11 +113,7 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None)
     r = ale(alpha, f, eps=list(TABLE_EPS), h=hh, poiseuille=poiseuille)
     table = {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
              "V0": np.array(r.V0)}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-    with os.fdopen(fd, "wb") as fh:
-        np.savez(fh, **table)
-    os.replace(tmp, path)
+    store(path, table)
     return table
 
 

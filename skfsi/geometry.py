@@ -343,15 +343,27 @@ def _check(mesh: MeshTri2, p: MeshParams) -> None:
         raise MeshError(f"mesh for {p} has degenerate or inverted curved elements")
 
 
-def _save(path: Path, mesh: MeshTri2) -> None:
-    """Write the mesh atomically as ``.npz``."""
+def store(path: Path, arrays: dict | None = None, text: str | None = None) -> Path:
+    """Write a cache file atomically (a temporary file in the same folder, then renamed):
+    ``arrays`` as ``.npz`` or ``text``. A reader never sees half a file, and processes
+    writing the same entry at once leave one whole copy."""
     path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with tmp.open("wb" if arrays is not None else "w") as fh:
+        if arrays is not None:
+            np.savez(fh, **arrays)
+        else:
+            fh.write(text)
+    os.replace(tmp, path)
+    return path
+
+
+def _save(path: Path, mesh: MeshTri2) -> None:
+    """Write the mesh as ``.npz`` (:func:`store`)."""
     arrays = {"doflocs": mesh.doflocs, "t": mesh.t}
     arrays.update({f"b_{k}": v for k, v in mesh.boundaries.items()})
     arrays.update({f"s_{k}": v for k, v in mesh.subdomains.items()})
-    tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-    np.savez(tmp, **arrays)
-    os.replace(tmp, path)
+    store(path, arrays)
 
 
 def _load(path: Path) -> MeshTri2:

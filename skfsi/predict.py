@@ -19,8 +19,6 @@ the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
 
 from __future__ import annotations
 
-import os
-import tempfile
 import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -29,7 +27,7 @@ import numpy as np
 
 from . import __version__
 from .ale import ale
-from .geometry import cache_dir
+from .geometry import cache_dir, store
 from .params import MeshParams, check_alpha
 from .results import velocity_from_factors
 from .second_order import cubic, quadratic, second_order_coefficients
@@ -112,11 +110,7 @@ def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -
         u1_PB=_pair(so.surface(1.0, 1.0)) - _pair(so.surface(0.0, 1.0)) - _pair(
             so.surface(1.0, 0.0)))
     if use_cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz")
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **{k.name: getattr(c, k.name) for k in fields(Coefficients)})
-        os.replace(tmp, path)
+        store(path, {k.name: getattr(c, k.name) for k in fields(Coefficients)})
     return c
 
 

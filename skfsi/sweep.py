@@ -22,14 +22,13 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from itertools import product
 from pathlib import Path
 
 from . import __version__
-from .geometry import cache_dir
+from .geometry import cache_dir, store
 from .params import check_alpha, check_finite
 
 LEVELS = ("rigid", "oneway", "second", "ale")
@@ -57,12 +56,7 @@ def _cached(root: str, point: dict) -> dict | None:
 
 
 def _store(root: str, row: dict) -> None:
-    path = _cache_path(root, row)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".json")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(row, fh)
-    os.replace(tmp, path)
+    store(_cache_path(root, row), text=json.dumps(row))
 
 
 def _jsonable(d: dict) -> dict:
@@ -82,9 +76,9 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
         out = []
         for p in points:
             V_hat, V_tilde = velocity_from_factors(r.D, r.K, alpha, p["f"])
-            out.append({"D": r.D, "K": r.K, "V_hat": V_hat, "V_tilde": V_tilde,
-                        "V0": p["poiseuille"] * V_hat + V_tilde, "V": p["poiseuille"] * V_hat
-                        + V_tilde, "ndofs": r.ndofs, "seconds": share})
+            V0 = p["poiseuille"] * V_hat + V_tilde
+            out.append({"D": r.D, "K": r.K, "V_hat": V_hat, "V_tilde": V_tilde, "V0": V0,
+                        "V": V0, "ndofs": r.ndofs, "seconds": share})
         return out
     if level == "second":
         from .predict import coefficients
