@@ -476,6 +476,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             except ValueError:
                 converged, inverted = False, False
         if not converged or crossed:
+            M = None                             # a refused step's factors go now
             out.failures.append((eps, "arclength: det J changed sign without a fold" if crossed
                                  else "arclength corrector" + (": inverted element"
                                                                if inverted else "")))

@@ -35,3 +35,48 @@ def test_the_fold_is_located_where_deps_ds_vanishes_whatever_the_step(monkeypatc
     assert fold.eps == pytest.approx(1.0, abs=1e-9)
     assert np.abs(fold.y).max() < 1e-4
     assert abs(fold.mode[0]) == pytest.approx(abs(fold.mode[1]))
+
+
+class _Pitchfork:
+    """``R(y, eps) = (y_0 (eps - 1) - y_0^3, y_1 + y_1^3 - eps)``: on the branch ``y_0 = 0``
+    from ``eps = 0`` (``y_1`` curved, so that the correctors iterate), ``det J`` changes sign
+    with ``eps - 1`` without a fold (a pitchfork: ``y_0 = +-sqrt(eps - 1)`` leave it)."""
+
+    def reduced_residual(self, y, eps, f):
+        return np.array([y[0] * (eps - 1) - y[0] ** 3, y[1] + y[1] ** 3 - eps])
+
+    def reduced_jacobian(self, y, eps):
+        return sp.csc_matrix([[eps - 1 - 3 * y[0] ** 2, 0.0], [0.0, 1 + 3 * y[1] ** 2]])
+
+
+def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(monkeypatch):
+    """At the pitchfork every arclength step across ``eps = 1`` is refused (``det J``
+    changes sign, ``deps/ds`` does not) down to the smallest step, and the march stops there
+    with ``kind = 'branch point'``, its last state on the branch from ``eps = 0`` and before
+    the branch point. A refused step's factors go before the next step's are built: when a
+    bordered matrix is factorised, no other is alive (a chord step uses its factors
+    without building any)."""
+    import weakref
+
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    alive, most = [], [0]
+    bordered = solvers._bordered
+
+    def tracked(*args):
+        most[0] = max(most[0], sum(r() is not None for r in alive) + 1)
+        M = bordered(*args)
+        alive.append(weakref.ref(M))
+        return M
+
+    monkeypatch.setattr(solvers, "_bordered", tracked)
+    out = ContinuationResult()
+    y1 = 0.4238537990                                  # y1 + y1^3 = 0.5
+    arclength_march(_Pitchfork(), 0.0, [2.0], 0, (0.5, np.array([0.0, y1])), out,
+                    lambda k, *a, **kw: k, ds0=0.1)
+    assert out.kind == "branch point" and not out.folds
+    assert "det J changes sign without a fold" in out.stop_reason
+    assert 1 - 1e-3 < out.eps_max_reached < 1
+    y0, y1 = out.last.y
+    assert abs(y0) < 1e-9 and abs(y1 + y1 ** 3 - out.last.eps) < 1e-9
+    assert sum("without a fold" in why for _, why in out.failures) >= 5
+    assert most[0] == 1
