@@ -139,6 +139,9 @@ def _parser() -> argparse.ArgumentParser:
     second.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
                         help="element size in the near region (default %(default)s)")
     second.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
+    second.add_argument("--nu", type=float, default=0.5,
+                        help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
+                             "incompressible; below, the compressible neo-Hookean solid)")
     _add_output_options(second, "the second-order shape (one alpha) or V2(alpha)",
                         "FILE.npz (one alpha) or FILE.json (a table)")
     second.set_defaults(run=_second)
@@ -405,7 +408,7 @@ def _second(args) -> None:
     if len(args.alpha) > 1:
         rows = []
         for a in args.alpha:
-            so = second_order_coefficients(a, h=args.h, L=args.L)
+            so = second_order_coefficients(a, h=args.h, L=args.L, nu=args.nu)
             rows.append({"alpha": float(a), "V0": so.V0(args.f, pois),
                          "V2": float(so.V2(args.f, pois)),
                          "V2_flow": float(so.V2(0.0)), "V2_body_unit": float(so.V2(1.0, 0.0)),
@@ -414,7 +417,7 @@ def _second(args) -> None:
             print(f"alpha = {a:.4g}: V2 = {rows[-1]['V2']:.6e} ({so.seconds:.2f} s)",
                   file=sys.stderr, flush=True)
         if args.json:
-            print(json.dumps({"f": args.f, "poiseuille": pois, "rows": rows}))
+            print(json.dumps({"f": args.f, "poiseuille": pois, "nu": args.nu, "rows": rows}))
         else:
             print(f"{'alpha':>8} {'V0':>12} {'V2':>13} {'V2 (f=0)':>13} {'V2 (no flow, f=1)':>18}")
             for r in rows:
@@ -428,16 +431,17 @@ def _second(args) -> None:
             from pathlib import Path
 
             Path(args.save).write_text(json.dumps({"f": args.f, "poiseuille": pois,
-                                                   "rows": rows}))
+                                                   "nu": args.nu, "rows": rows}))
         return
     res = second_order(float(args.alpha[0]), f=args.f, poiseuille=pois, eps=args.eps, h=args.h,
-                       L=args.L)
+                       L=args.L, nu=args.nu)
     if args.json:
         print(json.dumps(res.summary()))
     else:
         c = res.V2_coefficients
         print(f"alpha = {res.alpha:g}   f = {res.f:g}   "
               f"{'no Poiseuille flow' if args.no_flow else 'Poiseuille flow'}   "
+              f"{'' if res.nu == 0.5 else f'nu = {res.nu:g}   '}"
               f"(h = {res.h:g}, L = {res.L:g})\n"
               f"V0 = {res.V0:.8f}   V1 = {res.V1:.2e} (theory: 0)   V2 = {res.V2:.6e}\n"
               f"V2(f) = {c[0]:.6e} {c[1]:+.6e} f {c[2]:+.6e} f^2 {c[3]:+.6e} f^3 "

@@ -40,9 +40,9 @@ discrete branch at finite ``eps`` (README, "Where the ALE march stops").
 
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding
-displacement dofs — traction continuity. The axis and the wall carry ``d . n = 0``; the
-inlet, the outlet and the pressure-pin point ``(0, 1)`` carry ``d = 0`` (no data or datum
-at a point that the mesh motion moves).
+displacement dofs — traction continuity. The axis carries ``d . n = 0``; the inlet, the
+outlet and the wall carry ``d = 0`` (no data at a point that the mesh motion moves, and the
+pressure datum ``(0, 1)`` in a mesh without a kink).
 Force balance: ``sum_{interface, z} R_v = (2/3) alpha^3 f`` (i.e. ``F_z + f (4/3) pi alpha^3 = 0``).
 """
 
@@ -504,15 +504,17 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     size = 2 * n2 + 2 * n1 + 2
     off = {"d": 0, "v": n2, "pf": 2 * n2, "ps": 2 * n2 + n1, "V": size - 2, "lam": size - 1}
 
-    # displacement: normal component fixed on the axis and the wall; inlet and outlet
-    # pinned (both components), so that the Poiseuille data given there at the reference
-    # radius are the data at the current radius and the flux does not depend on L
+    # displacement: normal component fixed on the axis; inlet and outlet pinned (both
+    # components), so that the Poiseuille data given there at the reference radius are the
+    # data at the current radius and the flux does not depend on L; the wall pinned too, so
+    # that the wall point (0, 1) where p_f = 0 stays there (the datum is the rigid level's)
+    # in a mesh without a kink: with the wall sliding and that one point held, the mesh
+    # kinked there and the pressure at the kink, the datum, was off the smooth field by
+    # O(eps) (0.22 eps at alpha = 0.6 under f = 10, every pressure shifted by it), which
+    # squeezes a compressible particle (V2 off by 33 % at nu = 0.4; README)
     d_fixed = np.unique(np.concatenate([
-        _vec_dofs(bd, tube, (AXIS_FLUID, AXIS_SOLID, WALL), "r"),
-        _vec_dofs(bd, tube, (INLET, OUTLET)),
-        # the wall point (0, 1) where p_f = 0 stays there, so the pressure datum is the
-        # rigid level's and does not slide with the mesh
-        bd.nodal_dofs[:, tube.pressure_pin_node]]))
+        _vec_dofs(bd, tube, (AXIS_FLUID, AXIS_SOLID), "r"),
+        _vec_dofs(bd, tube, (INLET, OUTLET, WALL))]))
     d_free = np.setdiff1d(np.arange(n2), d_fixed)
     d_interface = _vec_dofs(bd, tube, (INTERFACE,))
     # velocity: Dirichlet on inlet, outlet, wall, interface; v_r = 0 on the axis

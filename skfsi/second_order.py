@@ -41,20 +41,28 @@ The solid, reference configuration, ``F = I + eps A + eps^2 B`` with ``A = grad 
 
     P = P0 + eps P1,  P0 = -p0 I + A + A^T,
     P1 = -p1 I + B + B^T + Q,   Q = -(A^T)^2 + p0 A^T,
-    det F = 1:  div u1 = (1/2) tr(A A).
+    det F = 1:  div u1 = (1/2) (tr(A A) - tr(A)^2).
 
-The traction ``P N = sigma_f(x) cof(F) N`` (Nanson, ``J = 1``) at first order is::
+A compressible particle (Poisson ratio ``nu < 1/2``) is the ALE's compressible neo-Hookean
+solid, the same ``P`` with ``ln J + eps p_s / kappa = 0``, ``kappa = lambda = 2 nu / (1 -
+2 nu)`` (:func:`skfsi.ale.ale`): ``ln J = eps tr A + eps^2 (tr B - tr(A A) / 2) + ...``, so
+``div u0 = -p0 / kappa`` at first order (the linear solid of :mod:`skfsi.elasticity`) and::
+
+    ln J + eps p_s / kappa = 0:  div u1 + p1 / kappa = (1/2) tr(A A).
+
+The traction ``P N = sigma_f(x) cof(F) N`` (Nanson, ``cof F = J F^-T``; ``tr A`` is kept,
+``O(1)`` for a compressible particle and weakly zero otherwise) at first order is::
 
     t1 = sigma1 N + ((u0 . grad) sigma0) N - sigma0 A^T N,
     ((u0 . grad) sigma0) e_r = u0_r [-(tau' + cot(theta) tau) e_r + (p' - 3 tau) e_theta] / alpha
                                + u0_theta / alpha [-(p' + 2 tau) e_r + tau' e_theta],
 
 (on the sphere ``sigma0 = -p I + tau (e_r e_theta + e_theta e_r)``). So ``u1`` solves the
-leading-order problem (incompressible linear elasticity, zero mean axial displacement)::
+leading-order problem (linear elasticity of the same ``nu``, zero mean axial displacement)::
 
     int (2 e(u1) - p1 I) : grad w R dX = <l1, w> + int_S (t1 - sigma1 N) . w R ds
                                          - int Q : grad w R dX,
-    -int q div u1 R dX = -int q tr(A A) / 2 R dX,
+    -int q (div u1 + p1 / kappa) R dX = -int q (tr(A A) - [nu = 1/2] tr(A)^2) / 2 R dX,
 
 ``<l1, w>`` the consistent nodal load of the first-order flow. Everything is quadratic in
 the two drives (Poiseuille flow with weight ``p``, body force ``f``): ``u1`` is a quadratic
@@ -196,14 +204,16 @@ def _volume_load(v, w):
 
 
 @LinearForm
-def _incompressibility(q, w):
-    """``-int q (tr(A A) - tr(A)^2) / 2 R``: the second-order volume constraint (``tr A =
-    div u0`` vanishes in the continuum, only weakly for the discrete ``u0``)."""
+def _volume_constraint(q, w):
+    """``-int q (tr(A A) - c tr(A)^2) / 2 R``: the second-order right-hand side of the
+    pressure equation, ``c = 1`` from ``det F = 1`` (``tr A = div u0`` vanishes in the
+    continuum, only weakly for the discrete ``u0``), ``c = 0`` from ``ln J + eps p / kappa``
+    (compressible)."""
     u, R = w["u0"], radius(w)
     A = u.grad
     trAA = np.einsum("ij...,ji...->...", A, A) + (u[1] / R) ** 2
     trA = A[0, 0] + A[1, 1] + u[1] / R
-    return -0.5 * (trAA - trA**2) * q * R
+    return -0.5 * (trAA - w["c"] * trA**2) * q * R
 
 
 # ------------------------------------------------------------------------ the transfer
@@ -236,9 +246,6 @@ class _Context:
 
 
 def _context(lo: LeadingOrder, series: SeriesResult | None = None) -> _Context:
-    if lo.solid.nu != 0.5:
-        raise ValueError(f"the second order is built on the incompressible solid; this "
-                         f"leading order has nu = {lo.solid.nu:g}")
     series = direct(lo.alpha) if series is None else series
     fs = lo.rigid.spaces
     tube = fs.tube
@@ -333,7 +340,7 @@ def second_order_solid(ctx: _Context, s0: np.ndarray, flow_q: SphereFlow, l1: np
     u0f, p0f = ss.u.interpolate(u0), ss.p.interpolate(s0[ss.nu:])
     load = (l1[: ss.nu] + asm(_surface_load, bI, t=conv - sig_ATN)
             + asm(_volume_load, ss.u, u0=u0f, p0=p0f))
-    mass = asm(_incompressibility, ss.p, u0=u0f)
+    mass = asm(_volume_constraint, ss.p, u0=u0f, c=float(ctx.lo.solid.nu == 0.5))
     (s1, lam), = sop.solve([np.concatenate([load, mass])])
     return s1, lam
 
@@ -450,10 +457,12 @@ def quadratic(u, f: float, poiseuille: float = 1.0):
 
 def second_order_coefficients(alpha: float, h: float | None = None, L: float | None = None,
                               lo: LeadingOrder | None = None,
-                              series: SeriesResult | None = None) -> SecondOrder:
-    """Solve the second order at ``alpha`` for the four drives and superpose (class doc)."""
+                              series: SeriesResult | None = None,
+                              nu: float = 0.5) -> SecondOrder:
+    """Solve the second order at ``alpha`` for the four drives and superpose (class doc);
+    ``nu``: the particle's Poisson ratio (module doc; used when ``lo`` is not given)."""
     t0 = time.perf_counter()
-    lo = leading_order(alpha, h=h, L=L) if lo is None else lo
+    lo = leading_order(alpha, h=h, L=L, nu=nu) if lo is None else lo
     ctx = _context(lo, series)
     s = 9 * lo.rigid.K * lo.rigid.V_hat / (2 * lo.alpha**2)
     d = [solve_drive(ctx, p, f) for p, f in ((1.0, 0.0), (0.0, s), (1.0, s), (1.0, -s))]
@@ -524,6 +533,8 @@ class SecondOrderResult:
         displacement there. The shape is ``X + eps u0 + eps^2 u1``.
     imbalance
         Pinning multiplier of the second-order solid (zero when the first-order force is).
+    nu
+        The particle's Poisson ratio (1/2: incompressible).
     """
 
     alpha: float
@@ -547,9 +558,10 @@ class SecondOrderResult:
     u1_r: np.ndarray = field(repr=False)
     u1_theta: np.ndarray = field(repr=False)
     drive: DriveSolution | None = field(default=None, repr=False)
+    nu: float = 0.5
 
     _SCALARS = ("alpha", "f", "poiseuille", "V0", "V1", "V2", "V2_coefficients", "V2_field",
-                "eps", "V_predicted", "eps_oneway", "imbalance", "h", "L", "seconds")
+                "eps", "V_predicted", "eps_oneway", "imbalance", "h", "L", "seconds", "nu")
     _ARRAYS = ("theta", "u0_r", "u0_theta", "u1_r", "u1_theta")
 
     def summary(self) -> dict:
@@ -578,7 +590,7 @@ class SecondOrderResult:
         with np.load(path) as data:
             s = json.loads(str(data["summary"]))
             arrays = {k: data[k] for k in cls._ARRAYS}
-        return cls(**{k: s[k] for k in cls._SCALARS}, **arrays)
+        return cls(**{k: s[k] for k in cls._SCALARS if k in s}, **arrays)
 
 
 #: Velocity tolerance (centre-line speeds) of the reported one-way validity bound.
@@ -587,7 +599,7 @@ ONEWAY_TOL = 1e-3
 
 def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
                  eps: float | None = None, h: float | None = None, L: float | None = None,
-                 so: SecondOrder | None = None) -> SecondOrderResult:
+                 so: SecondOrder | None = None, nu: float = 0.5) -> SecondOrderResult:
     """``V2``, the second-order shape and fields at ``(alpha, f)``.
 
     Parameters
@@ -599,6 +611,9 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
     so
         Coefficients to reuse (:func:`second_order_coefficients`); the fields of the
         requested drive cost one more drive solve.
+    nu
+        The particle's Poisson ratio (1/2: incompressible; below, the compressible
+        neo-Hookean solid of the module doc; used when ``so`` is not given).
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -608,7 +623,7 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
     if poiseuille == 0.0 and f == 0.0:
         raise ValueError("no drive: without Poiseuille flow the body force f must be nonzero")
     eps = None if eps is None else check_eps(eps)
-    so = second_order_coefficients(alpha, h=h, L=L) if so is None else so
+    so = second_order_coefficients(alpha, h=h, L=L, nu=nu) if so is None else so
     lo = so.lo
     d = next((d for d in so.drives if (d.p, d.f) == (poiseuille, f)), None) \
         or solve_drive(so.ctx, poiseuille, f)
@@ -625,4 +640,4 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
         eps_oneway=oneway_eps_limit(V2, ONEWAY_TOL), imbalance=d.imbalance, h=mesh.h,
         L=mesh.L, seconds=time.perf_counter() - t0,
         theta=u1.theta, u0_r=u0.values["r"], u0_theta=u0.values["theta"], u1_r=u1.u_r,
-        u1_theta=u1.u_theta, drive=d)
+        u1_theta=u1.u_theta, drive=d, nu=lo.solid.nu)

@@ -145,7 +145,7 @@ def test_inflated_particle_bad_delta():
 
 @pytest.mark.slow
 def test_continuation_stops_cleanly_at_the_fold(capsys):
-    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.2835 (alpha = 0.6,
+    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.2848 (alpha = 0.6,
     h = 0.12) the march stops, says why and where the branch turns, and returns only the
     converged targets."""
     assert main(["ale", "--eps", "0.1,0.2,0.28,0.4", "--h", "0.12", "--penalty", "0",
@@ -204,16 +204,15 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
 
 def test_interface_penalty_leaves_the_solution_and_moves_the_coarse_fold():
     """The default interface penalty changes V(0.2) by 8e-7, less than the mesh error
-    (7.8e-6 at h = 0.12), and moves the first fold at h = 0.12 from 0.2835 (plain) to
-    0.31820; it does not remove it (an earlier march that stepped over folds with natural
-    steps of 0.1 seemed to reach 0.38: a step of the march that crosses a sign change of
-    det J is now refused). Before the fold the departure steepens beyond eps^2 and the
-    particle is a bullet."""
+    (7.8e-6 at h = 0.12), and moves the first fold at h = 0.12 from 0.2848 (plain) to
+    0.30640; it does not remove it, and the march ends there (an earlier march that stepped
+    over folds with natural steps of 0.1 seemed to reach 0.38). Before the fold the
+    departure steepens beyond eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35], h=0.12)
     assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3] and r.stop_kind == "fold"
-    assert r.folds[0]["eps"] == pytest.approx(0.318195, abs=1e-5)
-    assert "det J changed sign within the step" in r.stop_reason
+    assert r.folds[0]["eps"] == pytest.approx(0.306400, abs=1e-5)
+    assert r.folds[0]["eps"] - 1e-3 < r.eps_max_reached <= r.folds[0]["eps"]  # not beyond
     assert abs(r.V[1] - plain.V[1]) < 2e-6
     assert np.all(np.diff(r.V) < 0)
     slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
@@ -263,7 +262,7 @@ def test_the_path_does_not_depend_on_the_targets():
 
 def test_arclength_goes_round_the_plain_galerkin_fold():
     """Plain Galerkin at h = 0.12: the arclength phase finds the turning point (``deps/ds``
-    and ``det J`` change sign at eps = 0.28354, the mode largest at the front, theta 0; the
+    and ``det J`` change sign at eps = 0.28480, the mode largest at the front, theta 0; the
     0.302 of an earlier march, mode behind the equator, lay beyond a step over this fold)
     and follows the
     branch back until it has fallen 5 % below the fold without turning forward — every
@@ -293,12 +292,12 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach (0.31819 at h = 0.12) and the same fold (0.31820) from every
+    one: the same reach (0.30633 at h = 0.12) and the same fold (0.30640) from every
     schedule."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
-    assert runs[0].folds[0]["eps"] == pytest.approx(0.318195, abs=1e-5)
+    assert runs[0].folds[0]["eps"] == pytest.approx(0.306400, abs=1e-5)
 
 
 def test_fold_classification_by_refinement():
@@ -341,6 +340,22 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
     r = ale(0.6, eps=[0.1, 0.15, 0.2], h=0.12)
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
     assert "no converged state at the target(s) eps = 0.15" in r.stop_reason
+
+
+def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum():
+    """Sedimenting at alpha = 0.6 with nu = 0.4 the ALE's ``V2`` (least squares of ``V - V0
+    = V1 eps + V2 eps^2``, the discrete ``V1`` 5e-6) is the second order's, an independent
+    route, to 1 % (measured 0.2 %). A uniform pressure squeezes a compressible particle, so
+    this sees the pressure datum: with the wall sliding and only the datum point (0, 1)
+    held, the mesh kinked there, the datum was 0.22 eps off the smooth field and the ALE's
+    ``V2`` 33 % off (-1.18e-2 against -1.77e-2)."""
+    from skfsi.second_order import second_order_coefficients
+
+    r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], h=0.12, poiseuille=0.0, solid_nu=0.4)
+    V1, V2 = np.linalg.lstsq(np.column_stack([r.eps, r.eps**2]), r.V - r.V0, rcond=None)[0]
+    so = second_order_coefficients(0.6, h=0.12, nu=0.4)
+    assert V2 == pytest.approx(float(so.V2(10.0, 0.0)), rel=0.01)
+    assert abs(V1) < 2e-5
 
 
 def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_order():

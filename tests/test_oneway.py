@@ -107,18 +107,14 @@ def test_leading_order_does_not_depend_on_the_tube_length():
     assert short.f_critical == pytest.approx(long_.f_critical, rel=1e-4)
 
 
-def test_a_compressible_particle_deforms_more_and_has_no_second_order_here():
+def test_a_compressible_particle_deforms_more():
     """``nu < 1/2`` at the one-way level (measured front u0_r at alpha 0.6: 0.367 / 0.419 /
     0.596 / 0.906 for nu = 0.5 / 0.45 / 0.3 / 0.1); nu -> 1/2 is the incompressible answer;
-    V1 still vanishes; the second order refuses a compressible leading order rather than
-    answer for the wrong solid."""
-    from skfsi.oneway import leading_order, one_way
-    from skfsi.second_order import second_order_coefficients
+    V1 still vanishes."""
+    from skfsi.oneway import one_way
 
     fronts = [one_way(0.6, eps=0.05, h=0.12, nu=nu).u_r_front for nu in (0.5, 0.3, 0.1)]
     assert fronts[0] < fronts[1] < fronts[2]
     near = one_way(0.6, eps=0.05, h=0.12, nu=0.5 - 1e-8).u_r_front
     assert near == pytest.approx(fronts[0], rel=1e-6)
     assert abs(one_way(0.6, eps=0.05, h=0.12, nu=0.3).V1) < 1e-4
-    with pytest.raises(ValueError, match="incompressible solid"):
-        second_order_coefficients(0.6, lo=leading_order(0.6, h=0.12, nu=0.3))

@@ -321,3 +321,46 @@ def test_the_neutral_blockage_ratio():
     assert abs(V2_ale) < 5e-5
     with pytest.raises(ValueError, match="sign"):
         neutral_alpha(h=0.12, bracket=(0.3, 0.5))
+
+
+@pytest.mark.parametrize("nu", [0.5, 0.4, 0.2])
+def test_the_solid_expansion_against_the_finite_strain_solid(nu):
+    """The second-order solid terms alone — the volume load ``-int Q : grad w`` and the
+    pressure equation's right-hand side (``det F = 1`` or, compressible, ``ln J + eps p /
+    kappa = 0``) — against the neo-Hookean solid of the ALE level under a dead load
+    (:func:`skfsi.coupled.solve_solid`, an independent code): ``(d(eps) - eps u0) / eps^2``
+    tends to ``u1`` with an error that halves with ``eps`` (first order in ``eps``)."""
+    from skfem import LinearForm, asm
+
+    from skfsi.axisym import radius
+    from skfsi.coupled import solve_solid
+    from skfsi.elasticity import solid_operator
+    from skfsi.geometry import INTERFACE, SOLID, build_mesh
+    from skfsi.oneway import solid_spaces
+    from skfsi.params import MeshParams
+    from skfsi.second_order import _volume_constraint, _volume_load
+    from skfsi.spaces import facet_basis
+
+    @LinearForm
+    def traction(v, w):
+        z, r = w.x
+        th = np.arctan2(r, z)
+        tn, tt = np.cos(th) + 0.5 * np.cos(2 * th), 0.3 * np.sin(th)
+        t = tn * np.array([np.cos(th), np.sin(th)]) + tt * np.array([-np.sin(th), np.cos(th)])
+        return (t[0] * v[0] + t[1] * v[1]) * radius(w)
+
+    tube = build_mesh(MeshParams(0.6, h=0.15, L=1.8))
+    ss = solid_spaces(tube)
+    load = asm(traction, facet_basis(tube, INTERFACE, tube.elements(SOLID)))
+    sop = solid_operator(ss, nu=nu)
+    (x0, _), = sop.solve([load])
+    u0f, p0f = ss.u.interpolate(x0[: ss.nu]), ss.p.interpolate(x0[ss.nu:])
+    (x1, _), = sop.solve([np.concatenate([
+        asm(_volume_load, ss.u, u0=u0f, p0=p0f),
+        asm(_volume_constraint, ss.p, u0=u0f, c=float(nu == 0.5))])])
+    u0, u1 = x0[: ss.nu], x1[: ss.nu]
+    bulk = None if nu == 0.5 else 2 * nu / (1 - 2 * nu)
+    err = [np.abs((solve_solid(tube, e, load, bulk=bulk)[0] - e * u0) / e**2 - u1).max()
+           for e in (0.02, 0.01)]
+    assert err[1] < 0.02 * np.abs(u1).max()
+    assert err[0] / err[1] == pytest.approx(2, rel=0.05)

@@ -80,3 +80,18 @@ def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(mon
     assert abs(y0) < 1e-9 and abs(y1 + y1 ** 3 - out.last.eps) < 1e-9
     assert sum("without a fold" in why for _, why in out.failures) >= 5
     assert most[0] == 1
+
+
+def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
+    """Natural-parameter steps across the pitchfork converge on the branch ``y_0 = 0`` on
+    both sides; each is refused because ``det J`` changed sign within it, the step shrinks,
+    and the march hands over to arclength, which stops at the branch point: no state
+    beyond ``eps = 1`` is returned."""
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
+    out = solvers.continuation(_Pitchfork(), 0.0, [2.0], np.array([0.0, 0.4238537990]), 0.5,
+                               step0=0.2)
+    refused = [e for e, why in out.failures if "det J changed sign within the step" in why]
+    assert refused and min(refused) > 1
+    assert out.kind == "branch point" and 1 - 1e-3 < out.eps_max_reached < 1
+    assert not out.steps

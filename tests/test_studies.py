@@ -198,15 +198,13 @@ def test_verification_quick():
 
 def test_compressibility_quick():
     """Sedimenting at alpha = 0.2, V2 changes sign with the Poisson ratio (measured at
-    h = 0.12: -1.65e-3 at nu = 1/2, -5.4e-4 at 0.3, +1.5e-3 at 0.1), as Murata (1980) found
-    for the unbounded particle; at nu = 1/2 the ALE's fitted V2 is the second order's
-    (-1.6534e-3, an independent route; measured within 0.1 %)."""
-    from skfsi.second_order import second_order_coefficients
-
+    h = 0.12: -1.6534e-3 at nu = 1/2, -5.128e-4 at 0.3, +1.549e-3 at 0.1), as Murata (1980)
+    found for the unbounded particle; the second order and the ALE agree to 0.1 % (measured
+    1e-4, 7e-4, 4e-4) and the second order's root lies between 0.2 and 0.3."""
     study = load("compressibility")
     data = study.run(quick=True)
     (case,) = data["cases"]
-    V2 = float(second_order_coefficients(0.2, h=0.12).V2(10.0, 0.0))
-    assert case["V2"][0] == pytest.approx(V2, rel=0.01)
+    np.testing.assert_allclose(case["V2_ale"], case["V2"], rtol=1e-3)
     assert case["V2"][0] < case["V2"][1] < 0 < case["V2"][2]
+    assert 0.2 < case["nu_neutral"] < 0.3
     assert study.plot(data) is not None
