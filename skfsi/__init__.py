@@ -12,4 +12,6 @@ from .stokes import RigidResult, free_particle, rigid_sphere
 
 __all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", "build_mesh",
            "free_particle", "rigid_sphere"]
-__version__ = "0.1.0"
+#: Part of every cache key (ALE tables, sweep points, second-order coefficients): bumped
+#: when a level's numbers change (0.2.0: the ALE mesh holds the wall).
+__version__ = "0.2.0"

@@ -358,6 +358,16 @@ def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum()
     assert abs(V1) < 2e-5
 
 
+def test_the_compressible_ale_does_not_depend_on_the_tube_length():
+    """``nu = 0.4``, sedimenting at alpha = 0.6, eps = 0.02: ``V`` and the shape of the tube
+    twice as long (a different mesh) to 2e-6 and 1e-3 of the shape's size (measured 4.5e-7
+    and 6e-4; ``V``'s mesh error at h = 0.12 is about 8e-6)."""
+    a = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, solid_nu=0.4)
+    b = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, solid_nu=0.4, L=6.0)
+    assert abs(a.V[0] - b.V[0]) < 2e-6
+    assert np.abs(a.u_r - b.u_r).max() < 1e-3 * np.abs(a.u_r).max()
+
+
 def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_order():
     """The compressible ALE (``solid_nu = 0.3``) departs from the one-way shape of the same
     Poisson ratio as ``eps^2`` (slope 2.003 measured), and V by ``eps^2`` too; it deforms

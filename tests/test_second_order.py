@@ -225,6 +225,18 @@ def test_second_order_does_not_depend_on_the_tube_length(so06):
     np.testing.assert_allclose(long_.V2_coefficients, so06.V2_coefficients, rtol=1e-4)
 
 
+def test_the_compressible_second_order_does_not_depend_on_the_tube_length():
+    """The pressure level squeezes a compressible particle: with ``nu = 0.3`` too ``V2``
+    (every drive) and ``u1`` are those of the tube twice as long, to 1e-3 (measured 4.8e-4
+    and 4.6e-4 of their sizes, on two different meshes of ``h = 0.12``, whose own error in
+    ``V2`` is about 3e-3; 2e-5 and 4e-4 at ``nu = 1/2``)."""
+    short = second_order_coefficients(0.6, h=0.12, nu=0.3)
+    long_ = second_order_coefficients(0.6, h=0.12, L=6.0, nu=0.3)
+    np.testing.assert_allclose(long_.V2_coefficients, short.V2_coefficients, rtol=1e-3)
+    s, g = short.surface(10.0, 0.0), long_.surface(10.0, 0.0)
+    assert np.abs(s.u_r - g.u_r).max() < 1e-3 * np.abs(s.u_r).max()
+
+
 def test_mesh_convergence_of_V2():
     """h = 0.12, 0.08, 0.053: the differences shrink with an observed order above 2.5
     (measured 3.4 from 0.12, 0.08, 0.05)."""
