@@ -134,17 +134,20 @@ def test_poiseuille_flow_agrees_with_the_ale_level_to_1e_3(alpha):
     _check_flow_against_ale(alpha, 0.035, 1e-3)
 
 
-def _unbounded_second_order():
-    """Exact second order of an incompressible neo-Hookean sphere (radius ``a``) pushed by
-    a uniform body force ``f`` through unbounded fluid at rest, derived here from scratch
-    with sympy (none of the package is used): ``u0 = f/9 (z X - 2 |X|^2 e_z)`` plus a
-    translation is tangential on the sphere (no leading-order shape change, Murata 1980);
-    the second-order solid (module docstring of :mod:`skfsi.second_order`) has a cubic
-    solution, found by a polynomial ansatz; the shape ``r = a + eps^2 s2``,
-    ``s2 = u1 . N + |u0|^2 / (2 a)``, and Brenner's drag of a near-sphere
-    ``6 pi a U (1 + f0 - f2 / 5)`` give ``V2``. Returns ``V2 / (a^4 f^3)`` and the ``P2``
-    coefficient of ``s2 / (a^3 f^2)``: -74/69255 and -37/1539 (an oblate particle, slower than
-    the rigid one, the sign Nasouri et al. 2017 report)."""
+def _unbounded_second_order(nu=None):
+    """Exact second order of a neo-Hookean sphere (radius ``a``, Poisson ratio ``nu``)
+    pushed by a uniform body force ``f`` through unbounded fluid at rest, derived here from
+    scratch with sympy (none of the package is used): the leading order is linear
+    elasticity (``nu = 1/2``: ``u0 = f/9 (z X - 2 |X|^2 e_z)``; else a quadratic ansatz
+    solved here, ``p0 = -lambda div u0``) plus the translation that makes ``u0`` tangential
+    on the sphere (no leading-order shape change, Murata 1980); the second-order solid
+    (module docstring of :mod:`skfsi.second_order`: ``det F = 1`` or ``ln J + eps p /
+    kappa = 0``, Nanson's ``cof F``) has a cubic solution, found by a polynomial ansatz; the
+    shape ``r = a + eps^2 s2``, ``s2 = u1 . N + |u0|^2 / (2 a)``, and Brenner's drag of a
+    near-sphere ``6 pi a U (1 + f0 - f2 / 5)`` give ``V2 = U0 (f2 / 5 - f0)``. Returns
+    ``V2 / (a^4 f^3)`` and the ``P2`` coefficient of ``s2 / (a^3 f^2)``: at ``nu = 1/2``
+    -74/69255 and -37/1539 (an oblate particle, slower than the rigid one, the sign Nasouri
+    et al. 2017 report; ``f0 = 0``, the volume is kept)."""
     x, y, z, a, f = sp.symbols("x y z a f", positive=True)
     X, ez, I3 = sp.Matrix([x, y, z]), sp.Matrix([0, 0, 1]), sp.eye(3)
     r2 = X.dot(X)
@@ -155,16 +158,38 @@ def _unbounded_second_order():
     def div(P):
         return sp.Matrix([sum(sp.diff(P[i, j], X[j]) for j in range(3)) for i in range(3)])
 
-    u0 = f / 9 * (z * X - 2 * r2 * ez) + f * a**2 / 9 * ez
-    A, p0 = grad(u0), -f / 9 * z
-    assert div(-p0 * I3 + A + A.T) + f * ez == sp.zeros(3, 1)
+    def meridian(n):
+        t = sp.Rational(n, 5)
+        return {x: a * 2 * t / (1 + t * t), y: 0, z: a * (1 - t * t) / (1 + t * t)}
+
     U0, rr = 2 * a**2 * f / 9, sp.sqrt(r2)
     v = (3 * a / 4 * (U0 * ez / rr + U0 * z * X / rr**3)
          + a**3 / 4 * (U0 * ez / rr**3 - 3 * U0 * z * X / rr**5))
     S = -sp.Rational(3, 2) * a * U0 * z / rr**3 * I3 + grad(v) + grad(v).T
     N = X / a
+    if nu is None or nu == sp.Rational(1, 2):
+        lam = None
+        u0 = f / 9 * (z * X - 2 * r2 * ez) + f * a**2 / 9 * ez
+        A, p0 = grad(u0), -f / 9 * z
+    else:
+        lam = 2 * nu / (1 - 2 * nu)
+        k = sp.symbols("k0:2")
+        u0 = k[0] * z * X + k[1] * r2 * ez - (k[0] + k[1]) * a**2 * ez
+        A = grad(u0)
+        P0 = lam * A.trace() * I3 + A + A.T
+        eqs = []
+        for e in div(P0) + f * ez:
+            eqs += sp.Poly(sp.expand(e), x, y, z).coeffs()
+        eqs += [sp.simplify((P0 * N - S * N)[i].subs(meridian(2))) for i in (0, 2)]
+        sol0, = sp.solve(eqs, k, dict=True)
+        u0 = u0.subs(sol0)
+        A, p0 = grad(u0), -lam * grad(u0).trace()
+    P0 = -p0 * I3 + A + A.T
+    assert div(P0) + f * ez == sp.zeros(3, 1)
+    assert all(sp.simplify((P0 * N - S * N)[i].subs(meridian(n))) == 0
+               for n in range(1, 6) for i in (0, 2))                  # traction balanced
     dS = sp.Matrix(3, 3, lambda i, j: sum(u0[k] * sp.diff(S[i, j], X[k]) for k in range(3)))
-    t1 = dS * N - S * A.T * N
+    t1 = dS * N - S * (A.T - A.trace() * I3) * N
     s = x * x + y * y
     c = sp.symbols("c0:14")
 
@@ -176,21 +201,24 @@ def _unbounded_second_order():
     p1 = poly(c[10:], [1, z, s, z * z])
     B = grad(u1)
     P1 = B + B.T - p1 * I3 - A.T**2 + p0 * A.T
+    if lam is None:
+        mass = B.trace() - ((A * A).trace() - A.trace() ** 2) / 2
+    else:
+        mass = B.trace() + p1 / lam - (A * A).trace() / 2
     eqs = [c[4]]                                               # no translation
-    for e in list(div(P1)) + [B.trace() - (A * A).trace() / 2]:
+    for e in list(div(P1)) + [mass]:
         eqs += sp.Poly(sp.expand(e), x, y, z).coeffs()
     for n in range(1, 9):                                      # traction, on the meridian
-        t = sp.Rational(n, 5)
-        pt = {x: a * 2 * t / (1 + t * t), y: 0, z: a * (1 - t * t) / (1 + t * t)}
-        eqs += [sp.simplify((P1 * N - t1)[k].subs(pt)) for k in (0, 2)]
+        eqs += [sp.simplify((P1 * N - t1)[k].subs(meridian(n))) for k in (0, 2)]
     sol, = sp.solve(eqs, c, dict=True)
     mu = sp.symbols("mu")
     pt = {x: a * sp.sqrt(1 - mu**2), y: 0, z: a * mu}
     s2 = sp.expand(sp.simplify((u1.subs(sol).dot(N) + u0.dot(u0) / (2 * a)).subs(pt)))
     fk = [sp.integrate((2 * n + 1) / 2 * s2 / a * sp.legendre(n, mu), (mu, -1, 1))
           for n in range(3)]
-    assert sp.simplify(fk[0]) == 0                             # the volume is kept
-    V2 = U0 * fk[2] / 5
+    if lam is None:
+        assert sp.simplify(fk[0]) == 0                         # the volume is kept
+    V2 = U0 * (fk[2] / 5 - fk[0])
     return sp.simplify(V2 / (a**4 * f**3)), sp.simplify(fk[2] / (a**2 * f**2))
 
 
@@ -376,3 +404,21 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
            for e in (0.02, 0.01)]
     assert err[1] < 0.02 * np.abs(u1).max()
     assert err[0] / err[1] == pytest.approx(2, rel=0.05)
+
+
+@pytest.mark.parametrize("nu, exact", [(0.3, -3.19416224e-4), (0.1, 1.06363915e-3)])
+def test_a_small_compressible_particle_under_a_body_force_tends_to_the_unbounded_one(nu,
+                                                                                     exact):
+    """The compressible second order in the tube tends to the exact unbounded sphere of the
+    same ``nu`` (:func:`_unbounded_second_order`; at 0.5 -1.0685e-3, 0.3 -3.194e-4, 0.2
+    +2.606e-4, 0.1 +1.0636e-3: the sign changes between 0.3 and 0.2, as Murata found):
+    ratio within 3e-3 at alpha = 0.05 (measured 1.0007, 0.9985 at h = 0.08) and a wall
+    correction of order ``alpha^3`` (2.96 at ``nu = 0.1`` from alpha = 0.1, 0.2)."""
+    V2_exact = float(_unbounded_second_order(sp.Rational(str(nu)))[0])
+    assert V2_exact == pytest.approx(exact, rel=1e-8)
+    ratio = [second_order_coefficients(alpha, h=H, nu=nu).V2_coefficients[3]
+             / (V2_exact * alpha**4) for alpha in (0.05, 0.1, 0.2)]
+    assert ratio[0] == pytest.approx(1.0, abs=3e-3)
+    if nu == 0.1:
+        order = np.log2((1 - ratio[2]) / (1 - ratio[1]))
+        assert 2.7 < order < 3.3, (ratio, order)
