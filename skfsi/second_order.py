@@ -53,7 +53,7 @@ solid, the same ``P`` with ``ln J + eps p_s / kappa = 0``, ``kappa = lambda = 2 
 The traction ``P N = sigma_f(x) cof(F) N`` (Nanson, ``cof F = J F^-T``; ``tr A`` is kept,
 ``O(1)`` for a compressible particle and weakly zero otherwise) at first order is::
 
-    t1 = sigma1 N + ((u0 . grad) sigma0) N - sigma0 A^T N,
+    t1 = sigma1 N + ((u0 . grad) sigma0) N - sigma0 (A^T - tr(A) I) N,
     ((u0 . grad) sigma0) e_r = u0_r [-(tau' + cot(theta) tau) e_r + (p' - 3 tau) e_theta] / alpha
                                + u0_theta / alpha [-(p' + 2 tau) e_r + tau' e_theta],
 
