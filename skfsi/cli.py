@@ -79,7 +79,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="stiffness ratio mu_f U_c / (mu_s rho0) (default %(default)s)")
     oneway.add_argument("--nu", type=float, default=0.5,
                         help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
-                             "incompressible; fem only, no V2)")
+                             "incompressible; fem only)")
     _add_mesh_options(oneway)
     oneway.add_argument("--method", choices=("fem", "reflections"), default="fem",
                         help="finite elements or the semi-analytic series (default %(default)s)")
@@ -481,7 +481,7 @@ def _oneway(args) -> None:
     for w in caught:
         print(f"skfsi: warning: {w.message}", file=sys.stderr)
     bound = {"V2": None, "eps_oneway": None}   # the series level has no second order
-    if res.leading is not None and args.nu == 0.5:   # V2 from the second order on it
+    if res.leading is not None:                      # V2 from the second order on it
         from .second_order import ONEWAY_TOL, oneway_eps_limit, second_order_V2
 
         V2 = second_order_V2(res.leading, res.f)

@@ -18,6 +18,8 @@ particle moves as fast as the rigid one to ``O(eps^2)``.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -38,9 +40,16 @@ def V2_ale(alpha, nu, poiseuille, f, h=H):
     return float(np.linalg.lstsq(A, r.V - r.V0, rcond=None)[0][1])
 
 
+@cache
+def _coefficients(alpha, nu, h):
+    """The second order at ``(alpha, nu)``: its cubic gives ``V2`` of every drive."""
+    return second_order_coefficients(alpha, h=h, nu=nu)
+
+
 def V2_second(alpha, nu, poiseuille, f, h=H):
-    """``V2`` of the second order for the compressible particle."""
-    return float(second_order_coefficients(alpha, h=h, nu=nu).V2(f, poiseuille))
+    """``V2`` of the second order for the compressible particle (one solve per ``(alpha,
+    nu)``, shared by the drives)."""
+    return float(_coefficients(alpha, nu, h).V2(f, poiseuille))
 
 
 def _neutral(nus, V2, alpha, poiseuille, f):
