@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
 SOLVERS = ("superlu", "pardiso")
@@ -54,20 +55,12 @@ def _lu_sign(lu) -> int:
 
 
 def _parity(perm: np.ndarray) -> int:
-    """``+1`` for an even permutation, ``-1`` for an odd one (by its cycles)."""
-    perm = np.asarray(perm)
-    seen = np.zeros(len(perm), dtype=bool)
-    sign = 1
-    for i in range(len(perm)):
-        if not seen[i]:
-            j, n = i, 0
-            while not seen[j]:
-                seen[j] = True
-                j = perm[j]
-                n += 1
-            if n % 2 == 0:
-                sign = -sign
-    return sign
+    """``+1`` for an even permutation, ``-1`` for an odd one: ``(-1)^(n - c)`` with ``c``
+    its number of cycles, the weakly connected components of the graph ``i -> perm[i]``."""
+    n = len(perm)
+    graph = sp.csr_matrix((np.ones(n), (np.arange(n), np.asarray(perm))), shape=(n, n))
+    cycles = connected_components(graph, directed=True, connection="weak")[0]
+    return -1 if (n - cycles) % 2 else 1
 
 
 #: Largest relative residual ``|A x - b| / |b|`` accepted from the symmetric-ordering path,

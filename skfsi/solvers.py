@@ -307,22 +307,23 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     return out
 
 
-def _dR_deps(system, y, eps, f):
+def _dR_deps(system, y, eps, f, r1=None):
     """Exact ``dR/deps`` (:func:`branch_tangent`): with ``R(e) = A + B / e + e C``,
     ``u = B / eps`` and ``v = eps C`` follow from ``R`` at ``eps``, ``2 eps``, ``eps / 2``:
     ``R(eps) - R(2 eps) = u / 2 - v``, ``R(eps / 2) - R(eps) = u - v / 2``; then
-    ``dR/deps = (v - u) / eps``."""
+    ``dR/deps = (v - u) / eps``. ``r1``: ``R(y, eps)`` if the caller has it."""
     R = system.reduced_residual
-    r1, r2, r3 = (R(y, e, f) for e in (eps, 2 * eps, eps / 2))
+    r1 = R(y, eps, f) if r1 is None else r1
+    r2, r3 = (R(y, e, f) for e in (2 * eps, eps / 2))
     v = (r3 - 3 * r1 + 2 * r2) / 1.5
     u = 2 * (r1 - r2) + 2 * v
     return (v - u) / eps
 
 
-def _bordered(system, y, eps, f, ty, te, zeta) -> BorderedSolve:
+def _bordered(system, y, eps, f, ty, te, zeta, R=None) -> BorderedSolve:
     """The factorised matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength
-    Newton step at ``(y, eps)``."""
-    return BorderedSolve(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f),
+    Newton step at ``(y, eps)`` (``R``: the residual there, if known)."""
+    return BorderedSolve(system.reduced_jacobian(y, eps), _dR_deps(system, y, eps, f, R),
                          zeta * ty, te)
 
 
@@ -331,11 +332,13 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
     the predictor ``start + ds t`` (``chord``: a list that may hold factors for a first
     chord iteration; they are taken out of it, so that they go when used), damped so that
     the merit ``|(R, N)|`` falls, abandoned when it falls by less than ``contraction`` in
-    an iteration. Returns ``(converged, y, eps, iterations, merits,
-    inverted)`` (``inverted``: the last iteration failed only by inverting an element)."""
+    an iteration. Returns ``(converged, y, eps, iterations, merits, inverted, factors)``
+    (``inverted``: the last iteration failed only by inverting an element; ``factors``:
+    the :func:`_bordered` matrix of the last iteration that built one, at the state one
+    update before the returned one, or ``None`` if only the chord iteration ran)."""
     (eps_k, y_k), (ty, te) = start, tangent
     y, eps = y_k + ds * ty, eps_k + ds * te
-    converged, it, norms, inverted = False, 0, [], False
+    converged, it, norms, inverted, last = False, 0, [], False, None
     while it <= max_iter:
         R = system.reduced_residual(y, eps, f)
         N = zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
@@ -350,10 +353,11 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
             if chord:
                 M = chord.pop().rebordered(zeta * ty, te)
             else:
-                M = None                  # the previous factors go before the next are built
-                M = _bordered(system, y, eps, f, ty, te, zeta)
+                last = None               # the previous factors go before the next are built
+                M = last = _bordered(system, y, eps, f, ty, te, zeta, R)
             dz = M(-np.concatenate([R, [N]]))
         except ValueError:
+            last = None
             break
         M = None
         it += 1
@@ -370,7 +374,7 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
         else:
             break
         y, eps = y_t, eps_t
-    return converged, y, eps, it, norms, inverted
+    return converged, y, eps, it, norms, inverted, last if converged else None
 
 
 #: Relative size of ``deps/ds`` (against its value at the step's start) at which
@@ -394,12 +398,12 @@ def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter)
     side = 0
     for _ in range(FOLD_SOLVES):
         s = (a * gb - b * ga) / (gb - ga)
-        ok, y, eps, *_ = _corrector(system, f, start, tangent, zeta, s, [], tol, max_iter,
-                                    0.5)
+        ok, y, eps, *_, M = _corrector(system, f, start, tangent, zeta, s, [], tol,
+                                       max_iter, 0.5)
         if not ok:
             break
         try:
-            t = _bordered(system, y, eps, f, ty, te, zeta)(np.r_[np.zeros(len(y)), 1.0])
+            t = M(np.r_[np.zeros(len(y)), 1.0])
         except ValueError:
             break
         best = (eps, y, t[:-1] / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2))
@@ -430,8 +434,11 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     :func:`_bordered` (exact ``dR/deps``), ``(t_y, t_eps)`` the unit tangent in the norm
     ``zeta |y|^2 + eps^2`` with ``zeta = 1 / |dy/deps|^2`` at the start (so that ``ds`` is
     about ``sqrt(2) deps`` there). The next tangent solves the bordered system with the
-    right-hand side ``(0, 1)``, which keeps the orientation; the first corrector iteration
-    of the next step is a chord step on those factors (:meth:`BorderedSolve.rebordered`).
+    right-hand side ``(0, 1)``, which keeps the orientation, on the factors of the
+    corrector's last Newton iteration (one update before the converged state, whose
+    residual that update took below ``tol``; as :func:`newton`'s ``det_sign``): a step
+    costs one factorisation fewer. The first corrector iteration of the next step is a
+    chord step on those factors (:meth:`BorderedSolve.rebordered`).
     A corrector whose merit ``|(R, N)|`` falls by less than the factor ``contraction`` in
     an iteration is abandoned (Newton's rate at a singular point is 1/2), and ``ds`` is
     halved, and not grown on the next step. A sign change of ``t_eps`` is a turning point
@@ -456,7 +463,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     chord, retry = [], False
     for _ in range(max_steps):
         t0 = time.perf_counter()
-        converged, y, eps, it, norms, inverted = _corrector(
+        converged, y, eps, it, norms, inverted, M = _corrector(
             system, f, (eps_k, y_k), (ty, te), zeta, ds, chord, tol, max_iter, contraction)
         chord.clear()
         if progress is not None:
@@ -467,8 +474,8 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         crossed = False
         if converged:
             try:
-                M = None
-                M = _bordered(system, y, eps, f, ty, te, zeta)
+                if M is None:                 # only the chord iteration ran: factorise here
+                    M = _bordered(system, y, eps, f, ty, te, zeta)
                 t_new = M(np.r_[np.zeros(len(y)), 1.0])
                 slope = t_new[-1]             # deps/ds along the step's own ds (row: t_k)
                 sign = M.lu.det_sign()

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from skfsi.linalg import STAGES, factorize
+from skfsi.linalg import STAGES, _parity, factorize
 
 
 def _saddle(n, seed=0):
@@ -106,3 +106,11 @@ def test_a_new_border_row_on_the_same_factors():
     assert B2.det_sign() == int(np.sign(np.linalg.det(M2)))
     M = np.block([[A.toarray(), b[:, None]], [c[None, :], np.array([[0.3]])]])
     assert np.linalg.norm(M @ B(rhs) - rhs) < 1e-10 * np.linalg.norm(rhs)
+
+
+def test_parity_against_the_permutation_matrix():
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 3, 6, 9):
+        for _ in range(20):
+            perm = rng.permutation(n)
+            assert _parity(perm) == round(np.linalg.det(np.eye(n)[perm]))
