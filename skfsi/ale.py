@@ -118,6 +118,17 @@ class AleResult:
         return (float(np.polyfit(le, np.log(self.departure_V), 1)[0]),
                 float(np.polyfit(le, np.log(self.departure_u), 1)[0]))
 
+    def velocity_coefficients(self) -> tuple[float, float]:
+        """``(V1, V2)``: least squares of ``V - V0 = V1 eps + V2 eps^2`` over the converged
+        ``eps`` (small ones: the ``O(eps^3)`` remainder biases ``V2`` by about ``V3`` times
+        the mean ``eps``). ``V1`` vanishes in the model; its discrete value measures the
+        mesh's part in the departure."""
+        if len(self.eps) < 2:
+            raise ValueError("at least two converged eps are needed for V1 and V2")
+        A = np.column_stack([self.eps, self.eps**2])
+        V1, V2 = np.linalg.lstsq(A, self.V - self.V0, rcond=None)[0]
+        return float(V1), float(V2)
+
     def summary(self) -> dict:
         nf = np.zeros(len(self.eps), int) if self.folds_before is None else self.folds_before
         steps = [{"eps": float(e), "V": float(v), "V0": self.V0, "newton_iterations": int(n),

@@ -58,6 +58,16 @@ def test_save_and_load(poiseuille, tmp_path):
     assert {"displacement", "velocity", "fluid_pressure"} <= set(vtu.point_data)
 
 
+def test_velocity_coefficients_recover_a_quadratic(poiseuille):
+    from dataclasses import replace
+
+    eps = poiseuille.eps
+    exact = replace(poiseuille, V=poiseuille.V0 + 3e-4 * eps - 0.07 * eps**2)
+    assert exact.velocity_coefficients() == pytest.approx((3e-4, -0.07), rel=1e-10)
+    with pytest.raises(ValueError, match="two converged"):
+        replace(poiseuille, eps=eps[:1], V=poiseuille.V[:1]).velocity_coefficients()
+
+
 def test_cli_ale_json(capsys, tmp_path):
     png = tmp_path / "ale.png"
     assert main(["ale", "--alpha", "0.6", "--eps", "0.02,0.04", "--h", "0.12", "--json",
@@ -352,7 +362,7 @@ def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum()
     from skfsi.second_order import second_order_coefficients
 
     r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], h=0.12, poiseuille=0.0, solid_nu=0.4)
-    V1, V2 = np.linalg.lstsq(np.column_stack([r.eps, r.eps**2]), r.V - r.V0, rcond=None)[0]
+    V1, V2 = r.velocity_coefficients()
     so = second_order_coefficients(0.6, h=0.12, nu=0.4)
     assert V2 == pytest.approx(float(so.V2(10.0, 0.0)), rel=0.01)
     assert abs(V1) < 2e-5

@@ -35,9 +35,8 @@ H = 0.12
 
 def V2_ale(alpha, nu, poiseuille, f, h=H):
     """``V2`` fitted from the compressible ALE (module doc)."""
-    r = ale(alpha, f, eps=list(EPS), h=h, poiseuille=poiseuille, solid_nu=nu)
-    A = np.column_stack([r.eps, r.eps**2])
-    return float(np.linalg.lstsq(A, r.V - r.V0, rcond=None)[0][1])
+    return ale(alpha, f, eps=list(EPS), h=h, poiseuille=poiseuille,
+               solid_nu=nu).velocity_coefficients()[1]
 
 
 @cache
