@@ -310,6 +310,25 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     assert runs[0].folds[0]["eps"] == pytest.approx(0.306400, abs=1e-5)
 
 
+@pytest.mark.slow
+def test_the_compressible_march_depends_on_neither_the_targets_nor_the_first_step():
+    """The continuation does not know which solid it carries; checked on the compressible
+    one too (nu = 0.4, its fold at 0.27601 at h = 0.12): targets 0.05 apart and two targets
+    give the same path (reach, fold, V(0.25) identical); a first step of 0.005 instead of
+    0.02 another path (reach 0.27587 against 0.27599) to the same fold and V (measured
+    2.6e-10 and 2.6e-12 apart)."""
+    runs = [ale(0.6, eps=t, h=0.12, solid_nu=0.4, step0=s)
+            for t, s in ((_every(0.05, 0.4), None), ([0.25, 0.4], None), ([0.25, 0.4], 0.005))]
+    V = [dict(zip(np.round(r.eps, 10), r.V, strict=True))[0.25] for r in runs]
+    folds = [r.folds[0]["eps"] for r in runs]
+    assert runs[0].eps_max_reached == runs[1].eps_max_reached < folds[0]
+    assert V[0] == V[1] and folds[0] == folds[1]
+    assert runs[2].eps_max_reached != runs[0].eps_max_reached
+    assert V[2] == pytest.approx(V[0], abs=1e-10)
+    assert folds[2] == pytest.approx(folds[0], abs=1e-8)
+    assert folds[0] == pytest.approx(0.27601, abs=1e-5)
+
+
 def test_fold_classification_by_refinement():
     """A fold that stays within 3 % of its ``eps`` on the refined mesh and with the other
     interface treatment (same direction) belongs to the model; one that moves further or
