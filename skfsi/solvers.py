@@ -334,8 +334,9 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
     the merit ``|(R, N)|`` falls, abandoned when it falls by less than ``contraction`` in
     an iteration. Returns ``(converged, y, eps, iterations, merits, inverted, factors)``
     (``inverted``: the last iteration failed only by inverting an element; ``factors``:
-    the :func:`_bordered` matrix of the last iteration that built one, at the state one
-    update before the returned one, or ``None`` if only the chord iteration ran)."""
+    ``None`` unless converged, else the :func:`_bordered` matrix of the last iteration that
+    built one, at the state one update before the returned one, or, if none did (the
+    predictor or the chord iteration converged), at the returned state)."""
     (eps_k, y_k), (ty, te) = start, tangent
     y, eps = y_k + ds * ty, eps_k + ds * te
     converged, it, norms, inverted, last = False, 0, [], False, None
@@ -374,7 +375,14 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
         else:
             break
         y, eps = y_t, eps_t
-    return converged, y, eps, it, norms, inverted, last if converged else None
+    if not converged:
+        last = None
+    elif last is None:
+        try:
+            last = _bordered(system, y, eps, f, ty, te, zeta, R)
+        except ValueError:
+            converged = False
+    return converged, y, eps, it, norms, inverted, last
 
 
 #: Relative size of ``deps/ds`` (against its value at the step's start) at which
@@ -474,8 +482,6 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         crossed = False
         if converged:
             try:
-                if M is None:                 # only the chord iteration ran: factorise here
-                    M = _bordered(system, y, eps, f, ty, te, zeta)
                 t_new = M(np.r_[np.zeros(len(y)), 1.0])
                 slope = t_new[-1]             # deps/ds along the step's own ds (row: t_k)
                 sign = M.lu.det_sign()

@@ -37,6 +37,19 @@ def test_the_fold_is_located_where_deps_ds_vanishes_whatever_the_step(monkeypatc
     assert abs(fold.mode[0]) == pytest.approx(abs(fold.mode[1]))
 
 
+def test_a_corrector_that_converges_on_its_predictor_still_gives_the_tangent(monkeypatch):
+    """With a tolerance the predictor meets (1e-3 against its error of about ``ds^2``) no
+    corrector iteration builds factors; the tangent and the fold's solves then factorise
+    the converged state itself (the map once stopped on a fold solve that had none)."""
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    start = (1 - 0.3 ** 2, np.array([0.3, 0.3]))
+    out = ContinuationResult()
+    arclength_march(_Parabola(), 0.0, [2.0], 0, start, out, lambda k, *a, **kw: k,
+                    ds0=0.005, tol=1e-3)
+    assert "turned back at eps = 1" in out.stop_reason
+    assert out.folds[0].eps == pytest.approx(1.0, abs=1e-3)
+
+
 class _Pitchfork:
     """``R(y, eps) = (y_0 (eps - 1) - y_0^3, y_1 + y_1^3 - eps)``: on the branch ``y_0 = 0``
     from ``eps = 0`` (``y_1`` curved, so that the correctors iterate), ``det J`` changes sign
