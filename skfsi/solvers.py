@@ -387,7 +387,9 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
 
 #: Relative size of ``deps/ds`` (against its value at the step's start) at which
 #: :func:`_locate_fold` stops, and its largest number of corrector solves: the fold's
-#: ``eps`` is then off by about ``(tol t_eps)^2 / (2 |d2eps/ds2|)``, below 1e-9 here.
+#: ``eps`` is then off by about ``(tol t_eps)^2 / (2 |d2eps/ds2|)``: 1e-9 at the sharp ALE
+#: folds (alpha = 0.6), up to 1e-6 at the flattest of the map's (two marches whose steps'
+#: tangents differed gave folds that far apart).
 FOLD_TOL, FOLD_SOLVES = 1e-4, 6
 
 
