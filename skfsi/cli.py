@@ -277,7 +277,7 @@ def _eps_range(text: str):
     return values
 
 
-def _stability_map(args) -> None:
+def _stability_map(args) -> int:
     import numpy as np
 
     from .stability_map import stability_map
@@ -309,6 +309,11 @@ def _stability_map(args) -> None:
         save_figure(plot_stability_map(res), args.plot)
     if args.save:
         res.save(args.save)
+    errors = [p for p in res.points if p.stop == "error"]
+    for p in errors:
+        print(f"skfsi stability-map: alpha = {p.alpha:g}, {p.load}, {p.method} raised: "
+              f"{p.reason}", file=sys.stderr)
+    return 1 if errors else 0
 
 
 def _ale(args) -> None:
@@ -726,11 +731,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        args.run(args)
+        status = args.run(args)
     except (ValueError, OSError) as err:
         print(f"skfsi: error: {err}", file=sys.stderr)
         return 2
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":

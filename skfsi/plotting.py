@@ -312,7 +312,7 @@ def plot_second_alpha(rows, ax=None):
 _STOP_MARKERS = {"end of range": "^", "genuine fold": "*", "spurious fold": "x",
                  "fold (not checked)": "+", "branch point": "P", "Newton failure": "o",
                  "inverted element": "v",
-                 "Picard not converging": "s", "Picard iteration budget": "D"}
+                 "Picard not converging": "s", "Picard iteration budget": "D", "error": "X"}
 
 
 def plot_stability_map(smap, axes=None):

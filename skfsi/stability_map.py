@@ -52,7 +52,7 @@ F_BODY = 10.0
 #: Stop reasons of a point.
 STOP_REASONS = ("end of range", "genuine fold", "spurious fold", "fold (not checked)",
                 "branch point", "Newton failure", "inverted element", "Picard not converging",
-                "Picard iteration budget")
+                "Picard iteration budget", "error")
 
 #: The largest ``eps`` a march is asked for; a point that gets there is ``'end of range'``.
 EPS_END = 2.0
@@ -236,10 +236,30 @@ def _run(task, own_process: bool = False):
     kind, args = task
     if kind == "scales":
         return kind, scales(*args)
-    point = march_point(*args) if kind == "point" else check_fold(*args)
+    try:
+        point = march_point(*args) if kind == "point" else check_fold(*args)
+    except Exception as err:    # a bug in one march: the map goes on and names it
+        point = _failed(kind, args, err)
     if own_process and np.isfinite(peak := peak_memory_MB()):
         point = replace(point, peak_MB=float(np.nanmax([peak, point.peak_MB])))
     return kind, point
+
+
+def _failed(kind, args, err: Exception) -> MapPoint:
+    """The point of a task that raised ``err``: ``stop = 'error'``, the exception in
+    ``reason`` (for a fold check, after the march's own reason; its reach is kept)."""
+    why = f"{type(err).__name__}: {err}"
+    if kind == "check":
+        point = args[0]
+        return replace(point, stop="error", reason=f"{point.reason}; fold check: {why}")
+    alpha, load, method, h = args[:4]
+    try:
+        f, kw = _march_kw(alpha, load, method, h)
+    except Exception:           # the load case itself failed
+        f, kw = np.nan, {"poiseuille": np.nan}
+    return MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
+                    poiseuille=float(kw["poiseuille"]), eps_reached=np.nan, V=np.nan,
+                    stop="error", reason=why)
 
 
 def peak_memory_MB() -> float:

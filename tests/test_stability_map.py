@@ -104,6 +104,32 @@ def test_cli_writes_the_table_the_json_and_the_figure(tmp_path, capsys):
     assert (tmp_path / "m.png").stat().st_size > 10_000
 
 
+def test_a_march_that_raises_is_an_error_point_and_the_map_goes_on(monkeypatch, tmp_path,
+                                                                    capsys):
+    """A bug in one march does not lose the others: its row says ``error`` with the
+    exception, the figure and the table are still written, and the command exits 1."""
+    real = sm.march_point
+
+    def march(alpha, load, method, *args):
+        if load == "critical":
+            raise TypeError("'NoneType' object is not callable")
+        return real(alpha, load, method, *args)
+
+    monkeypatch.setattr(sm, "march_point", march)
+    out = tmp_path / "m"
+    assert main(["stability-map", "--alpha", "0.1", "--loads", "poiseuille", "critical",
+                 "--methods", "natural", "--no-check", "--workers", "1", "--quiet", "--json",
+                 "--save", str(out), "--plot", str(tmp_path / "m.png")]) == 1
+    captured = capsys.readouterr()
+    rows = json.loads(captured.out)
+    assert [r["stop"] for r in rows] == ["end of range", "error"]
+    assert rows[1]["reason"] == "TypeError: 'NoneType' object is not callable"
+    assert rows[1]["f"] < 0 and np.isnan(rows[1]["eps_reached"])
+    assert "alpha = 0.1, critical, natural raised: TypeError" in captured.err
+    assert (tmp_path / "m.png").stat().st_size > 10_000
+    assert sm.StabilityMap.load(out.with_suffix(".json")).points[1].stop == "error"
+
+
 @pytest.mark.slow
 def test_the_fold_check_calls_the_alpha_06_fold_spurious():
     """The fold at 0.30640 (h = 0.12) moves to 0.37314 on the mesh refined 1.5-fold (by
