@@ -455,14 +455,25 @@ def quadratic(u, f: float, poiseuille: float = 1.0):
     return p * p * u[0] + p * f * u[1] + f * f * u[2]
 
 
+def _check_nu(nu: float | None, lo: LeadingOrder) -> None:
+    """Refuse a Poisson ratio that is not the one the reused leading order was built with
+    (it would be silently ignored)."""
+    if nu is not None and nu != lo.solid.nu:
+        raise ValueError(f"nu = {nu:g} differs from that of the leading order given "
+                         f"({lo.solid.nu:g})")
+
+
 def second_order_coefficients(alpha: float, h: float | None = None, L: float | None = None,
                               lo: LeadingOrder | None = None,
                               series: SeriesResult | None = None,
-                              nu: float = 0.5) -> SecondOrder:
+                              nu: float | None = None) -> SecondOrder:
     """Solve the second order at ``alpha`` for the four drives and superpose (class doc);
-    ``nu``: the particle's Poisson ratio (module doc; used when ``lo`` is not given)."""
+    ``nu``: the particle's Poisson ratio (module doc; default 1/2 or that of ``lo``, and
+    one that differs from ``lo``'s is refused)."""
     t0 = time.perf_counter()
-    lo = leading_order(alpha, h=h, L=L, nu=nu) if lo is None else lo
+    if lo is None:
+        lo = leading_order(alpha, h=h, L=L, nu=0.5 if nu is None else nu)
+    _check_nu(nu, lo)
     ctx = _context(lo, series)
     s = 9 * lo.rigid.K * lo.rigid.V_hat / (2 * lo.alpha**2)
     d = [solve_drive(ctx, p, f) for p, f in ((1.0, 0.0), (0.0, s), (1.0, s), (1.0, -s))]
@@ -599,7 +610,7 @@ ONEWAY_TOL = 1e-3
 
 def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
                  eps: float | None = None, h: float | None = None, L: float | None = None,
-                 so: SecondOrder | None = None, nu: float = 0.5) -> SecondOrderResult:
+                 so: SecondOrder | None = None, nu: float | None = None) -> SecondOrderResult:
     """``V2``, the second-order shape and fields at ``(alpha, f)``.
 
     Parameters
@@ -612,8 +623,9 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
         Coefficients to reuse (:func:`second_order_coefficients`); the fields of the
         requested drive cost one more drive solve.
     nu
-        The particle's Poisson ratio (1/2: incompressible; below, the compressible
-        neo-Hookean solid of the module doc; used when ``so`` is not given).
+        The particle's Poisson ratio (default 1/2, incompressible, or that of ``so``;
+        below 1/2 the compressible neo-Hookean solid of the module doc). One that differs
+        from ``so``'s is refused.
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -623,7 +635,9 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
     if poiseuille == 0.0 and f == 0.0:
         raise ValueError("no drive: without Poiseuille flow the body force f must be nonzero")
     eps = None if eps is None else check_eps(eps)
-    so = second_order_coefficients(alpha, h=h, L=L, nu=nu) if so is None else so
+    if so is None:
+        so = second_order_coefficients(alpha, h=h, L=L, nu=nu)
+    _check_nu(nu, so.lo)
     lo = so.lo
     d = next((d for d in so.drives if (d.p, d.f) == (poiseuille, f)), None) \
         or solve_drive(so.ctx, poiseuille, f)

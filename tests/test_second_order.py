@@ -293,10 +293,16 @@ def test_result_save_load_and_shape(so06, tmp_path):
 
 
 @pytest.mark.parametrize("kw", [dict(poiseuille=0.0, f=0.0), dict(poiseuille=0.5),
-                                dict(eps=-0.1), dict(f=float("nan"))])
+                                dict(eps=-0.1), dict(f=float("nan")), dict(nu=0.3)])
 def test_bad_input(so06, kw):
     with pytest.raises(ValueError):
         second_order(0.6, so=so06, **kw)
+
+
+def test_a_poisson_ratio_other_than_the_reused_leading_orders_is_refused(so06):
+    with pytest.raises(ValueError, match="nu = 0.3 differs"):
+        second_order_coefficients(0.6, lo=so06.lo, nu=0.3)
+    assert second_order(0.6, so=so06, nu=0.5).nu == 0.5
 
 
 def test_cli_second_json_and_plot(capsys, tmp_path):
