@@ -3,8 +3,9 @@
 Each row is ``ale(alpha, eps=targets, h=0.12, check_folds=True)``: the first fold of the
 march, the same march on the mesh refined :data:`skfsi.ale.FOLD_REFINE`-fold and with the
 other interface treatment (penalised <-> plain Galerkin), the classification, and the
-physical diagnostics of the state at the fold (smallest principal surface stretch against
-the creasing stretch 0.65, largest curvature, ``min J``). Prints wall time per row.
+physical diagnostics of the state at the fold (the largest ``l3 / l1`` on the surface and
+where, against the crease onset 2.4 and the wrinkle onset 3.4, the smallest principal
+surface stretch, largest curvature, ``min J``). Prints wall time per row.
 
     python benchmarks/fold_table.py
 """
@@ -26,7 +27,8 @@ def _eps(e):
 
 def main():
     print(f"{'alpha':>5} {'treatment':>9} {'fold':>8} {'theta':>5} {'refined':>8} "
-          f"{'shift':>6} {'other':>8} {'kind':>14} {'stretch':>7} {'at':>4} {'kappa':>5} "
+          f"{'shift':>6} {'other':>8} {'kind':>14} {'l3/l1':>5} {'at':>4} {'stretch':>7} "
+          f"{'kappa':>5} "
           f"{'min J':>5} {'s':>5}")
     for alpha, penalty, targets in ROWS:
         t0 = time.perf_counter()
@@ -41,7 +43,8 @@ def main():
         shift = "" if fo["shift"] is None else f"{100 * fo['shift']:5.1f}%"
         print(f"{alpha:5.1f} {name:>9} {fo['eps']:8.5f} {fo['theta_deg']:5.0f} "
               f"{_eps(fo['refined_eps']):>8} {shift:>6} {_eps(fo['other_eps']):>8} "
-              f"{fo['kind']:>14} {fo['min_stretch']:7.3f} {fo['min_stretch_theta_deg']:4.0f} "
+              f"{fo['kind']:>14} {fo['stretch_ratio']:5.2f} {fo['stretch_ratio_theta_deg']:4.0f} "
+              f"{fo['min_stretch']:7.3f} "
               f"{fo['max_curvature']:5.2f} {fo['min_J']:5.3f} {time.perf_counter() - t0:5.0f}")
 
 

@@ -22,7 +22,7 @@ from .oneway import check_eps, leading_order
 from .params import PENALTY, MeshParams, check_finite
 from .solvers import continuation, fold_report, min_jacobian, newton
 from .spaces import solid_spaces
-from .stability import interface_symbol
+from .stability import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
 from .stokes import rigid_sphere
 
 METHODS = ("newton", "picard")
@@ -70,6 +70,19 @@ class AleResult:
         Per reported ``eps``: how many folds the path passed before it (0: the primary
         branch from ``eps = 0``; every state is on the branch that starts at ``eps = 0``,
         reached by following it, never by a jump).
+    stretch_ratio, stretch_ratio_theta
+        Per reported ``eps``: the largest ``l3 / l1`` on the surface
+        (:class:`skfsi.stability.SurfaceStretches`) and its reference angle (degrees).
+    max_stretch_ratio
+        The largest ``l3 / l1`` over the states of the primary branch (up to and including
+        the first fold).
+    eps_crease, eps_wrinkle
+        Where ``l3 / l1`` first reaches the crease onset
+        (:data:`skfsi.stability.CREASE_RATIO`, 2.4) and Biot's wrinkling onset
+        (:data:`~skfsi.stability.WRINKLE_RATIO`, 3.4), located on the primary branch (NaN:
+        not reached before the march ended or the branch turned). Beyond the crease onset
+        the smooth state is metastable (creasing is subcritical); beyond the wrinkle onset
+        it is unstable to short waves.
     """
 
     alpha: float
@@ -95,6 +108,11 @@ class AleResult:
     method: str = "newton"
     gamma: float = 0.0
     penalty: float = 0.0
+    stretch_ratio: np.ndarray | None = None
+    stretch_ratio_theta: np.ndarray | None = None
+    max_stretch_ratio: float = np.nan
+    eps_crease: float = np.nan
+    eps_wrinkle: float = np.nan
     states: list = field(default_factory=list, repr=False)
     system: object = field(default=None, repr=False)
 
@@ -130,18 +148,26 @@ class AleResult:
         return float(V1), float(V2)
 
     def summary(self) -> dict:
-        nf = np.zeros(len(self.eps), int) if self.folds_before is None else self.folds_before
+        n_eps = len(self.eps)
+        nf = np.zeros(n_eps, int) if self.folds_before is None else self.folds_before
+        ratio = np.full(n_eps, np.nan) if self.stretch_ratio is None else self.stretch_ratio
+        where = (np.full(n_eps, np.nan) if self.stretch_ratio_theta is None
+                 else self.stretch_ratio_theta)
         steps = [{"eps": float(e), "V": float(v), "V0": self.V0, "newton_iterations": int(n),
                   "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1]),
-                  "folds_before": int(k), "primary_branch": bool(k == 0)}
-                 for e, v, n, s, ur, k in zip(self.eps, self.V, self.newton_iterations,
-                                              self.seconds, self.u_r, nf, strict=True)]
+                  "folds_before": int(k), "primary_branch": bool(k == 0),
+                  "stretch_ratio": float(q), "stretch_ratio_theta_deg": float(t)}
+                 for e, v, n, s, ur, k, q, t in zip(self.eps, self.V, self.newton_iterations,
+                                                    self.seconds, self.u_r, nf, ratio, where,
+                                                    strict=True)]
         return {"alpha": self.alpha, "f": self.f, "gamma": self.gamma, "penalty": self.penalty,
                 "method": self.method,
                 "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
                 "stop_kind": self.stop_kind,
+                "max_stretch_ratio": self.max_stretch_ratio, "eps_crease": self.eps_crease,
+                "eps_wrinkle": self.eps_wrinkle,
                 "fold": self.fold, "folds": self.folds, "total_seconds": self.total_seconds}
 
     def save(self, path: str | Path) -> list[Path]:
@@ -149,7 +175,9 @@ class AleResult:
         the fields are at hand, ``path.vtu`` (mesh and fields of the last state, meshio)."""
         path = Path(path).with_suffix(".npz")
         arrays = {k: getattr(self, k) for k in ("eps", "V", "newton_iterations", "seconds",
-                                                 "theta", "u_r", "u_theta", "u0_r", "u0_theta")}
+                                                 "theta", "u_r", "u_theta", "u0_r", "u0_theta",
+                                                 "stretch_ratio", "stretch_ratio_theta")
+                  if getattr(self, k) is not None}
         np.savez(path, summary=json.dumps(self.summary()), **arrays)
         csv = path.with_suffix(".csv")
         rows = np.column_stack([self.eps, self.V, self.departure_V, self.departure_u,
@@ -188,7 +216,10 @@ class AleResult:
                    folds_before=np.array([st.get("folds_before", 0) for st in s["steps"]]),
                    stop_reason=s["stop_reason"], stop_kind=s.get("stop_kind", ""),
                    total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
-                   penalty=s.get("penalty", 0.0), **arrays)
+                   penalty=s.get("penalty", 0.0),
+                   max_stretch_ratio=s.get("max_stretch_ratio", np.nan),
+                   eps_crease=s.get("eps_crease", np.nan),
+                   eps_wrinkle=s.get("eps_wrinkle", np.nan), **arrays)
 
 
 def parse_eps(targets) -> np.ndarray:
@@ -276,6 +307,13 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
                         penalty=penalty,
                         bulk=None if solid_nu == 0.5 else 2 * solid_nu / (1 - 2 * solid_nu))
+    stretches = StretchMonitor(tube)
+
+    def stretch(y):
+        return stretches(system.split(system.full(y))[0])
+
+    watch = dict(monitor=lambda y: stretch(y).max_ratio,
+                 levels={"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO})
     eps_start = EPS_START
     start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
     if not start.converged:
@@ -285,11 +323,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         from .picard import picard_continuation
 
         cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress,
-                                   max_iterations=max_iterations)
+                                   max_iterations=max_iterations, **watch)
     else:
         cont = continuation(system, f, targets, start.y, eps_start,
                             **({"step0": step0} if step0 else {}), progress=progress,
-                            arclength=arclength, max_iterations=max_iterations)
+                            arclength=arclength, max_iterations=max_iterations, **watch)
     stop_reason, fold = cont.stop_reason, None
     if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
         # say where the branch turned (two more factorisations, only when it stopped)
@@ -307,7 +345,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
-    folds = [_turning_point(system, solid, tp) for tp in cont.folds]
+    folds = [_turning_point(system, solid, tp, stretch(tp.y)) for tp in cont.folds]
+    ratios = [stretch(st.y) for st in cont.steps]    # every reported state
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
         again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, nu=nu,
@@ -330,6 +369,12 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         stop_reason=stop_reason, stop_kind=cont.kind, total_seconds=time.perf_counter() - t0,
         method=method,
         gamma=system.gamma, penalty=system.penalty,
+        stretch_ratio=np.array([q.max_ratio for q in ratios]),
+        stretch_ratio_theta=np.array([q.theta_max for q in ratios]),
+        max_stretch_ratio=max([g for _, g in cont.monitored]
+                              + [fo["stretch_ratio"] for fo in folds[:1]], default=np.nan),
+        eps_crease=cont.crossings.get("crease", np.nan),
+        eps_wrinkle=cont.crossings.get("wrinkle", np.nan),
         states=[s.y for s in cont.steps], system=system)
 
 
@@ -367,9 +412,11 @@ def classify_folds(coarse: list, fine: list, other: list | None = None,
     return out
 
 
-def _turning_point(system, solid, tp) -> dict:
-    """A :class:`skfsi.solvers.TurningPoint` as plain data: ``V`` there and the singular
-    mode's surface displacement (largest component 1) and where it peaks."""
+def _turning_point(system, solid, tp, stretches) -> dict:
+    """A :class:`skfsi.solvers.TurningPoint` as plain data: ``V`` there, the singular
+    mode's surface displacement (largest component 1) and where it peaks, and the surface
+    stretches there (``stretches``, :class:`skfsi.stability.SurfaceStretches`: the largest
+    ``l3 / l1`` and where, past the crease or the wrinkle onset or not)."""
     mode = post.surface_vector(solid, system.split(system.T @ tp.mode)[0],
                                names=("u_r", "u_theta"))
     mag = np.hypot(mode.u_r, mode.u_theta)
@@ -380,6 +427,8 @@ def _turning_point(system, solid, tp) -> dict:
             "theta_deg": float(np.degrees(mode.theta[np.argmax(mag)])),
             "min_J": min_jacobian(system, tp.y),
             **post.interface_geometry(system.tube.params.alpha, shape),
+            "stretch_ratio": stretches.max_ratio, "stretch_ratio_theta_deg": stretches.theta_max,
+            "creasing": stretches.creasing, "wrinkling": stretches.wrinkling,
             "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
 
 

@@ -348,10 +348,11 @@ def _ale(args) -> None:
             turn = "turns back" if fo["direction"] < 0 else "turns forward again"
             print(f"fold: the branch {turn} at eps = {fo['eps']:.5g} (V = {fo['V']:.8f}); "
                   f"det J {'changes' if fo['det_sign_changed'] else 'keeps'} its sign; the "
-                  f"singular mode is largest at theta = {fo['theta_deg']:.0f} deg; smallest "
-                  f"surface stretch {fo['min_stretch']:.3f} at {fo['min_stretch_theta_deg']:.0f}"
-                  f" deg ({'below' if fo['creasing'] else 'above'} the creasing stretch 0.65), "
-                  f"curvature up to {fo['max_curvature']:.2f} / alpha, min J {fo['min_J']:.3f}")
+                  f"singular mode is largest at theta = {fo['theta_deg']:.0f} deg; largest "
+                  f"l3/l1 {fo['stretch_ratio']:.2f} at {fo['stretch_ratio_theta_deg']:.0f} deg "
+                  f"({_onset(fo['stretch_ratio'])}), smallest surface stretch "
+                  f"{fo['min_stretch']:.3f}, curvature up to {fo['max_curvature']:.2f} / alpha, "
+                  f"min J {fo['min_J']:.3f}")
             if "kind" in fo:
                 mesh = ("absent on the refined mesh" if fo["refined_eps"] is None else
                         f"at {fo['refined_eps']:.5g} on the refined mesh "
@@ -366,6 +367,13 @@ def _ale(args) -> None:
         if res.folds_before is not None and res.folds_before.any():
             print("rows marked * lie beyond a fold pair: on the branch that starts at eps = 0, "
                   "not on its primary part")
+        print(f"surface: largest l3/l1 on the path {res.max_stretch_ratio:.3f} "
+              f"({_onset(res.max_stretch_ratio)}); crease onset (2.4) "
+              + (f"at eps = {res.eps_crease:.5g}" if np.isfinite(res.eps_crease)
+                 else "not reached")
+              + "; wrinkle onset (3.4) "
+              + (f"at eps = {res.eps_wrinkle:.5g}" if np.isfinite(res.eps_wrinkle)
+                 else "not reached"))
         print(f"largest eps reached: {res.eps_max_reached:.5g} ({res.stop_reason}); "
               f"total {res.total_seconds:.1f} s")
     if args.plot:
@@ -374,6 +382,17 @@ def _ale(args) -> None:
         save_figure(plot_ale(res)[0], args.plot)
     if args.save:
         res.save(args.save)
+
+
+def _onset(ratio: float) -> str:
+    """Where a surface stretch ratio ``l3 / l1`` stands against the onsets."""
+    from .stability import CREASE_RATIO, WRINKLE_RATIO
+
+    if ratio >= WRINKLE_RATIO:
+        return "past the wrinkle onset: the smooth state is unstable to short waves"
+    if ratio >= CREASE_RATIO:
+        return "past the crease onset: the smooth state is metastable"
+    return "below the crease onset"
 
 
 def _values(text: str, name: str = "value"):

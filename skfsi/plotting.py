@@ -342,6 +342,13 @@ def plot_stability_map(smap, axes=None):
                 continue
             ax.plot([p.alpha for p in pts], [p.eps_reached for p in pts], "-", color=color,
                     lw=1, label=method)
+            for name, style in (("eps_crease", "--"), ("eps_wrinkle", ":")):
+                on = [(p.alpha, getattr(p, name, np.nan)) for p in pts]
+                on = [(a, e) for a, e in on if np.isfinite(e)]
+                if on:
+                    ax.plot(*zip(*on, strict=True), style, color=color, lw=2, alpha=0.6,
+                            label=f"{method}: {name[4:]} onset (l3/l1 = "
+                                  f"{'2.4' if name == 'eps_crease' else '3.4'})")
             for p in pts:
                 ax.plot(p.alpha, p.eps_reached, _STOP_MARKERS.get(p.stop, "."), color=color,
                         ms=6, mfc="none")

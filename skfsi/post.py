@@ -87,11 +87,6 @@ def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceF
                                 "z": vz, "rho": vr})
 
 
-#: Compressive stretch at which a neo-Hookean half-space creases in plane strain (Hong, Zhao
-#: & Suo 2009), ahead of Biot's surface wrinkling at 0.544.
-CREASE_STRETCH = 0.65
-
-
 def interface_geometry(alpha: float, surface: SurfaceField) -> dict:
     """Principal stretches and curvature of the deformed interface ``X + u`` from its
     displacement at the interface nodes (``surface`` with cylindrical parts ``z``, ``rho``).
@@ -99,8 +94,8 @@ def interface_geometry(alpha: float, surface: SurfaceField) -> dict:
     Meridional stretch ``|dx/dtheta| / alpha``, hoop stretch ``r / R`` (off the axis), the
     meridian's curvature ``|x' x x''| / |x'|^3`` (``1 / alpha`` undeformed), by differences
     over the ordered nodes. Returns the smallest principal stretch and its ``theta``
-    (degrees), the largest and smallest curvature over ``alpha``'s, and whether the smallest
-    stretch is below :data:`CREASE_STRETCH`.
+    (degrees) and the largest and smallest curvature over ``alpha``'s. (Whether the surface
+    creases depends on both stretches: :class:`skfsi.stability.SurfaceStretches`.)
     """
     th = surface.theta
     z = alpha * np.cos(th) + surface.values["z"]
@@ -114,8 +109,7 @@ def interface_geometry(alpha: float, surface: SurfaceField) -> dict:
     k = int(np.argmin(stretch))
     kappa = np.abs(dz * ddr - dr * ddz) / np.hypot(dz, dr) ** 3 * alpha
     return {"min_stretch": float(stretch[k]), "min_stretch_theta_deg": float(np.degrees(th[k])),
-            "max_curvature": float(kappa.max()), "min_curvature": float(kappa.min()),
-            "creasing": bool(stretch[k] < CREASE_STRETCH)}
+            "max_curvature": float(kappa.max()), "min_curvature": float(kappa.min())}
 
 
 def sphere_data(spaces, g_r: np.ndarray, g_theta: np.ndarray) -> np.ndarray:

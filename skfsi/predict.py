@@ -133,6 +133,10 @@ class PredictResult:
     rear_m: float                   #: and of the rear (theta = pi)
     warning: str = ""
     seconds: float = 0.0
+    #: the ALE march's crease and wrinkle onsets (:attr:`skfsi.ale.AleResult.eps_crease`;
+    #: NaN: not reached, or no march made)
+    eps_crease: float = float("nan")
+    eps_wrinkle: float = float("nan")
 
     def summary(self) -> dict:
         return asdict(self)
@@ -157,7 +161,7 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     second = eps**2 * abs(V2) / _scale(c, p, f, V0)
     strain = eps * float(np.hypot(*u0).max()) / a
     nxt = strain * second
-    warning = ""
+    warning, onsets = "", {}
     if second <= tol:
         level, V, est = "rigid", V0, second
         front, rear = eps * u0[0, 0], eps * u0[0, -1]
@@ -180,13 +184,24 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
                        f"level answers this request (not marched)")
         else:
             r = ale(a, f, eps=[eps], h=h, poiseuille=p, progress=progress)
+            onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
             if len(r.eps) and np.isclose(r.eps[-1], eps):
                 V, front, rear = float(r.V[-1]), float(r.u_r[-1][0]), float(r.u_r[-1][-1])
+                past = [(name, e) for name, e in (("wrinkle", r.eps_wrinkle),
+                                                  ("crease", r.eps_crease)) if e <= eps]
+                if past:
+                    name, e = past[0]
+                    warning = (f"eps = {eps:.4g} is past the {name} onset of the surface "
+                               f"(l3/l1 reaches {'3.4' if name == 'wrinkle' else '2.4'} at eps "
+                               f"= {e:.4g}): the smooth state is "
+                               + ("unstable to short waves" if name == "wrinkle" else
+                                  "metastable, a crease may form"))
             else:
                 warning = (f"eps = {eps:.4g} is beyond what the ALE continuation reaches here "
                            f"({r.eps_max_reached:.4g}, {r.stop_kind}; see skfsi "
                            f"stability-map): no level answers this request")
-    return PredictResult(level=level, reason=reason, alpha=a, eps=eps, f=f, poiseuille=p,
+    return PredictResult(**onsets, level=level, reason=reason, alpha=a, eps=eps, f=f,
+                         poiseuille=p,
                          V0=V0, V2=V2, V=float(V), error_estimate=float(est),
                          velocity_m_per_s=problem.velocity(float(V)),
                          front_m=float(problem.length(front)),

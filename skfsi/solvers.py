@@ -163,6 +163,10 @@ class ContinuationResult:
     folds: list = field(default_factory=list)
     iterations: int = 0                     #: inner iterations spent on the path
     kind: str = ""                          #: one of :data:`STOP_KINDS`
+    #: ``(eps, monitor(y))`` at every converged path state (with a ``monitor``)
+    monitored: list = field(default_factory=list)
+    #: the ``eps`` where the monitor first reached each of its ``levels`` on the path
+    crossings: dict = field(default_factory=dict)
 
     @property
     def completed(self) -> bool:
@@ -195,7 +199,8 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
                  grow: float = 1.5, easy: int = 3, progress=None, newton_kw=None,
                  solver=None, arclength: bool = True, max_folds: int = 4,
                  max_arc_steps: int = 80, max_correction: float = 0.3,
-                 max_iterations: int | None = None, patience: int = 2) -> ContinuationResult:
+                 max_iterations: int | None = None, patience: int = 2, monitor=None,
+                 levels: dict | None = None) -> ContinuationResult:
     """March in ``eps`` from a converged state past every target (increasing).
 
     The path does not depend on the targets: natural-parameter steps from ``eps_start``,
@@ -216,6 +221,10 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     ``progress`` (e.g. ``print``) gets a line per attempt. ``max_iterations`` caps the
     inner iterations of the path steps (a budget; the march then stops with
     ``kind = 'budget'``). ``out.kind`` classifies the end (:data:`STOP_KINDS`).
+    ``monitor`` (a scalar of the state, ``y -> float``) is evaluated at every path state of
+    the primary branch (up to the first fold; ``out.monitored``); where it first rises
+    through one of ``levels`` (``{name: level}``) the crossing is located on the path
+    (:func:`_locate_level`) and its ``eps`` stored in ``out.crossings[name]``.
     """
     newton_kw = {"max_iter": 8} if newton_kw is None else newton_kw
     solve = newton if solver is None else solver
@@ -226,6 +235,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     older = None
     step = step0
     k = fails = sign = 0                    # sign: of det J on the path (0: not known)
+    watch = _Watch(monitor, levels, out, eps_start, y_start)
 
     def report(k, b, res, guess, folds_before=0):
         """Report the targets from ``k`` on that the path step ending at ``b`` passed, each
@@ -273,6 +283,8 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         if res.converged:
             fails, sign = 0, res.det_sign or sign
             points = [q for q in (older, prev, (eps, res.y)) if q is not None]
+            watch.step(prev[0], eps, res.y, lambda t, p=points: _solved_at(
+                system, f, t, _lagrange(p, t), newton_kw, solve))
             k = report(k, points[-1], res, lambda t, p=points: _lagrange(p, t))
             older, prev = prev, (eps, res.y)
             if res.iterations <= easy:
@@ -292,7 +304,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         if switch:
             arclength_march(system, f, targets, k, prev, out, report,
                             ds0=max(step, 4 * step_min), max_folds=max_folds,
-                            max_steps=max_arc_steps, progress=progress)
+                            max_steps=max_arc_steps, progress=progress, watch=watch)
         break
     else:
         out.stop_reason = COMPLETED
@@ -305,6 +317,73 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             + ", ".join(f"{e:.5g}" for e in missed) + " that it passed")
     out.kind = _kind(out)
     return out
+
+
+#: Relative accuracy in the monitored value at which :func:`_locate_level` stops, and its
+#: largest number of solves.
+LEVEL_TOL, LEVEL_SOLVES = 1e-6, 8
+
+
+def _solved_at(system, f, eps, guess, newton_kw, solve=None):
+    """``(eps, y)`` of a side solve at ``eps`` from ``guess``, or ``None`` if it fails."""
+    res = (solve or newton)(system, guess, eps, f, **newton_kw)
+    return (eps, res.y) if res.converged else None
+
+
+def _locate_level(solve_at, a, b, ga, gb, level, monitor):
+    """Where ``monitor`` reaches ``level`` between the path parameters ``a`` (value ``ga <
+    level``) and ``b`` (``gb >= level``): regula falsi (Illinois) on ``g(x) - level`` with
+    ``solve_at(x) -> (eps, y)`` (the state on the path at parameter ``x``, ``None`` if its
+    solve fails), to :data:`LEVEL_TOL`. Returns the crossing's ``eps``, or ``None`` if a
+    solve failed or the solves ran out."""
+    side = 0
+    for _ in range(LEVEL_SOLVES):
+        x = (a * (gb - level) - b * (ga - level)) / (gb - ga)
+        state = solve_at(x)
+        if state is None:
+            return None
+        e, y = state
+        g = monitor(y)
+        if abs(g - level) <= LEVEL_TOL * abs(level):
+            return e
+        if g < level:
+            a, ga = x, g
+            gb = (gb - level) / 2 + level if side < 0 else gb
+            side = -1
+        else:
+            b, gb = x, g
+            ga = (ga - level) / 2 + level if side > 0 else ga
+            side = 1
+    return None
+
+
+class _Watch:
+    """The monitor of a march (:func:`continuation`): its value at each path state and the
+    first crossing of each level, located by :func:`_locate_level`."""
+
+    def __init__(self, monitor, levels, out, eps, y):
+        self.monitor, self.levels, self.out = monitor, dict(levels or {}), out
+        if monitor is not None:
+            self.last = float(monitor(y))
+            out.monitored.append((float(eps), self.last))
+
+    def step(self, eps_from, eps_to, y, solve_at, params=None):
+        """A path step from ``eps_from`` to the converged ``(eps_to, y)``; ``solve_at(x)``
+        gives the state at the path parameter ``x`` (``params = (x_from, x_to)``; default:
+        ``eps`` itself)."""
+        if self.monitor is None:
+            return
+        g = float(self.monitor(y))
+        a, b = params or (eps_from, eps_to)
+        for name, level in self.levels.items():
+            if name in self.out.crossings or not self.last < level <= g:
+                continue
+            e = _locate_level(solve_at, a, b, self.last, g, level, self.monitor)
+            if e is None:          # a side solve failed: linear in g between the two states
+                e = eps_from + (eps_to - eps_from) * (level - self.last) / (g - self.last)
+            self.out.crossings[name] = float(e)
+        self.last = g
+        self.out.monitored.append((float(eps_to), g))
 
 
 def _dR_deps(system, y, eps, f, r1=None):
@@ -399,12 +478,12 @@ def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter)
     the root of ``g(s) = deps/ds`` by regula falsi (Illinois) on corrector solves from
     ``start`` along the same tangent, to :data:`FOLD_TOL`. Located this way the fold does
     not depend on where the march's steps happened to fall (interpolating ``eps`` between
-    the two states did, by up to 1e-3). Returns ``(eps, y, mode)`` of the last converged
+    the two states did, by up to 1e-3). Returns ``(eps, y, mode, s)`` of the last converged
     state (``mode``: the unit branch tangent's ``y`` part there); if a solve fails, the
     better of the two ends."""
     ty, te = tangent
     a, ga, b, gb = 0.0, te, ds, slope
-    best = (end[0], end[1], end[2][:-1]) if abs(slope) < abs(te) else (*start, ty)
+    best = (end[0], end[1], end[2][:-1], ds) if abs(slope) < abs(te) else (*start, ty, 0.0)
     side = 0
     for _ in range(FOLD_SOLVES):
         s = (a * gb - b * ga) / (gb - ga)
@@ -416,7 +495,7 @@ def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter)
             t = M(np.r_[np.zeros(len(y)), 1.0])
         except ValueError:
             break
-        best = (eps, y, t[:-1] / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2))
+        best = (eps, y, t[:-1] / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2), s)
         g = t[-1]
         if abs(g) <= FOLD_TOL * abs(te):
             break
@@ -435,7 +514,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                     ds0: float, ds_min: float = 1e-4, ds_max: float = 0.02, grow: float = 1.5,
                     easy: int = 3, max_folds: int = 4, max_steps: int = 80,
                     max_back: float = 0.05, tol: float = 1e-9, max_iter: int = 8,
-                    contraction: float = 0.5, progress=None) -> None:
+                    contraction: float = 0.5, progress=None, watch=None) -> None:
     """Pseudo-arclength continuation from the converged state ``prev``, appending to
     ``out`` (``report`` reports the targets from index ``k`` that a step passes).
 
@@ -459,7 +538,8 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     them (with the number of folds passed). Stops at the last target, after ``max_folds``
     folds or ``max_steps`` steps, when the branch has turned back and fallen ``max_back``
     (relative) below that fold without turning forward again, or when a step fails at
-    ``ds_min``; ``out.stop_reason`` says which.
+    ``ds_min``; ``out.stop_reason`` says which. ``watch`` (:class:`_Watch`) follows the
+    march's monitor, its crossings located by corrector solves along the step's tangent.
     """
     eps_k, y_k = prev
     lu = factorize(system.reduced_jacobian(y_k, eps_k), symmetric=True)
@@ -512,14 +592,24 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         if progress is not None:
             progress(f"  sign det J = {sign:+d}, deps/ds = {t_new[-1]:+.3e}")
         t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
+        primary = not out.folds           # this step starts on the primary branch
+        watched = (eps, y, ds)             # ... which it follows to its end or to the fold
         if np.sign(t_new[-1]) != np.sign(te):
             chord.clear()                        # its factors go before the fold's solves
-            e_f, y_f, m_f = _locate_fold(system, f, (eps_k, y_k), (ty, te), zeta, ds,
-                                         slope, (eps, y, t_new), tol, max_iter)
+            e_f, y_f, m_f, s_f = _locate_fold(system, f, (eps_k, y_k), (ty, te), zeta, ds,
+                                              slope, (eps, y, t_new), tol, max_iter)
             out.folds.append(TurningPoint(e_f, y_f, m_f, bool(sign != sign_k),
                                           int(np.sign(t_new[-1]))))
+            watched = (e_f, y_f, s_f)
             if progress is not None:
                 progress(f"  fold at eps = {e_f:.7g}")
+        if watch is not None and primary:
+            def along(s, start=(eps_k, y_k), tangent=(ty, te)):
+                ok, y_s, e_s, *_ = _corrector(system, f, start, tangent, zeta, s, [], tol,
+                                              max_iter, contraction)
+                return (e_s, y_s) if ok else None
+
+            watch.step(eps_k, watched[0], watched[1], along, params=(0.0, watched[2]))
         if eps > out.eps_max_reached:
             if t_new[-1] > 0 and te > 0:        # not across a fold: interpolation holds
                 res = NewtonResult(y, True, it, [], "converged", min_jacobian(system, y),

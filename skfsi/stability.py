@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .axisym import deformation
+from .axisym import deformation, det2
 from .geometry import INTERFACE, SOLID
 from .spaces import facet_basis
 
@@ -93,3 +93,78 @@ def interface_symbol(system, y: np.ndarray) -> InterfaceSymbol:
     theta = np.degrees(np.arctan2(R, Z)).ravel()
     k = int(np.argmin(np.abs(D)))
     return InterfaceSymbol(theta, D, float(np.abs(D[k])), float(theta[k]))
+
+
+#: Onset ratios ``l3 / l1`` of a compressed neo-Hookean surface (``l1 <= l2`` the principal
+#: surface stretches, ``l3 = J / (l1 l2)`` the normal one): creasing (Hong, Zhao & Suo, APL
+#: 95, 111901, 2009: stretch 0.645 in plane strain, 0.747 equibiaxial) and Biot's
+#: wrinkling (Biot 1963: 0.544 in plane strain).
+CREASE_RATIO, WRINKLE_RATIO = 2.4, 3.4
+
+
+def stretch_ratio(meridional, hoop, J=1.0):
+    """``l3 / l1`` of a surface point with principal surface stretches ``meridional`` and
+    ``hoop`` and volume ratio ``J``: ``l1 = min``, ``l2 = max``, ``l3 = J / (l1 l2)``, so
+    ``l3 / l1 = J / (l1^2 l2)``. Plane strain ``(l, 1)`` gives ``1 / l^2``, equibiaxial
+    ``(l, l)`` ``1 / l^3`` (incompressible)."""
+    lm, lh = np.asarray(meridional, float), np.asarray(hoop, float)
+    l1, l2 = np.minimum(lm, lh), np.maximum(lm, lh)
+    return np.asarray(J, float) / (l1 * l1 * l2)
+
+
+@dataclass(frozen=True)
+class SurfaceStretches:
+    """Principal stretches of the deformed interface at its quadrature points (solid side).
+
+    ``theta``: reference polar angle from the front (degrees); ``meridional = |F2 t0|``
+    (``t0`` the reference unit tangent), ``hoop = 1 + u_r / R``, ``normal = J /
+    (meridional hoop)``, ``ratio = l3 / l1`` (:func:`stretch_ratio`); ``max_ratio`` and
+    ``theta_max`` its largest value and where.
+    """
+
+    theta: np.ndarray
+    meridional: np.ndarray
+    hoop: np.ndarray
+    normal: np.ndarray
+    ratio: np.ndarray
+    max_ratio: float
+    theta_max: float
+
+    @property
+    def creasing(self) -> bool:
+        """Whether the surface is past the crease onset somewhere (:data:`CREASE_RATIO`)."""
+        return self.max_ratio >= CREASE_RATIO
+
+    @property
+    def wrinkling(self) -> bool:
+        """Whether it is past Biot's wrinkling onset somewhere (:data:`WRINKLE_RATIO`)."""
+        return self.max_ratio >= WRINKLE_RATIO
+
+
+class StretchMonitor:
+    """:func:`surface_stretches` of displacements on one mesh, the interface basis built
+    once (the continuation calls it at every path state)."""
+
+    def __init__(self, tube):
+        self.basis = facet_basis(tube, INTERFACE, tube.elements(SOLID))
+        Z, R = (np.asarray(c) for c in self.basis.global_coordinates())
+        rho = np.hypot(Z, R)
+        self.R, self.t0 = R, np.array([-R / rho, Z / rho])
+        self.theta = np.degrees(np.arctan2(R, Z)).ravel()
+
+    def __call__(self, d: np.ndarray) -> SurfaceStretches:
+        F2, Ftt = (np.asarray(a) for a in deformation(self.basis.interpolate(d), self.R))
+        xs = np.einsum("ij...,j...->i...", F2, self.t0)
+        lm = np.hypot(xs[0], xs[1]).ravel()
+        lh = Ftt.ravel()
+        J = (det2(F2) * Ftt).ravel()
+        ratio = stretch_ratio(lm, lh, J)
+        k = int(np.argmax(ratio))
+        return SurfaceStretches(self.theta, lm, lh, J / (lm * lh), ratio, float(ratio[k]),
+                                float(self.theta[k]))
+
+
+def surface_stretches(tube, d: np.ndarray) -> SurfaceStretches:
+    """The principal stretches of the interface of ``tube`` displaced by the whole-mesh P2
+    displacement ``d`` (:class:`SurfaceStretches`)."""
+    return StretchMonitor(tube)(d)

@@ -4,10 +4,11 @@ For each blockage ``alpha`` and load case the full nonlinear problem is continue
 stiff limit by three methods — Newton with pseudo-arclength (``'arclength'``), plain
 natural-parameter Newton (``'natural'``) and the partitioned Picard iteration
 (``'picard'``, within an iteration budget) — and each point records the largest converged
-``eps`` and the stop reason (:data:`STOP_REASONS`). A fold found by the arclength march is
-re-checked on a mesh refined by :data:`skfsi.ale.FOLD_REFINE` and called ``'genuine
-fold'`` if its ``eps`` moves by less than :data:`skfsi.ale.FOLD_TOL` (relative), else
-``'spurious fold'`` (:func:`skfsi.ale.classify_folds`).
+``eps`` and the stop reason (:data:`STOP_REASONS`), and where the surface reached the
+crease and wrinkle onsets on the way (``eps_crease``, ``eps_wrinkle``). A fold found by
+the arclength march is re-checked on a mesh refined by :data:`skfsi.ale.FOLD_REFINE` and
+called ``'genuine fold'`` if its ``eps`` moves by less than :data:`skfsi.ale.FOLD_TOL`
+(relative), else ``'spurious fold'`` (:func:`skfsi.ale.classify_folds`).
 
 The map carries the scales that say where the march is needed at all and where the
 asymptotics end, per ``alpha`` and load:
@@ -77,6 +78,11 @@ class MapPoint:
     seconds: float = 0.0
     reason: str = ""
     peak_MB: float = float("nan")   #: the task's process peak (pool runs: one per task)
+    #: the largest ``l3 / l1`` on the primary branch and where it reached the crease and
+    #: wrinkle onsets (:attr:`skfsi.ale.AleResult.eps_crease`; NaN: not reached)
+    max_stretch_ratio: float = float("nan")
+    eps_crease: float = float("nan")
+    eps_wrinkle: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -188,7 +194,9 @@ def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
                      poiseuille=float(kw["poiseuille"]), eps_reached=float(r.eps_max_reached),
                      V=float(r.V_eps_max), stop=_stop(r, method),
                      fold_eps=float(back[0]["eps"]) if back else np.nan,
-                     seconds=time.perf_counter() - t0, reason=r.stop_reason)
+                     seconds=time.perf_counter() - t0, reason=r.stop_reason,
+                     max_stretch_ratio=float(r.max_stretch_ratio),
+                     eps_crease=float(r.eps_crease), eps_wrinkle=float(r.eps_wrinkle))
     return check_fold(point, h) if check else point
 
 

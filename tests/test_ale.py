@@ -52,6 +52,9 @@ def test_save_and_load(poiseuille, tmp_path):
     np.testing.assert_array_equal(back.V, poiseuille.V)
     np.testing.assert_array_equal(back.u_r, poiseuille.u_r)
     assert back.summary()["steps"] == poiseuille.summary()["steps"]
+    np.testing.assert_array_equal(back.stretch_ratio, poiseuille.stretch_ratio)
+    for name in ("max_stretch_ratio", "eps_crease", "eps_wrinkle"):
+        np.testing.assert_equal(getattr(back, name), getattr(poiseuille, name))
     rows = np.loadtxt(paths[1], delimiter=",", skiprows=1)
     np.testing.assert_allclose(rows[:, 1], poiseuille.V)
     vtu = meshio.read(paths[2])
@@ -263,6 +266,7 @@ def test_the_path_does_not_depend_on_the_targets():
     the same bracketing path states; measured: identical to the last digit)."""
     runs = [ale(0.6, eps=t, h=0.12) for t in SCHEDULES]
     assert len({r.eps_max_reached for r in runs}) == 1
+    assert len({r.max_stretch_ratio for r in runs}) == 1     # the monitor sees the path
     for r in runs[:-1]:
         V = dict(zip(np.round(r.eps, 10), r.V, strict=True))
         assert V[0.3] == pytest.approx(runs[-1].V[-1], abs=1e-8)

@@ -78,8 +78,8 @@ def test_stream_function(at06):
 def test_interface_geometry_of_an_inflated_and_a_stretched_sphere():
     """A uniform inflation ``u = delta X``: both stretches ``1 + delta``, curvature
     ``1 / (1 + delta)`` of the sphere's; the axial stretch ``u = (0.8 z, -0.4 r)`` makes a
-    prolate spheroid whose hoop stretch is 0.6 everywhere (below the creasing threshold) and
-    whose tip curvature is ``1.8 / 0.36 = 5`` times the sphere's."""
+    prolate spheroid whose hoop stretch is 0.6 everywhere and whose tip curvature is
+    ``1.8 / 0.36 = 5`` times the sphere's."""
     from skfsi.post import SurfaceField, interface_geometry
 
     a, th = 0.6, np.linspace(0, np.pi, 401)
@@ -87,7 +87,6 @@ def test_interface_geometry_of_an_inflated_and_a_stretched_sphere():
     g = interface_geometry(a, SurfaceField(th, {"z": 0.1 * z, "rho": 0.1 * r}))
     assert g["min_stretch"] == pytest.approx(1.1, rel=1e-4)
     assert g["max_curvature"] == pytest.approx(1 / 1.1, rel=1e-3)
-    assert not g["creasing"]
     g = interface_geometry(a, SurfaceField(th, {"z": 0.8 * z, "rho": -0.4 * r}))
-    assert g["min_stretch"] == pytest.approx(0.6, rel=1e-4) and g["creasing"]
+    assert g["min_stretch"] == pytest.approx(0.6, rel=1e-4)
     assert g["max_curvature"] == pytest.approx(1.8 / 0.36, rel=5e-3)   # differences: 3e-3

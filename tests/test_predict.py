@@ -44,6 +44,28 @@ def test_the_ale_beyond_the_second_order_and_a_warning_beyond_any_reach():
     assert far.seconds < 1
 
 
+def test_a_request_past_the_crease_onset_is_answered_with_a_warning(monkeypatch):
+    """Consistency check of the validity range: an ALE answer at an ``eps`` past the march's
+    crease onset says so (a march that put the onset at 0.1, before the request at 0.15),
+    and carries the onsets; below the onset no warning."""
+    import skfsi.predict as pm
+
+    real = pm.ale
+    onset = {}
+
+    def marched(*args, **kw):
+        from dataclasses import replace
+        return replace(real(*args, **kw), **onset)
+
+    monkeypatch.setattr(pm, "ale", marched)
+    plain = predict(_problem(0.15), tol=1e-5, h=H)
+    assert plain.level == "ale" and not plain.warning and np.isnan(plain.eps_crease)
+    onset.update(eps_crease=0.1)
+    past = predict(_problem(0.15), tol=1e-5, h=H)
+    assert past.V == plain.V and past.eps_crease == 0.1 and np.isnan(past.eps_wrinkle)
+    assert "past the crease onset" in past.warning and "metastable" in past.warning
+
+
 def test_sedimentation_and_pinned_particles():
     """Without a flow the body force sets the scale (f = 1); a particle held near V0 = 0 by
     a body force against the flow is judged on the flow's speed, not on |V0|."""

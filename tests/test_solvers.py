@@ -108,3 +108,25 @@ def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
     assert refused and min(refused) > 1
     assert out.kind == "branch point" and 1 - 1e-3 < out.eps_max_reached < 1
     assert not out.steps
+
+
+@pytest.mark.parametrize("step0", [0.02, 0.03])
+def test_a_monitored_level_is_located_on_the_path_whatever_the_steps(monkeypatch, step0):
+    """Independent route: on the parabola's branch ``y_0 = sqrt(1 - eps)`` the monitor
+    ``1 - y_0`` reaches 0.5, 0.9 and 0.995 at ``eps = 1 - (1 - level)^2`` = 0.75, 0.99 and
+    0.999975 (the last two in the arclength phase, the last next to the fold), to 1e-6
+    whatever the first step. Past the fold (``y_0 < 0``) it exceeds 1, but only the primary
+    branch is followed: the level 1.1 is not reported."""
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
+    levels = {"half": 0.5, "most": 0.9, "near": 0.995, "beyond": 1.1}
+    y0 = np.sqrt(0.5)
+    out = solvers.continuation(_Parabola(), 0.0, [2.0], np.array([y0, y0]), 0.5,
+                               step0=step0, monitor=lambda y: 1 - y[0], levels=levels)
+    assert out.folds and out.folds[0].eps == pytest.approx(1.0, abs=1e-8)
+    assert out.stop_reason.count("turned back") == 1
+    assert set(out.crossings) == {"half", "most", "near"}
+    for name, eps in out.crossings.items():
+        assert eps == pytest.approx(1 - (1 - levels[name]) ** 2, abs=1e-6)
+    eps = [e for e, _ in out.monitored]
+    assert eps == sorted(eps) and eps[-1] == out.folds[0].eps
