@@ -410,8 +410,10 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
     """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
     the predictor ``start + ds t`` (``chord``: a list that may hold factors for a first
     chord iteration; they are taken out of it, so that they go when used), damped so that
-    the merit ``|(R, N)|`` falls, abandoned when it falls by less than ``contraction`` in
-    an iteration. Returns ``(converged, y, eps, iterations, merits, inverted, factors)``
+    the merit ``|(R, N)|`` falls, abandoned when Deuflhard's contraction ``theta = |J^-1
+    (R, N)(z_new)| / |dz|`` (the simplified Newton correction on the same factors against
+    the step) exceeds ``contraction`` (Newton's rate at a singular point is 1/2). Returns
+    ``(converged, y, eps, iterations, merits, inverted, factors)``
     (``inverted``: the last iteration failed only by inverting an element; ``factors``:
     ``None`` unless converged, else the :func:`_bordered` matrix of the last iteration that
     built one, at the state one update before the returned one, or, if none did (the
@@ -426,8 +428,7 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
         if np.linalg.norm(R) <= tol and abs(N) <= tol:
             converged = True
             break
-        if (it == max_iter or not np.all(np.isfinite(R))
-                or it and norms[-1] > contraction * norms[-2]):
+        if it == max_iter or not np.all(np.isfinite(R)):
             break
         try:
             if chord:
@@ -439,9 +440,8 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
         except ValueError:
             last = None
             break
-        M = None
         it += 1
-        inverted = True
+        inverted, full = True, np.linalg.norm(dz)
         for _ in range(7):                         # damped: the merit |(R, N)| must fall
             y_t, eps_t = y + dz[:-1], eps + dz[-1]
             if min_jacobian(system, y_t) > 0:
@@ -452,8 +452,20 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
                     break
             dz = dz / 2
         else:
+            M = None
             break
         y, eps = y_t, eps_t
+        merit = float(np.hypot(np.linalg.norm(R_t), N_t))
+        if merit > tol:
+            # Deuflhard's contraction: the simplified Newton correction on the same factors
+            # against the undamped step, a ratio in the unknowns (affine invariant); the
+            # residual's ratio mixes rows of unlike scale and refused converging steps
+            theta = np.linalg.norm(M(-np.concatenate([R_t, [N_t]]))) / full
+            if theta > contraction:
+                norms.append(merit)
+                M = None
+                break
+        M = None
     if not converged:
         last = None
     elif last is None:
@@ -528,8 +540,8 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     residual that update took below ``tol``; as :func:`newton`'s ``det_sign``): a step
     costs one factorisation fewer. The first corrector iteration of the next step is a
     chord step on those factors (:meth:`BorderedSolve.rebordered`).
-    A corrector whose merit ``|(R, N)|`` falls by less than the factor ``contraction`` in
-    an iteration is abandoned (Newton's rate at a singular point is 1/2), and ``ds`` is
+    A corrector whose contraction (:func:`_corrector`) exceeds ``contraction`` in an
+    iteration is abandoned (Newton's rate at a singular point is 1/2), and ``ds`` is
     halved, and not grown on the next step. A sign change of ``t_eps`` is a turning point
     (:class:`TurningPoint`, with whether ``det J`` changed sign too); a sign change of
     ``det J`` without one (a branch point crossed, or a jump to another branch) refuses
