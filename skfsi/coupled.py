@@ -452,6 +452,42 @@ class AleSystem:
             [body.T, None, None, None, None, None],
         ], format="csr")
 
+    # -- validity of the mesh map
+    @cached_property
+    def _node_basis(self) -> Basis:
+        """Vector-P2 basis at the three vertices and three edge midpoints of the reference
+        triangle (weights 1: ``dx`` is ``|det dX/dxi|`` there)."""
+        xi = np.array([[0.0, 1.0, 0.0, 0.5, 0.5, 0.0], [0.0, 0.0, 1.0, 0.0, 0.5, 0.5]])
+        return Basis(self.tube.mesh, vector_p2(), quadrature=(xi, np.ones(6)))
+
+    def map_margin(self, y) -> float:
+        """A lower bound, over every element, of ``det(dx/dxi)`` of the current map ``x =
+        X + d`` relative to the element's largest reference ``det(dX/dxi)``; positive only
+        if no element is inverted anywhere (not only at the quadrature points).
+
+        On a P2 element ``dx/dxi`` is linear in ``xi``, so ``det(dx/dxi)`` is a quadratic,
+        fixed by its values at the vertices and edge midpoints: its Bernstein coefficients
+        are ``f(v_i)`` and ``2 f(m_ij) - (f(v_i) + f(v_j)) / 2``, and their smallest bounds
+        it from below. The current radius ``r = R + d_r``, also quadratic, is bounded the
+        same way and must stay ``>= 0`` (the hoop stretch ``r / R`` positive); a negative
+        bound for it makes the margin negative too.
+        """
+        b = self._node_basis
+        d = b.interpolate(self.split(self.full(y))[0])
+        F2 = identity_like(np.asarray(d.grad)) + np.asarray(d.grad)
+        ref = b.dx                                     # |det dX/dxi| at the six points
+        det = det2(F2) * ref
+        r = b.global_coordinates()[1] + np.asarray(d[1])
+
+        def bernstein_min(v):
+            edges = ((0, 1, 3), (1, 2, 4), (0, 2, 5))
+            mids = [2 * v[:, m] - 0.5 * (v[:, i] + v[:, j]) for i, j, m in edges]
+            return np.minimum(v[:, :3].min(axis=1), np.min(mids, axis=0))
+
+        margin = float((bernstein_min(det) / ref.max(axis=1)).min())
+        scale = np.abs(r).max()
+        return margin if bernstein_min(r).min() >= -1e-12 * scale else -1.0
+
     # -- reduced system
     def reduced_residual(self, y, eps, f):
         return self.Q @ self.residual(self.T @ y + self.g, eps, f)

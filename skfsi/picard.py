@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from .linalg import factorize
-from .solvers import NewtonResult, continuation, min_jacobian
+from .solvers import NewtonResult, continuation, min_jacobian, valid_map
 
 
 def blocks(system) -> dict:
@@ -71,7 +71,7 @@ def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 
             if not np.isfinite(norm):
                 reason = "not finite"
                 break
-            if min_jacobian(system, y) <= 0:
+            if not valid_map(system, y):
                 reason = "inverted element"
                 break
             if norm <= tol:

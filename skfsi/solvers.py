@@ -56,13 +56,20 @@ def min_jacobian(system, y) -> float:
     return float((det2(F2) * Ftt).min())
 
 
+def valid_map(system, y) -> bool:
+    """Whether the mesh map of the state ``y`` inverts no element anywhere
+    (:meth:`skfsi.coupled.AleSystem.map_margin`; the quadrature points of
+    :func:`min_jacobian` alone miss an inversion at a vertex of a curved element)."""
+    return system.map_margin(y) > 0
+
+
 def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
            max_iter: int = 15, divergence: float = 1e4, max_halvings: int = 6,
            sign: bool = False) -> NewtonResult:
     """Damped Newton on the reduced ALE system with the exact Jacobian.
 
     Each full step is halved (up to ``max_halvings`` times) until it keeps every element
-    valid (``J_a > 0``) and does not increase the residual. Stops on ``||R|| <= tol``
+    valid (:func:`valid_map`) and does not increase the residual. Stops on ``||R|| <= tol``
     (converged), a residual ``divergence`` times the first one, a non-finite residual, no
     acceptable step (``'inverted element'`` or ``'no descent'``), or ``max_iter`` steps.
     ``sign``: also return the sign of ``det J`` (``det_sign``; reading it makes SciPy copy
@@ -100,7 +107,7 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
         t = 1.0
         for _ in range(max_halvings + 1):
             trial = y - t * step
-            if min_jacobian(system, trial) > 0:
+            if valid_map(system, trial):
                 R_trial = system.reduced_residual(trial, eps, f)
                 n_trial = float(np.linalg.norm(R_trial))
                 if np.isfinite(n_trial) and n_trial < norm:
@@ -444,7 +451,7 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
         inverted, full = True, np.linalg.norm(dz)
         for _ in range(7):                         # damped: the merit |(R, N)| must fall
             y_t, eps_t = y + dz[:-1], eps + dz[-1]
-            if min_jacobian(system, y_t) > 0:
+            if valid_map(system, y_t):
                 inverted = False
                 R_t = system.reduced_residual(y_t, eps_t, f)
                 N_t = zeta * (ty @ (y_t - y_k)) + te * (eps_t - eps_k) - ds

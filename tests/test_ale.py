@@ -279,8 +279,11 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     and ``det J`` change sign at eps = 0.28480, the mode largest at the front, theta 0; the
     0.302 of an earlier march, mode behind the equator, lay beyond a step over this fold)
     and follows the
-    branch back until it has fallen 5 % below the fold without turning forward — every
-    returned state is on the primary branch. Checked by another route: natural steps of
+    branch back: every returned state is on the primary branch. Behind the fold an element
+    collapses (the quadrature points' min J falls from 0.61 at the fold to 0.18 at 0.2736,
+    where a vertex of a curved element inverts, which the quadrature points miss: the old
+    check followed the branch on to 0.2706, 5 % below the fold, through inverted elements),
+    and the march stops at the last valid state. Checked by another route: natural steps of
     5e-4 from the state at 0.28 converge up to the fold and fail on the first step past it."""
     r = ale(0.6, eps=[0.1, 0.2, 0.28, 0.3], h=0.12, penalty=0.0)
     assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.28]
@@ -288,7 +291,8 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     assert fold["direction"] == -1 and fold["det_sign_changed"]
     assert 0.28 < fold["eps"] < 0.29 and fold["theta_deg"] < 10
     assert fold["V"] < r.V[-1]
-    assert "turned back" in r.stop_reason
+    assert r.stop_kind == "fold" and "(1 folds passed)" in r.stop_reason
+    assert "arclength step below" in r.stop_reason and "turned back" not in r.stop_reason
     summary = r.summary()
     assert summary["folds"][0]["eps"] == fold["eps"]
     assert all(s["primary_branch"] for s in summary["steps"])

@@ -185,3 +185,38 @@ def test_precomputed_assembly_is_scikit_fems():
                       (_Pair(tv, tp).bilinear(coefs), asm(vp, bd, bp)),
                       (_Pair(tp, tv).bilinear(coefs[:1]), asm(pv, bp, bd))):
         assert abs(fast - ref).max() < 1e-12 * abs(ref).max()
+
+
+@pytest.mark.parametrize("t, inverted", [(0.35, False), (0.22, True)])
+def test_an_inversion_between_the_quadrature_points_is_caught(system, t, inverted):
+    """Independent route: the midside node of an interior fluid edge moved to the fraction
+    ``t`` of the edge from one vertex. Along the edge ``dx/ds`` at that vertex is ``(4 t - 1)
+    (b - a)``: for ``t < 1/4`` the element is inverted at the vertex, which a dense lattice
+    of points finds, while the quadrature points of ``min_jacobian`` stay positive; the
+    map's margin (Bernstein bound) is negative exactly then."""
+    from skfem import Basis
+
+    from skfsi.solvers import _reduce, min_jacobian, valid_map
+    from skfsi.spaces import vector_p2
+
+    S = system
+    mesh = S.tube.mesh
+    fluid = np.zeros(mesh.t.shape[1], bool)
+    fluid[S.tube.elements("fluid")] = True
+    inner = np.nonzero((mesh.f2t[1] >= 0) & fluid[mesh.f2t[0]] & fluid[np.abs(mesh.f2t[1])])[0]
+    mid = mesh.p[:, mesh.facets[:, inner]].mean(axis=1)
+    k = inner[np.argmin(np.hypot(mid[0] - 1.5, mid[1] - 0.5))]   # well inside the fluid
+    a, b = mesh.p[:, mesh.facets[:, k]].T
+    x = S.g.copy()
+    x[S.bd.facet_dofs[:, k]] = (t - 0.5) * (b - a)
+    y = _reduce(S, x)
+    assert np.allclose(S.split(S.full(y))[0][S.bd.facet_dofs[:, k]], (t - 0.5) * (b - a))
+    n = 24                                                    # a lattice, vertices included
+    xi = np.array([(i / n, j / n) for i in range(n + 1) for j in range(n + 1 - i)]).T
+    lat = Basis(mesh, vector_p2(), quadrature=(xi, np.ones(xi.shape[1])),
+                elements=np.abs(mesh.f2t[:, k]))
+    G = np.asarray(lat.interpolate(S.split(S.full(y))[0]).grad)
+    det = (1 + G[0, 0]) * (1 + G[1, 1]) - G[0, 1] * G[1, 0]
+    assert (det.min() < 0) == inverted
+    assert min_jacobian(S, y) > 0                       # the quadrature points miss it
+    assert valid_map(S, y) == (not inverted) and (S.map_margin(y) < 0) == inverted

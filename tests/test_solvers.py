@@ -26,6 +26,7 @@ def test_the_fold_is_located_where_deps_ds_vanishes_whatever_the_step(monkeypatc
     that put the states either side of it at different places (linear interpolation of
     ``eps`` between those states is off by about ``ds^2``)."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     start = (1 - 0.3 ** 2, np.array([0.3, 0.3]))
     out = ContinuationResult()
     arclength_march(_Parabola(), 0.0, [2.0], 0, start, out, lambda k, *a, **kw: k, ds0=ds0)
@@ -42,6 +43,7 @@ def test_a_corrector_that_converges_on_its_predictor_still_gives_the_tangent(mon
     corrector iteration builds factors; the tangent and the fold's solves then factorise
     the converged state itself (the map once stopped on a fold solve that had none)."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     start = (1 - 0.3 ** 2, np.array([0.3, 0.3]))
     out = ContinuationResult()
     arclength_march(_Parabola(), 0.0, [2.0], 0, start, out, lambda k, *a, **kw: k,
@@ -72,6 +74,7 @@ def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(mon
     import weakref
 
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     alive, most = [], [0]
     bordered = solvers._bordered
 
@@ -101,6 +104,7 @@ def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
     and the march hands over to arclength, which stops at the branch point: no state
     beyond ``eps = 1`` is returned."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
     out = solvers.continuation(_Pitchfork(), 0.0, [2.0], np.array([0.0, 0.4238537990]), 0.5,
                                step0=0.2)
@@ -118,6 +122,7 @@ def test_a_monitored_level_is_located_on_the_path_whatever_the_steps(monkeypatch
     whatever the first step. Past the fold (``y_0 < 0``) it exceeds 1, but only the primary
     branch is followed: the level 1.1 is not reported."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
     levels = {"half": 0.5, "most": 0.9, "near": 0.995, "beyond": 1.1}
     y0 = np.sqrt(0.5)
