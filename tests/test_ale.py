@@ -416,3 +416,17 @@ def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_or
     assert r.u_r[-1, 0] > 1.3 * inc.u_r[-1, 0]
     with pytest.raises(ValueError, match="needs method 'newton'"):
         ale(0.6, eps=[0.02], h=0.12, solid_nu=0.3, method="picard")
+
+
+@pytest.mark.slow
+def test_alpha_09_passes_eps_01_with_the_papers_departures():
+    """Independent route: the paper's FEniCS code at alpha = 0.9 (its V0 0.567818) gives V =
+    0.59142 at eps = 0.05 and 0.61281 at 0.1 (4 Newton iterations from 0.05). Compared as
+    departures from each code's own V0: within 1e-5 at 0.05 and 1e-4 at 0.1 (measured 3e-6
+    and 1.6e-5, h = 0.08). The march reaches 0.1 (it stalled at 0.0947 while the corrector
+    judged contraction by the residual's ratio)."""
+    r = ale(0.9, eps=[0.05, 0.1], h=0.08)
+    assert list(r.eps) == [0.05, 0.1]
+    paper_V0 = 0.567818
+    assert r.V[0] - r.V0 == pytest.approx(0.59142 - paper_V0, abs=1e-5)
+    assert r.V[1] - r.V0 == pytest.approx(0.61281 - paper_V0, abs=1e-4)
