@@ -419,7 +419,8 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
     chord iteration; they are taken out of it, so that they go when used), damped so that
     the merit ``|(R, N)|`` falls, abandoned when Deuflhard's contraction ``theta = |J^-1
     (R, N)(z_new)| / |dz|`` (the simplified Newton correction on the same factors against
-    the step) exceeds ``contraction`` (Newton's rate at a singular point is 1/2). Returns
+    the step) exceeds ``contraction`` in a Newton iteration (Newton's rate at a singular
+    point is 1/2; a chord iteration, on another state's factors, is not judged). Returns
     ``(converged, y, eps, iterations, merits, inverted, factors)``
     (``inverted``: the last iteration failed only by inverting an element; ``factors``:
     ``None`` unless converged, else the :func:`_bordered` matrix of the last iteration that
@@ -438,7 +439,8 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
         if it == max_iter or not np.all(np.isfinite(R)):
             break
         try:
-            if chord:
+            chord_step = bool(chord)
+            if chord_step:
                 M = chord.pop().rebordered(zeta * ty, te)
             else:
                 last = None               # the previous factors go before the next are built
@@ -463,7 +465,7 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
             break
         y, eps = y_t, eps_t
         merit = float(np.hypot(np.linalg.norm(R_t), N_t))
-        if merit > tol:
+        if merit > tol and not chord_step:    # a chord step's factors are a guess
             # Deuflhard's contraction: the simplified Newton correction on the same factors
             # against the undamped step, a ratio in the unknowns (affine invariant); the
             # residual's ratio mixes rows of unlike scale and refused converging steps
