@@ -430,3 +430,20 @@ def test_alpha_09_passes_eps_01_with_the_papers_departures():
     paper_V0 = 0.567818
     assert r.V[0] - r.V0 == pytest.approx(0.59142 - paper_V0, abs=1e-5)
     assert r.V[1] - r.V0 == pytest.approx(0.61281 - paper_V0, abs=1e-4)
+
+
+@pytest.mark.slow
+def test_the_crease_onset_converges_with_the_mesh_and_does_not_depend_on_the_targets():
+    """With an interfacial tension 0.3 the alpha = 0.6 branch passes the crease onset
+    (``l3 / l1 = 2.4``, behind the equator): located on the path at the same ``eps`` from
+    targets 0.05 apart and from a single one (to 1e-6), and within 1 % on a mesh refined
+    1.5-fold (measured 0.44105 / 0.43966 / 0.44064 at h = 0.12 / 0.08 / 0.06,
+    ``benchmarks/crease_onset.py``); the ratio stays below the wrinkle onset to 0.5."""
+    one = ale(0.6, eps=[0.5], h=0.12, gamma=0.3)
+    many = ale(0.6, eps=_every(0.05, 0.5), h=0.12, gamma=0.3)
+    fine = ale(0.6, eps=[0.5], h=0.08, gamma=0.3)
+    assert one.eps_crease == pytest.approx(many.eps_crease, abs=1e-6)
+    assert fine.eps_crease == pytest.approx(one.eps_crease, rel=0.01)
+    assert 0.4 < one.eps_crease < 0.5 and np.isnan(one.eps_wrinkle)
+    assert 2.4 < one.max_stretch_ratio < 3.4
+    assert one.stretch_ratio[-1] == pytest.approx(one.max_stretch_ratio, rel=0.05)
