@@ -13,5 +13,7 @@ from .stokes import RigidResult, free_particle, rigid_sphere
 __all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", "build_mesh",
            "free_particle", "rigid_sphere"]
 #: Part of every cache key (ALE tables, sweep points, second-order coefficients): bumped
-#: when a level's numbers change (0.2.0: the ALE mesh holds the wall).
-__version__ = "0.2.0"
+#: when a level's numbers change (0.2.0: the ALE mesh holds the wall; 0.3.0: the ALE
+#: corrector's contraction test and element-validity check, which move reaches, and the
+#: crease and wrinkle onsets in its results).
+__version__ = "0.3.0"
