@@ -437,8 +437,8 @@ def test_the_crease_onset_converges_with_the_mesh_and_does_not_depend_on_the_tar
     """With an interfacial tension 0.3 the alpha = 0.6 branch passes the crease onset
     (``l3 / l1 = 2.4``, behind the equator): located on the path at the same ``eps`` from
     targets 0.05 apart and from a single one (to 1e-6), and within 1 % on a mesh refined
-    1.5-fold (measured 0.44105 / 0.43966 / 0.44064 at h = 0.12 / 0.08 / 0.06,
-    ``benchmarks/crease_onset.py``); the ratio stays below the wrinkle onset to 0.5."""
+    1.5-fold (measured 0.44105 / 0.43966 / 0.44064 / 0.44037 at h = 0.12 / 0.08 / 0.06 /
+    0.04, ``benchmarks/crease_onset.py``); the ratio stays below the wrinkle onset to 0.5."""
     one = ale(0.6, eps=[0.5], h=0.12, gamma=0.3)
     many = ale(0.6, eps=_every(0.05, 0.5), h=0.12, gamma=0.3)
     fine = ale(0.6, eps=[0.5], h=0.08, gamma=0.3)
