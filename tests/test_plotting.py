@@ -49,3 +49,39 @@ def test_the_ale_shapes_and_the_outline_have_their_own_colours():
     gaps = np.linalg.norm(rgb[:, None] - rgb[None], axis=-1) + 9 * np.eye(10)
     assert gaps.min() > 0.05
     plt.close(ax.figure)
+
+
+def test_the_stability_map_draws_the_onsets_where_the_marches_reached_them(tmp_path):
+    """Consistency check: a map whose arclength marches reached the crease onset at two
+    ``alpha`` (and the wrinkle onset at one) draws a crease line through those two points
+    and a wrinkle line through the one, and none for a method that reached neither; an old
+    map file without the onset fields still loads and draws."""
+    import json
+    import math
+
+    from skfsi.plotting import plot_stability_map
+    from skfsi.stability_map import MapPoint, StabilityMap
+
+    def point(alpha, method, crease=math.nan, wrinkle=math.nan):
+        return MapPoint(alpha=alpha, load="poiseuille", method=method, f=0.0, poiseuille=1.0,
+                        eps_reached=0.5, V=0.7, stop="end of range", eps_crease=crease,
+                        eps_wrinkle=wrinkle)
+
+    smap = StabilityMap(points=[point(0.2, "arclength", 0.3, 0.45), point(0.4, "arclength", 0.25),
+                                point(0.6, "arclength"), point(0.2, "natural")],
+                        scales=[], h=0.12, seconds=1.0)
+    ax = plot_stability_map(smap)
+    lines = {ln.get_label(): ln for ln in ax.lines}
+    crease = [ln for label, ln in lines.items() if label.startswith("arclength: crease")]
+    wrinkle = [ln for label, ln in lines.items() if label.startswith("arclength: wrinkle")]
+    assert len(crease) == 1 and list(crease[0].get_xdata()) == [0.2, 0.4]
+    assert list(crease[0].get_ydata()) == [0.3, 0.25]
+    assert len(wrinkle) == 1 and list(wrinkle[0].get_xdata()) == [0.2]
+    assert not any(label.startswith("natural: ") for label in lines)
+    old = tmp_path / "old.json"
+    row = {k: v for k, v in point(0.2, "arclength").__dict__.items()
+           if k not in ("max_stretch_ratio", "eps_crease", "eps_wrinkle")}
+    old.write_text(json.dumps({"points": [row], "scales": [], "h": 0.12, "seconds": 1.0}))
+    back = StabilityMap.load(old)
+    assert math.isnan(back.points[0].eps_crease)
+    plot_stability_map(back)
