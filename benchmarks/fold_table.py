@@ -1,4 +1,4 @@
-"""The README's table of first folds at alpha = 0.2, 0.4, 0.6, 0.8: genuine or spurious.
+"""The user guide's table of first folds at alpha = 0.2, 0.4, 0.6, 0.8: genuine or spurious.
 
 Each row is ``ale(alpha, eps=targets, h=0.12, check_folds=True)``: the first fold of the
 march, the same march on the mesh refined :data:`skfsi.ale.FOLD_REFINE`-fold and with the

@@ -1,6 +1,6 @@
 """skfsi: an elastic particle translating along the axis of a tube in Stokes flow.
 
-Levels of the model (see ``README.md``): the rigid sphere (:func:`rigid_sphere`), the
+Levels of the model (see ``docs/guide.md``): the rigid sphere (:func:`rigid_sphere`), the
 one-way coupled leading order (:mod:`skfsi.oneway`), the method of reflections
 (:mod:`skfsi.reflections`) and the nonlinear ALE problem.
 """

@@ -267,7 +267,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         Interfacial tension in units of viscous stress times tube radius. 0 (default) is
         the paper's model; a positive ``gamma`` (a capsule or drop interface) changes the
         answer and also damps the mesh-scale interface mode at which the plain Galerkin
-        march stops (README, "Where the ALE march stops").
+        march stops (docs/guide.md, "Where the ALE march stops").
     penalty
         Weight of the interface penalty (:func:`skfsi.coupled.interface_penalty`), a
         discretisation device that vanishes for smooth solutions to high order: it removes

@@ -114,7 +114,7 @@ def _parser() -> argparse.ArgumentParser:
     alep.add_argument("--nu", type=float, default=0.1,
                       help="Poisson ratio of the elastic mesh motion (default %(default)s)")
     alep.add_argument("--gamma", type=float, default=0.0,
-                      help="interfacial tension (default 0, the paper's model; see README)")
+                      help="interfacial tension (default 0, the paper's model; see docs/guide.md)")
     alep.add_argument("--penalty", type=float, default=PENALTY,
                       help="interface penalty weight (default %(default)s; 0: plain Galerkin)")
     alep.add_argument("--no-flow", action="store_true", dest="no_flow",

@@ -27,7 +27,7 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
 Optional interfacial tension ``gamma`` (not in the paper's model; default 0): the surface
 energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0`` its unit
 tangent) adds its first variation to the interface displacement rows. It also damps the
-mesh-scale interface mode at which the plain Galerkin march stops (README).
+mesh-scale interface mode at which the plain Galerkin march stops (docs/guide.md).
 
 Optional interface penalty ``penalty`` (a discretisation device, default 0 here; ``ale``
 switches it on): ``penalty eps sum_v h_v^2 R_v |[d_s]_v|^2 / 2`` over the interior
@@ -36,7 +36,7 @@ interface vertices, ``[d_s]`` the jump of the arclength derivative of the P2 tra
 energy, which carries ``1 / eps``, its weight is ``penalty eps^2``: it vanishes in the
 stiff limit faster than the ``O(eps^2)`` departure from the one-way level, vanishes for
 smooth ``d`` as ``h -> 0``, and damps the mesh-scale interface wiggle that folds the
-discrete branch at finite ``eps`` (README, "Where the ALE march stops").
+discrete branch at finite ``eps`` (docs/guide.md, "Where the ALE march stops").
 
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding
@@ -547,7 +547,7 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     # in a mesh without a kink: with the wall sliding and that one point held, the mesh
     # kinked there and the pressure at the kink, the datum, was off the smooth field by
     # O(eps) (0.22 eps at alpha = 0.6 under f = 10, every pressure shifted by it), which
-    # squeezes a compressible particle (V2 off by 33 % at nu = 0.4; README)
+    # squeezes a compressible particle (V2 off by 33 % at nu = 0.4; docs/guide.md)
     d_fixed = np.unique(np.concatenate([
         _vec_dofs(bd, tube, (AXIS_FLUID, AXIS_SOLID), "r"),
         _vec_dofs(bd, tube, (INLET, OUTLET, WALL))]))

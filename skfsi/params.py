@@ -19,7 +19,7 @@ MIN_CLEARANCE = 1.0
 SAFE_HALF_LENGTH = 2.5
 
 #: Default weight of the ALE level's interface penalty: ``PENALTY eps^2`` relative to the
-#: shear modulus (:func:`skfsi.coupled.interface_penalty`; README, "Where the ALE march
+#: shear modulus (:func:`skfsi.coupled.interface_penalty`; docs/guide.md, "Where the ALE march
 #: stops").
 PENALTY = 5.0
 

@@ -693,7 +693,7 @@ class FoldReport:
 def fold_report(system, f: float, early: tuple, late: tuple) -> FoldReport:
     """Compare the branch tangents at two converged states ``(eps, y)`` (two factorisations);
     a growth well above 1 with the change concentrated at a few interface nodes marks the
-    fold at which the continuation stops (see the README, "Where the ALE march stops")."""
+    fold at which the continuation stops (see docs/guide.md, "Where the ALE march stops")."""
     def pressures(t):
         _, _, pf, ps, _, _ = system.split(system.T @ t)
         return np.maximum(np.abs(pf), np.abs(ps))

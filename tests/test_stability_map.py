@@ -16,7 +16,7 @@ from skfsi.stokes import rigid_sphere
 
 def test_each_method_at_alpha_06():
     """Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march goes round the fold at
-    0.30640 (README) and says so; natural-parameter Newton stops just before it with a
+    0.30640 (docs/guide.md) and says so; natural-parameter Newton stops just before it with a
     Newton failure; Picard, with a budget of 20 iterations, stops on the budget."""
     arc = sm.march_point(0.6, "poiseuille", "arclength", check=False)
     assert arc.stop == "fold (not checked)"

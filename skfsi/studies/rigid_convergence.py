@@ -2,7 +2,7 @@
 
 Richardson extrapolation of the three finest meshes (with the order they show) gives the
 converged values; the table reports the relative error of every mesh against them, and
-in particular of the default ``h``. This is where the README's accuracy table comes from:
+in particular of the default ``h``. This is where the user guide's accuracy table comes from:
 
     skfsi study rigid_convergence            # full run, a few minutes
 """
