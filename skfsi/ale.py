@@ -66,6 +66,10 @@ class AleResult:
         ``direction`` (-1: the branch turned back, +1: forward again), ``det_sign_changed``,
         ``theta_deg`` where the singular mode's surface displacement is largest and the
         mode's ``u_r``, ``u_theta`` at the surface nodes (largest component 1).
+    branch_points
+        The simple branch points the arclength phase passed on its branch, in path order
+        (:class:`skfsi.solvers.BranchPoint` as dicts: ``eps_before``, ``eps_after``, the
+        bracket, and ``tangent_cosine``): ``det J`` changed sign there without a fold.
     folds_before
         Per reported ``eps``: how many folds the path passed before it (0: the primary
         branch from ``eps = 0``; every state is on the branch that starts at ``eps = 0``,
@@ -104,6 +108,7 @@ class AleResult:
     fold: dict | None = None
     folds: list = field(default_factory=list)
     folds_before: np.ndarray | None = None
+    branch_points: list = field(default_factory=list)
     stop_kind: str = ""
     method: str = "newton"
     gamma: float = 0.0
@@ -168,7 +173,8 @@ class AleResult:
                 "stop_kind": self.stop_kind,
                 "max_stretch_ratio": self.max_stretch_ratio, "eps_crease": self.eps_crease,
                 "eps_wrinkle": self.eps_wrinkle,
-                "fold": self.fold, "folds": self.folds, "total_seconds": self.total_seconds}
+                "fold": self.fold, "folds": self.folds, "branch_points": self.branch_points,
+                "total_seconds": self.total_seconds}
 
     def save(self, path: str | Path) -> list[Path]:
         """Write ``path`` (``.npz``: the arrays), ``path.csv`` (eps, V, departures) and, when
@@ -213,6 +219,7 @@ class AleResult:
             arrays = {k: data[k] for k in data.files if k != "summary"}
         return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
                    V_eps_max=s["V_eps_max"], fold=s["fold"], folds=s.get("folds", []),
+                   branch_points=s.get("branch_points", []),
                    folds_before=np.array([st.get("folds_before", 0) for st in s["steps"]]),
                    stop_reason=s["stop_reason"], stop_kind=s.get("stop_kind", ""),
                    total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
@@ -366,6 +373,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
         fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
+        branch_points=[asdict(b) for b in cont.branch_points],
         stop_reason=stop_reason, stop_kind=cont.kind, total_seconds=time.perf_counter() - t0,
         method=method,
         gamma=system.gamma, penalty=system.penalty,

@@ -364,6 +364,11 @@ def _ale(args) -> None:
                          f"at {fo['other_eps']:.5g} with the other interface treatment "
                          f"({100 * fo['other_shift']:.1f} % away)")
                 print(f"      {mesh}, {other}: a property of the {fo['kind']}")
+        for b in res.branch_points:
+            print(f"branch point passed: det J changes sign between eps = "
+                  f"{b['eps_before']:.5g} and {b['eps_after']:.5g} without a fold (the tangent "
+                  f"turns by {np.degrees(np.arccos(min(b['tangent_cosine'], 1.0))):.1f} deg); "
+                  f"the march stays on its branch, which another crosses there")
         if res.folds_before is not None and res.folds_before.any():
             print("rows marked * lie beyond a fold pair: on the branch that starts at eps = 0, "
                   "not on its primary part")

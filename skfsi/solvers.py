@@ -157,6 +157,26 @@ class TurningPoint:
     direction: int
 
 
+#: Smallest cosine, in the arclength norm, between the unit tangents at the two ends of a
+#: step across which ``det J`` changed sign and ``deps/ds`` did not, for the step to pass a
+#: branch point on the branch it follows (about 18 degrees); a larger turn refuses it.
+BRANCH_COSINE = 0.95
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """A simple branch point passed by the arclength phase: ``det J`` changed sign between
+    the states at ``eps_before`` and ``eps_after`` while ``deps/ds`` kept its sign, and the
+    unit tangents there agree to ``tangent_cosine`` (at least :data:`BRANCH_COSINE`), so
+    the step stayed on the branch it followed. Another branch crosses it in between; the
+    states beyond have one more (or one fewer) unstable direction, and are still the
+    branch from ``eps = 0``."""
+
+    eps_before: float
+    eps_after: float
+    tangent_cosine: float
+
+
 @dataclass
 class ContinuationResult:
     """Converged states at the targets in increasing ``eps``, the folds passed and why the
@@ -168,6 +188,7 @@ class ContinuationResult:
     failures: list = field(default_factory=list)
     last: ContinuationStep | None = None   #: the last converged state of the path
     folds: list = field(default_factory=list)
+    branch_points: list = field(default_factory=list)   #: :class:`BranchPoint`, path order
     iterations: int = 0                     #: inner iterations spent on the path
     kind: str = ""                          #: one of :data:`STOP_KINDS`
     #: ``(eps, monitor(y))`` at every converged path state (with a ``monitor``)
@@ -184,7 +205,8 @@ class ContinuationResult:
 #: Why a march ended (``ContinuationResult.kind``): every target reached, the branch turned
 #: back at a fold, an element inverted, the inner solver failed at the smallest step, the
 #: iteration budget was spent, ``det J`` changed sign without a fold at every arclength
-#: step down to the smallest (a branch point).
+#: step down to the smallest with the tangent turning (a branch point the march could not
+#: pass on its branch).
 STOP_KINDS = ("completed", "fold", "inverted element", "solver failure", "budget",
               "branch point")
 
@@ -552,9 +574,12 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     A corrector whose contraction (:func:`_corrector`) exceeds ``contraction`` in an
     iteration is abandoned (Newton's rate at a singular point is 1/2), and ``ds`` is
     halved, and not grown on the next step. A sign change of ``t_eps`` is a turning point
-    (:class:`TurningPoint`, with whether ``det J`` changed sign too); a sign change of
-    ``det J`` without one (a branch point crossed, or a jump to another branch) refuses
-    the step, and stops the march (``kind = 'branch point'``) if it persists to ``ds_min``.
+    (:class:`TurningPoint`, with whether ``det J`` changed sign too). A sign change of
+    ``det J`` without one is a branch point crossed: passed (:class:`BranchPoint`) if the
+    unit tangent turned by less than :data:`BRANCH_COSINE` allows over the step (the
+    corrector stayed on its branch; a jump to the crossing branch turns it), else the step
+    is refused, and the march stops (``kind = 'branch point'``) if that persists to
+    ``ds_min``.
     Targets beyond every ``eps`` reported so far are reported when a forward step passes
     them (with the number of folds passed). Stops at the last target, after ``max_folds``
     folds or ``max_steps`` steps, when the branch has turned back and fallen ``max_back``
@@ -589,6 +614,15 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 slope = t_new[-1]             # deps/ds along the step's own ds (row: t_k)
                 sign = M.lu.det_sign()
                 crossed = sign != sign_k and np.sign(t_new[-1]) == np.sign(te)
+                if crossed:
+                    unit = t_new / np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
+                    cosine = float(zeta * (unit[:-1] @ ty) + unit[-1] * te)
+                    if cosine >= BRANCH_COSINE:
+                        out.branch_points.append(BranchPoint(eps_k, eps, cosine))
+                        crossed = False
+                        if progress is not None:
+                            progress(f"  passed a branch point between eps = {eps_k:.6g} "
+                                     f"and {eps:.6g} (tangent cosine {cosine:.4f})")
             except ValueError:
                 converged, inverted = False, False
         if not converged or crossed:

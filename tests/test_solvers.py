@@ -64,15 +64,43 @@ class _Pitchfork:
         return sp.csc_matrix([[eps - 1 - 3 * y[0] ** 2, 0.0], [0.0, 1 + 3 * y[1] ** 2]])
 
 
+def test_the_pitchfork_is_passed_on_the_branch_the_march_follows(monkeypatch):
+    """Independent route (the closed form): across ``eps = 1`` ``det J`` changes sign and
+    ``deps/ds`` does not, the tangent hardly turns, and the march passes the branch point
+    (its bracket recorded) and stays on ``y_0 = 0``: every state it reports beyond it solves
+    ``y_1 + y_1^3 = eps`` with ``y_0 = 0``, none is on the branches ``y_0 = +-sqrt(eps - 1)``
+    that leave there."""
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
+    reported = []
+
+    def report(k, b, res, guess, folds_before=0):
+        reported.append(b)
+        return k + (b[0] >= 1.5 - 1e-12)
+
+    out = ContinuationResult()
+    arclength_march(_Pitchfork(), 0.0, [1.5], 0, (0.5, np.array([0.0, 0.4238537990])), out,
+                    report, ds0=0.1)
+    assert out.stop_reason == solvers.COMPLETED and not out.folds
+    (bp,) = out.branch_points
+    assert bp.eps_before < 1 < bp.eps_after and bp.tangent_cosine >= solvers.BRANCH_COSINE
+    beyond = [(e, y) for e, y in reported if e > 1]
+    assert len(beyond) >= 3 and max(e for e, _ in beyond) >= 1.5 - 1e-9
+    for e, y in beyond:
+        assert abs(y[0]) < 1e-9 and abs(y[1] + y[1] ** 3 - e) < 1e-8
+
+
 def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(monkeypatch):
-    """At the pitchfork every arclength step across ``eps = 1`` is refused (``det J``
-    changes sign, ``deps/ds`` does not) down to the smallest step, and the march stops there
-    with ``kind = 'branch point'``, its last state on the branch from ``eps = 0`` and before
-    the branch point. A refused step's factors go before the next step's are built: when a
-    bordered matrix is factorised, no other is alive (a chord step uses its factors
-    without building any)."""
+    """Where the tangent turns too much over a step across a branch point (here: any turn,
+    :data:`~skfsi.solvers.BRANCH_COSINE` above 1) every arclength step across ``eps = 1`` is
+    refused (``det J`` changes sign, ``deps/ds`` does not) down to the smallest step, and
+    the march stops there with ``kind = 'branch point'``, its last state on the branch from
+    ``eps = 0`` and before the branch point. A refused step's factors go before the next
+    step's are built: when a bordered matrix is factorised, no other is alive (a chord
+    step uses its factors without building any)."""
     import weakref
 
+    monkeypatch.setattr(solvers, "BRANCH_COSINE", 1.5)
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     alive, most = [], [0]
@@ -101,8 +129,8 @@ def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(mon
 def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
     """Natural-parameter steps across the pitchfork converge on the branch ``y_0 = 0`` on
     both sides; each is refused because ``det J`` changed sign within it, the step shrinks,
-    and the march hands over to arclength, which stops at the branch point: no state
-    beyond ``eps = 1`` is returned."""
+    and the march hands over to arclength, which passes the branch point on its branch
+    (checked against the closed form at the target) and records it."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
@@ -110,8 +138,10 @@ def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
                                step0=0.2)
     refused = [e for e, why in out.failures if "det J changed sign within the step" in why]
     assert refused and min(refused) > 1
-    assert out.kind == "branch point" and 1 - 1e-3 < out.eps_max_reached < 1
-    assert not out.steps
+    assert out.kind == "completed" and len(out.branch_points) == 1
+    (step,) = out.steps
+    assert step.eps == 2.0 and abs(step.y[0]) < 1e-9
+    assert abs(step.y[1] + step.y[1] ** 3 - 2.0) < 1e-9
 
 
 @pytest.mark.parametrize("step0", [0.02, 0.03])
