@@ -19,8 +19,17 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
                     sigma2 = -p_f I + G + G^T,  sigma_tt = -p_f + 2 v_r / r
     fluid mass      int q J (tr G + v_r / r) R dX                  (= Div(J F^-1 v), Piola)
     solid momentum  int [P2 : Grad w + P_tt w_r / R] R dX + (lam - f) int w_z R dX
-                    P2 = (F2 - F2^-T) / eps - p_s F2^-T,  P_tt = (F_tt - 1/F_tt) / eps - p_s / F_tt
+                    P2 = (F2 - F2^-T) / eps - p_s J F2^-T,
+                    P_tt = (F_tt - 1/F_tt) / eps - p_s det F2
     solid mass      int q (det F2 F_tt - 1) R dX
+
+The solid's pressure acts through the cofactor ``J F^-T``, as the fluid's does (Piola): the
+continuum ``J = 1`` makes it ``-p_s F^-T``, but ``J = 1`` holds only weakly in the discrete
+solid, and with ``-p_s F^-T`` a uniform shift of both pressures (the datum) was not a null
+load (``V`` at ``eps = 0.3``, ``alpha = 0.6``, ``h = 0.12`` moved by 3e-6 when the datum
+moved along the wall by 0.5). With the cofactor the discrete solution does not depend on the
+datum. (The compressible variant keeps ``-p_s F^-T``: there ``p_s`` is ``-(kappa / eps) ln
+J`` and its level is physical.)
     mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
                     Poisson ratio ``nu``; or the vector Laplacian) on fluid-interior dofs
 
@@ -118,11 +127,13 @@ def solid_flux(s):
     """``(P2 R, P_tt, c R)``: momentum ``P2 : Grad w R + P_tt w_r`` (``w_r / R`` times ``R``)
     and the pressure equation ``c``: ``det F2 F_tt - 1`` (incompressible) or, with a bulk
     parameter ``kappa``, ``ln J + eps p / kappa`` — the compressible neo-Hookean solid
-    ``P = (F - F^-T) / eps + (kappa / eps) ln J F^-T`` in mixed form."""
+    ``P = (F - F^-T) / eps + (kappa / eps) ln J F^-T`` in mixed form. The incompressible
+    solid's pressure enters through the cofactor, ``-p J F^-T`` (the module docstring)."""
     R, e = s["R"], s["eps"]
-    P2 = (s["F2"] - s["FiT"]) / e - s["p"] * s["FiT"]
-    Ptt = (s["Ftt"] - 1 / s["Ftt"]) / e - s["p"] / s["Ftt"]
     J = s["det"] * s["Ftt"]
+    g = J if s["bulk"] is None else 1.0
+    P2 = (s["F2"] - s["FiT"]) / e - s["p"] * g * s["FiT"]
+    Ptt = (s["Ftt"] - 1 / s["Ftt"]) / e - s["p"] * g / s["Ftt"]
     c = J - 1 if s["bulk"] is None else np.log(J) + e * s["p"] / s["bulk"]
     return P2 * R, Ptt, c * R
 
@@ -131,12 +142,15 @@ def solid_flux_derivative(s, Gd_, dr_, p_):
     R, e, FiT, Ftt = s["R"], s["eps"], s["FiT"], s["Ftt"]
     dFtt = dr_ / R
     dFiT = -mat(mat(FiT, transpose(Gd_)), FiT)
-    dP2 = (Gd_ - dFiT) / e - p_ * FiT - s["p"] * dFiT
-    dPtt = (1 + 1 / Ftt**2) * dFtt / e - p_ / Ftt + s["p"] * dFtt / Ftt**2
     dlogJ = tr(mat(s["Fi"], Gd_)) + dFtt / Ftt
     if s["bulk"] is None:
-        dc = s["det"] * Ftt * dlogJ
+        J = s["det"] * Ftt
+        dP2 = (Gd_ - dFiT) / e - J * (p_ * FiT + s["p"] * (dFiT + dlogJ * FiT))
+        dPtt = (1 + 1 / Ftt**2) * dFtt / e - s["det"] * (p_ + s["p"] * tr(mat(s["Fi"], Gd_)))
+        dc = J * dlogJ
     else:
+        dP2 = (Gd_ - dFiT) / e - p_ * FiT - s["p"] * dFiT
+        dPtt = (1 + 1 / Ftt**2) * dFtt / e - p_ / Ftt + s["p"] * dFtt / Ftt**2
         dc = dlogJ + e * p_ / s["bulk"]
     return dP2 * R, dPtt, dc * R
 

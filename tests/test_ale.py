@@ -158,14 +158,14 @@ def test_inflated_particle_bad_delta():
 
 @pytest.mark.slow
 def test_continuation_stops_cleanly_at_the_fold(capsys):
-    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.2848 (alpha = 0.6,
-    h = 0.12) the march stops, says why and where the branch turns, and returns only the
-    converged targets."""
+    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.2924 (alpha = 0.6,
+    h = 0.12; 0.2848 before the solid's pressure acted through the cofactor) the march
+    stops, says why and where the branch turns, and returns only the converged targets."""
     assert main(["ale", "--eps", "0.1,0.2,0.28,0.4", "--h", "0.12", "--penalty", "0",
                  "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.28])
-    assert 0.28 <= out["eps_max_reached"] < 0.29
+    assert 0.29 <= out["eps_max_reached"] < 0.30
     assert "Newton failures" in out["stop_reason"] and out["stop_kind"] == "fold"
     fold = out["fold"]
     assert "the branch turns" in out["stop_reason"]
@@ -217,14 +217,14 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
 
 def test_interface_penalty_leaves_the_solution_and_moves_the_coarse_fold():
     """The default interface penalty changes V(0.2) by 8e-7, less than the mesh error
-    (7.8e-6 at h = 0.12), and moves the first fold at h = 0.12 from 0.2848 (plain) to
-    0.30640; it does not remove it, and the march ends there (an earlier march that stepped
+    (7.8e-6 at h = 0.12), and moves the first fold at h = 0.12 from 0.29244 (plain) to
+    0.30575; it does not remove it, and the march ends there (an earlier march that stepped
     over folds with natural steps of 0.1 seemed to reach 0.38). Before the fold the
     departure steepens beyond eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.35], h=0.12)
     assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3] and r.stop_kind == "fold"
-    assert r.folds[0]["eps"] == pytest.approx(0.306400, abs=1e-5)
+    assert r.folds[0]["eps"] == pytest.approx(0.305747, abs=1e-5)
     assert r.folds[0]["eps"] - 1e-3 < r.eps_max_reached <= r.folds[0]["eps"]  # not beyond
     assert abs(r.V[1] - plain.V[1]) < 2e-6
     assert np.all(np.diff(r.V) < 0)
@@ -276,28 +276,23 @@ def test_the_path_does_not_depend_on_the_targets():
 
 def test_arclength_goes_round_the_plain_galerkin_fold():
     """Plain Galerkin at h = 0.12: the arclength phase finds the turning point (``deps/ds``
-    and ``det J`` change sign at eps = 0.28480, the mode largest at the front, theta 0; the
-    0.302 of an earlier march, mode behind the equator, lay beyond a step over this fold)
-    and follows the
-    branch back: every returned state is on the primary branch. Behind the fold an element
-    collapses (the quadrature points' min J falls from 0.61 at the fold to 0.18 at 0.2736,
-    where a vertex of a curved element inverts, which the quadrature points miss: the old
-    check followed the branch on to 0.2706, 5 % below the fold, through inverted elements),
-    and the march stops at the last valid state. Checked by another route: natural steps of
-    5e-4 from the state at 0.28 converge up to the fold and fail on the first step past it."""
+    and ``det J`` change sign at eps = 0.29244, the mode largest at the equator; 0.28480 at
+    the front before the solid's pressure acted through the cofactor) and follows the
+    branch back until it has fallen 5 % below the fold: every returned state is on the
+    primary branch. Checked by another route: natural steps of 5e-4 from the state at 0.28
+    converge up to the fold and fail on the first step past it."""
     r = ale(0.6, eps=[0.1, 0.2, 0.28, 0.3], h=0.12, penalty=0.0)
     assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.28]
     fold = r.folds[0]
     assert fold["direction"] == -1 and fold["det_sign_changed"]
-    assert 0.28 < fold["eps"] < 0.29 and fold["theta_deg"] < 10
+    assert fold["eps"] == pytest.approx(0.29244, abs=1e-5) and 80 < fold["theta_deg"] < 100
     assert fold["V"] < r.V[-1]
-    assert r.stop_kind == "fold" and "(1 folds passed)" in r.stop_reason
-    assert "arclength step below" in r.stop_reason and "turned back" not in r.stop_reason
+    assert r.stop_kind == "fold" and "turned back at eps = 0.29244" in r.stop_reason
     summary = r.summary()
     assert summary["folds"][0]["eps"] == fold["eps"]
     assert all(s["primary_branch"] for s in summary["steps"])
     path = [(0.28, r.states[-1])]
-    for eps in 0.28 + 5e-4 * np.arange(1, 21):
+    for eps in 0.28 + 5e-4 * np.arange(1, 31):
         e1, y1 = path[-1]
         guess = y1 + (y1 - path[-2][1]) if len(path) > 1 else y1
         res = newton(r.system, guess, eps, 0.0, max_iter=10)
@@ -310,12 +305,12 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets():
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach (0.30633 at h = 0.12) and the same fold (0.30640) from every
+    one: the same reach and the same fold (0.30575 at h = 0.12) from every
     schedule."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
-    assert runs[0].folds[0]["eps"] == pytest.approx(0.306400, abs=1e-5)
+    assert runs[0].folds[0]["eps"] == pytest.approx(0.305747, abs=1e-5)
 
 
 @pytest.mark.slow

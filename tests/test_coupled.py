@@ -47,6 +47,22 @@ def test_taylor_remainder_is_second_order(system, eps, f):
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
 
+def test_a_uniform_pressure_is_a_null_load(system):
+    """Consistency check: adding one constant to both pressures of a deformed, flowing
+    state leaves every equation unchanged (the fluid's Piola form and the solid's
+    cofactor ``-p J F^-T`` integrate a constant to boundary terms that cancel across the
+    interface), so no answer depends on where the pressure datum sits. With the solid's
+    ``-p F^-T`` the same shift changed them by 4e-3."""
+    S, eps = system, 0.3
+    y, _ = _newton(S, eps, 0.0, steps=3)
+    x = S.full(y)
+    shift = np.zeros_like(x)
+    n2, n1 = S.n2, S.n1
+    shift[2 * n2:2 * n2 + 2 * n1] = 5.0
+    R0, R1 = (S.Q @ S.residual(z, eps, 0.0) for z in (x, x + shift))
+    assert np.abs(R1 - R0).max() < 1e-11, np.abs(R1 - R0).max()
+
+
 def test_newton_converges_quadratically(system):
     _, norms = _newton(system, 0.1, 0.0)
     norms = np.array(norms)

@@ -16,11 +16,11 @@ from skfsi.stokes import rigid_sphere
 
 def test_each_method_at_alpha_06():
     """Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march goes round the fold at
-    0.30640 (docs/guide.md) and says so; natural-parameter Newton stops just before it with a
+    0.30575 (docs/guide.md) and says so; natural-parameter Newton stops just before it with a
     Newton failure; Picard, with a budget of 20 iterations, stops on the budget."""
     arc = sm.march_point(0.6, "poiseuille", "arclength", check=False)
     assert arc.stop == "fold (not checked)"
-    assert arc.fold_eps == pytest.approx(0.306400, abs=1e-5)
+    assert arc.fold_eps == pytest.approx(0.305747, abs=1e-5)
     nat = sm.march_point(0.6, "poiseuille", "natural")
     assert nat.stop == "Newton failure" and np.isnan(nat.fold_eps)
     assert 0.30 < nat.eps_reached <= arc.eps_reached
@@ -132,13 +132,13 @@ def test_a_march_that_raises_is_an_error_point_and_the_map_goes_on(monkeypatch, 
 
 @pytest.mark.slow
 def test_the_fold_check_calls_the_alpha_06_fold_spurious():
-    """The fold at 0.30640 (h = 0.12) moves to 0.37314 on the mesh refined 1.5-fold (by
-    22 %, beyond the 3 % of :func:`skfsi.ale.classify_folds`): not a property of the model
+    """The fold at 0.30575 (h = 0.12) moves to 0.38670 on the mesh refined 1.5-fold (by
+    26 %, beyond the 3 % of :func:`skfsi.ale.classify_folds`): not a property of the model
     at this resolution."""
     p = sm.march_point(0.6, "poiseuille", "arclength", check=True)
     assert p.stop == "spurious fold"
-    assert p.refined_fold_eps == pytest.approx(0.37314, abs=1e-4)
-    assert p.fold_eps == pytest.approx(0.306400, abs=1e-5)
+    assert p.refined_fold_eps == pytest.approx(0.38670, abs=1e-4)
+    assert p.fold_eps == pytest.approx(0.305747, abs=1e-5)
 
 
 def _peaks():
