@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import subprocess
 import sys
 
@@ -53,8 +54,9 @@ def main():
             out = subprocess.run([sys.executable, __file__, "--one", str(args.alpha), str(h),
                                   str(gamma)], capture_output=True, text=True, check=True)
             d = json.loads(out.stdout.strip().splitlines()[-1])
-            change = ("" if prev is None else
-                      f"  crease moved {100 * (d['eps_crease'] / prev - 1):+.2f} %")
+            both = prev is not None and math.isfinite(prev) and math.isfinite(d["eps_crease"])
+            change = (f"  crease moved {100 * (d['eps_crease'] / prev - 1):+.2f} %" if both
+                      else "")
             print(f"{gamma:5.2f} {h:5.3f} {d['unknowns']:8d} {d['eps_crease']:10.5f} "
                   f"{d['eps_wrinkle']:11.5f} {d['max_ratio']:9.3f} {d['fold']:8.5f} "
                   f"{d['reach']:8.5f} {d['stop']:>10} {d['seconds']:6.1f} "
