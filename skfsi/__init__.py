@@ -15,5 +15,6 @@ __all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", 
 #: Part of every cache key (ALE tables, sweep points, second-order coefficients): bumped
 #: when a level's numbers change (0.2.0: the ALE mesh holds the wall; 0.3.0: the ALE
 #: corrector's contraction test and element-validity check, which move reaches, and the
-#: crease and wrinkle onsets in its results).
-__version__ = "0.3.0"
+#: crease and wrinkle onsets in its results; 0.3.1: the solid's pressure through the
+#: cofactor and branch points passed, which move folds and reaches).
+__version__ = "0.3.1"
