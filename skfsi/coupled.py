@@ -22,6 +22,8 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
                     P2 = (F2 - F2^-T) / eps - p_s J F2^-T,
                     P_tt = (F_tt - 1/F_tt) / eps - p_s det F2
     solid mass      int q (det F2 F_tt - 1) R dX
+    mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
+                    Poisson ratio ``nu``; or the vector Laplacian) on fluid-interior dofs
 
 The solid's pressure acts through the cofactor ``J F^-T``, as the fluid's does (Piola): the
 continuum ``J = 1`` makes it ``-p_s F^-T``, but ``J = 1`` holds only weakly in the discrete
@@ -30,8 +32,6 @@ load (``V`` at ``eps = 0.3``, ``alpha = 0.6``, ``h = 0.12`` moved by 3e-6 when t
 moved along the wall by 0.5). With the cofactor the discrete solution does not depend on the
 datum. (The compressible variant keeps ``-p_s F^-T``: there ``p_s`` is ``-(kappa / eps) ln
 J`` and its level is physical.)
-    mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
-                    Poisson ratio ``nu``; or the vector Laplacian) on fluid-interior dofs
 
 Optional interfacial tension ``gamma`` (not in the paper's model; default 0): the surface
 energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0`` its unit

@@ -538,7 +538,7 @@ def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter)
             t = M(np.r_[np.zeros(len(y)), 1.0])
         except ValueError:
             break
-        best = (eps, y, t[:-1] / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2), s)
+        best = (eps, y, _unit_tangent(t, zeta)[:-1], s)
         g = t[-1]
         if abs(g) <= FOLD_TOL * abs(te):
             break
@@ -551,6 +551,12 @@ def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter)
             ga = ga / 2 if side > 0 else ga
             side = 1
     return best
+
+
+def _unit_tangent(t: np.ndarray, zeta: float) -> np.ndarray:
+    """``t = (t_y, t_eps)`` scaled to unit length in the arclength norm
+    ``zeta |t_y|^2 + t_eps^2``."""
+    return t / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2)
 
 
 def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report,
@@ -592,8 +598,8 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     ty, sign_k = -lu(_dR_deps(system, y_k, eps_k, f)), lu.det_sign()
     lu = M = None                               # factors live only while they are used
     zeta = 1.0 / max(float(ty @ ty), 1e-30)
-    norm = np.sqrt(zeta * (ty @ ty) + 1.0)
-    ty, te = ty / norm, 1.0 / norm
+    unit = _unit_tangent(np.r_[ty, 1.0], zeta)
+    ty, te = unit[:-1], unit[-1]
     ds = min(ds0, ds_max)
     base = out.stop_reason
     chord, retry = [], False
@@ -615,7 +621,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 sign = M.lu.det_sign()
                 crossed = sign != sign_k and np.sign(t_new[-1]) == np.sign(te)
                 if crossed:
-                    unit = t_new / np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
+                    unit = _unit_tangent(t_new, zeta)
                     cosine = float(zeta * (unit[:-1] @ ty) + unit[-1] * te)
                     if cosine >= BRANCH_COSINE:
                         out.branch_points.append(BranchPoint(eps_k, eps, cosine))
@@ -646,7 +652,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
         M = None
         if progress is not None:
             progress(f"  sign det J = {sign:+d}, deps/ds = {t_new[-1]:+.3e}")
-        t_new /= np.sqrt(zeta * (t_new[:-1] @ t_new[:-1]) + t_new[-1] ** 2)
+        t_new = _unit_tangent(t_new, zeta)
         primary = not out.folds           # this step starts on the primary branch
         watched = (eps, y, ds)             # ... which it follows to its end or to the fold
         if np.sign(t_new[-1]) != np.sign(te):
