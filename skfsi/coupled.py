@@ -66,7 +66,7 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, BilinearForm, ElementTriP1, LinearForm, asm
+from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, LinearForm, asm
 from skfem.helpers import ddot, sym_grad
 
 from .axisym import det2, identity_like, inv2, mat, radius, tr, transpose
@@ -368,7 +368,7 @@ class AleSystem:
     """
 
     tube: TubeMesh
-    bd: Basis      # displacement on all elements
+    bd: Basis      # displacement on all elements (its numbering; a one-point quadrature)
     bdF: Basis     # displacement / velocity on fluid elements
     bdS: Basis     # displacement on solid elements
     bpF: Basis
@@ -493,30 +493,42 @@ class AleSystem:
 
     # -- validity of the mesh map
     @cached_property
-    def _node_basis(self) -> Basis:
-        """Vector-P2 basis at the three vertices and three edge midpoints of the reference
-        triangle (weights 1: ``dx`` is ``|det dX/dxi|`` there)."""
+    def _p2_nodes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The six P2 nodes of every element (global scalar-P2 numbering; the vector dofs of
+        node ``n`` are ``2 n`` and ``2 n + 1``) and the reference gradients of the six
+        local basis functions at them (nodes: the vertices, then the midpoints of edges
+        01, 12, 02, where the local basis is nodal): ``(element nodes, grad[node, j, xi])``."""
+        p2 = ElementTriP2()
         xi = np.array([[0.0, 1.0, 0.0, 0.5, 0.5, 0.0], [0.0, 0.0, 1.0, 0.0, 0.5, 0.5]])
-        return Basis(self.tube.mesh, vector_p2(), quadrature=(xi, np.ones(6)))
+        grad = np.stack([np.asarray(p2.lbasis(xi, j)[1]) for j in range(6)])   # j, xi, node
+        nodes = self.bd.element_dofs[::2].T // 2                            # element, node
+        return nodes, np.ascontiguousarray(grad.transpose(2, 0, 1))
 
     def map_margin(self, y) -> float:
         """A lower bound, over every element, of ``det(dx/dxi)`` of the current map ``x =
         X + d`` relative to the element's largest reference ``det(dX/dxi)``; positive only
         if no element is inverted anywhere (not only at the quadrature points).
 
-        On a P2 element ``dx/dxi`` is linear in ``xi``, so ``det(dx/dxi)`` is a quadratic,
-        fixed by its values at the vertices and edge midpoints: its Bernstein coefficients
-        are ``f(v_i)`` and ``2 f(m_ij) - (f(v_i) + f(v_j)) / 2``, and their smallest bounds
-        it from below. The current radius ``r = R + d_r``, also quadratic, is bounded the
-        same way and must stay ``>= 0`` (the hoop stretch ``r / R`` positive); a negative
-        bound for it makes the margin negative too.
+        The mesh is isoparametric P2 and ``d`` is P2, so ``x(xi) = sum_j x_j phi_j(xi)``
+        and ``dx/dxi`` is linear in ``xi``: ``det(dx/dxi)`` is a quadratic, fixed by its
+        values at the vertices and edge midpoints (from the nodal positions alone). Its
+        Bernstein coefficients are ``f(v_i)`` and ``2 f(m_ij) - (f(v_i) + f(v_j)) / 2``,
+        and their smallest bounds it from below. The current radius ``r = R + d_r``, also
+        quadratic, is bounded the same way and must stay ``>= 0`` (the hoop stretch
+        ``r / R`` positive); a negative bound for it makes the margin negative too.
         """
-        b = self._node_basis
-        d = b.interpolate(self.split(self.full(y))[0])
-        F2 = identity_like(np.asarray(d.grad)) + np.asarray(d.grad)
-        ref = b.dx                                     # |det dX/dxi| at the six points
-        det = det2(F2) * ref
-        r = b.global_coordinates()[1] + np.asarray(d[1])
+        nodes, grad = self._p2_nodes
+        d = self.split(self.full(y))[0]
+        X = self.bd.doflocs[:, 2 * nodes]                      # comp, element, node
+        x = X + np.stack([d[2 * nodes], d[2 * nodes + 1]])
+
+        def jacobian_det(x):                                   # at the six nodes
+            G = np.einsum("cej,qjk->ceqk", x, grad)
+            return G[0, ..., 0] * G[1, ..., 1] - G[0, ..., 1] * G[1, ..., 0]
+
+        ref = jacobian_det(X)
+        orient = np.sign(ref[:, :1])
+        det, ref = jacobian_det(x) * orient, ref * orient
 
         def bernstein_min(v):
             edges = ((0, 1, 3), (1, 2, 4), (0, 2, 5))
@@ -524,6 +536,7 @@ class AleSystem:
             return np.minimum(v[:, :3].min(axis=1), np.min(mids, axis=0))
 
         margin = float((bernstein_min(det) / ref.max(axis=1)).min())
+        r = x[1]
         scale = np.abs(r).max()
         return margin if bernstein_min(r).min() >= -1e-12 * scale else -1.0
 
@@ -583,7 +596,7 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
         raise ValueError(f"solid bulk parameter kappa must be positive, got {bulk!r}")
     mesh = tube.mesh
     fl, so = tube.elements(FLUID), tube.elements(SOLID)
-    bd = Basis(mesh, vector_p2(), intorder=INTORDER)
+    bd = Basis(mesh, vector_p2(), intorder=0)   # numbering only: one point per element
     bdF = Basis(mesh, vector_p2(), elements=fl, intorder=INTORDER)
     bdS = Basis(mesh, vector_p2(), elements=so, intorder=INTORDER)
     bpF = bdF.with_element(ElementTriP1())

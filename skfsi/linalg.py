@@ -120,7 +120,12 @@ def equilibrate(A: sp.csc_matrix, sweeps: int = EQUILIBRATION_SWEEPS):
         dr[dr == 0], dc[dc == 0] = 1.0, 1.0
         M = sp.diags(1 / dr) @ M @ sp.diags(1 / dc)
         r, c = r / dr, c / dc
-    return sp.csc_matrix(sp.diags(r) @ A @ sp.diags(c)), r, c
+    return scaled(A, r, c), r, c
+
+
+def scaled(A: sp.spmatrix, r: np.ndarray, c: np.ndarray) -> sp.csc_matrix:
+    """``diag(r) A diag(c)`` in CSC form."""
+    return sp.csc_matrix(sp.diags(r) @ A @ sp.diags(c))
 
 
 def _glibc_trim():
@@ -158,16 +163,21 @@ class _SuperLUSolve:
 
     def __init__(self, A: sp.csc_matrix, symmetric: bool):
         self.A, self.lu = A, None
-        self.M, self.r, self.c = equilibrate(A) if symmetric else (A, None, None)
+        M, self.r, self.c = equilibrate(A) if symmetric else (A, None, None)
         self.stage = 0 if symmetric else len(STAGES) - 1
-        self._factor()
+        self._factor(M)
 
-    def _factor(self):
+    def _scaled(self) -> sp.csc_matrix:
+        """The matrix that is factorised, ``diag(r) A diag(c)`` (or ``A``): rebuilt when a
+        later stage needs it rather than kept beside the factors (at h = 0.04, 60 MB)."""
+        return self.A if self.r is None else scaled(self.A, self.r, self.c)
+
+    def _factor(self, M):
         self.lu = None                   # the old factors go before the new are built
         _release_freed_memory()
         while self.lu is None:
             try:
-                self.lu = splu(self.M, **STAGES[self.stage])
+                self.lu = splu(M, **STAGES[self.stage])
             except RuntimeError as err:  # "Factor is exactly singular"
                 if self.stage == len(STAGES) - 1:
                     raise ValueError(f"singular system: {err}") from err
@@ -199,7 +209,7 @@ class _SuperLUSolve:
         if self.stage == len(STAGES) - 1:
             return False
         self.stage += 1
-        self._factor()
+        self._factor(self._scaled())
         return True
 
 
@@ -240,6 +250,11 @@ class BorderedSolve:
         self.s = self.d - self.c @ self.x2
         if not np.isfinite(self.s) or self.s == 0:
             raise ValueError("singular bordered system (zero Schur complement)")
+
+    def raw(self, r):
+        """``M^-1 r`` by block elimination on the factors in use, unchecked (for a caller
+        that checks, e.g. a simplified Newton iteration judged by its residual)."""
+        return self._eliminate(np.asarray(r, float))
 
     def _eliminate(self, r):
         x1 = self.lu.raw(r[:-1])

@@ -51,9 +51,11 @@ class NewtonResult:
 def min_jacobian(system, y) -> float:
     """Smallest ``J_a = det(F2) (1 + d_r / R)`` at the quadrature points of all elements."""
     d = system.split(system.full(y))[0]
-    df = system.bd.interpolate(d)
-    F2, Ftt = deformation(df, system.bd.global_coordinates()[1])
-    return float((det2(F2) * Ftt).min())
+    out = np.inf
+    for b in (system.bdF, system.bdS):
+        F2, Ftt = deformation(b.interpolate(d), b.global_coordinates()[1])
+        out = min(out, float((det2(F2) * Ftt).min()))
+    return out
 
 
 def valid_map(system, y) -> bool:
@@ -266,14 +268,24 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     k = fails = sign = 0                    # sign: of det J on the path (0: not known)
     watch = _Watch(monitor, levels, out, eps_start, y_start)
 
-    def report(k, b, res, guess, folds_before=0):
+    def report(k, b, res, guess, folds_before=0, factors=None):
         """Report the targets from ``k`` on that the path step ending at ``b`` passed, each
-        solved from ``guess(eps)`` (an interpolant of the step)."""
+        solved from ``guess(eps)`` (an interpolant of the step): on the step's ``factors``
+        (:func:`_chord_solve`) if given, else (or if that fails) by ``solve``."""
         while k < len(targets) and targets[k] <= b[0] + 1e-12:
             t = targets[k]
+            side = None
             if np.isclose(t, b[0], rtol=0, atol=1e-12):
                 side = res
-            else:
+            elif factors is not None:
+                t0 = time.perf_counter()
+                ok, y_t, _, it_t, merits = _chord_solve(system, f, guess(t), t, factors,
+                                                        np.zeros(len(b[1])), 1.0, t,
+                                                        newton_kw.get("tol", 1e-9))
+                if ok:
+                    side = NewtonResult(y_t, True, it_t, merits, "converged",
+                                        min_jacobian(system, y_t), time.perf_counter() - t0)
+            if side is None:
                 side = solve(system, guess(t), t, f, **newton_kw)
             if side.converged:
                 out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
@@ -507,6 +519,44 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
     return converged, y, eps, it, norms, inverted, last
 
 
+#: Largest number of iterations of :func:`_chord_solve`, and the factor by which each must
+#: reduce the merit (else it gives up: the factors are too far from the state's). A level
+#: crossing's solve on the factors at the end of its step (alpha = 0.6, h = 0.12) reduced
+#: the merit by 0.51, 0.38, 0.30, 0.24, 0.20 in its first five iterations.
+CHORD_ITER, CHORD_RATE = 25, 0.9
+
+
+def _chord_solve(system, f, y, eps, M, c, d, value, tol):
+    """Simplified Newton on ``R(y, eps) = 0``, ``c . y + d eps = value`` from ``(y, eps)``,
+    every iteration on the factors of :class:`~skfsi.linalg.BorderedSolve` ``M`` (a nearby
+    state's, rebordered with ``(c, d)``; unchecked solves) and none built, so that a side
+    solve of the march (a target, a level crossing) costs no factorisation and leaves the
+    march's own factors, and with them its path, as they were. ``c = 0``, ``d = 1``: the
+    solve at fixed ``eps = value``. Damped so that the merit ``|(R, N)|`` falls; abandoned
+    when an iteration does not reduce it by :data:`CHORD_RATE` or after
+    :data:`CHORD_ITER`. Returns ``(converged, y, eps, iterations, merits)``."""
+    B = M.rebordered(c, d)
+    merits = []
+    for it in range(CHORD_ITER + 1):
+        R = system.reduced_residual(y, eps, f)
+        N = c @ y + d * eps - value
+        merits.append(float(np.hypot(np.linalg.norm(R), N)))
+        if np.linalg.norm(R) <= tol and abs(N) <= tol:
+            return True, y, eps, it, merits
+        if (it == CHORD_ITER or not np.isfinite(merits[-1])
+                or (it and merits[-1] > CHORD_RATE * merits[-2])):
+            break
+        dz = B.raw(-np.concatenate([R, [N]]))
+        for _ in range(7):
+            if valid_map(system, y + dz[:-1]):
+                break
+            dz = dz / 2
+        else:
+            break
+        y, eps = y + dz[:-1], eps + dz[-1]
+    return False, y, eps, it, merits
+
+
 #: Relative size of ``deps/ds`` (against its value at the step's start) at which
 #: :func:`_locate_fold` stops, and its largest number of corrector solves: the fold's
 #: ``eps`` is then off by about ``(tol t_eps)^2 / (2 |d2eps/ds2|)``: 1e-9 at the sharp ALE
@@ -587,7 +637,9 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     is refused, and the march stops (``kind = 'branch point'``) if that persists to
     ``ds_min``.
     Targets beyond every ``eps`` reported so far are reported when a forward step passes
-    them (with the number of folds passed). Stops at the last target, after ``max_folds``
+    them (with the number of folds passed), each solved on the step's factors
+    (:func:`_chord_solve`; level crossings too), so that no second factorisation is built
+    while those are kept for the next step. Stops at the last target, after ``max_folds``
     folds or ``max_steps`` steps, when the branch has turned back and fallen ``max_back``
     (relative) below that fold without turning forward again, or when a step fails at
     ``ds_min``; ``out.stop_reason`` says which. ``watch`` (:class:`_Watch`) follows the
@@ -666,8 +718,16 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 progress(f"  fold at eps = {e_f:.7g}")
         if watch is not None and primary:
             def along(s, start=(eps_k, y_k), tangent=(ty, te)):
-                ok, y_s, e_s, *_ = _corrector(system, f, start, tangent, zeta, s, [], tol,
-                                              max_iter, contraction)
+                ok = False
+                if chord:
+                    ok, y_s, e_s, *_ = _chord_solve(
+                        system, f, start[1] + s * tangent[0], start[0] + s * tangent[1],
+                        chord[0], zeta * tangent[0], tangent[1],
+                        zeta * (tangent[0] @ start[1]) + tangent[1] * start[0] + s, tol)
+                if not ok:             # the step's factors go before the corrector's
+                    chord.clear()
+                    ok, y_s, e_s, *_ = _corrector(system, f, start, tangent, zeta, s, [],
+                                                  tol, max_iter, contraction)
                 return (e_s, y_s) if ok else None
 
             watch.step(eps_k, watched[0], watched[1], along, params=(0.0, watched[2]))
@@ -677,7 +737,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                                    time.perf_counter() - t0)
                 ends = ((eps_k, y_k, ty / te), (eps, y, t_new[:-1] / t_new[-1]))
                 k = report(k, (eps, y), res, lambda t, e=ends: _hermite(*e, t),
-                           len(out.folds))
+                           len(out.folds), chord[0] if chord else None)
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, y, it, time.perf_counter() - t0,
                                         len(out.folds))

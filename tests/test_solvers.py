@@ -74,7 +74,7 @@ def test_the_pitchfork_is_passed_on_the_branch_the_march_follows(monkeypatch):
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     reported = []
 
-    def report(k, b, res, guess, folds_before=0):
+    def report(k, b, res, guess, folds_before=0, factors=None):
         reported.append(b)
         return k + (b[0] >= 1.5 - 1e-12)
 
@@ -165,3 +165,39 @@ def test_a_monitored_level_is_located_on_the_path_whatever_the_steps(monkeypatch
         assert eps == pytest.approx(1 - (1 - levels[name]) ** 2, abs=1e-6)
     eps = [e for e, _ in out.monitored]
     assert eps == sorted(eps) and eps[-1] == out.folds[0].eps
+
+
+def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alone():
+    """Consistency check of :func:`solvers._chord_solve` against :func:`solvers.newton` on
+    the ALE system (alpha = 0.6, h = 0.2): from the state at eps = 0.1 and the factors there,
+    the state at eps = 0.12 agrees with Newton's to 1e-9, and the factors are the same
+    object at the same stage afterwards (the march that lent them goes on as before)."""
+    from skfsi.coupled import ale_system
+    from skfsi.geometry import build_mesh
+    from skfsi.params import MeshParams
+
+    S = ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=0.5)
+    y0 = np.zeros(S.T.shape[1])
+    start = solvers.newton(S, y0, 0.1, 0.0)
+    target = solvers.newton(S, start.y, 0.12, 0.0)
+    assert start.converged and target.converged
+    M = solvers._bordered(S, start.y, 0.1, 0.0, np.zeros(len(y0)), 1.0, 1.0)
+    lu, stage = M.lu.lu, M.lu.stage
+    ok, y, eps, it, merits = solvers._chord_solve(S, 0.0, start.y, 0.12, M, np.zeros(len(y0)),
+                                                  1.0, 0.12, 1e-10)
+    assert ok and eps == 0.12 and 2 < it < solvers.CHORD_ITER
+    assert np.abs(y - target.y).max() < 1e-9 * np.abs(target.y).max()
+    assert M.lu.lu is lu and M.lu.stage == stage
+
+
+def test_a_side_solve_on_factors_too_far_away_gives_up(monkeypatch):
+    """On the parabola, factors at ``y_0 = 0.05`` (near the fold) for a solve at
+    ``eps = 0.5`` (``y_0 = 0.71``): the simplified Newton steps overshoot and the merit does
+    not fall by :data:`solvers.CHORD_RATE`; the solve says so instead of returning a state."""
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
+    P = _Parabola()
+    y_near = np.array([0.05, 0.05])
+    M = solvers._bordered(P, y_near, 1 - 0.05**2, 0.0, np.zeros(2), 1.0, 1.0)
+    ok, *_ = solvers._chord_solve(P, 0.0, np.array([0.6, 0.6]), 0.5, M, np.zeros(2), 1.0,
+                                  0.5, 1e-10)
+    assert not ok
