@@ -163,6 +163,15 @@ class TurningPoint:
 #: step across which ``det J`` changed sign and ``deps/ds`` did not, for the step to pass a
 #: branch point on the branch it follows (about 18 degrees); a larger turn refuses it.
 BRANCH_COSINE = 0.95
+#: Longest step that may pass a branch point: a longer one across which ``det J`` changed
+#: sign without a fold is refused and halved. On a branch of a problem without symmetry
+#: ``det J`` changes sign only at folds; a long step that sees a sign change without one has
+#: jumped across a sharp fold onto a nearby branch. Measured on the compressible particle
+#: (``alpha = 0.6``, ``nu = 0.4``): at ``h = 0.12`` a step of 3.8e-3 jumped across the fold
+#: at 0.3172554 (``deps/ds`` from 0.59 to -0.47 over 2e-4), which halving located; at
+#: ``h = 0.08`` the first steps 0.005 and 0.02 ended at 0.30878 and 0.30973 without the cap,
+#: 0.30878 and 0.30876 with it (docs/guide.md, "A compressible particle").
+BRANCH_DS = 1e-3
 
 
 @dataclass(frozen=True)
@@ -632,9 +641,10 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
     halved, and not grown on the next step. A sign change of ``t_eps`` is a turning point
     (:class:`TurningPoint`, with whether ``det J`` changed sign too). A sign change of
     ``det J`` without one is a branch point crossed: passed (:class:`BranchPoint`) if the
-    unit tangent turned by less than :data:`BRANCH_COSINE` allows over the step (the
-    corrector stayed on its branch; a jump to the crossing branch turns it), else the step
-    is refused, and the march stops (``kind = 'branch point'``) if that persists to
+    step is no longer than :data:`BRANCH_DS` and the unit tangent turned by less than
+    :data:`BRANCH_COSINE` allows over it (the corrector stayed on its branch; a jump to the
+    crossing branch turns it, a long step may jump across a sharp fold), else the step is
+    refused and halved, and the march stops (``kind = 'branch point'``) if that persists to
     ``ds_min``.
     Targets beyond every ``eps`` reported so far are reported when a forward step passes
     them (with the number of folds passed), each solved on the step's factors
@@ -675,7 +685,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 if crossed:
                     unit = _unit_tangent(t_new, zeta)
                     cosine = float(zeta * (unit[:-1] @ ty) + unit[-1] * te)
-                    if cosine >= BRANCH_COSINE:
+                    if cosine >= BRANCH_COSINE and ds <= BRANCH_DS:
                         out.branch_points.append(BranchPoint(eps_k, eps, cosine))
                         crossed = False
                         if progress is not None:
