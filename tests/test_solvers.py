@@ -84,6 +84,8 @@ def test_the_pitchfork_is_passed_on_the_branch_the_march_follows(monkeypatch):
     assert out.stop_reason == solvers.COMPLETED and not out.folds
     (bp,) = out.branch_points
     assert bp.eps_before < 1 < bp.eps_after and bp.tangent_cosine >= solvers.BRANCH_COSINE
+    assert bp.eps_after - bp.eps_before <= solvers.BRANCH_DS   # passed by a short step only
+    assert sum("without a fold" in why for _, why in out.failures) >= 3   # longer ones refused
     beyond = [(e, y) for e, y in reported if e > 1]
     assert len(beyond) >= 3 and max(e for e, _ in beyond) >= 1.5 - 1e-9
     for e, y in beyond:
@@ -201,3 +203,18 @@ def test_a_side_solve_on_factors_too_far_away_gives_up(monkeypatch):
     ok, *_ = solvers._chord_solve(P, 0.0, np.array([0.6, 0.6]), 0.5, M, np.zeros(2), 1.0,
                                   0.5, 1e-10)
     assert not ok
+
+
+def test_a_branch_point_is_not_passed_by_any_step_when_the_cap_is_below_the_smallest(
+        monkeypatch):
+    """With :data:`~skfsi.solvers.BRANCH_DS` below the smallest step the pitchfork that the
+    march passes otherwise is refused at every step down to ``ds_min``: the march stops
+    before it with ``kind = 'branch point'`` (the cap, not the tangent's turn, refused it)."""
+    monkeypatch.setattr(solvers, "BRANCH_DS", 1e-6)
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
+    out = ContinuationResult()
+    arclength_march(_Pitchfork(), 0.0, [1.5], 0, (0.5, np.array([0.0, 0.4238537990])), out,
+                    lambda k, *a, **kw: k, ds0=0.1)
+    assert out.kind == "branch point" and not out.branch_points
+    assert 1 - 1e-3 < out.eps_max_reached < 1
