@@ -205,8 +205,7 @@ class AleResult:
         pf, ps = pf - level, ps - level
         mesh = S.tube.mesh
         nv = mesh.nvertices
-        disp = d.reshape(-1, 2)[:nv]           # vertex dofs come first, (z, r) interleaved
-        vel = v.reshape(-1, 2)[:nv]
+        disp, vel = (S.nodal(u, np.arange(nv)).T for u in (d, v))
         pts = np.column_stack([mesh.p[0, :nv], mesh.p[1, :nv], np.zeros(nv)])
         meshio.write(path, meshio.Mesh(pts, [("triangle", mesh.t.T)], point_data={
             "displacement": np.column_stack([disp, np.zeros(nv)]),

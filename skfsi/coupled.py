@@ -492,17 +492,29 @@ class AleSystem:
         ], format="csr")
 
     # -- validity of the mesh map
+    @staticmethod
+    def nodal(u: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """The ``(z, r)`` components of a vector-P2 field ``u`` (whole-mesh numbering) at
+        the P2 nodes ``nodes`` (scalar numbering, any shape): ``u[2 n]``, ``u[2 n + 1]``
+        stacked first (the vertices are the nodes ``0 .. nvertices - 1``)."""
+        return np.stack([u[2 * nodes], u[2 * nodes + 1]])
+
     @cached_property
-    def _p2_nodes(self) -> tuple[np.ndarray, np.ndarray]:
-        """The six P2 nodes of every element (global scalar-P2 numbering; the vector dofs of
-        node ``n`` are ``2 n`` and ``2 n + 1``) and the reference gradients of the six
-        local basis functions at them (nodes: the vertices, then the midpoints of edges
-        01, 12, 02, where the local basis is nodal): ``(element nodes, grad[node, j, xi])``."""
+    def _p2_nodes(self) -> tuple[np.ndarray, ...]:
+        """The six P2 nodes of every element (scalar-P2 numbering: the vertices, then the
+        midpoints of edges 01, 12, 02, where the local basis is nodal), the reference
+        gradients of the six local basis functions at them (``grad[node, j, xi]``), the
+        reference positions ``X[comp, element, node]``, ``det(dX/dxi)`` there and each
+        element's orientation (its sign)."""
         p2 = ElementTriP2()
         xi = np.array([[0.0, 1.0, 0.0, 0.5, 0.5, 0.0], [0.0, 0.0, 1.0, 0.0, 0.5, 0.5]])
         grad = np.stack([np.asarray(p2.lbasis(xi, j)[1]) for j in range(6)])   # j, xi, node
+        grad = np.ascontiguousarray(grad.transpose(2, 0, 1))
         nodes = self.bd.element_dofs[::2].T // 2                            # element, node
-        return nodes, np.ascontiguousarray(grad.transpose(2, 0, 1))
+        X = self.bd.doflocs[:, 2 * nodes]                 # comp, element, node
+        ref = _node_jacobian_det(X, grad)
+        orient = np.sign(ref[:, :1])
+        return nodes, grad, X, ref * orient, orient
 
     def map_margin(self, y) -> float:
         """A lower bound, over every element, of ``det(dx/dxi)`` of the current map ``x =
@@ -517,18 +529,9 @@ class AleSystem:
         quadratic, is bounded the same way and must stay ``>= 0`` (the hoop stretch
         ``r / R`` positive); a negative bound for it makes the margin negative too.
         """
-        nodes, grad = self._p2_nodes
-        d = self.split(self.full(y))[0]
-        X = self.bd.doflocs[:, 2 * nodes]                      # comp, element, node
-        x = X + np.stack([d[2 * nodes], d[2 * nodes + 1]])
-
-        def jacobian_det(x):                                   # at the six nodes
-            G = np.einsum("cej,qjk->ceqk", x, grad)
-            return G[0, ..., 0] * G[1, ..., 1] - G[0, ..., 1] * G[1, ..., 0]
-
-        ref = jacobian_det(X)
-        orient = np.sign(ref[:, :1])
-        det, ref = jacobian_det(x) * orient, ref * orient
+        nodes, grad, X, ref, orient = self._p2_nodes
+        x = X + self.nodal(self.split(self.full(y))[0], nodes)
+        det = _node_jacobian_det(x, grad) * orient
 
         def bernstein_min(v):
             edges = ((0, 1, 3), (1, 2, 4), (0, 2, 5))
@@ -549,7 +552,7 @@ class AleSystem:
         d, _, pf, _, _, _ = self.split(x)
         mesh = self.tube.mesh
         wall = np.unique(mesh.facets[:, self.tube.facets(WALL)])
-        z = mesh.p[0, wall] + d[2 * wall]                # vertex dofs: (z, r) interleaved
+        z = mesh.p[0, wall] + self.nodal(d, wall)[0]
         order = np.argsort(z)
         return float(np.interp(0.0, z[order], pf[self.bpF.nodal_dofs[0, wall]][order]))
 
@@ -562,6 +565,13 @@ class AleSystem:
 
     def full(self, y):
         return self.T @ y + self.g
+
+
+def _node_jacobian_det(x: np.ndarray, grad: np.ndarray) -> np.ndarray:
+    """``det(dx/dxi)`` at the six P2 nodes of each element from its nodal positions
+    ``x[comp, element, node]`` and the reference gradients ``grad[node, j, xi]``."""
+    G = np.einsum("cej,qjk->ceqk", x, grad)
+    return G[0, ..., 0] * G[1, ..., 1] - G[0, ..., 1] * G[1, ..., 0]
 
 
 def _vec_dofs(basis, tube, names, component=None):
