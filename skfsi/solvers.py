@@ -597,6 +597,7 @@ def _locate_fold(system, f, start, tangent, zeta, ds, slope, end, tol, max_iter)
             t = M(np.r_[np.zeros(len(y)), 1.0])
         except ValueError:
             break
+        M = None                        # its factors go before the next solve's are built
         best = (eps, y, _unit_tangent(t, zeta)[:-1], s)
         g = t[-1]
         if abs(g) <= FOLD_TOL * abs(te):
