@@ -131,13 +131,26 @@ def _ale_model(problem, h):
     return (lambda e, name: float(splines[name](e))), float(t["eps"][-1])
 
 
+#: Points of the scan in which :func:`_root` looks for the first sign change.
+ROOT_SCAN = 200
+
+
 def _root(g, name, target, eps_max):
-    """``eps`` in ``(0, eps_max]`` with ``g(eps) = target``, or ``None``."""
-    lo, hi = 1e-8, eps_max
-    a, b = g(lo, name) - target, g(hi, name) - target
-    if a * b > 0:
+    """The smallest ``eps`` in ``(0, eps_max]`` with ``g(eps) = target``, or ``None``: the
+    first sign change of ``g - target`` on :data:`ROOT_SCAN` points, refined by Brent's
+    method. An observable need not be monotone in ``eps`` (the aspect at ``alpha = 0.6``
+    rises to 1.012 near ``eps = 0.3`` and falls again), so a bracket of the two ends
+    alone can miss a root or straddle two."""
+    e = np.geomspace(1e-8, eps_max, ROOT_SCAN)
+    r = np.array([g(x, name) - target for x in e])
+    hit = np.flatnonzero(r == 0)
+    change = np.flatnonzero(np.sign(r[:-1]) * np.sign(r[1:]) < 0)
+    if hit.size and (not change.size or hit[0] <= change[0]):
+        return float(e[hit[0]])
+    if not change.size:
         return None
-    return brentq(lambda e: g(e, name) - target, lo, hi, xtol=1e-12, rtol=1e-12)
+    i = change[0]
+    return brentq(lambda x: g(x, name) - target, e[i], e[i + 1], xtol=1e-12, rtol=1e-12)
 
 
 def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) -> FitResult:

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from skfsi.ale import ale
@@ -65,6 +66,20 @@ def test_disagreeing_observables_and_the_table_edge():
         sed = physical("50 um", "30 um", "1 mPa*s", shear_modulus="1 Pa",
                        density_difference="50 kg/m^3")
         fit(sed, {"relative_velocity": (1.5, 0.01)}, h=H)
+
+
+def test_the_first_root_of_an_observable_that_rises_and_falls():
+    """Closed form: an observable that rises and falls in ``eps`` (as the aspect does at
+    alpha = 0.6, to 1.012 near ``eps = 0.3`` and down again) is reproduced at the smallest
+    ``eps`` that gives it, though both ends of the range are below it (a bracket of the
+    ends alone found no root); a value it never reaches has none."""
+    from skfsi.fit import _root
+
+    def g(eps, name):
+        return np.sin(np.pi * eps)
+
+    assert _root(g, "aspect", 0.5, 1.0) == pytest.approx(1 / 6, abs=1e-10)
+    assert _root(g, "aspect", 1.5, 1.0) is None
 
 
 def test_cli_fit(capsys):
