@@ -1,5 +1,7 @@
 """The arclength continuation of :mod:`skfsi.solvers` on a system whose fold is known."""
 
+import weakref
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -38,25 +40,31 @@ def test_the_fold_is_located_where_deps_ds_vanishes_whatever_the_step(monkeypatc
     assert abs(fold.mode[0]) == pytest.approx(abs(fold.mode[1]))
 
 
-def test_no_two_factorisations_are_alive_while_a_fold_is_located(monkeypatch):
-    """Consistency check of the factors' lifetime: whenever a bordered matrix is
-    factorised along a march that locates a fold, no other factors are alive: those of
-    the fold's previous regula falsi solve were kept beside the next solve's (on the ALE
-    Jacobian at h = 0.04, 100-200 MB)."""
-    import weakref
-
-    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
-    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
+def _track_factorisations(monkeypatch):
+    """Watch :func:`solvers._bordered`: returns ``(alive, most)``, weak references to the
+    factors of every bordered matrix built (shared by its rebordered copies) and, in
+    ``most[0]``, the largest number of factorisations alive at once when one is built."""
     alive, most = [], [0]
     bordered = solvers._bordered
 
     def tracked(*args):
         most[0] = max(most[0], sum(r() is not None for r in alive) + 1)
         M = bordered(*args)
-        alive.append(weakref.ref(M.lu))      # the factors, shared by rebordered copies
+        alive.append(weakref.ref(M.lu))
         return M
 
     monkeypatch.setattr(solvers, "_bordered", tracked)
+    return alive, most
+
+
+def test_no_two_factorisations_are_alive_while_a_fold_is_located(monkeypatch):
+    """Consistency check of the factors' lifetime: whenever a bordered matrix is
+    factorised along a march that locates a fold, no other factors are alive: those of
+    the fold's previous regula falsi solve were kept beside the next solve's (on the ALE
+    Jacobian at h = 0.04, 100-200 MB)."""
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
+    alive, most = _track_factorisations(monkeypatch)
     out = ContinuationResult()
     arclength_march(_Parabola(), 0.0, [2.0], 0, (1 - 0.3 ** 2, np.array([0.3, 0.3])), out,
                     lambda k, *a, **kw: k, ds0=0.02)
@@ -124,23 +132,12 @@ def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(mon
     refused (``det J`` changes sign, ``deps/ds`` does not) down to the smallest step, and
     the march stops there with ``kind = 'branch point'``, its last state on the branch from
     ``eps = 0`` and before the branch point. A refused step's factors go before the next
-    step's are built: when a bordered matrix is factorised, no other factors are alive,
-    (a chord step uses its factors without building any)."""
-    import weakref
-
+    step's are built: when a bordered matrix is factorised, no other factors are alive (a
+    chord step uses its factors without building any)."""
     monkeypatch.setattr(solvers, "BRANCH_COSINE", 1.5)
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
-    alive, most = [], [0]
-    bordered = solvers._bordered
-
-    def tracked(*args):
-        most[0] = max(most[0], sum(r() is not None for r in alive) + 1)
-        M = bordered(*args)
-        alive.append(weakref.ref(M.lu))      # the factors, shared by rebordered copies
-        return M
-
-    monkeypatch.setattr(solvers, "_bordered", tracked)
+    alive, most = _track_factorisations(monkeypatch)
     out = ContinuationResult()
     y1 = 0.4238537990                                  # y1 + y1^3 = 0.5
     arclength_march(_Pitchfork(), 0.0, [2.0], 0, (0.5, np.array([0.0, y1])), out,
