@@ -24,8 +24,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from . import __version__
-from .geometry import cache_dir, store
+from .geometry import cache_dir, numerics_tag, store
 from .post import outline, shape_measures
 from .predict import coefficients
 from .units import PhysicalProblem
@@ -98,15 +97,20 @@ def _second_model(problem, h):
     return g, eps_max
 
 
+def _table_path(alpha: float, f: float, poiseuille: float, h: float):
+    return cache_dir() / (f"ale_table_a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{h:.6g}_"
+                          f"{numerics_tag()}.npz")
+
+
 def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None) -> dict:
     """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
-    ``u_r``, ``u_theta`` (cached beside the meshes by its parameters and the version)."""
+    ``u_r``, ``u_theta`` (cached beside the meshes by its parameters, the package version and
+    the mesh recipe: :func:`skfsi.geometry.numerics_tag`)."""
     from .ale import ale
     from .params import MeshParams
 
     hh = MeshParams(alpha).h if h is None else h
-    path = cache_dir() / (f"ale_table_a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{hh:.6g}_"
-                          f"v{__version__}.npz")
+    path = _table_path(alpha, f, poiseuille, hh)
     if path.is_file():
         with np.load(path) as d:
             return {k: d[k] for k in d.files}

@@ -166,6 +166,15 @@ def cache_key(p: MeshParams) -> str:
     return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}_{digest}"
 
 
+def numerics_tag() -> str:
+    """Tag of every result cached beside the meshes (ALE tables, second-order
+    coefficients, sweep points): the package version and :data:`RECIPE_VERSION`, so that a
+    change of either never reuses an entry computed before it."""
+    from . import __version__
+
+    return f"v{__version__}_r{RECIPE_VERSION}"
+
+
 def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> TubeMesh:
     """Return the mesh for ``p``, from the cache when possible.
 

@@ -25,9 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
 from .ale import ale
-from .geometry import cache_dir, store
+from .geometry import cache_dir, numerics_tag, store
 from .params import MeshParams, check_alpha
 from .results import velocity_from_factors
 from .second_order import cubic, quadratic, second_order_coefficients
@@ -85,12 +84,12 @@ def _pair(surface) -> np.ndarray:
 
 
 def _path(alpha: float, h: float) -> Path:
-    return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_v{__version__}.npz"
+    return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_{numerics_tag()}.npz"
 
 
 def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> Coefficients:
     """:class:`Coefficients` at ``(alpha, h)`` from the cache (beside the meshes, keyed by
-    ``alpha``, ``h`` and the package version; written atomically), else solved
+    ``alpha``, ``h``, the package version and the mesh recipe; written atomically), else solved
     (:func:`skfsi.second_order.second_order_coefficients`) and stored."""
     alpha = check_alpha(alpha)
     h = MeshParams(alpha).h if h is None else MeshParams(alpha, h=h).h

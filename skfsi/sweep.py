@@ -27,8 +27,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from itertools import product
 from pathlib import Path
 
-from . import __version__
-from .geometry import cache_dir, store
+from .geometry import cache_dir, numerics_tag, store
 from .params import check_alpha, check_finite
 
 LEVELS = ("rigid", "oneway", "second", "ale")
@@ -36,7 +35,7 @@ INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
 
 
 def _key(point: dict) -> str:
-    spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": __version__},
+    spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": numerics_tag()},
                       sort_keys=True)
     return hashlib.sha1(spec.encode()).hexdigest()[:16]
 

@@ -82,6 +82,30 @@ def test_default_mesh_cache_is_outside_the_working_folder(tmp_path, monkeypatch)
     assert Path.home() in cache_dir().parents
 
 
+def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
+    """Consistency check of the cache keys: an ALE table, second-order coefficients and a
+    sweep point computed before a change of the meshing recipe or of the package version
+    are not found after it (they were keyed by the version alone: a new recipe reused
+    tables of the old mesh)."""
+    import skfsi
+    from skfsi import fit, geometry, predict, sweep
+
+    point = dict(level="ale", alpha=0.6, f=0.0, eps=0.2, poiseuille=1.0, h=0.12)
+
+    def keys():
+        return (fit._table_path(0.6, 0.0, 1.0, 0.12), predict._path(0.6, 0.12),
+                sweep._key(point))
+
+    before = keys()
+    assert keys() == before
+    monkeypatch.setattr(geometry, "RECIPE_VERSION", geometry.RECIPE_VERSION + 1)
+    after_recipe = keys()
+    monkeypatch.setattr(skfsi, "__version__", skfsi.__version__ + ".dev0")
+    after_version = keys()
+    for a, b, c in zip(before, after_recipe, after_version, strict=True):
+        assert len({a, b, c}) == 3
+
+
 def test_mesh_cache_is_reused(tmp_path, monkeypatch):
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     p = MeshParams(0.3, h=0.1)
