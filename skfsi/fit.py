@@ -147,10 +147,7 @@ def _root(g, name, target, eps_max):
     alone can miss a root or straddle two."""
     e = np.geomspace(1e-8, eps_max, ROOT_SCAN)
     r = np.array([g(x, name) - target for x in e])
-    hit = np.flatnonzero(r == 0)
-    change = np.flatnonzero(np.sign(r[:-1]) * np.sign(r[1:]) < 0)
-    if hit.size and (not change.size or hit[0] <= change[0]):
-        return float(e[hit[0]])
+    change = np.flatnonzero(np.sign(r[:-1]) * np.sign(r[1:]) <= 0)
     if not change.size:
         return None
     i = change[0]
