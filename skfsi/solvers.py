@@ -456,6 +456,25 @@ def _bordered(system, y, eps, f, ty, te, zeta, R=None) -> BorderedSolve:
                          zeta * ty, te)
 
 
+def _damped(system, f, y, eps, dz, constraint, merit):
+    """The update ``dz`` of ``(y, eps)`` halved, up to six times, until every element stays
+    valid and the merit ``|(R, N)|`` (``N = constraint(y, eps)``) falls below ``merit``.
+    Returns ``((y, eps, R, N, merit) there, False)``, or ``(None, inverted)`` if no halving
+    did (``inverted``: none kept the elements valid)."""
+    inverted = True
+    for _ in range(7):
+        y_t, eps_t = y + dz[:-1], eps + dz[-1]
+        if valid_map(system, y_t):
+            inverted = False
+            R_t = system.reduced_residual(y_t, eps_t, f)
+            N_t = constraint(y_t, eps_t)
+            m_t = float(np.hypot(np.linalg.norm(R_t), N_t))
+            if m_t < merit:
+                return (y_t, eps_t, R_t, N_t, m_t), False
+        dz = dz / 2
+    return None, inverted
+
+
 def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contraction):
     """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
     the predictor ``start + ds t`` (``chord``: a list that may hold factors for a first
@@ -471,10 +490,14 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
     predictor or the chord iteration converged), at the returned state)."""
     (eps_k, y_k), (ty, te) = start, tangent
     y, eps = y_k + ds * ty, eps_k + ds * te
+
+    def constraint(y, eps):
+        return zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
+
     converged, it, norms, inverted, last = False, 0, [], False, None
     while it <= max_iter:
         R = system.reduced_residual(y, eps, f)
-        N = zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
+        N = constraint(y, eps)
         norms.append(float(np.hypot(np.linalg.norm(R), N)))
         if np.linalg.norm(R) <= tol and abs(N) <= tol:
             converged = True
@@ -493,21 +516,12 @@ def _corrector(system, f, start, tangent, zeta, ds, chord, tol, max_iter, contra
             last = None
             break
         it += 1
-        inverted, full = True, np.linalg.norm(dz)
-        for _ in range(7):                         # damped: the merit |(R, N)| must fall
-            y_t, eps_t = y + dz[:-1], eps + dz[-1]
-            if valid_map(system, y_t):
-                inverted = False
-                R_t = system.reduced_residual(y_t, eps_t, f)
-                N_t = zeta * (ty @ (y_t - y_k)) + te * (eps_t - eps_k) - ds
-                if np.hypot(np.linalg.norm(R_t), N_t) < norms[-1]:
-                    break
-            dz = dz / 2
-        else:
+        full = np.linalg.norm(dz)
+        accepted, inverted = _damped(system, f, y, eps, dz, constraint, norms[-1])
+        if accepted is None:
             M = None
             break
-        y, eps = y_t, eps_t
-        merit = float(np.hypot(np.linalg.norm(R_t), N_t))
+        y, eps, R_t, N_t, merit = accepted
         if merit > tol and not chord_step:    # a chord step's factors are a guess
             # Deuflhard's contraction: the simplified Newton correction on the same factors
             # against the undamped step, a ratio in the unknowns (affine invariant); the
@@ -541,28 +555,28 @@ def _chord_solve(system, f, y, eps, M, c, d, value, tol):
     state's, rebordered with ``(c, d)``; unchecked solves) and none built, so that a side
     solve of the march (a target, a level crossing) costs no factorisation and leaves the
     march's own factors, and with them its path, as they were. ``c = 0``, ``d = 1``: the
-    solve at fixed ``eps = value``. Damped so that the merit ``|(R, N)|`` falls; abandoned
-    when an iteration does not reduce it by :data:`CHORD_RATE` or after
+    solve at fixed ``eps = value``. Damped as the corrector is (:func:`_damped`); abandoned
+    when an iteration does not reduce the merit by :data:`CHORD_RATE` or after
     :data:`CHORD_ITER`. Returns ``(converged, y, eps, iterations, merits)``."""
     B = M.rebordered(c, d)
-    merits = []
+
+    def constraint(y, eps):
+        return c @ y + d * eps - value
+
+    R, N = system.reduced_residual(y, eps, f), constraint(y, eps)
+    merits = [float(np.hypot(np.linalg.norm(R), N))]
     for it in range(CHORD_ITER + 1):
-        R = system.reduced_residual(y, eps, f)
-        N = c @ y + d * eps - value
-        merits.append(float(np.hypot(np.linalg.norm(R), N)))
         if np.linalg.norm(R) <= tol and abs(N) <= tol:
             return True, y, eps, it, merits
         if (it == CHORD_ITER or not np.isfinite(merits[-1])
                 or (it and merits[-1] > CHORD_RATE * merits[-2])):
             break
-        dz = B.raw(-np.concatenate([R, [N]]))
-        for _ in range(7):
-            if valid_map(system, y + dz[:-1]):
-                break
-            dz = dz / 2
-        else:
+        accepted, _ = _damped(system, f, y, eps, B.raw(-np.concatenate([R, [N]])),
+                              constraint, merits[-1])
+        if accepted is None:
             break
-        y, eps = y + dz[:-1], eps + dz[-1]
+        y, eps, R, N, merit = accepted
+        merits.append(merit)
     return False, y, eps, it, merits
 
 
