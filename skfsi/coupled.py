@@ -570,8 +570,7 @@ class AleSystem:
 def _node_jacobian_det(x: np.ndarray, grad: np.ndarray) -> np.ndarray:
     """``det(dx/dxi)`` at the six P2 nodes of each element from its nodal positions
     ``x[comp, element, node]`` and the reference gradients ``grad[node, j, xi]``."""
-    G = np.einsum("cej,qjk->ceqk", x, grad)
-    return G[0, ..., 0] * G[1, ..., 1] - G[0, ..., 1] * G[1, ..., 0]
+    return det2(np.einsum("cej,qjk->ckeq", x, grad))
 
 
 def _vec_dofs(basis, tube, names, component=None):
