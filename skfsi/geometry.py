@@ -5,6 +5,11 @@ The mesh covers ``-L <= z <= L, 0 <= r <= 1`` with the half-disc ``z^2 + r^2 <= 
 as the solid subdomain, conforming across the interface. Coordinates are ``(z, r)``:
 ``mesh.p[0]`` is ``z`` and ``mesh.p[1]`` is ``r``.
 
+The layered mesh (``MeshParams.layered``, the ALE level's) is the half ``z >= 0`` and its
+mirror image: on it the first-order velocity ``V1``, zero by the fore-aft symmetry, is zero
+to 1e-8 (on one gmsh mesh of the whole tube it was 8.6e-5 for a compressible particle at
+``h = 0.12``).
+
 The linear gmsh triangulation is lifted to an isoparametric :class:`skfem.MeshTri2` whose
 interface midside nodes lie on the circle, so the sphere is curved to P2 accuracy.
 Boundary and subdomain names are the module constants below; nothing else in the package
@@ -56,6 +61,17 @@ N_GAP = 5
 SPHERE = 0.5
 #: ... and below this radius refined further, in proportion to ``alpha``.
 ALPHA_REF = 0.8
+#: The layered mesh (``MeshParams.layered``, the ALE level's): element size on the sphere
+#: surface relative to the near-region size (below ``ALPHA_REF / 2`` in proportion to
+#: ``alpha``), growing with the distance from the surface at these rates into the fluid and
+#: into the solid (at ``H_REF``).
+LAYER, LAYER_GRADE_FLUID, LAYER_GRADE_SOLID = 0.25, 0.15, 0.25
+#: Half-width beyond the particle of the layered mesh's near block, meshed as a surface of
+#: its own so that its triangulation does not depend on ``L`` (less than
+#: :data:`skfsi.params.MIN_CLEARANCE`). With the block to ``alpha + NEAR`` the ALE ``V(0.2)``
+#: at ``alpha = 0.6``, ``h = 0.08`` moved by 1.2e-7 between ``L = 3`` and 6, with it to
+#: ``alpha + 0.7`` by 1.6e-9 (to ``alpha + 0.9``: 2.1e-8).
+BLOCK = 0.7
 
 
 class MeshError(ValueError):
@@ -108,7 +124,11 @@ def size_field(z, r, p: MeshParams):
     - ``H_REF`` in the near region ``|z| <= alpha + NEAR``;
     - ``H_REF min(SPHERE, alpha / ALPHA_REF) max(rho, alpha) / alpha`` around the sphere,
       ``rho`` the distance from its centre (finest on the surface, where the drag error
-      lives, growing in proportion to ``rho``);
+      lives, growing in proportion to ``rho``); on the layered mesh instead
+      ``H_REF LAYER min(1, 2 alpha / ALPHA_REF) + g |rho - alpha|``, ``g`` the rate
+      :data:`LAYER_GRADE_FLUID` outside and :data:`LAYER_GRADE_SOLID` inside (finer on the
+      surface, where a compressed rear develops a steep front in the surface stretch, and
+      coarser away from it);
     - ``w(z) / N_GAP`` across the sphere-wall gap, ``w(z) = 1 - sqrt(alpha^2 - z^2)``,
 
     the first and last growing at rate :data:`GRADE` with distance from where they apply,
@@ -117,7 +137,11 @@ def size_field(z, r, p: MeshParams):
     a = p.alpha
     s_near = H_REF + GRADE * max(abs(z) - (a + NEAR), 0.0)
     rho = math.hypot(z, r)
-    s_sphere = H_REF * min(SPHERE, a / ALPHA_REF) * max(rho, a) / a
+    if p.layered:
+        grade = LAYER_GRADE_FLUID if rho > a else LAYER_GRADE_SOLID
+        s_sphere = H_REF * LAYER * min(1.0, 2 * a / ALPHA_REF) + grade * abs(rho - a)
+    else:
+        s_sphere = H_REF * min(SPHERE, a / ALPHA_REF) * max(rho, a) / a
     r_s = math.sqrt(max(a * a - z * z, 0.0))
     gap = 1.0 - r_s
     s_gap = gap / N_GAP + GRADE * max(r_s - gap - r, 0.0)
@@ -159,11 +183,11 @@ def clear_cache() -> int:
 
 def cache_key(p: MeshParams) -> str:
     """File stem identifying a mesh by its parameters and the meshing recipe."""
-    spec = json.dumps(
-        {"alpha": p.alpha, "h": p.h, "L": p.L, "recipe": RECIPE_VERSION}, sort_keys=True
-    )
-    digest = hashlib.sha1(spec.encode()).hexdigest()[:10]
-    return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}_{digest}"
+    spec = {"alpha": p.alpha, "h": p.h, "L": p.L, "recipe": RECIPE_VERSION}
+    if p.layered:
+        spec["layered"] = True
+    digest = hashlib.sha1(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:10]
+    return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}{'_layered' if p.layered else ''}_{digest}"
 
 
 def numerics_tag() -> str:
@@ -211,56 +235,94 @@ def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> 
     return TubeMesh(p, mesh, seconds=seconds)
 
 
+def _whole_tube(geo, p: MeshParams):
+    """The standard recipe's gmsh geometry: the tube and the particle, one fluid surface."""
+    a, L = p.alpha, p.L
+    pt = {
+        "in_axis": geo.addPoint(-L, 0, 0),
+        "rear": geo.addPoint(-a, 0, 0),
+        "centre": geo.addPoint(0, 0, 0),
+        "front": geo.addPoint(a, 0, 0),
+        "out_axis": geo.addPoint(L, 0, 0),
+        "out_wall": geo.addPoint(L, 1, 0),
+        "mid_wall": geo.addPoint(0, 1, 0),
+        "in_wall": geo.addPoint(-L, 1, 0),
+        "top": geo.addPoint(0, a, 0),
+    }
+    ends = {"axis_in": ("in_axis", "rear"), "axis_solid": ("rear", "front"),
+            "axis_out": ("front", "out_axis"), "outlet": ("out_axis", "out_wall"),
+            "wall_out": ("out_wall", "mid_wall"), "wall_in": ("mid_wall", "in_wall"),
+            "inlet": ("in_wall", "in_axis")}
+    c = {name: geo.addLine(pt[i], pt[j]) for name, (i, j) in ends.items()}
+    c["arc_front"] = geo.addCircleArc(pt["front"], pt["centre"], pt["top"])
+    c["arc_rear"] = geo.addCircleArc(pt["top"], pt["centre"], pt["rear"])
+    fluid = geo.addCurveLoop([c["axis_in"], -c["arc_rear"], -c["arc_front"], c["axis_out"],
+                              c["outlet"], c["wall_out"], c["wall_in"], c["inlet"]])
+    solid = geo.addCurveLoop([c["axis_solid"], c["arc_front"], c["arc_rear"]])
+    surf = {FLUID: [geo.addPlaneSurface([fluid])], SOLID: [geo.addPlaneSurface([solid])]}
+    groups = {AXIS_FLUID: [c["axis_in"], c["axis_out"]], AXIS_SOLID: [c["axis_solid"]],
+              WALL: [c["wall_out"], c["wall_in"]], INLET: [c["inlet"]],
+              OUTLET: [c["outlet"]], INTERFACE: [c["arc_front"], c["arc_rear"]]}
+    return surf, groups
+
+
+def _half_tube(geo, p: MeshParams):
+    """The layered recipe's gmsh geometry: the downstream half ``z >= 0`` (mirrored by
+    :func:`_mirror`), the near block ``z <= alpha + BLOCK`` a surface of its own, so that its
+    triangulation depends on its boundary and the size field alone, not on ``L``."""
+    a, L, zc = p.alpha, p.L, p.alpha + BLOCK
+    xy = {"centre": (0, 0), "front": (a, 0), "cut_axis": (zc, 0), "out_axis": (L, 0),
+          "out_wall": (L, 1), "cut_wall": (zc, 1), "mid_wall": (0, 1), "top": (0, a)}
+    pt = {name: geo.addPoint(x, y, 0) for name, (x, y) in xy.items()}
+    ends = {"axis_solid": ("centre", "front"), "axis_near": ("front", "cut_axis"),
+            "axis_far": ("cut_axis", "out_axis"), "outlet": ("out_axis", "out_wall"),
+            "wall_far": ("out_wall", "cut_wall"), "wall_near": ("cut_wall", "mid_wall"),
+            "mid_fluid": ("mid_wall", "top"), "mid_solid": ("top", "centre"),
+            "cut": ("cut_axis", "cut_wall")}
+    c = {name: geo.addLine(pt[i], pt[j]) for name, (i, j) in ends.items()}
+    c["arc"] = geo.addCircleArc(pt["front"], pt["centre"], pt["top"])
+    loops = ([c["axis_near"], c["cut"], c["wall_near"], c["mid_fluid"], -c["arc"]],
+             [c["axis_far"], c["outlet"], c["wall_far"], -c["cut"]],
+             [c["axis_solid"], c["arc"], c["mid_solid"]])
+    near, far, solid = (geo.addPlaneSurface([geo.addCurveLoop(loop)]) for loop in loops)
+    surf = {FLUID: [near, far], SOLID: [solid]}
+    groups = {AXIS_FLUID: [c["axis_near"], c["axis_far"]], AXIS_SOLID: [c["axis_solid"]],
+              WALL: [c["wall_far"], c["wall_near"]], INLET: [], OUTLET: [c["outlet"]],
+              INTERFACE: [c["arc"]]}
+    return surf, groups
+
+
+def _mirror(points: np.ndarray, tri: dict, edges: dict):
+    """The half mesh ``z >= 0`` and its mirror image ``z -> -z``, joined on ``z = 0``
+    (whose nodes are shared): a mesh symmetric under the reflection, so that the discrete
+    problems inherit the fore-aft symmetry of the continuous ones (the rigid pressure
+    antisymmetric about the datum, the first-order velocity ``V1`` zero). The inlet is the
+    outlet's image."""
+    n = points.shape[1]
+    on_plane = points[0] == 0.0
+    image = np.where(on_plane, np.arange(n), n + np.cumsum(~on_plane) - 1)
+    points = np.hstack([points, points[:, ~on_plane] * np.array([[-1.0], [1.0]])])
+    tri = {k: np.hstack([t, image[t[::-1]]]) for k, t in tri.items()}
+    whole = {k: np.hstack([e, image[e]]) for k, e in edges.items() if k not in (INLET, OUTLET)}
+    return points, tri, {**whole, OUTLET: edges[OUTLET], INLET: image[edges[OUTLET]]}
+
+
 def _generate(p: MeshParams):
     """Triangulate with gmsh; return a linear mesh and the named facet/element sets."""
     import gmsh
 
-    a, L = p.alpha, p.L
     gmsh.initialize(interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("tube")
         geo = gmsh.model.geo
-        pt = {
-            "in_axis": geo.addPoint(-L, 0, 0),
-            "rear": geo.addPoint(-a, 0, 0),
-            "centre": geo.addPoint(0, 0, 0),
-            "front": geo.addPoint(a, 0, 0),
-            "out_axis": geo.addPoint(L, 0, 0),
-            "out_wall": geo.addPoint(L, 1, 0),
-            "mid_wall": geo.addPoint(0, 1, 0),
-            "in_wall": geo.addPoint(-L, 1, 0),
-            "top": geo.addPoint(0, a, 0),
-        }
-        c = {
-            "axis_in": geo.addLine(pt["in_axis"], pt["rear"]),
-            "axis_solid": geo.addLine(pt["rear"], pt["front"]),
-            "axis_out": geo.addLine(pt["front"], pt["out_axis"]),
-            "outlet": geo.addLine(pt["out_axis"], pt["out_wall"]),
-            "wall_out": geo.addLine(pt["out_wall"], pt["mid_wall"]),
-            "wall_in": geo.addLine(pt["mid_wall"], pt["in_wall"]),
-            "inlet": geo.addLine(pt["in_wall"], pt["in_axis"]),
-            "arc_front": geo.addCircleArc(pt["front"], pt["centre"], pt["top"]),
-            "arc_rear": geo.addCircleArc(pt["top"], pt["centre"], pt["rear"]),
-        }
-        fluid_loop = geo.addCurveLoop([c["axis_in"], -c["arc_rear"], -c["arc_front"],
-                                       c["axis_out"], c["outlet"], c["wall_out"],
-                                       c["wall_in"], c["inlet"]])
-        solid_loop = geo.addCurveLoop([c["axis_solid"], c["arc_front"], c["arc_rear"]])
-        surf = {FLUID: geo.addPlaneSurface([fluid_loop]), SOLID: geo.addPlaneSurface([solid_loop])}
+        surf, groups = (_half_tube if p.layered else _whole_tube)(geo, p)
         geo.synchronize()
-        groups = {
-            AXIS_FLUID: [c["axis_in"], c["axis_out"]],
-            AXIS_SOLID: [c["axis_solid"]],
-            WALL: [c["wall_out"], c["wall_in"]],
-            INLET: [c["inlet"]],
-            OUTLET: [c["outlet"]],
-            INTERFACE: [c["arc_front"], c["arc_rear"]],
-        }
         for name, tags in groups.items():
-            gmsh.model.addPhysicalGroup(1, tags, name=name)
-        for name, tag in surf.items():
-            gmsh.model.addPhysicalGroup(2, [tag], name=name)
+            if tags:
+                gmsh.model.addPhysicalGroup(1, tags, name=name)
+        for name, tags in surf.items():
+            gmsh.model.addPhysicalGroup(2, tags, name=name)
         for key, value in (("MeshSizeExtendFromBoundary", 0), ("MeshSizeFromPoints", 0),
                            ("MeshSizeFromCurvature", 0), ("Algorithm", 6)):
             gmsh.option.setNumber(f"Mesh.{key}", value)
@@ -291,13 +353,16 @@ def _generate(p: MeshParams):
             _, nodes = gmsh.model.mesh.getElementsByType(1 if dim == 1 else 2, tag)
             return index[nodes.astype(np.int64)].reshape(-1, nnodes).T
 
-        tri = {name: connectivity(2, tag, 3) for name, tag in surf.items()}
-        edges = {name: np.hstack([connectivity(1, t, 2) for t in tags])
+        tri = {name: np.hstack([connectivity(2, t, 3) for t in tags])
+               for name, tags in surf.items()}
+        edges = {name: np.hstack([connectivity(1, t, 2) for t in tags] or [np.zeros((2, 0), int)])
                  for name, tags in groups.items()}
     except Exception as err:  # gmsh raises plain Exception with its own message
         raise MeshError(f"gmsh failed for {p}: {err}") from err
     finally:
         gmsh.finalize()
+    if p.layered:
+        points, tri, edges = _mirror(points, tri, edges)
 
     t = np.hstack([tri[FLUID], tri[SOLID]])
     used = np.unique(t)

@@ -82,11 +82,18 @@ class MeshParams:
         far field derive their sizes from it (see :func:`skfsi.geometry.size_field`).
     L
         Tube half-length: the tube is ``-L <= z <= L``.
+    layered
+        The ALE level's mesh (:func:`skfsi.geometry.size_field`): a layer of small elements
+        on the sphere surface, graded into both sides; the half ``z >= 0`` meshed and
+        mirrored, so that the discrete problems keep the fore-aft symmetry of the continuous
+        ones; the block ``|z| <= alpha + BLOCK`` meshed as a surface of its own. ``False``
+        (the other levels): the surface elements half the near-field size, one surface.
     """
 
     alpha: float
     h: float = 0.05
     L: float = 3.0
+    layered: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "alpha", check_alpha(self.alpha))
@@ -103,3 +110,5 @@ class MeshParams:
                 f"{self.alpha + MIN_CLEARANCE:g} for the far-field Poiseuille condition to hold"
             )
         object.__setattr__(self, "L", L)
+        if not isinstance(self.layered, bool):
+            raise ValueError(f"layered must be True or False, got {self.layered!r}")

@@ -74,6 +74,54 @@ def test_several_elements_across_the_gap_at_alpha_095():
     assert edge < gap / 3
 
 
+def _triangles(m, pick):
+    """The P2 triangles of ``m`` whose centroid satisfies ``pick(z, r)``, each as its six
+    node coordinates in a canonical order (rows sorted): comparable between meshes."""
+    x = m.doflocs[:, m.t]                            # (2, 6, elements)
+    c = m.p[:, m.t[:3]].mean(axis=1)
+    tri = x[:, :, pick(c[0], c[1])].transpose(2, 1, 0)
+    tri = np.array([t[np.lexsort(np.round(t, 9).T[::-1])].ravel() for t in tri])
+    return tri[np.lexsort(np.round(tri, 9).T[::-1])]
+
+
+@pytest.mark.parametrize("alpha", [0.2, 0.6, 0.95])
+def test_the_layered_mesh_is_its_own_mirror_image(alpha):
+    """The layered mesh is the half ``z >= 0`` and its image under ``z -> -z``: the same
+    P2 triangles (node coordinates to round-off), the inlet the image of the outlet, no
+    node doubled on ``z = 0``, and every curved element valid."""
+    tube = build_mesh(MeshParams(alpha, h=0.1, layered=True), use_cache=False)
+    m = tube.mesh
+    flip = np.array([[-1.0], [1.0]])
+    mirrored = type(m)(m.doflocs * flip, m.t)
+    a, b = (_triangles(x, lambda z, r: np.ones_like(z, dtype=bool)) for x in (m, mirrored))
+    assert a.shape == b.shape and np.abs(a - b).max() < 1e-12
+    inlet, outlet = (m.p[:, np.unique(m.facets[:, tube.facets(k)])] for k in ("inlet", "outlet"))
+    assert np.allclose(np.sort(inlet[1]), np.sort(outlet[1])) and np.allclose(inlet[0], -3)
+    assert len(np.unique(np.round(m.p, 12), axis=1).T) == m.p.shape[1]
+
+
+def test_the_layered_mesh_is_finer_on_the_surface_and_coarser_away_from_it(tube):
+    """The layered recipe against the standard one at the same ``h``: surface facets half as
+    long (``LAYER`` against ``SPHERE``), the particle's centre and the gap's middle coarser,
+    fewer nodes; named sets and the curved interface as on the standard mesh."""
+    layered = build_mesh(MeshParams(0.6, h=0.08, layered=True))
+    m, s = layered.mesh, tube.mesh
+
+    def surface_edge(t):
+        e = t.mesh.facets[:, t.facets(INTERFACE)]
+        return np.linalg.norm(t.mesh.p[:, e[0]] - t.mesh.p[:, e[1]], axis=0).mean()
+
+    ratio = surface_edge(layered) / surface_edge(tube)
+    assert ratio == pytest.approx(geometry.LAYER / geometry.SPHERE, rel=0.15)
+    assert _max_edge(m, lambda z, r: np.hypot(z, r) < 0.3) > 1.5 * _max_edge(
+        s, lambda z, r: np.hypot(z, r) < 0.3)
+    assert m.doflocs.shape[1] < s.doflocs.shape[1]
+    mid = m.nvertices + layered.facets(INTERFACE)
+    assert np.abs(np.linalg.norm(m.doflocs[:, mid], axis=0) - 0.6).max() < 1e-14
+    assert set(BOUNDARY_NAMES) <= set(m.boundaries)
+    assert cache_key(layered.params) != cache_key(tube.params)
+
+
 def test_default_mesh_cache_is_outside_the_working_folder(tmp_path, monkeypatch):
     monkeypatch.delenv("SKFSI_MESH_DIR")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
@@ -125,6 +173,7 @@ def test_mesh_cache_is_reused(tmp_path, monkeypatch):
     (dict(alpha=0.5, h=0.0), "h"), (dict(alpha=0.5, h=-1), "h"),
     (dict(alpha=0.5, h=float("inf")), "h"), (dict(alpha=0.5, h=1.0), "h"),
     (dict(alpha=0.5, L=1.2), "too short"), (dict(alpha=0.5, L=float("nan")), "L"),
+    (dict(alpha=0.5, layered="yes"), "layered"),
 ])
 def test_bad_parameters_raise_value_error(kwargs, message):
     with pytest.raises(ValueError, match=message):
