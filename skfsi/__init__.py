@@ -18,5 +18,6 @@ __all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", 
 #: crease and wrinkle onsets in its results; 0.3.1: the solid's pressure through the
 #: cofactor and branch points passed, which move folds and reaches; 0.3.2: the interface
 #: penalty's second-derivative jump and the mesh sliding along the wall, which move reaches
-#: and the velocities at large eps).
-__version__ = "0.3.2"
+#: and the velocities at large eps; 0.3.3: the ALE level's layered mesh, which moves its
+#: every number within the old mesh's error).
+__version__ = "0.3.3"

@@ -255,6 +255,11 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     ----------
     alpha, f
         Blockage and body force.
+    h, L
+        Element size and tube half-length of the ALE level's mesh, the layered one
+        (:class:`skfsi.params.MeshParams` with ``layered=True``: small elements on the
+        sphere surface, where the compressed rear steepens; the rigid and one-way solutions
+        the departures are measured against are computed on the same mesh).
     eps
         Increasing targets; the march stops early (``stop_reason``) if Newton fails with
         the step at its floor or an element inverts, and then ``stop_reason`` also says
@@ -301,7 +306,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
-    tube = build_mesh(MeshParams(alpha, **kw))
+    tube = build_mesh(MeshParams(alpha, **kw, layered=True))
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     solid_nu = check_poisson(solid_nu)
     if solid_nu < 0.5 and method != "newton":
@@ -458,7 +463,8 @@ def inflated_particle(alpha: float, delta: float, h: float | None = None,
     if not -0.5 < delta < (1 - alpha) / alpha - 0.02:
         raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
-    S = ale_system(build_mesh(MeshParams(alpha, **kw)), mesh_model=mesh_model, nu=nu)
+    S = ale_system(build_mesh(MeshParams(alpha, **kw, layered=True)), mesh_model=mesh_model,
+                   nu=nu)
     b = blocks(S)
     y = np.zeros(S.T.shape[1])
     d_free = S.index["d_free"]

@@ -158,14 +158,14 @@ def test_inflated_particle_bad_delta():
 
 @pytest.mark.slow
 def test_continuation_stops_cleanly_at_the_fold(capsys):
-    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.31886 (alpha = 0.6,
-    h = 0.12; 0.29244 with the mesh held on the wall) the march
+    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.30861 (alpha = 0.6,
+    h = 0.12; 0.31886 on the standard mesh, 0.29244 with the mesh held on the wall) the march
     stops, says why and where the branch turns, and returns only the converged targets."""
     assert main(["ale", "--eps", "0.1,0.2,0.28,0.4", "--h", "0.12", "--penalty", "0",
                  "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert [s["eps"] for s in out["steps"]] == pytest.approx([0.1, 0.2, 0.28])
-    assert 0.31 <= out["eps_max_reached"] < 0.32
+    assert 0.30 <= out["eps_max_reached"] < 0.31
     assert "Newton failures" in out["stop_reason"] and out["stop_kind"] == "fold"
     fold = out["fold"]
     assert "the branch turns" in out["stop_reason"]
@@ -218,20 +218,21 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
 @pytest.mark.slow
 def test_interface_penalty_carries_the_branch_past_the_crease_onset():
     """With the default interface penalty the march at h = 0.12 passes the crease onset
-    (0.38329) and folds just after the wrinkle onset (0.43396, the fold at 0.43725), where
-    plain Galerkin folds at 0.31886 and the penalty on the first derivative's jump alone
-    folded at 0.30575 (the pattern it could not see, :func:`skfsi.coupled.interface_penalty`).
-    V(0.2) moves by 9e-7 from plain Galerkin's (the mesh error is 9.5e-6). Before the fold
-    the departure steepens beyond eps^2 and the particle is a bullet."""
+    (0.38517) and folds just after the wrinkle onset (0.45913, the fold at 0.46642), where
+    plain Galerkin folds at 0.30861 (on the standard mesh the penalised march folded at
+    0.43725, and the penalty on the first derivative's jump alone at 0.30575: the pattern it
+    could not see, :func:`skfsi.coupled.interface_penalty`). V(0.2) moves by 1.6e-8 from plain
+    Galerkin's (the mesh error is 4.1e-6). Before the fold the departure steepens beyond
+    eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
-    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4, 0.45], h=0.12)
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4, 0.5], h=0.12)
     assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3, 0.4] and r.stop_kind == "fold"
-    assert r.eps_crease == pytest.approx(0.38329, abs=1e-5)
-    assert r.eps_wrinkle == pytest.approx(0.43396, abs=1e-5)
-    assert r.eps_wrinkle < r.folds[0]["eps"] == pytest.approx(0.43725, abs=1e-5)
+    assert r.eps_crease == pytest.approx(0.38517, abs=1e-5)
+    assert r.eps_wrinkle == pytest.approx(0.45913, abs=1e-5)
+    assert r.eps_wrinkle < r.folds[0]["eps"] == pytest.approx(0.46642, abs=1e-5)
     assert r.folds[0]["stretch_ratio"] > 3.4 and r.folds[0]["wrinkling"]
     assert r.folds[0]["eps"] - 1e-3 < r.eps_max_reached <= r.folds[0]["eps"]  # not beyond
-    assert abs(r.V[1] - plain.V[1]) < 2e-6
+    assert abs(r.V[1] - plain.V[1]) < 2e-7
     assert np.all(np.diff(r.V) < 0)
     slope = np.diff(np.log(r.departure_V)) / np.diff(np.log(r.eps))
     assert 1.8 < slope[0] < 2.3 and slope[1] > 2.3, slope
@@ -283,18 +284,19 @@ def test_the_path_does_not_depend_on_the_targets():
 @pytest.mark.slow
 def test_arclength_goes_round_the_plain_galerkin_fold():
     """Plain Galerkin at h = 0.12: the arclength phase finds the turning point (``deps/ds``
-    and ``det J`` change sign at eps = 0.31886, the mode largest at the equator; 0.29244
-    with the mesh held on the wall) and follows the branch back until it has fallen 5 %
-    below the fold: every returned state is on the primary branch. Checked by another
+    and ``det J`` change sign at eps = 0.30861, the mode largest near the equator, at 100
+    degrees; 0.31886 on the standard mesh, 0.29244 with the mesh held on the wall) and
+    follows the branch back until it has fallen 5 % below the fold: every returned state is
+    on the primary branch. Checked by another
     route: natural steps of 5e-4 from the state at 0.3 converge up to the fold and fail on
     the first step past it."""
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.32], h=0.12, penalty=0.0)
     assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.3]
     fold = r.folds[0]
     assert fold["direction"] == -1 and fold["det_sign_changed"]
-    assert fold["eps"] == pytest.approx(0.31886, abs=1e-5) and 80 < fold["theta_deg"] < 100
+    assert fold["eps"] == pytest.approx(0.30861, abs=1e-5) and 80 < fold["theta_deg"] < 110
     assert fold["V"] < r.V[-1]
-    assert r.stop_kind == "fold" and "turned back at eps = 0.31886" in r.stop_reason
+    assert r.stop_kind == "fold" and "turned back at eps = 0.30861" in r.stop_reason
     summary = r.summary()
     assert summary["folds"][0]["eps"] == fold["eps"]
     assert all(s["primary_branch"] for s in summary["steps"])
@@ -312,18 +314,23 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets_or_the_first_step():
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach and the same fold (0.43725 at h = 0.12) from every schedule; a first
-    step of 0.005 instead of 0.02 takes another path to the same fold and onsets (measured
-    4e-13 and 1e-8 apart)."""
+    one: the same reach and the same fold (0.46642 at h = 0.12) from every schedule; a first
+    step of 0.005 instead of 0.02 takes another path to the same fold (measured 4e-13 apart)
+    and, at h = 0.08, to the same crease and wrinkle onsets (5e-8 and 6e-9 apart). At h =
+    0.12 the largest surface ratio is not monotone next to the fold (3.42 at eps = 0.461,
+    3.29 at 0.464, 3.45 at 0.466: the discrete end, 1.6 % past the onset, is at hand), and
+    the first crossing of 3.4 the path samples depends on its steps (0.45913 or 0.46574)."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
-    assert runs[0].folds[0]["eps"] == pytest.approx(0.43725, abs=1e-5)
+    assert runs[0].folds[0]["eps"] == pytest.approx(0.46642, abs=1e-5)
     small = ale(0.6, eps=[0.6], h=0.12, step0=0.005)
     assert small.eps_max_reached != runs[2].eps_max_reached        # another path
     assert small.folds[0]["eps"] == pytest.approx(runs[2].folds[0]["eps"], abs=1e-8)
-    assert small.eps_crease == pytest.approx(runs[2].eps_crease, abs=1e-6)
-    assert small.eps_wrinkle == pytest.approx(runs[2].eps_wrinkle, abs=1e-6)
+    default, small = (ale(0.6, eps=[0.6], h=0.08, **kw) for kw in ({}, {"step0": 0.005}))
+    assert small.folds[0]["eps"] == pytest.approx(default.folds[0]["eps"], abs=1e-8)
+    assert small.eps_crease == pytest.approx(default.eps_crease, abs=1e-6)
+    assert small.eps_wrinkle == pytest.approx(default.eps_wrinkle, abs=1e-6)
 
 
 @pytest.mark.slow

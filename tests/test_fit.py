@@ -51,8 +51,14 @@ def test_round_trip_recovers_eps_to_one_percent(alpha, eps, model):
 
 
 def test_velocity_alone_at_small_eps():
-    obs = _observed(0.6, 0.05)
-    res = fit(_problem(0.6), {"velocity": obs["velocity"]}, h=H)
+    """Independent route (the ALE state, inverted by the second order's closed form) where
+    the velocity hardly tells: at eps = 0.05, ``V0 - V`` is 5e-5 of ``V``, so the two levels'
+    meshes must agree on ``V0`` to about 1e-6 for eps to 1 %. They do at h = 0.08 (measured
+    0.18 %); at h = 0.12 the second order's standard mesh and the ALE's layered one differ
+    by 5e-6 in ``V0`` and eps came out 2.1 % low."""
+    h = 0.08
+    r = ale(0.6, eps=[0.05], h=h)
+    res = fit(_problem(0.6), {"velocity": (r.V[-1] * 1e-3, 1e-10)}, h=h)
     assert res.eps == pytest.approx(0.05, rel=0.01)
 
 

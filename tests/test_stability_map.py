@@ -17,20 +17,20 @@ from skfsi.stokes import rigid_sphere
 @pytest.mark.slow
 def test_each_method_at_alpha_06():
     """Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march passes the wrinkle onset
-    (0.43396) and goes round the fold just after it (0.43725, docs/guide.md): its point says
+    (0.45913) and goes round the fold just after it (0.46642, docs/guide.md): its point says
     'past the wrinkle onset' and is not re-checked on the refined mesh (there the end moves,
-    0.46027 on h = 0.08, as an end past the onset must); natural-parameter Newton stops just
-    before that fold (measured 0.43414), past the onset too; Picard, with a budget of 20
+    0.47295 on h = 0.08, as an end past the onset must); natural-parameter Newton stops just
+    before that fold (measured 0.46240), past the onset too; Picard, with a budget of 20
     iterations, stops on the budget."""
     arc = sm.march_point(0.6, "poiseuille", "arclength", check=True)
     assert arc.stop == "past the wrinkle onset" and np.isnan(arc.refined_fold_eps)
-    assert arc.eps_wrinkle == pytest.approx(0.43396, abs=1e-5)
-    assert arc.fold_eps == pytest.approx(0.43725, abs=1e-5) and arc.fold_eps > arc.eps_wrinkle
+    assert arc.eps_wrinkle == pytest.approx(0.45913, abs=1e-5)
+    assert arc.fold_eps == pytest.approx(0.46642, abs=1e-5) and arc.fold_eps > arc.eps_wrinkle
     nat = sm.march_point(0.6, "poiseuille", "natural")
     assert nat.stop == "past the wrinkle onset" and np.isnan(nat.fold_eps)
     assert arc.eps_wrinkle < nat.eps_reached <= arc.eps_reached
-    # the same branch: V falls along it, from 0.76779 at eps = 0.4 (h = 0.12) to the fold
-    assert arc.V < nat.V < 0.76779
+    # the same branch: V falls along it, from 0.76788 at eps = 0.4 (h = 0.12) to the fold
+    assert arc.V < nat.V < 0.76788
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(sm, "PICARD_BUDGET", 20)
         pic = sm.march_point(0.6, "poiseuille", "picard")
