@@ -288,7 +288,7 @@ def _half_tube(geo, p: MeshParams):
     near, far, solid = (geo.addPlaneSurface([geo.addCurveLoop(loop)]) for loop in loops)
     surf = {FLUID: [near, far], SOLID: [solid]}
     groups = {AXIS_FLUID: [c["axis_near"], c["axis_far"]], AXIS_SOLID: [c["axis_solid"]],
-              WALL: [c["wall_far"], c["wall_near"]], INLET: [], OUTLET: [c["outlet"]],
+              WALL: [c["wall_far"], c["wall_near"]], OUTLET: [c["outlet"]],
               INTERFACE: [c["arc"]]}
     return surf, groups
 
@@ -304,7 +304,7 @@ def _mirror(points: np.ndarray, tri: dict, edges: dict):
     image = np.where(on_plane, np.arange(n), n + np.cumsum(~on_plane) - 1)
     points = np.hstack([points, points[:, ~on_plane] * np.array([[-1.0], [1.0]])])
     tri = {k: np.hstack([t, image[t[::-1]]]) for k, t in tri.items()}
-    whole = {k: np.hstack([e, image[e]]) for k, e in edges.items() if k not in (INLET, OUTLET)}
+    whole = {k: np.hstack([e, image[e]]) for k, e in edges.items() if k != OUTLET}
     return points, tri, {**whole, OUTLET: edges[OUTLET], INLET: image[edges[OUTLET]]}
 
 
@@ -320,8 +320,7 @@ def _generate(p: MeshParams):
         surf, groups = (_half_tube if p.layered else _whole_tube)(geo, p)
         geo.synchronize()
         for name, tags in groups.items():
-            if tags:
-                gmsh.model.addPhysicalGroup(1, tags, name=name)
+            gmsh.model.addPhysicalGroup(1, tags, name=name)
         for name, tags in surf.items():
             gmsh.model.addPhysicalGroup(2, tags, name=name)
         for key, value in (("MeshSizeExtendFromBoundary", 0), ("MeshSizeFromPoints", 0),
@@ -356,7 +355,7 @@ def _generate(p: MeshParams):
 
         tri = {name: np.hstack([connectivity(2, t, 3) for t in tags])
                for name, tags in surf.items()}
-        edges = {name: np.hstack([connectivity(1, t, 2) for t in tags] or [np.zeros((2, 0), int)])
+        edges = {name: np.hstack([connectivity(1, t, 2) for t in tags])
                  for name, tags in groups.items()}
     except Exception as err:  # gmsh raises plain Exception with its own message
         raise MeshError(f"gmsh failed for {p}: {err}") from err
