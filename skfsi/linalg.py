@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import copy
+import ctypes
 import sys
 from collections.abc import Callable
 
@@ -50,8 +51,72 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
 
 def _lu_sign(lu) -> int:
     """Sign of ``det A`` from SuperLU's ``Pr A Pc = L U`` (``L`` unit lower): the signs of
-    ``diag U`` times the parities of the two permutations."""
-    return int(np.prod(np.sign(lu.U.diagonal()))) * _parity(lu.perm_r) * _parity(lu.perm_c)
+    ``diag U`` (:func:`_u_diagonal`) times the parities of the two permutations."""
+    return int(np.prod(np.sign(_u_diagonal(lu)))) * _parity(lu.perm_r) * _parity(lu.perm_c)
+
+
+class _SuperMatrix(ctypes.Structure):
+    """SuperLU's ``SuperMatrix`` (``supermatrix.h``, 32-bit ``int_t``)."""
+    _fields_ = [("Stype", ctypes.c_int), ("Dtype", ctypes.c_int), ("Mtype", ctypes.c_int),
+                ("nrow", ctypes.c_int), ("ncol", ctypes.c_int), ("Store", ctypes.c_void_p)]
+
+
+class _SuperLUObject(ctypes.Structure):
+    """The head of SciPy's ``SuperLUObject`` (``_superluobject.h``; its fields up to ``perm_c``,
+    checked on every use by :func:`_diagonal_in_place`)."""
+    _fields_ = [("ob_refcnt", ctypes.c_ssize_t), ("ob_type", ctypes.c_void_p),
+                ("m", ctypes.c_ssize_t), ("n", ctypes.c_ssize_t), ("L", _SuperMatrix),
+                ("U", _SuperMatrix), ("perm_r", ctypes.c_void_p), ("perm_c", ctypes.c_void_p)]
+
+
+class _SCformat(ctypes.Structure):
+    """SuperLU's supernodal storage of ``L`` (``supermatrix.h``)."""
+    _fields_ = [("nnz", ctypes.c_int), ("nsuper", ctypes.c_int), ("nzval", ctypes.c_void_p),
+                ("nzval_colptr", ctypes.c_void_p), ("rowind", ctypes.c_void_p),
+                ("rowind_colptr", ctypes.c_void_p), ("col_to_sup", ctypes.c_void_p),
+                ("sup_to_col", ctypes.c_void_p)]
+
+
+_SLU_SC, _SLU_D, _SLU_TRLU = 3, 1, 1
+
+
+def _u_diagonal(lu) -> np.ndarray:
+    """``diag U`` of a real SuperLU factorisation: :func:`_diagonal_in_place`, or where the
+    object's layout is not the one it reads, ``lu.U.diagonal()``."""
+    d = _diagonal_in_place(lu)
+    return lu.U.diagonal() if d is None else d
+
+
+def _diagonal_in_place(lu) -> np.ndarray | None:
+    """``diag U`` read from the factors' supernodes, without copying them.
+
+    ``lu.U`` would build CSC copies of both ``L`` and ``U`` and keep them as long as the
+    factors live (at alpha = 0.6, h = 0.04: 10.4M nonzeros, 105 MB, a fifth of the march's
+    peak). The diagonal of column ``j`` is the ``(j - f)``-th entry of the column in its
+    supernode of ``L`` (``f`` the supernode's first column). The object is read only after
+    its dimensions, its permutation pointers (those of ``lu.perm_r``, ``lu.perm_c``) and its
+    storage types match the :class:`_SuperLUObject` layout, and the row subscripts read
+    are checked to be ``j``; otherwise ``None``.
+    """
+    n = lu.shape[1]
+    head = _SuperLUObject.from_address(id(lu))
+    if ((head.m, head.n) != lu.shape or lu.shape != (n, n) or n == 0
+            or head.perm_r != lu.perm_r.ctypes.data or head.perm_c != lu.perm_c.ctypes.data
+            or (head.L.Stype, head.L.Dtype, head.L.Mtype) != (_SLU_SC, _SLU_D, _SLU_TRLU)
+            or (head.L.nrow, head.L.ncol) != (n, n) or not head.L.Store):
+        return None
+    store = _SCformat.from_address(head.L.Store)
+
+    def array(ptr, size, ctype=ctypes.c_int):
+        return np.ctypeslib.as_array(ctypes.cast(ptr, ctypes.POINTER(ctype)), shape=(size,))
+
+    first = array(store.sup_to_col, store.nsuper + 1)[array(store.col_to_sup, n)]
+    offset = np.arange(n) - first
+    row_start, val_start = (array(p, n + 1) for p in (store.rowind_colptr, store.nzval_colptr))
+    if not np.array_equal(array(store.rowind, row_start[n])[row_start[first] + offset],
+                          np.arange(n)):
+        return None
+    return array(store.nzval, val_start[n], ctypes.c_double)[val_start[:n] + offset].copy()
 
 
 def _parity(perm: np.ndarray) -> int:

@@ -74,9 +74,9 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
     valid (:func:`valid_map`) and does not increase the residual. Stops on ``||R|| <= tol``
     (converged), a residual ``divergence`` times the first one, a non-finite residual, no
     acceptable step (``'inverted element'`` or ``'no descent'``), or ``max_iter`` steps.
-    ``sign``: also return the sign of ``det J`` (``det_sign``; reading it makes SciPy copy
-    the factors, so only the continuation's path steps ask). Never raises for a failed
-    solve: the caller reads ``reason``.
+    ``sign``: also return the sign of ``det J`` (``det_sign``, from the last factors: the
+    continuation's path steps ask). Never raises for a failed solve: the caller reads
+    ``reason``.
     """
     t0 = time.perf_counter()
     y = y0.copy()

@@ -89,6 +89,26 @@ def test_det_sign_against_numpy(stage):
         assert lu.det_sign() == int(np.sign(np.linalg.det(A)))
 
 
+@pytest.mark.parametrize("stage", range(len(STAGES)))
+def test_the_pivots_read_in_place_are_scipys(stage):
+    """``diag U`` read from SuperLU's supernodes without copying the factors is the diagonal
+    of SciPy's own copy of ``U``, bit for bit (independent route: SciPy's conversion), on
+    sparse, dense and saddle-point matrices of every stage; the read path is the one
+    taken (not the fallback)."""
+    from scipy.sparse.linalg import splu
+
+    from skfsi.linalg import _diagonal_in_place
+
+    mats = [sp.random(n, n, density=min(1.0, 5 / n), random_state=n) + 0.3 * sp.eye(n)
+            for n in (1, 7, 60, 2000)]
+    mats += [sp.csc_matrix(np.random.default_rng(1).standard_normal((40, 40))),
+             _saddle(90, seed=2)[0]]
+    for A in mats:
+        lu = splu(sp.csc_matrix(A), **STAGES[stage])
+        d = _diagonal_in_place(lu)
+        assert d is not None and np.array_equal(d, lu.U.diagonal())
+
+
 def test_bordered_solve_against_the_assembled_matrix():
     """Block elimination on the factors of ``A`` solves ``[[A, b], [c^T, d]]`` to round-off
     and gives the sign of its determinant; a zero Schur complement is refused."""
