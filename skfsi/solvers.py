@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass, field
 
@@ -373,6 +374,14 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
 #: largest number of solves.
 LEVEL_TOL, LEVEL_SOLVES = 1e-6, 8
 
+#: Largest change of the monitor between the path states :class:`_Watch` compares when a
+#: level is within reach of a step (within the step's change of the monitor plus this of its
+#: ends), and the most side solves a step may take to get there (:func:`_sampled`). At alpha = 0.6, h = 0.12 the largest surface ratio rises, falls back
+#: and rises again next to the discrete end (3.19 at eps = 0.450, 3.16 at 0.455, 3.42 at
+#: 0.461, 3.29 at 0.464): compared at the steps' ends only, the first crossing of 3.4 was
+#: 0.45913 with a first step of 0.02 and 0.46574 with 0.005.
+MONITOR_STEP, MONITOR_SOLVES = 0.05, 20
+
 
 def _solved_at(system, f, eps, guess, newton_kw, solve=None):
     """``(eps, y)`` of a side solve at ``eps`` from ``guess``, or ``None`` if it fails."""
@@ -425,15 +434,48 @@ class _Watch:
             return
         g = float(self.monitor(y))
         a, b = params or (eps_from, eps_to)
+        open_levels = [lv for name, lv in self.levels.items() if name not in self.out.crossings]
+        reach = abs(g - self.last) + MONITOR_STEP
+        near = [lv for lv in open_levels
+                if min(self.last, g) - reach < lv <= max(self.last, g) + reach]
+        ends = [(a, eps_from, self.last), (b, eps_to, g)]
+        points = _sampled(solve_at, self.monitor, *ends, near) if near else ends
         for name, level in self.levels.items():
-            if name in self.out.crossings or not self.last < level <= g:
+            if name in self.out.crossings:
                 continue
-            e = _locate_level(solve_at, a, b, self.last, g, level, self.monitor)
-            if e is None:          # a side solve failed: linear in g between the two states
-                e = eps_from + (eps_to - eps_from) * (level - self.last) / (g - self.last)
-            self.out.crossings[name] = float(e)
+            for (x0, e0, g0), (x1, e1, g1) in itertools.pairwise(points):
+                if g0 < level <= g1:
+                    e = _locate_level(solve_at, x0, x1, g0, g1, level, self.monitor)
+                    if e is None:  # a side solve failed: linear in g between the two states
+                        e = e0 + (e1 - e0) * (level - g0) / (g1 - g0)
+                    self.out.crossings[name] = float(e)
+                    break
         self.last = g
         self.out.monitored.append((float(eps_to), g))
+
+
+def _sampled(solve_at, monitor, start, end, levels):
+    """The path between ``start`` and ``end`` (each ``(x, eps, monitor)``, ``x`` the path
+    parameter) sampled at side solves, in path order: an interval is halved until the
+    monitor changes by at most :data:`MONITOR_STEP` across it and its parent's midpoint was
+    within :data:`MONITOR_STEP` of the mean of the parent's ends (a crest inside a step
+    whose ends are close is seen), until an interval crosses each of ``levels`` upwards or
+    :data:`MONITOR_SOLVES` solves are spent (an interval whose midpoint's solve fails is
+    kept whole). Returns the points in path order."""
+    points, smooth, solves, k, found = [start, end], [False], 0, 0, set()
+    while k < len(points) - 1 and solves < MONITOR_SOLVES and len(found) < len(levels):
+        (x0, _, g0), (x1, _, g1) = points[k], points[k + 1]
+        if not (smooth[k] and abs(g1 - g0) <= MONITOR_STEP):
+            solves += 1
+            state = solve_at((x0 + x1) / 2)
+            if state is not None:
+                gm = float(monitor(state[1]))
+                points.insert(k + 1, ((x0 + x1) / 2, state[0], gm))
+                smooth[k:k + 1] = [abs(gm - (g0 + g1) / 2) <= MONITOR_STEP] * 2
+                continue
+        found.update(lv for lv in levels if g0 < lv <= g1)
+        k += 1
+    return points
 
 
 def _dR_deps(system, y, eps, f, r1=None):

@@ -316,10 +316,11 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets_or_the_first_step()
     """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
     one: the same reach and the same fold (0.46642 at h = 0.12) from every schedule; a first
     step of 0.005 instead of 0.02 takes another path to the same fold (measured 4e-13 apart)
-    and, at h = 0.08, to the same crease and wrinkle onsets (5e-8 and 6e-9 apart). At h =
-    0.12 the largest surface ratio is not monotone next to the fold (3.42 at eps = 0.461,
-    3.29 at 0.464, 3.45 at 0.466: the discrete end, 1.6 % past the onset, is at hand), and
-    the first crossing of 3.4 the path samples depends on its steps (0.45913 or 0.46574)."""
+    and to the same crease and wrinkle onsets (h = 0.12: 1.6e-7 and 7e-10 apart; h = 0.08:
+    5e-8 and 6e-9). At h = 0.12 the largest surface ratio is not monotone next to the fold
+    (3.42 at eps = 0.461, 3.29 at 0.464, 3.45 at 0.466): compared at the steps' ends only,
+    the first crossing of 3.4 was 0.45913 or 0.46574 with the two first steps; the path is
+    now sampled where a level is within reach (``solvers.MONITOR_STEP``)."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
@@ -327,6 +328,8 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets_or_the_first_step()
     small = ale(0.6, eps=[0.6], h=0.12, step0=0.005)
     assert small.eps_max_reached != runs[2].eps_max_reached        # another path
     assert small.folds[0]["eps"] == pytest.approx(runs[2].folds[0]["eps"], abs=1e-8)
+    assert small.eps_crease == pytest.approx(runs[2].eps_crease, abs=1e-6)
+    assert small.eps_wrinkle == pytest.approx(runs[2].eps_wrinkle, abs=1e-6)
     default, small = (ale(0.6, eps=[0.6], h=0.08, **kw) for kw in ({}, {"step0": 0.005}))
     assert small.folds[0]["eps"] == pytest.approx(default.folds[0]["eps"], abs=1e-8)
     assert small.eps_crease == pytest.approx(default.eps_crease, abs=1e-6)

@@ -192,6 +192,45 @@ def test_a_monitored_level_is_located_on_the_path_whatever_the_steps(monkeypatch
     assert eps == sorted(eps) and eps[-1] == out.folds[0].eps
 
 
+def _wavy(y):
+    """A monitor that rises along the parabola's branch with a wave on it (``eps = 1 -
+    y_0^2`` there): it first reaches 0.8 on a crest, 0.005 below its top, then falls back."""
+    eps = 1 - y[0] ** 2
+    return eps + 0.08 * np.sin(2 * np.pi * eps / 0.1)
+
+
+@pytest.mark.parametrize("step0", [0.01, 0.03, 0.06])
+def test_a_level_a_wavy_monitor_reaches_first_is_found_whatever_the_steps(monkeypatch, step0):
+    """Independent route: the first root of ``_wavy - 0.8`` along the branch, bracketed on
+    a grid of 1e-5 in ``eps`` and refined by ``brentq``, is where the march locates the
+    crossing, to 1e-6, whatever the first step (the path is sampled where a level is within
+    reach of a step, :func:`solvers._sampled`); compared at the steps' ends only, every one
+    of these first steps misses the crest and reports the crossing at 0.8."""
+    from scipy.optimize import brentq
+
+    monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
+    monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
+    monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
+
+    def g(e):
+        return _wavy(np.array([np.sqrt(1 - e)])) - 0.8
+
+    grid = np.arange(0.5, 0.99, 1e-5)
+    k = int(np.argmax(np.array([g(e) for e in grid]) >= 0))
+    first = brentq(g, grid[k - 1], grid[k], xtol=1e-12)
+    y0 = np.sqrt(0.5)
+
+    def crossing():
+        out = solvers.continuation(_Parabola(), 0.0, [0.98], np.array([y0, y0]), 0.5,
+                                   step0=step0, monitor=_wavy, levels={"level": 0.8})
+        return out.crossings["level"]
+
+    assert first == pytest.approx(0.7217, abs=1e-4)
+    assert crossing() == pytest.approx(first, abs=1e-6)
+    monkeypatch.setattr(solvers, "_sampled", lambda solve_at, monitor, *ends: ends[:2])
+    assert crossing() == pytest.approx(0.8, abs=1e-6)
+
+
 def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alone():
     """Consistency check of :func:`solvers._chord_solve` against :func:`solvers.newton` on
     the ALE system (alpha = 0.6, h = 0.2): from the state at eps = 0.1 and the factors there,
