@@ -42,9 +42,10 @@ NEXT_TERM = "s eps^2 |V2|"
 
 
 #: A request whose largest leading-order strain ``eps max|u0| / alpha`` exceeds this is not
-#: marched: every ALE march of the stability map ended before 1.28 times the small-strain
-#: bound 0.25 (``docs/stability_map.csv``).
-REACH_STRAIN = 1.5 * 0.25
+#: marched: every ALE march of the stability map ended before 4.13 times the small-strain
+#: bound 0.25 (``docs/stability_map.csv``, arclength rows: alpha = 0.9 with flow, past its
+#: wrinkle onset; under the body force alone at most 2.25 times, at 0.7).
+REACH_STRAIN = 4.5 * 0.25
 
 
 @dataclass(frozen=True, eq=False)

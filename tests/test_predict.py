@@ -35,11 +35,12 @@ def test_the_chosen_level_is_within_tol_of_the_nonlinear_answer(eps, level):
 
 
 def test_the_ale_beyond_the_second_order_and_a_warning_beyond_any_reach():
-    """At tol 1e-5 eps = 0.15 needs the ALE (its V is the march's); at eps = 0.9 the
-    leading-order strain is beyond every march of the stability map: a warning, no march."""
+    """At tol 1e-5 eps = 0.15 needs the ALE (its V is the march's); at eps = 2 the
+    leading-order strain (1.46) is beyond every march of the stability map: a warning, no
+    march."""
     res = predict(_problem(0.15), tol=1e-5, h=H)
     assert res.level == "ale" and res.V == pytest.approx(ale(0.6, eps=[0.15], h=H).V[-1])
-    far = predict(_problem(0.9), h=H)
+    far = predict(_problem(2.0), h=H)
     assert far.level == "ale" and "no level answers" in far.warning and np.isnan(far.V)
     assert far.seconds < 1
 
