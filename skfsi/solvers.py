@@ -376,10 +376,11 @@ LEVEL_TOL, LEVEL_SOLVES = 1e-6, 8
 
 #: Largest change of the monitor between the path states :class:`_Watch` compares when a
 #: level is within reach of a step (within the step's change of the monitor plus this of its
-#: ends), and the most side solves a step may take to get there (:func:`_sampled`). At alpha = 0.6, h = 0.12 the largest surface ratio rises, falls back
-#: and rises again next to the discrete end (3.19 at eps = 0.450, 3.16 at 0.455, 3.42 at
-#: 0.461, 3.29 at 0.464): compared at the steps' ends only, the first crossing of 3.4 was
-#: 0.45913 with a first step of 0.02 and 0.46574 with 0.005.
+#: ends), and the most side solves a step may take to get there (:func:`_sampled`). At
+#: alpha = 0.6, h = 0.12 the largest surface ratio rises, falls back and rises again next to
+#: the discrete end (3.19 at eps = 0.450, 3.16 at 0.455, 3.42 at 0.461, 3.29 at 0.464):
+#: compared at the steps' ends only, the first crossing of 3.4 was 0.45913 with a first step
+#: of 0.02 and 0.46574 with 0.005.
 MONITOR_STEP, MONITOR_SOLVES = 0.05, 20
 
 
