@@ -203,7 +203,8 @@ class ContinuationResult:
     branch_points: list = field(default_factory=list)   #: :class:`BranchPoint`, path order
     iterations: int = 0                     #: inner iterations spent on the path
     kind: str = ""                          #: one of :data:`STOP_KINDS`
-    #: ``(eps, monitor(y))`` at every converged path state (with a ``monitor``)
+    #: ``(eps, monitor(y))`` at every converged path state (with a ``monitor``), the
+    #: states :func:`_sampled` solved between two steps included
     monitored: list = field(default_factory=list)
     #: the ``eps`` where the monitor first reached each of its ``levels`` on the path
     crossings: dict = field(default_factory=dict)
@@ -452,7 +453,7 @@ class _Watch:
                     self.out.crossings[name] = float(e)
                     break
         self.last = g
-        self.out.monitored.append((float(eps_to), g))
+        self.out.monitored += [(float(e), gp) for _, e, gp in points[1:]]
 
 
 def _sampled(solve_at, monitor, start, end, levels):

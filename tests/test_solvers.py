@@ -223,6 +223,8 @@ def test_a_level_a_wavy_monitor_reaches_first_is_found_whatever_the_steps(monkey
     def crossing():
         out = solvers.continuation(_Parabola(), 0.0, [0.98], np.array([y0, y0]), 0.5,
                                    step0=step0, monitor=_wavy, levels={"level": 0.8})
+        eps = [e for e, _ in out.monitored]
+        assert eps == sorted(eps)       # the sampled states are in the monitor's record
         return out.crossings["level"]
 
     assert first == pytest.approx(0.7217, abs=1e-4)
