@@ -1,10 +1,17 @@
+import os
+
 import pytest
 
 
 @pytest.fixture(autouse=True, scope="session")
 def _mesh_cache(tmp_path_factory):
-    """Keep test meshes out of the user's cache (``~/.cache/skfsi/meshes``)."""
+    """Keep test meshes out of the user's cache (``~/.cache/skfsi/meshes``): one cache for
+    the run, shared by its xdist workers (writes are atomic), so that no mesh, ALE table or
+    second-order coefficient is computed once per worker."""
+    base = tmp_path_factory.getbasetemp()
+    folder = (base.parent if "PYTEST_XDIST_WORKER" in os.environ else base) / "meshes"
+    folder.mkdir(exist_ok=True)
     mp = pytest.MonkeyPatch()
-    mp.setenv("SKFSI_MESH_DIR", str(tmp_path_factory.mktemp("meshes")))
+    mp.setenv("SKFSI_MESH_DIR", str(folder))
     yield
     mp.undo()

@@ -82,6 +82,7 @@ def test_cli_ale_json(capsys, tmp_path):
     assert png.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_ale_does_not_depend_on_the_tube_length():
     """Inlet and outlet pinned (issue 10): before, the mesh slid radially there while the
     Poiseuille data stayed at the reference radius, and V(0.2) moved by 1.1e-4 between
@@ -130,6 +131,7 @@ def test_cli_bad_parameters(capsys):
     assert err.count("skfsi: error:") == 4 and "gamma" in err and "penalty" in err
 
 
+@pytest.mark.slow
 def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
     r = ale(0.6, eps=EPS[:3], h=0.12, method="picard")
     np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
@@ -202,6 +204,7 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
     assert "largest eps reached" in out and "Newton failure" in out
 
 
+@pytest.mark.slow
 def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     """With ``gamma = 0.3`` the mesh-scale interface mode is damped: the march reaches
     eps = 0.4 without the interface penalty (the plain tension-free march stops near 0.31),

@@ -62,16 +62,26 @@ def test_velocity_alone_at_small_eps():
     assert res.eps == pytest.approx(0.05, rel=0.01)
 
 
-def test_disagreeing_observables_and_the_table_edge():
-    obs = _observed(0.6, 0.05)
-    res = fit(_problem(0.6), {"front": obs["front"], "aspect": (1.005, 0.002)}, h=H)
+def test_disagreeing_observables_and_a_problem_without_a_flow():
+    """Consistency check: the front of the state at ``eps = 0.05`` and the aspect of the one
+    at 0.02 (both in the second order's range) are reported as disagreeing; a sedimenting
+    particle has no flow to fit a velocity against."""
+    front, aspect = _observed(0.6, 0.05)["front"], _observed(0.6, 0.02)["aspect"][0]
+    res = fit(_problem(0.6), {"front": front, "aspect": (aspect, 1e-5)}, h=H)
+    assert [e.model for e in res.estimates] == ["second", "second"]
     assert not res.consistent and "disagree" in res.message
-    with pytest.raises(ValueError, match="not extrapolated"):
-        fit(_problem(0.6), {"front": (20e-6, 1e-8)}, h=H)       # far past the fold
     with pytest.raises(ValueError, match="needs a flow"):
         sed = physical("50 um", "30 um", "1 mPa*s", shear_modulus="1 Pa",
                        density_difference="50 kg/m^3")
         fit(sed, {"relative_velocity": (1.5, 0.01)}, h=H)
+
+
+@pytest.mark.slow
+def test_an_observable_past_the_tables_end_is_not_extrapolated():
+    """Consistency check: a front displacement no state up to where the ALE march stopped
+    reaches is refused, not extrapolated (builds the table: the march to its end)."""
+    with pytest.raises(ValueError, match="not extrapolated"):
+        fit(_problem(0.6), {"front": (20e-6, 1e-8)}, h=H)       # far past the fold
 
 
 def test_the_first_root_of_an_observable_that_rises_and_falls():

@@ -348,7 +348,8 @@ def test_cli_second_bad_input(capsys):
 
 
 
-@pytest.mark.parametrize("alpha, excess", [(0.4, 1.1), (0.6, 1.25)])
+@pytest.mark.parametrize("alpha, excess", [
+    (0.4, 1.1), pytest.param(0.6, 1.25, marks=pytest.mark.slow)])
 def test_the_oneway_bound_against_the_ale_level(alpha, excess):
     """At ``eps = sqrt(1e-3 / |V2|)`` the ALE's ``V0 - V`` is 1e-3 to within the next order
     (measured 1.06e-3 at alpha = 0.4, 1.20e-3 at 0.6: the departure steepens beyond eps^2),

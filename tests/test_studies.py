@@ -158,7 +158,7 @@ def test_velocity_alpha_quick():
         for alpha, fem, V in zip(data["alpha_fem"], d["fem"], d["ale"], strict=True):
             assert fem == pytest.approx(series[alpha], rel=1e-4)
             assert V[0] < fem and V[1] < V[0]
-            assert 3 < (fem - V[1]) / (fem - V[0]) < 5              # eps = 0.2 against 0.1
+            assert 3 < (fem - V[1]) / (fem - V[0]) < 5      # eps^2: the second eps twice the first
     assert a[int(np.argmax(sed["series"]))] == pytest.approx(0.4, abs=0.051)
     gap = dict(zip(a, np.abs(np.subtract(flow["series"], flow["bungay_brenner"])), strict=True))
     assert gap[0.95] < 3e-4 < gap[0.8] < 5e-3                 # the lubrication limit, 0.11 h0^2

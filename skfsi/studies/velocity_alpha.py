@@ -28,7 +28,7 @@ def run(quick=False):
     (``h = 0.12``) on a coarse one."""
     fine = np.round(np.arange(0.1, 0.951, 0.05), 2)
     coarse = (0.4, 0.6) if quick else (0.2, 0.4, 0.6, 0.8)
-    eps = (0.1, 0.2) if quick else (0.1, 0.2, 0.3)
+    eps = (0.05, 0.1) if quick else (0.1, 0.2, 0.3)
     h = 0.12
     first = [reflections(a, N=3, max_reflections=1, tol=1e30).history[0] for a in fine]
     out = {"alpha": fine.tolist(), "alpha_fem": list(coarse), "eps": list(eps)}
