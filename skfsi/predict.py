@@ -148,58 +148,101 @@ def _scale(c: Coefficients, p: float, f: float, V0: float) -> float:
     return max(abs(V0), drive)
 
 
+@dataclass(frozen=True)
+class Choice:
+    """The cheapest level accurate to ``tol`` in ``V`` (module doc): ``level`` (``'rigid'``,
+    ``'second'`` or ``'ale'``), the estimates that chose it (relative: ``second = eps^2
+    |V2| / |V0|``, ``next_term`` = :data:`NEXT_TERM` ``/ |V0|``), the leading-order strain
+    ``eps max|u0| / alpha`` and the reason in words."""
+
+    level: str
+    second: float
+    next_term: float
+    strain: float
+    reason: str
+
+    @property
+    def error_estimate(self) -> float:
+        """The chosen level's estimated relative error in ``V`` (``nan`` for the ALE)."""
+        return {"rigid": self.second, "second": self.next_term}.get(self.level, float("nan"))
+
+
+def check_tol(tol: float) -> float:
+    """``tol`` (a relative error in the velocity) in ``(0, 1)``, else a ``ValueError``."""
+    if not (np.isfinite(tol) and 0 < tol < 1):
+        raise ValueError(f"tol (relative error in the velocity) must lie in (0, 1), got {tol}")
+    return float(tol)
+
+
+def choose(c: Coefficients, eps: float, f: float, p: float, tol: float) -> Choice:
+    """The level :func:`predict` uses at ``(eps, f, poiseuille = p)`` for ``tol``."""
+    tol = check_tol(tol)
+    V0, V2 = c.V0(f, p), c.V2(f, p)
+    second = eps**2 * abs(V2) / _scale(c, p, f, V0)
+    strain = eps * float(np.hypot(*c.u0(f, p)).max()) / c.alpha
+    nxt = strain * second
+    if second <= tol:
+        return Choice("rigid", second, nxt, strain,
+                      f"eps^2 |V2| / |V0| = {second:.1e} <= tol {tol:g}: the rigid sphere's V0 "
+                      f"(V1 = 0), the one-way shape eps u0")
+    if nxt <= tol:
+        return Choice("second", second, nxt, strain,
+                      f"eps^2 |V2| / |V0| = {second:.1e} > tol {tol:g}, the next term's "
+                      f"estimate {NEXT_TERM} / |V0| = {nxt:.1e} <= tol: the second order")
+    return Choice("ale", second, nxt, strain,
+                  f"the second order's next term ({NEXT_TERM} / |V0| = {nxt:.1e}) exceeds tol "
+                  f"{tol:g}: the nonlinear ALE march")
+
+
+def ale_state(r, eps: float) -> tuple[float, float, float, str]:
+    """``V`` and the front and rear ``u_r`` of the ALE march ``r`` at ``eps`` (NaN if it did
+    not reach it), and a warning: the march stopped before ``eps``, or ``eps`` is past the
+    crease or the wrinkle onset of the surface (empty if neither)."""
+    if not (len(r.eps) and np.isclose(r.eps[-1], eps)):
+        nan = float("nan")
+        return nan, nan, nan, (f"eps = {eps:.4g} is beyond what the ALE continuation reaches "
+                               f"here ({r.eps_max_reached:.4g}, {r.stop_kind}; see skfsi "
+                               f"stability-map): no level answers this request")
+    warning = ""
+    past = [(name, e) for name, e in (("wrinkle", r.eps_wrinkle), ("crease", r.eps_crease))
+            if e <= eps]
+    if past:
+        name, e = past[0]
+        warning = (f"eps = {eps:.4g} is past the {name} onset of the surface (l3/l1 reaches "
+                   f"{'3.4' if name == 'wrinkle' else '2.4'} at eps = {e:.4g}): the smooth "
+                   "state is " + ("unstable to short waves" if name == "wrinkle" else
+                                  "metastable, a crease may form"))
+    return float(r.V[-1]), float(r.u_r[-1][0]), float(r.u_r[-1][-1]), warning
+
+
 def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
             progress=None) -> PredictResult:
     """The particle velocity and front/rear displacement of ``problem`` (module doc)."""
     t0 = time.perf_counter()
-    if not (np.isfinite(tol) and 0 < tol < 1):
-        raise ValueError(f"tol (relative error in the velocity) must lie in (0, 1), got {tol}")
     a, eps, f, p = problem.alpha, problem.eps, problem.f, problem.poiseuille
+    tol = check_tol(tol)
     c = coefficients(a, h)
     V0, V2 = c.V0(f, p), c.V2(f, p)
     u0, u1 = c.u0(f, p), c.u1(f, p)
-    second = eps**2 * abs(V2) / _scale(c, p, f, V0)
-    strain = eps * float(np.hypot(*u0).max()) / a
-    nxt = strain * second
+    choice = choose(c, eps, f, p, tol)
+    level, reason, est = choice.level, choice.reason, choice.error_estimate
     warning, onsets = "", {}
-    if second <= tol:
-        level, V, est = "rigid", V0, second
-        front, rear = eps * u0[0, 0], eps * u0[0, -1]
-        reason = (f"eps^2 |V2| / |V0| = {second:.1e} <= tol {tol:g}: the rigid sphere's V0 "
-                  f"(V1 = 0), the one-way shape eps u0")
-    elif nxt <= tol:
-        level, V, est = "second", V0 + eps**2 * V2, nxt
+    if level == "rigid":
+        V, front, rear = V0, eps * u0[0, 0], eps * u0[0, -1]
+    elif level == "second":
+        V = V0 + eps**2 * V2
         front = eps * u0[0, 0] + eps**2 * u1[0, 0]
         rear = eps * u0[0, -1] + eps**2 * u1[0, -1]
-        reason = (f"eps^2 |V2| / |V0| = {second:.1e} > tol {tol:g}, the next term's estimate "
-                  f"{NEXT_TERM} / |V0| = {nxt:.1e} <= tol: the second order")
     else:
-        level, est = "ale", float("nan")
         V = front = rear = float("nan")
-        reason = (f"the second order's next term ({NEXT_TERM} / |V0| = {nxt:.1e}) exceeds tol "
-                  f"{tol:g}: the nonlinear ALE march")
-        if strain > REACH_STRAIN:
-            warning = (f"the leading-order strain eps max|u0| / alpha = {strain:.2f} exceeds "
-                       f"{REACH_STRAIN:g}, beyond every ALE march of the stability map: no "
-                       f"level answers this request (not marched)")
+        if choice.strain > REACH_STRAIN:
+            warning = (f"the leading-order strain eps max|u0| / alpha = {choice.strain:.2f} "
+                       f"exceeds {REACH_STRAIN:g}, beyond every ALE march of the stability "
+                       f"map: no level answers this request (not marched)")
         else:
             r = ale(a, f, eps=[eps], h=h, poiseuille=p, progress=progress)
             onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
-            if len(r.eps) and np.isclose(r.eps[-1], eps):
-                V, front, rear = float(r.V[-1]), float(r.u_r[-1][0]), float(r.u_r[-1][-1])
-                past = [(name, e) for name, e in (("wrinkle", r.eps_wrinkle),
-                                                  ("crease", r.eps_crease)) if e <= eps]
-                if past:
-                    name, e = past[0]
-                    warning = (f"eps = {eps:.4g} is past the {name} onset of the surface "
-                               f"(l3/l1 reaches {'3.4' if name == 'wrinkle' else '2.4'} at eps "
-                               f"= {e:.4g}): the smooth state is "
-                               + ("unstable to short waves" if name == "wrinkle" else
-                                  "metastable, a crease may form"))
-            else:
-                warning = (f"eps = {eps:.4g} is beyond what the ALE continuation reaches here "
-                           f"({r.eps_max_reached:.4g}, {r.stop_kind}; see skfsi "
-                           f"stability-map): no level answers this request")
+            V, front, rear, warning = ale_state(r, eps)
     return PredictResult(**onsets, level=level, reason=reason, alpha=a, eps=eps, f=f,
                          poiseuille=p,
                          V0=V0, V2=V2, V=float(V), error_estimate=float(est),
