@@ -60,6 +60,30 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="skfsi", description="Elastic particle in a tube under Stokes flow.")
     sub = parser.add_subparsers(dest="command", required=True)
+    comp = sub.add_parser(
+        "compare", help="every level on one question: V and the front and rear displacement "
+                        "at one eps, wall time and error estimate per level",
+        description="Rigid sphere (finite elements and the series), one-way coupled, second "
+                    "order and the nonlinear ALE at one (alpha, f, eps); the error estimates "
+                    "are against the most accurate level run (skfsi.compare).")
+    comp.add_argument("--alpha", type=float, default=0.6,
+                      help="particle radius / tube radius, in (0, 1) (default %(default)s)")
+    comp.add_argument("--f", type=float, default=0.0,
+                      help="axial body-force density on the particle (default %(default)s)")
+    comp.add_argument("--no-flow", action="store_true", dest="no_flow",
+                      help="no Poiseuille flow: the body force alone drives the particle")
+    comp.add_argument("--eps", type=float, default=0.2,
+                      help="elasticity parameter (default %(default)s)")
+    comp.add_argument("--tol", type=float, default=1e-3,
+                      help="relative error allowed in V: the level it calls for is marked "
+                           "(default %(default)s)")
+    comp.add_argument("--h", type=float, default=None,
+                      help="element size of every finite-element level (default: each "
+                           "level's own)")
+    comp.add_argument("--json", action="store_true", help="print one JSON object")
+    comp.add_argument("--quiet", action="store_true", help="no progress lines")
+    comp.set_defaults(run=_compare)
+
     rigid = sub.add_parser("rigid", help="rigid sphere: wall-correction factors D, K and V0")
     rigid.add_argument("--alpha", type=float, default=0.6,
                        help="sphere radius / tube radius, in (0, 1) (default %(default)s)")
@@ -646,6 +670,24 @@ def _study(args):
         (out / f"{name}.json").write_text(json.dumps(numbers, indent=1))
         print(f"[{k}/{len(names)}] {name}: {time.perf_counter() - t0:.1f} s -> "
               f"{out / name}.png, .pdf, .json", file=sys.stderr, flush=True)
+
+
+def _compare(args):
+    from .compare import compare
+
+    def progress(line):
+        if not args.quiet:
+            print(line, file=sys.stderr, flush=True)
+
+    res = compare(args.alpha, f=args.f, poiseuille=0.0 if args.no_flow else 1.0,
+                  eps=args.eps, tol=args.tol, h=args.h, progress=progress)
+    if not args.json:
+        print(res.table())          # the warnings are in the table
+        return
+    for warning in [r.note for r in res.levels if r.level == "ale" and r.note] + [res.warning]:
+        if warning:
+            print(f"skfsi: warning: {warning}", file=sys.stderr)
+    print(json.dumps(res.summary()))
 
 
 def _cache(args):
