@@ -10,6 +10,7 @@ import argparse
 import json
 import sys
 
+from . import __version__
 from .linalg import SOLVERS
 from .params import MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
 
@@ -59,6 +60,7 @@ def _series(args):
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="skfsi", description="Elastic particle in a tube under Stokes flow.")
+    parser.add_argument("--version", action="version", version=f"skfsi {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     comp = sub.add_parser(
         "compare", help="every level on one question: V and the front and rear displacement "

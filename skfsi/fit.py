@@ -99,13 +99,13 @@ def _second_model(problem, h):
 
 def _table_path(alpha: float, f: float, poiseuille: float, h: float):
     return cache_dir() / (f"ale_table_a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{h:.6g}_"
-                          f"{numerics_tag()}.npz")
+                          f"{numerics_tag('ale')}.npz")
 
 
 def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None) -> dict:
     """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
-    ``u_r``, ``u_theta`` (cached beside the meshes by its parameters, the package version and
-    the mesh recipe: :func:`skfsi.geometry.numerics_tag`)."""
+    ``u_r``, ``u_theta`` (cached beside the meshes by its parameters, the package version,
+    the mesh recipe and the levels' numerics versions: :func:`skfsi.geometry.numerics_tag`)."""
     from .ale import ale
     from .params import MeshParams
 

@@ -30,7 +30,7 @@ import numpy as np
 import platformdirs
 from skfem import MeshTri1, MeshTri2
 
-from .params import MeshParams
+from .params import NUMERICS, NUMERICS_INPUTS, MeshParams
 
 FLUID = "fluid"
 SOLID = "solid"
@@ -191,13 +191,18 @@ def cache_key(p: MeshParams) -> str:
     return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}{'_layered' if p.layered else ''}_{digest}"
 
 
-def numerics_tag() -> str:
-    """Tag of every result cached beside the meshes (ALE tables, second-order
-    coefficients, sweep points): the package version and :data:`RECIPE_VERSION`, so that a
-    change of either never reuses an entry computed before it."""
+def numerics_tag(level: str) -> str:
+    """Tag of every result of ``level`` cached beside the meshes (ALE tables, second-order
+    coefficients, sweep points): the package version, :data:`RECIPE_VERSION` and the
+    numerics versions of the levels its numbers come from
+    (:data:`skfsi.params.NUMERICS_INPUTS`), so that a change of any never reuses an entry
+    computed before it."""
     from . import __version__
 
-    return f"v{__version__}_r{RECIPE_VERSION}"
+    if level not in NUMERICS_INPUTS:
+        raise ValueError(f"level must be one of {tuple(NUMERICS_INPUTS)}, got {level!r}")
+    levels = "_".join(f"{k}{NUMERICS[k]}" for k in NUMERICS_INPUTS[level])
+    return f"v{__version__}_r{RECIPE_VERSION}_{levels}"
 
 
 def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> TubeMesh:

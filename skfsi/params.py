@@ -18,6 +18,16 @@ MIN_CLEARANCE = 1.0
 #: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
 SAFE_HALF_LENGTH = 2.5
 
+#: Numerics version of each level, part of the cache key of every result that level's
+#: numbers enter (:func:`skfsi.geometry.numerics_tag`, with the package version and the mesh
+#: recipe): bump a level's when a change moves its numbers, and what is built on it (the
+#: second order on the one-way level, both and the ALE on the rigid sphere) is recomputed.
+NUMERICS = {"rigid": 1, "one-way": 1, "second-order": 1, "ale": 1}
+#: The levels whose numbers enter each level's.
+NUMERICS_INPUTS = {"rigid": ("rigid",), "one-way": ("rigid", "one-way"),
+                   "second-order": ("rigid", "one-way", "second-order"),
+                   "ale": ("rigid", "one-way", "ale")}
+
 #: Default weight of the ALE level's interface penalty: ``PENALTY eps^2`` relative to the
 #: shear modulus (:func:`skfsi.coupled.interface_penalty`; docs/guide.md, "Where the ALE march
 #: stops").

@@ -85,12 +85,14 @@ def _pair(surface) -> np.ndarray:
 
 
 def _path(alpha: float, h: float) -> Path:
-    return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_{numerics_tag()}.npz"
+    tag = numerics_tag("second-order")
+    return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_{tag}.npz"
 
 
 def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> Coefficients:
     """:class:`Coefficients` at ``(alpha, h)`` from the cache (beside the meshes, keyed by
-    ``alpha``, ``h``, the package version and the mesh recipe; written atomically), else solved
+    ``alpha``, ``h``, the package version, the mesh recipe and the numerics versions of the rigid,
+    one-way and second-order levels; written atomically), else solved
     (:func:`skfsi.second_order.second_order_coefficients`) and stored."""
     alpha = check_alpha(alpha)
     h = MeshParams(alpha).h if h is None else MeshParams(alpha, h=h).h

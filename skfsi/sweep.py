@@ -31,12 +31,14 @@ from .geometry import cache_dir, numerics_tag, store
 from .params import check_alpha, check_finite
 
 LEVELS = ("rigid", "oneway", "second", "ale")
+#: Each level's name in :data:`skfsi.params.NUMERICS`.
+_NUMERICS = {"rigid": "rigid", "oneway": "one-way", "second": "second-order", "ale": "ale"}
 INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
 
 
 def _key(point: dict) -> str:
-    spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": numerics_tag()},
-                      sort_keys=True)
+    tag = numerics_tag(_NUMERICS[point["level"]])
+    spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": tag}, sort_keys=True)
     return hashlib.sha1(spec.encode()).hexdigest()[:16]
 
 

@@ -152,6 +152,28 @@ def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
     after_version = keys()
     for a, b, c in zip(before, after_recipe, after_version, strict=True):
         assert len({a, b, c}) == 3
+    from skfsi import params
+
+    for level, moved in (("rigid", (True, True, True)), ("one-way", (True, True, True)),
+                         ("second-order", (False, True, False)),
+                         ("ale", (True, False, True))):
+        now = keys()
+        monkeypatch.setitem(params.NUMERICS, level, params.NUMERICS[level] + 1)
+        assert tuple(a != b for a, b in zip(now, keys(), strict=True)) == moved, level
+
+
+def test_a_levels_numerics_version_invalidates_its_cached_entries(tmp_path, monkeypatch):
+    """A second-order entry stored, then the level's numerics version bumped: the entry is
+    not read (its key moved), and solving again stores it under the new key."""
+    from skfsi import params, predict
+
+    monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
+    first = predict.coefficients(0.3, 0.2)
+    assert predict._path(0.3, 0.2).is_file()
+    monkeypatch.setitem(params.NUMERICS, "second-order", params.NUMERICS["second-order"] + 1)
+    assert not predict._path(0.3, 0.2).is_file()
+    again = predict.coefficients(0.3, 0.2)
+    assert predict._path(0.3, 0.2).is_file() and again.V_hat == first.V_hat
 
 
 def test_mesh_cache_is_reused(tmp_path, monkeypatch):
