@@ -22,7 +22,8 @@ __all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", 
 #: solid's pressure through the cofactor and branch points passed, which move folds and
 #: reaches; 0.3.2: the interface penalty's second-derivative jump and the mesh sliding along
 #: the wall, which move reaches and the velocities at large eps; 0.3.3: the ALE level's
-#: layered mesh, which moves its every number within the old mesh's error).
+#: layered mesh, which moves its every number within the old mesh's error; 0.4.0: the cache
+#: keys carry the levels' numerics versions). CHANGELOG.md has the rest.
 try:
     __version__ = _metadata.version("skfsi")
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed

@@ -242,12 +242,26 @@ def parse_eps(targets) -> np.ndarray:
     return t
 
 
+#: Keywords of :func:`ale` that were renamed, and what they are now.
+RENAMED = {"solid_nu": "nu (the particle's Poisson ratio, as at every level)"}
+
+
+def _no_removed_keywords(name: str, removed: dict) -> None:
+    """A ``TypeError`` naming the replacement of a renamed keyword (:data:`RENAMED`), or the
+    unknown keyword, so that an old call fails instead of being reinterpreted."""
+    for key in removed:
+        if key in RENAMED:
+            raise TypeError(f"{name}(): the keyword {key!r} is now {RENAMED[key]}; the mesh "
+                            f"motion's Poisson ratio is mesh_nu")
+        raise TypeError(f"{name}() got an unexpected keyword argument {key!r}")
+
+
 def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
         L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
-        nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
+        mesh_nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
         penalty: float = PENALTY, step0: float | None = None,
         progress=None, check_folds: bool = False, arclength: bool = True,
-        max_iterations: int | None = None, solid_nu: float = 0.5) -> AleResult:
+        max_iterations: int | None = None, nu: float = 0.5, **removed) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit; returns only converged states.
 
@@ -271,8 +285,9 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         (:func:`skfsi.solvers.continuation`); ``False``: stop there.
     max_iterations
         Budget of inner iterations over the path (``stop_kind = 'budget'`` when spent).
-    mesh_model, nu
-        Mesh-motion equation (``'elastic'`` with Poisson ratio ``nu``, or ``'harmonic'``).
+    mesh_model, mesh_nu
+        Mesh-motion equation (``'elastic'`` with Poisson ratio ``mesh_nu``, or
+        ``'harmonic'``).
     poiseuille
         Scale of the Poiseuille drive: 1 (default), or 0 for the body force alone in fluid
         at rest.
@@ -286,8 +301,9 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         discretisation device that vanishes for smooth solutions to high order: it removes
         the mesh-scale interface mode that folds the plain Galerkin branch near
         ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
-    solid_nu
-        Poisson ratio of the particle: 1/2 (default) the incompressible neo-Hookean solid,
+    nu
+        Poisson ratio of the particle (as at every level; the keyword ``solid_nu`` of
+        version 0.3 is an error): 1/2 (default) the incompressible neo-Hookean solid,
         below it the compressible one with ``kappa = lambda = 2 nu / (1 - 2 nu)`` (shear
         moduli; :func:`skfsi.coupled.solid_flux`), whose small-strain limit is the one-way
         level's solid of the same ``nu``. Newton only.
@@ -298,6 +314,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         :data:`FOLD_TOL` (relative ``eps``) under both changes, else ``'discretisation'``.
     """
     t0 = time.perf_counter()
+    _no_removed_keywords("ale", removed)
     f = check_finite("f (body force)", f)
     targets = parse_eps(eps)
     if targets[0] <= EPS_START:
@@ -308,18 +325,19 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
     tube = build_mesh(MeshParams(alpha, **kw, layered=True))
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
-    solid_nu = check_poisson(solid_nu)
-    if solid_nu < 0.5 and method != "newton":
-        raise ValueError("a compressible particle (solid_nu < 1/2) needs method 'newton'")
+    nu = check_poisson(nu)
+    if nu < 0.5 and method != "newton":
+        raise ValueError("a compressible particle (nu < 1/2) needs method 'newton'")
     rig = rigid_sphere(alpha, f=f, tube=tube)
-    lo = leading_order(alpha, rigid=rig, nu=solid_nu)
+    lo = leading_order(alpha, rigid=rig, nu=nu)
     u0 = lo.surface(f, poiseuille)
     u0_r, u0_t, theta = u0.u_r, u0.u_theta, u0.theta
     V0 = poiseuille * rig.V_hat + rig.V_tilde
     del rig, lo, u0                     # the leading-order solution and its factors: not needed
-    system = ale_system(tube, mesh_model=mesh_model, nu=nu, poiseuille=poiseuille, gamma=gamma,
+    system = ale_system(tube, mesh_model=mesh_model, mesh_nu=mesh_nu, poiseuille=poiseuille,
+                        gamma=gamma,
                         penalty=penalty,
-                        bulk=None if solid_nu == 0.5 else 2 * solid_nu / (1 - 2 * solid_nu))
+                        bulk=None if nu == 0.5 else 2 * nu / (1 - 2 * nu))
     stretches = StretchMonitor(tube)
 
     def stretch(y):
@@ -362,9 +380,9 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     ratios = [stretch(st.y) for st in cont.steps]    # every reported state
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
-        again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, nu=nu,
+        again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, mesh_nu=mesh_nu,
                      poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress,
-                     arclength=arclength, max_iterations=max_iterations, solid_nu=solid_nu)
+                     arclength=arclength, max_iterations=max_iterations, nu=nu)
         fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
         other = ale(alpha, f, h=tube.params.h, penalty=0.0 if penalty else PENALTY, **again)
         folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)
@@ -448,7 +466,7 @@ def _turning_point(system, solid, tp, stretches) -> dict:
 
 def inflated_particle(alpha: float, delta: float, h: float | None = None,
                       L: float | None = None, mesh_model: str = "elastic",
-                      nu: float = 0.1) -> float:
+                      mesh_nu: float = 0.1) -> float:
     """Force-free velocity of the particle inflated uniformly, ``d = delta X`` in the solid
     (prescribed), the mesh and the Poiseuille flow solved on the ALE map.
 
@@ -464,7 +482,7 @@ def inflated_particle(alpha: float, delta: float, h: float | None = None,
         raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
     kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
     S = ale_system(build_mesh(MeshParams(alpha, **kw, layered=True)), mesh_model=mesh_model,
-                   nu=nu)
+                   mesh_nu=mesh_nu)
     b = blocks(S)
     y = np.zeros(S.T.shape[1])
     d_free = S.index["d_free"]

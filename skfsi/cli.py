@@ -137,7 +137,10 @@ def _parser() -> argparse.ArgumentParser:
     alep.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
     alep.add_argument("--mesh-model", choices=("elastic", "harmonic"), default="elastic",
                       dest="mesh_model")
-    alep.add_argument("--nu", type=float, default=0.1,
+    alep.add_argument("--nu", type=float, default=0.5,
+                      help="Poisson ratio of the particle (default %(default)s: "
+                           "incompressible; below it Newton only)")
+    alep.add_argument("--mesh-nu", type=float, default=0.1, dest="mesh_nu",
                       help="Poisson ratio of the elastic mesh motion (default %(default)s)")
     alep.add_argument("--gamma", type=float, default=0.0,
                       help="interfacial tension (default 0, the paper's model; see docs/guide.md)")
@@ -352,7 +355,7 @@ def _ale(args) -> None:
             print(line, file=sys.stderr, flush=True)
 
     res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
-              mesh_model=args.mesh_model, nu=args.nu, gamma=args.gamma,
+              mesh_model=args.mesh_model, mesh_nu=args.mesh_nu, nu=args.nu, gamma=args.gamma,
               penalty=args.penalty, poiseuille=0.0 if args.no_flow else 1.0,
               progress=progress, check_folds=args.check_folds)
     if args.json:

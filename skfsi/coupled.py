@@ -23,7 +23,7 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
                     P_tt = (F_tt - 1/F_tt) / eps - p_s det F2
     solid mass      int q (det F2 F_tt - 1) R dX
     mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
-                    Poisson ratio ``nu``; or the vector Laplacian) on fluid-interior dofs
+                    Poisson ratio ``mesh_nu``; or the vector Laplacian) on fluid-interior dofs
 
 The solid's pressure acts through the cofactor ``J F^-T``, as the fluid's does (Piola): the
 continuum ``J = 1`` makes it ``-p_s F^-T``, but ``J = 1`` holds only weakly in the discrete
@@ -579,7 +579,7 @@ def _vec_dofs(basis, tube, names, component=None):
     return dofs.all() if component is None else dofs.all(COMPONENTS[component])
 
 
-def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
+def ale_system(tube: TubeMesh, mesh_model: str = "elastic", mesh_nu: float = 0.1,
                stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0,
                penalty: float = 0.0, bulk: float | None = None) -> AleSystem:
     """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
@@ -593,8 +593,8 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     """
     if mesh_model not in MESH_MODELS:
         raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
-    if not (np.isfinite(nu) and -1 < nu < 0.5):
-        raise ValueError(f"mesh Poisson ratio nu must lie in (-1, 0.5), got {nu!r}")
+    if not (np.isfinite(mesh_nu) and -1 < mesh_nu < 0.5):
+        raise ValueError(f"mesh Poisson ratio mesh_nu must lie in (-1, 0.5), got {mesh_nu!r}")
     if not np.isfinite(stiffening):
         raise ValueError(f"mesh stiffening exponent must be finite, got {stiffening!r}")
     if not (np.isfinite(gamma) and gamma >= 0):
@@ -680,7 +680,7 @@ def ale_system(tube: TubeMesh, mesh_model: str = "elastic", nu: float = 0.1,
     # the mesh-motion rows at the interface are dropped: those dofs carry the solid equation
     keep = np.ones(n2)
     keep[d_interface] = 0.0
-    mesh_matrix = (sp.diags(keep) @ asm(_mesh_form(mesh_model, nu), bdF,
+    mesh_matrix = (sp.diags(keep) @ asm(_mesh_form(mesh_model, mesh_nu), bdF,
                                          k=mesh_stiffness(bdF, stiffening))).tocsr()
     body = asm(_axial_unit, bdS)
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,

@@ -348,7 +348,7 @@ def test_the_compressible_march_depends_on_neither_the_targets_nor_the_first_ste
     of ``det J`` without a turn of the tangent, the one at 0.3166-0.3189, the other at
     0.3270-0.3289, and folds at 0.32204 or 0.32996 — docs/guide.md, "A compressible
     particle"; with the first-derivative penalty alone both folded at 0.27601.)"""
-    runs = [ale(0.6, eps=t, h=0.12, solid_nu=0.4, step0=s)
+    runs = [ale(0.6, eps=t, h=0.12, nu=0.4, step0=s)
             for t, s in ((_every(0.05, 0.3), None), ([0.25, 0.3], None), ([0.25, 0.3], 0.005))]
     V = [[dict(zip(np.round(r.eps, 10), r.V, strict=True))[e] for e in (0.25, 0.3)]
          for r in runs]
@@ -408,7 +408,7 @@ def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum()
     ``V2`` 33 % off (-1.18e-2 against -1.77e-2)."""
     from skfsi.second_order import second_order_coefficients
 
-    r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], h=0.12, poiseuille=0.0, solid_nu=0.4)
+    r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], h=0.12, poiseuille=0.0, nu=0.4)
     V1, V2 = r.velocity_coefficients()
     so = second_order_coefficients(0.6, h=0.12, nu=0.4)
     assert V2 == pytest.approx(float(so.V2(10.0, 0.0)), rel=0.01)
@@ -419,23 +419,23 @@ def test_the_compressible_ale_does_not_depend_on_the_tube_length():
     """``nu = 0.4``, sedimenting at alpha = 0.6, eps = 0.02: ``V`` and the shape of the tube
     twice as long (a different mesh) to 2e-6 and 1e-3 of the shape's size (measured 4.5e-7
     and 6e-4; ``V``'s mesh error at h = 0.12 is about 8e-6)."""
-    a = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, solid_nu=0.4)
-    b = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, solid_nu=0.4, L=6.0)
+    a = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, nu=0.4)
+    b = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, nu=0.4, L=6.0)
     assert abs(a.V[0] - b.V[0]) < 2e-6
     assert np.abs(a.u_r - b.u_r).max() < 1e-3 * np.abs(a.u_r).max()
 
 
 def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_order():
-    """The compressible ALE (``solid_nu = 0.3``) departs from the one-way shape of the same
+    """The compressible ALE (``nu = 0.3``) departs from the one-way shape of the same
     Poisson ratio as ``eps^2`` (slope 2.003 measured), and V by ``eps^2`` too; it deforms
     more than the incompressible particle; Picard is refused."""
-    r = ale(0.6, eps=[0.005, 0.01, 0.02], h=0.12, solid_nu=0.3)
+    r = ale(0.6, eps=[0.005, 0.01, 0.02], h=0.12, nu=0.3)
     inc = ale(0.6, eps=[0.02], h=0.12)
     sV, su = r.slopes()
     assert 1.95 < sV < 2.1 and 1.98 < su < 2.02
     assert r.u_r[-1, 0] > 1.3 * inc.u_r[-1, 0]
     with pytest.raises(ValueError, match="needs method 'newton'"):
-        ale(0.6, eps=[0.02], h=0.12, solid_nu=0.3, method="picard")
+        ale(0.6, eps=[0.02], h=0.12, nu=0.3, method="picard")
 
 
 @pytest.mark.slow
@@ -481,8 +481,8 @@ def test_the_exported_pressure_level_does_not_depend_on_the_mesh_motion():
     inlet's axis point differs between them by 4.2e-2 (the wall's pressure gradient times
     that difference), the level-corrected one by 1.1e-3."""
     raw, corrected, slid = [], [], []
-    for nu in (0.1, 0.4):
-        r = ale(0.6, eps=[0.3], h=0.12, nu=nu)
+    for mesh_nu in (0.1, 0.4):
+        r = ale(0.6, eps=[0.3], h=0.12, mesh_nu=mesh_nu)
         S = r.system
         x = S.full(r.states[-1])
         d, _, pf, _, _, _ = S.split(x)
@@ -494,3 +494,18 @@ def test_the_exported_pressure_level_does_not_depend_on_the_mesh_motion():
         slid.append(d[2 * pin])
     assert abs(slid[0] - slid[1]) > 1e-3
     assert abs(corrected[0] - corrected[1]) < 0.05 * abs(raw[0] - raw[1])
+
+
+def test_nu_is_the_particles_and_the_old_keyword_an_error(capsys):
+    """Consistency check of the vocabulary: ``nu`` is the particle's Poisson ratio at the ALE
+    as at every level (``skfsi ale --nu``), the mesh motion's is ``mesh_nu``; the renamed
+    ``solid_nu`` raises a ``TypeError`` that names its replacement."""
+    with pytest.raises(TypeError, match="now nu"):
+        ale(0.6, eps=[0.02], h=0.12, solid_nu=0.4)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'nuu'"):
+        ale(0.6, eps=[0.02], h=0.12, nuu=0.4)
+    with pytest.raises(ValueError, match="mesh_nu"):
+        ale(0.6, eps=[0.02], h=0.12, mesh_nu=0.5)
+    assert main(["ale", "--nu", "0.3", "--method", "picard", "--h", "0.12", "--eps", "0.01",
+                 "--quiet"]) == 2
+    assert "needs method 'newton'" in capsys.readouterr().err

@@ -36,7 +36,7 @@ H = 0.12
 def V2_ale(alpha, nu, poiseuille, f, h=H):
     """``V2`` fitted from the compressible ALE (module doc)."""
     return ale(alpha, f, eps=list(EPS), h=h, poiseuille=poiseuille,
-               solid_nu=nu).velocity_coefficients()[1]
+               nu=nu).velocity_coefficients()[1]
 
 
 @cache
