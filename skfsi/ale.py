@@ -19,7 +19,7 @@ from .coupled import ale_system
 from .elasticity import check_poisson
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
-from .params import PENALTY, MeshParams, check_finite
+from .params import ALE_H, PENALTY, MeshParams, check_finite
 from .solvers import continuation, fold_report, min_jacobian, newton
 from .spaces import solid_spaces
 from .stability import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
@@ -242,6 +242,13 @@ def parse_eps(targets) -> np.ndarray:
     return t
 
 
+def mesh_params(alpha: float, h: float | None = None, L: float | None = None) -> MeshParams:
+    """The ALE level's mesh: the layered one (:class:`skfsi.params.MeshParams`), ``h``
+    :data:`skfsi.params.ALE_H` unless given, ``L`` the standard length unless given."""
+    return MeshParams(alpha, h=ALE_H if h is None else h,
+                      **({} if L is None else {"L": L}), layered=True)
+
+
 #: Keywords of :func:`ale` that were renamed, and what they are now.
 RENAMED = {"solid_nu": "nu (the particle's Poisson ratio, as at every level)"}
 
@@ -270,8 +277,9 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     alpha, f
         Blockage and body force.
     h, L
-        Element size and tube half-length of the ALE level's mesh, the layered one
-        (:class:`skfsi.params.MeshParams` with ``layered=True``: small elements on the
+        Element size (default :data:`skfsi.params.ALE_H` = 0.08, as ``skfsi ale``) and
+        tube half-length of the ALE level's mesh, the layered one (:func:`mesh_params`,
+        :class:`skfsi.params.MeshParams` with ``layered=True``: small elements on the
         sphere surface, where the compressed rear steepens; the rigid and one-way solutions
         the departures are measured against are computed on the same mesh).
     eps
@@ -322,8 +330,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
                          f"got {targets[0]:g}")
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
-    tube = build_mesh(MeshParams(alpha, **kw, layered=True))
+    tube = build_mesh(mesh_params(alpha, h, L))
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     nu = check_poisson(nu)
     if nu < 0.5 and method != "newton":
@@ -480,8 +487,7 @@ def inflated_particle(alpha: float, delta: float, h: float | None = None,
     delta = check_finite("delta (inflation)", delta)
     if not -0.5 < delta < (1 - alpha) / alpha - 0.02:
         raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
-    kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
-    S = ale_system(build_mesh(MeshParams(alpha, **kw, layered=True)), mesh_model=mesh_model,
+    S = ale_system(build_mesh(mesh_params(alpha, h, L)), mesh_model=mesh_model,
                    mesh_nu=mesh_nu)
     b = blocks(S)
     y = np.zeros(S.T.shape[1])

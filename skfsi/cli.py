@@ -12,7 +12,7 @@ import sys
 
 from . import __version__
 from .linalg import SOLVERS
-from .params import MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
+from .params import ALE_H, MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
 
 _MESH_DEFAULTS = MeshParams(0.5)
 
@@ -278,11 +278,6 @@ def _parser() -> argparse.ArgumentParser:
     cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
     cache.set_defaults(run=_cache)
     return parser
-
-
-#: Default mesh of the ALE level: V within 2e-6 of its converged value at alpha = 0.6
-#: (rigid-level benchmark), 1-2.3 s per continuation step to eps = 0.4 (benchmarks/README.md).
-ALE_H = 0.08
 
 
 def _eps_range(text: str):

@@ -31,9 +31,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import __version__
-from .ale import ale
+from .ale import ale, mesh_params
 from .oneway import check_eps, leading_order, one_way
-from .params import MeshParams, check_alpha, check_finite
+from .params import check_alpha, check_finite
 from .predict import REACH_STRAIN, check_tol, choose, coefficients
 from .predict import ale_state as _ale_state
 from .reflections import direct, series_solid
@@ -204,7 +204,7 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
             f"not marched: the leading-order strain {choice.strain:.2f} exceeds "
             f"{REACH_STRAIN:g}, past every march of the stability map")))
     else:
-        h_ale = MeshParams(alpha, **({} if h is None else {"h": h}), layered=True).h
+        h_ale = mesh_params(alpha, h).h
         (r, coarse), s = _timed(lambda: [ale(alpha, f, eps=[eps], h=hh, poiseuille=p,
                                              progress=progress)
                                          for hh in (h_ale, COARSER * h_ale)])

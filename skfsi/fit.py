@@ -106,10 +106,9 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None)
     """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
     ``u_r``, ``u_theta`` (cached beside the meshes by its parameters, the package version,
     the mesh recipe and the levels' numerics versions: :func:`skfsi.geometry.numerics_tag`)."""
-    from .ale import ale
-    from .params import MeshParams
+    from .ale import ale, mesh_params
 
-    hh = MeshParams(alpha).h if h is None else h
+    hh = mesh_params(alpha, h).h
     path = _table_path(alpha, f, poiseuille, hh)
     if path.is_file():
         with np.load(path) as d:

@@ -18,6 +18,10 @@ MIN_CLEARANCE = 1.0
 #: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
 SAFE_HALF_LENGTH = 2.5
 
+#: Default element size of the ALE level (``ale(h=None)``, ``skfsi ale``, ``skfsi compare``):
+#: V within 2e-6 of its converged value at alpha = 0.6, 1-2.3 s per continuation step to
+#: eps = 0.4 (benchmarks/README.md).
+ALE_H = 0.08
 #: Numerics version of each level, part of the cache key of every result that level's
 #: numbers enter (:func:`skfsi.geometry.numerics_tag`, with the package version and the mesh
 #: recipe): bump a level's when a change moves its numbers, and what is built on it (the

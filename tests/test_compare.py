@@ -8,6 +8,7 @@ import pytest
 from skfsi.ale import ale
 from skfsi.cli import main
 from skfsi.compare import LEVELS, compare
+from skfsi.oneway import SmallStrainWarning
 from skfsi.predict import choose, coefficients
 
 H = 0.12
@@ -79,7 +80,8 @@ def test_the_body_force_alone(capsys):
 def test_beyond_every_march_the_second_order_is_the_reference():
     """Consistency check: past ``predict``'s reach the ALE is not marched (said in its note)
     and the error estimates are against the second order."""
-    r = compare(0.6, eps=5.0, h=H)
+    with pytest.warns(SmallStrainWarning):
+        r = compare(0.6, eps=5.0, h=H)
     assert np.isnan(r.level("ale").V) and "not marched" in r.level("ale").note
     assert r.reference == "second-order"
 
