@@ -5,6 +5,8 @@ from __future__ import annotations
 import itertools
 import time
 from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import NamedTuple
 
 import numpy as np
 from skfem import Functional
@@ -117,7 +119,7 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
                     break
                 reason = "no descent"
             else:
-                reason = "inverted element"
+                reason = INVERTED
             t /= 2
         else:
             break
@@ -130,6 +132,41 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
 
 
 COMPLETED = "reached the last target"
+#: :class:`NewtonResult` ``reason`` of a solve whose every damped step inverted an element.
+INVERTED = "inverted element"
+
+
+class StopKind(StrEnum):
+    """Why a march ended (``ContinuationResult.kind``): every target reached, the branch
+    turned back at a fold, an element inverted, the inner solver failed at the smallest step,
+    the iteration budget was spent, ``det J`` changed sign without a fold at every arclength
+    step down to the smallest with the tangent turning (a branch point the march could not
+    pass on its branch). Members are strings (``StopKind.FOLD == 'fold'``)."""
+
+    COMPLETED = "completed"
+    FOLD = "fold"
+    INVERTED = "inverted element"
+    SOLVER_FAILURE = "solver failure"
+    BUDGET = "budget"
+    BRANCH_POINT = "branch point"
+
+
+class FailureKind(StrEnum):
+    """What refused one step of a march (:class:`Failure`)."""
+
+    TARGET = "target"                   #: the solve at a target the path had passed
+    SOLVER = "solver"                   #: the inner solver did not converge
+    INVERTED = "inverted element"       #: it failed only by inverting an element
+    SIGN_CHANGE = "sign change"         #: ``det J`` changed sign without a fold in the step
+    JUMP = "jump"                       #: the corrector landed far from the predictor
+
+
+class Failure(NamedTuple):
+    """One refused step: where (``eps``), its :class:`FailureKind` and the reason in words."""
+
+    eps: float
+    kind: FailureKind
+    reason: str
 
 
 @dataclass
@@ -197,12 +234,12 @@ class ContinuationResult:
     steps: list = field(default_factory=list)
     eps_max_reached: float = 0.0
     stop_reason: str = ""
-    failures: list = field(default_factory=list)
+    failures: list = field(default_factory=list)   #: :class:`Failure`, path order
     last: ContinuationStep | None = None   #: the last converged state of the path
     folds: list = field(default_factory=list)
     branch_points: list = field(default_factory=list)   #: :class:`BranchPoint`, path order
     iterations: int = 0                     #: inner iterations spent on the path
-    kind: str = ""                          #: one of :data:`STOP_KINDS`
+    kind: str = ""                          #: a :class:`StopKind` ("" while running)
     #: ``(eps, monitor(y))`` at every converged path state (with a ``monitor``), the
     #: states :func:`_sampled` solved between two steps included
     monitored: list = field(default_factory=list)
@@ -215,25 +252,20 @@ class ContinuationResult:
         return self.stop_reason == COMPLETED
 
 
-#: Why a march ended (``ContinuationResult.kind``): every target reached, the branch turned
-#: back at a fold, an element inverted, the inner solver failed at the smallest step, the
-#: iteration budget was spent, ``det J`` changed sign without a fold at every arclength
-#: step down to the smallest with the tangent turning (a branch point the march could not
-#: pass on its branch).
-STOP_KINDS = ("completed", "fold", "inverted element", "solver failure", "budget",
-              "branch point")
+#: The :class:`StopKind` values.
+STOP_KINDS = tuple(k.value for k in StopKind)
 
 
-def _kind(out: ContinuationResult) -> str:
-    """The :data:`STOP_KINDS` entry of a finished march."""
+def _kind(out: ContinuationResult) -> StopKind:
+    """The :class:`StopKind` of a finished march."""
     if out.stop_reason == COMPLETED:
-        return "completed"
+        return StopKind.COMPLETED
     if any(tp.direction < 0 for tp in out.folds):
-        return "fold"
+        return StopKind.FOLD
     if out.kind:
-        return out.kind
-    last = out.failures[-1][1] if out.failures else ""
-    return "inverted element" if "inverted" in last else "solver failure"
+        return StopKind(out.kind)
+    last = out.failures[-1].kind if out.failures else None
+    return StopKind.INVERTED if last == FailureKind.INVERTED else StopKind.SOLVER_FAILURE
 
 
 def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: float,
@@ -302,7 +334,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
                 out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
                                                   folds_before))
             else:
-                out.failures.append((t, f"target: {side.reason}"))
+                out.failures.append(Failure(t, FailureKind.TARGET, f"target: {side.reason}"))
             k += 1
         return k
 
@@ -310,7 +342,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         if max_iterations is not None and out.iterations >= max_iterations:
             out.stop_reason = (f"iteration budget of {max_iterations} {method} iterations "
                                f"used at eps = {prev[0]:.5g}")
-            out.kind = "budget"
+            out.kind = StopKind.BUDGET
             break
         eps = prev[0] + step
         if older is not None:
@@ -327,6 +359,9 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         jump = (older is not None and np.linalg.norm(res.y - guess)
                 > max_correction * np.linalg.norm(guess - prev[1]))
         crossed = res.det_sign * sign < 0
+        refusal = (FailureKind.SIGN_CHANGE if res.converged and crossed else FailureKind.JUMP
+                   if res.converged and jump else FailureKind.INVERTED
+                   if res.reason == INVERTED else FailureKind.SOLVER)
         if res.converged and (jump or crossed):
             res = NewtonResult(res.y, False, res.iterations, res.residuals,
                                "det J changed sign within the step (a fold or a branch "
@@ -344,7 +379,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, res.y, res.iterations, res.seconds)
             continue
-        out.failures.append((eps, res.reason))
+        out.failures.append(Failure(eps, refusal, res.reason))
         step /= 2
         fails += 1
         switch = arclength and solver is None and older is not None
@@ -361,7 +396,8 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     else:
         out.stop_reason = COMPLETED
     solved = {st.eps for st in out.steps}
-    missed = [e for e, why in out.failures if why.startswith("target:") and e not in solved]
+    missed = [fl.eps for fl in out.failures
+              if fl.kind == FailureKind.TARGET and fl.eps not in solved]
     if missed:
         out.stop_reason = ("the path passed every target" if out.stop_reason == COMPLETED
                            else out.stop_reason) + (
@@ -754,9 +790,11 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                 converged, inverted = False, False
         if not converged or crossed:
             M = None                             # a refused step's factors go now
-            out.failures.append((eps, "arclength: det J changed sign without a fold" if crossed
-                                 else "arclength corrector" + (": inverted element"
-                                                               if inverted else "")))
+            out.failures.append(
+                Failure(eps, FailureKind.SIGN_CHANGE, "arclength: det J changed sign without "
+                        "a fold") if crossed else
+                Failure(eps, FailureKind.INVERTED if inverted else FailureKind.SOLVER,
+                        "arclength corrector" + (": inverted element" if inverted else "")))
             retry = True
             ds /= 2
             if ds < ds_min:
@@ -766,7 +804,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                     f"eps = 0 is not known" if crossed else
                     f"arclength step below {ds_min:g} at eps = {eps_k:.5g}"
                 ) + f" ({len(out.folds)} folds passed)"
-                out.kind = "branch point" if crossed else ""
+                out.kind = StopKind.BRANCH_POINT if crossed else ""
                 return
             continue
         chord.append(M)

@@ -44,6 +44,7 @@ from .oneway import SMALL_STRAIN_LIMIT, leading_order
 from .params import MAP_H, MAP_LOADS, MAP_METHODS, check_alpha
 from .reflections import direct
 from .second_order import second_order_coefficients
+from .solvers import StopKind
 
 #: Load cases: Poiseuille flow alone, the body force :data:`F_BODY` alone in fluid at
 #: rest (the paper's sedimentation case, Fig. 6), and Poiseuille flow with the critical
@@ -162,16 +163,16 @@ def _stop(r, method: str) -> str:
     onset'``, whatever stopped it: beyond the onset the smooth surface is unstable to short
     waves, the end is the mesh's shortest wave's and no refinement converges it."""
     kind = r.stop_kind
-    if kind == "completed":
+    if kind == StopKind.COMPLETED:
         return "end of range"
     if np.isfinite(r.eps_wrinkle):
         return "past the wrinkle onset"
-    if kind == "fold":
+    if kind == StopKind.FOLD:
         return "fold (not checked)"
-    if kind in ("inverted element", "branch point"):
-        return kind
+    if kind in (StopKind.INVERTED, StopKind.BRANCH_POINT):
+        return str(kind)
     if method == "picard":
-        return "Picard iteration budget" if kind == "budget" else "Picard not converging"
+        return "Picard iteration budget" if kind == StopKind.BUDGET else "Picard not converging"
     return "Newton failure"
 
 

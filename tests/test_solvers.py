@@ -119,7 +119,7 @@ def test_the_pitchfork_is_passed_on_the_branch_the_march_follows(monkeypatch):
     (bp,) = out.branch_points
     assert bp.eps_before < 1 < bp.eps_after and bp.tangent_cosine >= solvers.BRANCH_COSINE
     assert bp.eps_after - bp.eps_before <= solvers.BRANCH_DS   # passed by a short step only
-    assert sum("without a fold" in why for _, why in out.failures) >= 3   # longer ones refused
+    assert sum(fl.kind == solvers.FailureKind.SIGN_CHANGE for fl in out.failures) >= 3
     beyond = [(e, y) for e, y in reported if e > 1]
     assert len(beyond) >= 3 and max(e for e, _ in beyond) >= 1.5 - 1e-9
     for e, y in beyond:
@@ -142,12 +142,12 @@ def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(mon
     y1 = 0.4238537990                                  # y1 + y1^3 = 0.5
     arclength_march(_Pitchfork(), 0.0, [2.0], 0, (0.5, np.array([0.0, y1])), out,
                     lambda k, *a, **kw: k, ds0=0.1)
-    assert out.kind == "branch point" and not out.folds
+    assert out.kind == solvers.StopKind.BRANCH_POINT and not out.folds
     assert "det J changes sign without a fold" in out.stop_reason
     assert 1 - 1e-3 < out.eps_max_reached < 1
     y0, y1 = out.last.y
     assert abs(y0) < 1e-9 and abs(y1 + y1 ** 3 - out.last.eps) < 1e-9
-    assert sum("without a fold" in why for _, why in out.failures) >= 5
+    assert sum(fl.kind == solvers.FailureKind.SIGN_CHANGE for fl in out.failures) >= 5
     assert most[0] == 1
 
 
@@ -161,7 +161,7 @@ def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
     monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
     out = solvers.continuation(_Pitchfork(), 0.0, [2.0], np.array([0.0, 0.4238537990]), 0.5,
                                step0=0.2)
-    refused = [e for e, why in out.failures if "det J changed sign within the step" in why]
+    refused = [fl.eps for fl in out.failures if fl.kind == solvers.FailureKind.SIGN_CHANGE]
     assert refused and min(refused) > 1
     assert out.kind == "completed" and len(out.branch_points) == 1
     (step,) = out.steps
