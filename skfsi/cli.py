@@ -547,8 +547,8 @@ def _oneway(args) -> None:
               else f"{res.V1:.2e} (theory: 0)")
         print(f"alpha = {res.alpha:g}   f = {res.f:g}   eps = {res.eps:g}   ({args.method})\n"
               f"V0 = {res.V0:.8f}   V1 = {v1}\n"
-              f"surface displacement per unit eps: front u0_r = {res.u_r_front:+.6f}, "
-              f"rear u0_r = {res.u_r_rear:+.6f}\n"
+              f"surface displacement per unit eps: front u0_r = {res.u0_r_front:+.6f}, "
+              f"rear u0_r = {res.u0_r_rear:+.6f}\n"
               f"sigma_rtheta in the particle: min {res.sigma_rtheta_min:.5f} at (z, r) = "
               f"({zmin[0]:.3f}, {zmin[1]:.3f}), max {res.sigma_rtheta_max:.5f} at "
               f"({zmax[0]:.3f}, {zmax[1]:.3f})\n"

@@ -145,7 +145,7 @@ def _series(alpha, f, p, eps):
 def _one_way(alpha, f, p, eps, h):
     if p == 1.0:
         r, s = _timed(lambda: one_way(alpha, f, eps, h=h))
-        return LevelAnswer("one-way", r.V0 + eps * r.V1, eps * r.u_r_front, eps * r.u_r_rear,
+        return LevelAnswer("one-way", r.V0 + eps * r.V1, r.u_r_front, r.u_r_rear,
                            s)
     lo, s = _timed(lambda: leading_order(alpha, h=h))
     u0 = lo.surface(f, p).u_r

@@ -196,8 +196,9 @@ class OneWayResult:
         Parameters.
     V0, V1
         Leading- and first-order particle velocities.
-    u_r_front, u_r_rear
-        ``u0_r`` at ``theta = 0`` and ``pi`` (per unit ``eps``).
+    u0_r_front, u0_r_rear
+        ``u0_r`` at ``theta = 0`` and ``pi`` (per unit ``eps``; ``u_r_front`` and
+        ``u_r_rear`` are ``eps`` times them, the displacement at ``eps``).
     f_critical
         Body force at which the front displacement vanishes, at this ``alpha``.
     sigma_rtheta_min, sigma_rtheta_max, sigma_rtheta_min_at, sigma_rtheta_max_at
@@ -220,8 +221,8 @@ class OneWayResult:
     eps: float
     V0: float
     V1: float
-    u_r_front: float
-    u_r_rear: float
+    u0_r_front: float
+    u0_r_rear: float
     f_critical: float
     sigma_rtheta_min: float
     sigma_rtheta_max: float
@@ -236,13 +237,24 @@ class OneWayResult:
     leading: LeadingOrder | None = field(default=None, repr=False)
     method: str = "fem"
 
-    _SCALARS = ("alpha", "f", "eps", "V0", "V1", "u_r_front", "u_r_rear", "f_critical",
+    _SCALARS = ("alpha", "f", "eps", "V0", "V1", "u0_r_front", "u0_r_rear", "f_critical",
                 "sigma_rtheta_min", "sigma_rtheta_max", "sigma_rtheta_min_at",
                 "sigma_rtheta_max_at", "imbalance", "small_strain", "seconds", "method")
 
+    @property
+    def u_r_front(self) -> float:
+        """``eps u0_r`` at the front (``theta = 0``): the displacement at the result's ``eps``."""
+        return self.eps * self.u0_r_front
+
+    @property
+    def u_r_rear(self) -> float:
+        """``eps u0_r`` at the rear (``theta = pi``)."""
+        return self.eps * self.u0_r_rear
+
     def summary(self) -> dict:
-        """Scalars as a JSON-ready dictionary."""
-        return {k: getattr(self, k) for k in self._SCALARS}
+        """Scalars as a JSON-ready dictionary (with ``u_r_front``, ``u_r_rear`` at ``eps``)."""
+        return {**{k: getattr(self, k) for k in self._SCALARS},
+                "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear}
 
     def shape(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Deformed surface ``(z, r)`` at the nodes: ``x + eps u0`` (default the result's eps)."""
@@ -265,6 +277,8 @@ class OneWayResult:
         with np.load(path) as data:
             s = json.loads(str(data["summary"]))
             arrays = {k: data[k] for k in ("theta", "u_r", "u_theta")}
+        if "u0_r_front" not in s:              # written before 0.4.0, per unit eps as well
+            s["u0_r_front"], s["u0_r_rear"] = s["u_r_front"], s["u_r_rear"]
         kw = {k: s[k] for k in cls._SCALARS}
         kw["sigma_rtheta_min_at"] = tuple(kw["sigma_rtheta_min_at"])
         kw["sigma_rtheta_max_at"] = tuple(kw["sigma_rtheta_max_at"])
@@ -304,8 +318,8 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
     first = lo.first_order(f)
     small = _small_strain(surf.u_r, surf.u_theta, eps, lo.alpha)
     return OneWayResult(
-        alpha=lo.alpha, f=f, eps=eps, V0=lo.V0(f), V1=first.V1, u_r_front=front,
-        u_r_rear=rear, f_critical=lo.f_critical, sigma_rtheta_min=ext["min"],
+        alpha=lo.alpha, f=f, eps=eps, V0=lo.V0(f), V1=first.V1, u0_r_front=front,
+        u0_r_rear=rear, f_critical=lo.f_critical, sigma_rtheta_min=ext["min"],
         sigma_rtheta_max=ext["max"], sigma_rtheta_min_at=ext["min_at"],
         sigma_rtheta_max_at=ext["max_at"], imbalance=lo.imbalance_P + f * lo.imbalance_B,
         small_strain=small, seconds=time.perf_counter() - t0, theta=surf.theta,
@@ -335,8 +349,8 @@ class PhaseDiagram:
     u_theta_B: list
     seconds: float
 
-    def u_r_front(self, i: int, f: float) -> float:
-        """Front displacement ``u0_r(alpha_i, 0)`` at body force ``f``."""
+    def u0_r_front(self, i: int, f: float) -> float:
+        """Front displacement per unit ``eps``, ``u0_r(alpha_i, 0)``, at body force ``f``."""
         return float(self.u_r_P[i][0] + f * self.u_r_B[i][0])
 
     def shape(self, i: int, f: float, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -452,7 +466,7 @@ def one_way_series(alpha: float, f: float = 0.0, eps: float = 0.1, N: int | None
     small = _small_strain(ur, ut, eps, fluid.alpha)
     front, rear = solid.front_rear(f)
     return OneWayResult(
-        alpha=fluid.alpha, f=f, eps=eps, V0=fluid.V0, V1=0.0, u_r_front=front, u_r_rear=rear,
+        alpha=fluid.alpha, f=f, eps=eps, V0=fluid.V0, V1=0.0, u0_r_front=front, u0_r_rear=rear,
         f_critical=solid.f_critical, sigma_rtheta_min=ext["min"], sigma_rtheta_max=ext["max"],
         sigma_rtheta_min_at=ext["min_at"], sigma_rtheta_max_at=ext["max_at"],
         imbalance=solid.imbalance["P"] + f * solid.imbalance["B"], small_strain=small,

@@ -132,8 +132,8 @@ def plot_shape(result, ax=None, exaggerate: bool = True):
         ax.axhline(wall, color="k", lw=1.5)
     ax.axhline(0, color="0.8", lw=0.6)
     ax.set(aspect="equal", xlabel="z", ylabel="r", ylim=(-1.1, 1.1),
-           title=f"alpha = {a:g}, f = {result.f:g}: u0_r front {result.u_r_front:+.4f}, "
-                 f"rear {result.u_r_rear:+.4f}")
+           title=f"alpha = {a:g}, f = {result.f:g}: u0_r front {result.u0_r_front:+.4f}, "
+                 f"rear {result.u0_r_rear:+.4f}")
     ax.title.set_fontsize(9)
     ax.legend(fontsize=7, loc="lower right")
     return ax

@@ -1,7 +1,9 @@
 """Parameter sweeps: one tidy table over grids of ``alpha``, ``f`` and ``eps`` at one level.
 
 Every point ``(alpha, f, eps)`` of the grid is a row: its inputs, the level's outputs
-(named as the keys of that level's JSON: ``V0``, ``V``, ``V2``, ``u_r_front``, ...), the
+(named as the keys of that level's JSON: ``V0``, ``V``, ``V2``, ... ; ``u0_*`` per unit
+``eps``, ``u1_*`` per ``eps^2``, ``u_r_front`` and ``u_r_rear`` at the point's ``eps`` at every
+level but the rigid one), the
 seconds it took and ``stop`` (``"ok"``, or why it failed: a failed point is a row, not a
 crash). Points are grouped into tasks by ``alpha`` (one rigid, leading-order or
 second-order solve serves every ``f`` and ``eps`` there, by superposition); an ALE point is
@@ -93,7 +95,9 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
             V0, V2 = c.V0(f, q), c.V2(f, q)
             out.append({"V0": V0, "V2": V2, "V": V0 + e**2 * V2, "V_predicted": V0 + e**2 * V2,
                         "u0_r_front": u0[0, 0], "u0_r_rear": u0[0, -1],
-                        "u1_r_front": u1[0, 0], "u1_r_rear": u1[0, -1], "seconds": share})
+                        "u1_r_front": u1[0, 0], "u1_r_rear": u1[0, -1],
+                        "u_r_front": e * u0[0, 0] + e**2 * u1[0, 0],
+                        "u_r_rear": e * u0[0, -1] + e**2 * u1[0, -1], "seconds": share})
         return out
     if level == "oneway":
         from .oneway import leading_order, one_way

@@ -51,9 +51,9 @@ def test_oneway_json_keys_and_plot(tmp_path, capsys):
     assert main(["oneway", "--alpha", "0.6", "--f", "-39.3", "--eps", "0.1", "--h", "0.08",
                  "--json", "--plot", str(png)]) == 0
     out = json.loads(capsys.readouterr().out)
-    keys = {"alpha", "f", "eps", "V0", "V1", "u_r_front", "u_r_rear", "f_critical",
-            "sigma_rtheta_min", "sigma_rtheta_max"}
-    assert keys <= set(out)
+    keys = {"alpha", "f", "eps", "V0", "V1", "u0_r_front", "u0_r_rear", "u_r_front", "u_r_rear",
+            "f_critical", "sigma_rtheta_min", "sigma_rtheta_max"}
+    assert keys <= set(out) and out["u_r_front"] == pytest.approx(out["eps"] * out["u0_r_front"])
     assert abs(out["V1"]) < 1e-5 and out["f_critical"] == pytest.approx(-39.2, abs=0.4)
     assert out["eps_oneway"] == pytest.approx(np.sqrt(1e-3 / abs(out["V2"])))
     assert png.stat().st_size > 10_000
@@ -82,7 +82,7 @@ def test_phase_json_and_plot(tmp_path, capsys):
 
     back = PhaseDiagram.load(saved)
     np.testing.assert_allclose(back.f_critical, out["f_critical"])
-    assert back.u_r_front(2, back.f_critical[2]) == pytest.approx(0, abs=1e-12)
+    assert back.u0_r_front(2, back.f_critical[2]) == pytest.approx(0, abs=1e-12)
 
 
 @pytest.mark.parametrize("value", ["0.1:0.8", "a:b:3", "0.1:1.2:3", "0", ""])

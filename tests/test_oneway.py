@@ -113,8 +113,8 @@ def test_a_compressible_particle_deforms_more():
     V1 still vanishes."""
     from skfsi.oneway import one_way
 
-    fronts = [one_way(0.6, eps=0.05, h=0.12, nu=nu).u_r_front for nu in (0.5, 0.3, 0.1)]
+    fronts = [one_way(0.6, eps=0.05, h=0.12, nu=nu).u0_r_front for nu in (0.5, 0.3, 0.1)]
     assert fronts[0] < fronts[1] < fronts[2]
-    near = one_way(0.6, eps=0.05, h=0.12, nu=0.5 - 1e-8).u_r_front
+    near = one_way(0.6, eps=0.05, h=0.12, nu=0.5 - 1e-8).u0_r_front
     assert near == pytest.approx(fronts[0], rel=1e-6)
     assert abs(one_way(0.6, eps=0.05, h=0.12, nu=0.3).V1) < 1e-4
