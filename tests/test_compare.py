@@ -50,14 +50,17 @@ def test_error_estimates_are_distances_from_the_reference_and_the_ale_is_the_mar
 
 def test_tol_picks_the_level_predicts_rule_picks(flow):
     """Consistency check with :func:`skfsi.predict.choose`; a warning where the chosen level's
-    distance from the ALE exceeds tol."""
+    distance from the ALE exceeds tol (at eps = 0.3 the second order's next-term estimate,
+    5.5e-4, is below tol = 1e-3; the ALE finds 1.2e-3)."""
     c = coefficients(0.6, H)
     assert flow.chosen == {"rigid": "rigid", "second": "second-order",
                            "ale": "ale"}[choose(c, 0.2, 0.0, 1.0, 1e-3).level]
-    loose = compare(0.6, eps=0.05, tol=0.5, h=H)
-    assert loose.chosen == "rigid" and not loose.warning
-    tight = compare(0.6, eps=0.05, tol=1e-9, h=H)
-    assert tight.chosen == "ale"
+    assert not flow.warning and flow.level(flow.chosen).error_estimate < flow.tol
+    assert choose(c, 0.05, 0.0, 1.0, 0.5).level == "rigid"
+    assert choose(c, 0.05, 0.0, 1.0, 1e-9).level == "ale"
+    far = compare(0.6, eps=0.3, h=H)
+    assert far.chosen == "second-order" and far.warning
+    assert far.level("second-order").error_estimate > far.tol
 
 
 def test_the_body_force_alone(capsys):

@@ -363,6 +363,7 @@ def test_the_oneway_bound_against_the_ale_level(alpha, excess):
     assert 1e-3 < dep[1] < excess * 1e-3
 
 
+@pytest.mark.slow
 def test_the_sign_of_V2_changes_below_alpha_0_7():
     """At alpha = 0.7 (f = 0, h = 0.08) the elastic particle is faster than the rigid one:
     V2 = +0.1518 from both routes (agreement measured 4.5e-4, each on its own mesh; 2e-5
@@ -429,7 +430,8 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
     assert err[0] / err[1] == pytest.approx(2, rel=0.05)
 
 
-@pytest.mark.parametrize("nu, exact", [(0.3, -3.19416224e-4), (0.1, 1.06363915e-3)])
+@pytest.mark.parametrize("nu, exact", [
+    pytest.param(0.3, -3.19416224e-4, marks=pytest.mark.slow), (0.1, 1.06363915e-3)])
 def test_a_small_compressible_particle_under_a_body_force_tends_to_the_unbounded_one(nu,
                                                                                      exact):
     """The compressible second order in the tube tends to the exact unbounded sphere of the
