@@ -281,22 +281,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _eps_range(text: str):
+    """``START:STOP[:NUM]`` or ``a,b,c`` (:func:`_values`) of positive, increasing eps."""
     import numpy as np
 
-    try:
-        if ":" in text:
-            parts = text.split(":")
-            if len(parts) not in (2, 3):
-                raise ValueError
-            num = int(parts[2]) if len(parts) == 3 else 8
-            values = np.linspace(float(parts[0]), float(parts[1]), num)
-        else:
-            values = np.array([float(x) for x in text.split(",")])
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"malformed eps range {text!r}: use START:STOP[:NUM] or a,b,c") from None
-    if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values <= 0) \
-            or np.any(np.diff(values) <= 0):
+    values = _values(text, "eps")
+    if np.any(values <= 0) or np.any(np.diff(values) <= 0):
         raise argparse.ArgumentTypeError(f"eps values must be positive and increasing: {text!r}")
     return values
 
@@ -425,25 +414,29 @@ def _onset(ratio: float) -> str:
 
 
 def _values(text: str, name: str = "value"):
-    """Parse ``START:STOP:NUM`` or ``a,b,c`` into an array of finite numbers."""
+    """The one range parser of the command line: ``START:STOP[:NUM]`` (``NUM`` points,
+    default 8, by ``linspace``) or ``a,b,c`` into an array of finite numbers."""
     import numpy as np
 
     try:
         if ":" in text:
-            start, stop, num = text.split(":")
-            values = np.linspace(float(start), float(stop), int(num))
+            parts = text.split(":")
+            if len(parts) not in (2, 3):
+                raise ValueError
+            num = int(parts[2]) if len(parts) == 3 else 8
+            values = np.linspace(float(parts[0]), float(parts[1]), num)
         else:
             values = np.array([float(x) for x in text.split(",")])
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"malformed {name} range {text!r}: use START:STOP:NUM or a,b,c") from None
+            f"malformed {name} range {text!r}: use START:STOP[:NUM] or a,b,c") from None
     if values.size == 0 or not np.all(np.isfinite(values)):
         raise argparse.ArgumentTypeError(f"no finite {name} values in {text!r}")
     return values
 
 
 def _alpha_range(text: str):
-    """Parse ``START:STOP:NUM`` or ``a,b,c`` into an array of alpha values."""
+    """``START:STOP[:NUM]`` or ``a,b,c`` (:func:`_values`) of alpha values in (0, 1)."""
     import numpy as np
 
     values = _values(text, "alpha")

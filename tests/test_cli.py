@@ -85,11 +85,22 @@ def test_phase_json_and_plot(tmp_path, capsys):
     assert back.u0_r_front(2, back.f_critical[2]) == pytest.approx(0, abs=1e-12)
 
 
-@pytest.mark.parametrize("value", ["0.1:0.8", "a:b:3", "0.1:1.2:3", "0", ""])
+@pytest.mark.parametrize("value", ["0.1:0.8:3:4", "a:b:3", "0.1:1.2:3", "0", ""])
 def test_phase_malformed_range(value):
     with pytest.raises(SystemExit) as exc:
         main(["phase", "--alpha", value])
     assert exc.value.code == 2
+
+
+def test_one_range_grammar_for_every_option():
+    """Consistency check: ``START:STOP[:NUM]`` (NUM default 8) or ``a,b,c`` means the same
+    for alpha, eps, f (one parser, :func:`skfsi.cli._values`)."""
+    from skfsi.cli import _alpha_range, _eps_range, _values
+
+    for parse in (_alpha_range, _eps_range, _values):
+        np.testing.assert_allclose(parse("0.1:0.8"), np.linspace(0.1, 0.8, 8))
+        np.testing.assert_allclose(parse("0.1:0.8:3"), [0.1, 0.45, 0.8])
+        np.testing.assert_allclose(parse("0.2,0.3"), [0.2, 0.3])
 
 
 def test_rigid_reflections_same_keys_as_fem(capsys, tmp_path):
