@@ -27,6 +27,7 @@ from . import post
 from .elasticity import SolidOperator, StressField, solid_operator, stress
 from .geometry import build_mesh
 from .params import MeshParams, check_finite
+from .results import velocity_from_factors
 from .spaces import solid_spaces
 from .stokes import RigidResult, rigid_sphere
 
@@ -96,7 +97,7 @@ class LeadingOrder:
 
     def V0(self, f: float) -> float:
         """Leading-order velocity ``V_hat + 2 alpha^2 f / (9 K)``."""
-        return self.rigid.V_hat + 2.0 * self.alpha**2 * f / (9.0 * self.rigid.K)
+        return sum(velocity_from_factors(self.rigid.D, self.rigid.K, self.alpha, f))
 
     def solid_state(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
         """Stacked solid ``(u0, p0)`` for body force ``f`` and ``poiseuille`` times the flow."""
@@ -179,7 +180,7 @@ def leading_order(alpha: float, h: float | None = None, L: float | None = None,
         rigid = rigid_sphere(alpha, tube=build_mesh(MeshParams(alpha, **kw)), solver=solver)
     tube = rigid.spaces.tube
     sop = solid_operator(solid_spaces(tube), solver, nu=nu)
-    V_B = 2.0 * rigid.alpha**2 / (9.0 * rigid.K)
+    V_B = velocity_from_factors(rigid.D, rigid.K, rigid.alpha, 1.0)[1]
     load_P = post.nodal_load(rigid, V=rigid.V_hat)
     load_B = V_B * post.nodal_load_of(rigid.operator, rigid.x_translate) + sop.body[: sop.spaces.nu]
     (x_P, lam_P), (x_B, lam_B) = sop.solve([load_P, load_B])
@@ -484,7 +485,7 @@ def phase_diagram_series(alphas, tol: float = 1e-10, progress=None) -> PhaseDiag
         urP, utP = solid.surface(0.0, SERIES_THETA)
         ur1, ut1 = solid.surface(1.0, SERIES_THETA)
         fc = solid.f_critical
-        return dict(f_critical=fc, V0_critical=fluid.V_hat + 2 * a**2 * fc / (9 * fluid.K),
+        return dict(f_critical=fc, V0_critical=sum(velocity_from_factors(fluid.D, fluid.K, a, fc)),
                     K=fluid.K, V_hat=fluid.V_hat, theta=SERIES_THETA, u_r_P=urP,
                     u_theta_P=utP, u_r_B=ur1 - urP, u_theta_B=ut1 - utP,
                     note=f", series N = {fluid.N}")

@@ -87,6 +87,7 @@ from .oneway import LeadingOrder, check_eps, leading_order
 from .params import check_finite
 from .reflections import SeriesResult, direct, surface_traction
 from .reflections import field as series_field
+from .results import velocity_from_factors
 from .spaces import facet_basis
 
 #: Step of the central differences in ``theta`` of the series traction.
@@ -157,7 +158,8 @@ def unit_flows(series: SeriesResult, theta) -> tuple[SphereFlow, SphereFlow]:
 
 
 def _velocity(series: SeriesResult, p: float, f: float) -> float:
-    return p * series.V_hat + f * 2 * series.alpha**2 / (9 * series.K)
+    V_hat, V_tilde = velocity_from_factors(series.D, series.K, series.alpha, f)
+    return p * V_hat + V_tilde
 
 
 # --------------------------------------------------------------------- surface helpers
@@ -427,7 +429,8 @@ class SecondOrder:
         return self.lo.alpha
 
     def V0(self, f: float, poiseuille: float = 1.0) -> float:
-        return poiseuille * self.lo.rigid.V_hat + 2 * self.alpha**2 * f / (9 * self.lo.rigid.K)
+        V_hat, V_tilde = velocity_from_factors(self.lo.rigid.D, self.lo.rigid.K, self.alpha, f)
+        return poiseuille * V_hat + V_tilde
 
     def V2(self, f, poiseuille: float = 1.0):
         """``V2`` at body force(s) ``f`` (the cubic; no solve)."""

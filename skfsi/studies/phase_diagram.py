@@ -11,6 +11,7 @@ import numpy as np
 
 from skfsi.oneway import phase_diagram
 from skfsi.reference import PUBLISHED_ALPHA_06
+from skfsi.results import velocity_from_factors
 
 #: The paper's critical body force and velocity at alpha = 0.6 (Figs. 8, 9: V0 = 0.493).
 PAPER_CRITICAL = (-39.3, 0.493)
@@ -36,7 +37,7 @@ def against_paper(data) -> dict:
     a, K, Vh = data.alpha[i], data.K[i], data.V_hat[i]
     return {"f_critical": (float(data.f_critical[i]), PAPER_CRITICAL[0]),
             "V0_critical": (float(data.V0_critical[i]), PAPER_CRITICAL[1]),
-            "V0": {f: (float(Vh + 2 * a**2 * f / (9 * K)), v)
+            "V0": {f: (float(sum(velocity_from_factors(Vh * K, K, a, f))), v)
                    for f, v in PUBLISHED_ALPHA_06["f_to_V0"].items()}}
 
 

@@ -17,10 +17,16 @@ import numpy as np
 from skfsi.ale import ale
 from skfsi.reference import lubrication_K, lubrication_V_hat
 from skfsi.reflections import direct, reflections
+from skfsi.results import velocity_from_factors
 from skfsi.stokes import rigid_sphere
 
 F_SED = 10.0
 DRIVES = {"poiseuille": (1.0, 0.0), "sedimentation": (0.0, F_SED)}
+
+
+def _V0(D, K, a, p, f):
+    V_hat, V_tilde = velocity_from_factors(D, K, a, f)
+    return p * V_hat + V_tilde
 
 
 def run(quick=False):
@@ -39,13 +45,12 @@ def run(quick=False):
         share = f / F_SED                                     # of V_tilde, linear in f
         out[name] = {
             "series": [p * s.V_hat + share * s.V_tilde for s in series],
-            "murata": [p * D / K + 2 * a**2 * f / (9 * K) for a, (D, K) in
-                       zip(fine, first, strict=True)],
+            "murata": [_V0(D, K, a, p, f) for a, (D, K) in zip(fine, first, strict=True)],
             "fem": [p * r.V_hat + share * r.V_tilde for r in rigid],
             "ale": [list(ale(a, f, eps=eps, h=h, poiseuille=p).V) for a in coarse],
         }
-        out[name]["bungay_brenner"] = [p * lubrication_V_hat(a)
-                                       + 2 * a**2 * f / (9 * lubrication_K(a)) for a in fine]
+        out[name]["bungay_brenner"] = [_V0(lubrication_V_hat(a) * lubrication_K(a),
+                                           lubrication_K(a), a, p, f) for a in fine]
         for a, fem, row in zip(coarse, out[name]["fem"], out[name]["ale"], strict=True):
             print(f"{name}, alpha = {a}: rigid {fem:.6f}, ALE at eps = {eps}: "
                   + ", ".join(f"{v:.6f}" for v in row))
