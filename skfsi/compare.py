@@ -126,8 +126,9 @@ def _timed(fn):
 
 
 def _rigid(alpha, f, p, h):
+    """The rigid level's answer, and its solve (the one-way level is built on it)."""
     r, s = _timed(lambda: rigid_sphere(alpha, f=f, h=h))
-    return LevelAnswer("rigid", p * r.V_hat + r.V_tilde, 0.0, 0.0, s)
+    return LevelAnswer("rigid", p * r.V_hat + r.V_tilde, 0.0, 0.0, s), r
 
 
 def _series(alpha, f, p, eps):
@@ -142,14 +143,15 @@ def _series(alpha, f, p, eps):
     return LevelAnswer("series", V, eps * front, eps * rear, s, note="V1 = 0 by construction")
 
 
-def _one_way(alpha, f, p, eps, h):
+def _one_way(alpha, f, p, eps, rigid):
+    """The one-way level on the rigid level's solve ``rigid`` (its seconds: the solid and
+    the first-order flow only)."""
+    lo, s = _timed(lambda: leading_order(alpha, rigid=rigid))
     if p == 1.0:
-        r, s = _timed(lambda: one_way(alpha, f, eps, h=h))
-        return LevelAnswer("one-way", r.V0 + eps * r.V1, r.u_r_front, r.u_r_rear,
-                           s)
-    lo, s = _timed(lambda: leading_order(alpha, h=h))
+        r, s1 = _timed(lambda: one_way(alpha, f, eps, lo=lo))
+        return LevelAnswer("one-way", r.V0 + eps * r.V1, r.u_r_front, r.u_r_rear, s + s1)
     u0 = lo.surface(f, p).u_r
-    V_hat, V_tilde = velocity_from_factors(lo.rigid.D, lo.rigid.K, alpha, f)
+    V_hat, V_tilde = velocity_from_factors(rigid.D, rigid.K, alpha, f)
     return LevelAnswer("one-way", p * V_hat + V_tilde, eps * u0[0], eps * u0[-1], s,
                        note="V1 = 0 by symmetry (solved only with the flow)")
 
@@ -189,9 +191,10 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
         rows.append(row)
         say(f"{row.level}: V = {row.V:.8f} ({row.seconds:.1f} s)")
 
-    done(_rigid(alpha, f, p, h))
+    row, rigid = _rigid(alpha, f, p, h)
+    done(row)
     done(_series(alpha, f, p, eps))
-    done(_one_way(alpha, f, p, eps, h))
+    done(_one_way(alpha, f, p, eps, rigid))
     c, s = _timed(lambda: coefficients(alpha, h))
     V0, V2, u0, u1 = c.V0(f, p), c.V2(f, p), c.u0(f, p), c.u1(f, p)
     u = eps * u0[0] + eps**2 * u1[0]

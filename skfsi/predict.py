@@ -222,7 +222,7 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     """The particle velocity and front/rear displacement of ``problem`` (module doc)."""
     t0 = time.perf_counter()
     a, eps, f, p = problem.alpha, problem.eps, problem.f, problem.poiseuille
-    tol = check_tol(tol)
+    check_tol(tol)                      # before the solve; choose() uses it
     c = coefficients(a, h)
     V0, V2 = c.V0(f, p), c.V2(f, p)
     u0, u1 = c.u0(f, p), c.u1(f, p)
