@@ -1,19 +1,21 @@
 """skfsi: an elastic particle translating along the axis of a tube in Stokes flow.
 
-Levels of the model (see ``docs/guide.md``): the rigid sphere (:func:`rigid_sphere`), the
-one-way coupled leading order (:mod:`skfsi.oneway`), the method of reflections
-(:mod:`skfsi.reflections`) and the nonlinear ALE problem.
+The public API is this namespace (``__all__``): one function per level of the model --
+the rigid sphere (:func:`rigid_sphere`; the series in :mod:`skfsi.reflections`), the one-way
+coupled leading order (:func:`one_way`, :func:`phase_diagram`), the second order
+(:func:`second_order`) and the nonlinear ALE problem (:func:`ale`) -- the questions asked of
+them (:func:`compare`, :func:`predict`, :func:`fit`, :func:`sweep`, :func:`stability_map`,
+with :func:`physical` for dimensional input) and their ``*Result`` types, each with
+``summary()``, ``save(path)`` and ``load(path)``.
+
+Several of these functions share their name with the module that defines them
+(``skfsi.ale`` is the function :func:`ale`); the modules' other names are imported from the
+module, ``from skfsi.ale import mesh_params``. Each module's ``__all__`` lists its names for
+the package's own use; names outside the namespace above may change between versions.
 """
 
 from importlib import metadata as _metadata
 
-from .geometry import MeshError, TubeMesh, build_mesh
-from .params import MeshParams
-from .results import WallFactors
-from .stokes import RigidResult, free_particle, rigid_sphere
-
-__all__ = ["MeshError", "MeshParams", "RigidResult", "TubeMesh", "WallFactors", "build_mesh",
-           "free_particle", "rigid_sphere"]
 #: The installed distribution's version (``pyproject.toml`` is its one source), part of every
 #: cache key with the mesh recipe and the levels' numerics versions
 #: (:func:`skfsi.geometry.numerics_tag`). Bumped when a level's numbers change (0.2.0: the
@@ -28,3 +30,46 @@ try:
     __version__ = _metadata.version("skfsi")
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed
     __version__ = "0+unknown"
+
+from . import plotting, post, reflections
+from .ale import AleResult, ale, inflated_particle
+from .compare import CompareResult, compare
+from .fit import FitResult, fit
+from .geometry import MeshError, TubeMesh, build_mesh, clear_cache
+from .oneway import (
+    OneWayResult,
+    PhaseDiagram,
+    leading_order,
+    one_way,
+    one_way_series,
+    phase_diagram,
+    phase_diagram_series,
+)
+from .params import MeshParams
+from .predict import PredictResult, predict
+from .reflections import SeriesResult
+from .results import WallFactors
+from .second_order import SecondOrderResult, second_order, second_order_coefficients
+from .stability_map import StabilityMap, stability_map
+from .stokes import RigidResult, free_particle, rigid_sphere
+from .sweep import sweep
+from .units import PhysicalProblem, physical, quantity
+
+__all__ = [
+    # the levels
+    "rigid_sphere", "free_particle", "one_way", "leading_order",
+    "one_way_series", "phase_diagram", "phase_diagram_series", "second_order",
+    "second_order_coefficients", "ale", "inflated_particle",
+    # the questions asked of them
+    "compare", "predict", "fit", "sweep", "stability_map", "physical", "quantity",
+    # results
+    "RigidResult", "SeriesResult", "WallFactors", "OneWayResult", "PhaseDiagram",
+    "SecondOrderResult", "AleResult", "CompareResult", "PredictResult", "FitResult",
+    "StabilityMap", "PhysicalProblem",
+    # meshes
+    "MeshParams", "TubeMesh", "MeshError", "build_mesh", "clear_cache",
+    # modules of several public functions: the series, post-processing, figures
+    "reflections", "post", "plotting",
+    "__version__",
+]
+

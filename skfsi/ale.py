@@ -25,6 +25,8 @@ from .spaces import solid_spaces
 from .stability import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
 from .stokes import rigid_sphere
 
+__all__ = ["AleResult", "ale", "classify_folds", "inflated_particle", "mesh_params", "parse_eps"]
+
 METHODS = ("newton", "picard")
 
 

@@ -20,6 +20,10 @@ from __future__ import annotations
 import numpy as np
 from skfem.helpers import ddot, sym_grad
 
+__all__ = ["deformation", "det2", "div", "hoop", "identity_like", "inv2", "mat", "radius",
+           "spherical_components", "spherical_stress", "strain", "strain_inner", "stress_inner",
+           "tr", "transpose"]
+
 TWO_PI = 2.0 * np.pi
 
 

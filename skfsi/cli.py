@@ -14,6 +14,8 @@ from . import __version__
 from .linalg import SOLVERS
 from .params import ALE_H, MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
 
+__all__ = ["main"]
+
 _MESH_DEFAULTS = MeshParams(0.5)
 
 

@@ -73,6 +73,10 @@ from .axisym import det2, identity_like, inv2, mat, radius, tr, transpose
 from .geometry import AXIS_FLUID, AXIS_SOLID, FLUID, INLET, INTERFACE, OUTLET, SOLID, WALL, TubeMesh
 from .spaces import COMPONENTS, INTORDER, facet_basis, interface_nodes, vector_p2
 
+__all__ = ["AleSystem", "ale_system", "fluid_flux", "fluid_flux_derivative", "fluid_state",
+           "interface_penalty", "mesh_stiffness", "solid_flux", "solid_flux_derivative",
+           "solid_state", "solve_solid"]
+
 MESH_MODELS = ("elastic", "harmonic")
 
 

@@ -33,6 +33,9 @@ from .geometry import AXIS_SOLID
 from .linalg import factorize
 from .spaces import MixedSpaces
 
+__all__ = ["SolidOperator", "StressField", "axial_unit", "check_poisson", "solid_operator",
+           "stress"]
+
 
 @LinearForm
 def axial_unit(w, wf):

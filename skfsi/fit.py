@@ -29,6 +29,8 @@ from .post import outline, shape_measures
 from .predict import coefficients
 from .units import PhysicalProblem
 
+__all__ = ["Estimate", "FitResult", "ale_table", "fit"]
+
 OBSERVABLES = ("velocity", "relative_velocity", "front", "rear", "aspect", "deformation")
 
 #: The second order serves as the forward model up to this leading-order strain: its shape

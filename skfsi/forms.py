@@ -10,6 +10,8 @@ from skfem.helpers import dot
 
 from .axisym import div, radius, strain_inner
 
+__all__ = ["divergence", "mass", "scalar_mass", "viscous"]
+
 
 @BilinearForm
 def viscous(u, v, w):

@@ -32,6 +32,9 @@ from skfem import MeshTri1, MeshTri2
 
 from .params import NUMERICS, NUMERICS_INPUTS, MeshParams
 
+__all__ = ["MeshError", "TubeMesh", "build_mesh", "cache_dir", "cache_key", "cached_files",
+           "cached_meshes", "clear_cache", "numerics_tag", "size_field", "store"]
+
 FLUID = "fluid"
 SOLID = "solid"
 AXIS_FLUID = "axis_fluid"

@@ -15,6 +15,8 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
+__all__ = ["BorderedSolve", "equilibrate", "factorize", "scaled"]
+
 SOLVERS = ("superlu", "pardiso")
 
 

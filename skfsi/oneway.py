@@ -31,6 +31,10 @@ from .results import velocity_from_factors
 from .spaces import solid_spaces
 from .stokes import RigidResult, rigid_sphere
 
+__all__ = ["FirstOrderFlow", "LeadingOrder", "OneWayResult", "PhaseDiagram", "SmallStrainWarning",
+           "check_eps", "leading_order", "one_way", "one_way_series", "phase_diagram",
+           "phase_diagram_series"]
+
 #: A surface displacement larger than this fraction of the radius breaks the small-strain
 #: assumption of the leading-order theory.
 SMALL_STRAIN_LIMIT = 0.25

@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+__all__ = ["MeshParams", "canonical", "check_alpha", "check_finite", "check_positive"]
+
 #: Smallest tube half-length allowed beyond the particle (tube radii). The disturbance of the
 #: Poiseuille profile decays like ``exp(-4.47 |z|)``; a tube ending closer than this to the
 #: particle changes the drag at the per-cent level.

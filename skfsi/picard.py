@@ -21,6 +21,8 @@ import numpy as np
 from .linalg import factorize
 from .solvers import NewtonResult, continuation, min_jacobian, valid_map
 
+__all__ = ["blocks", "picard", "picard_continuation"]
+
 
 def blocks(system) -> dict:
     """Reduced index sets of the fluid, solid and mesh blocks."""

@@ -8,6 +8,10 @@ import numpy as np
 
 from . import post
 
+__all__ = ["plot_ale", "plot_flows", "plot_phase", "plot_rigid", "plot_second_alpha",
+           "plot_second_shape", "plot_series", "plot_shape", "plot_solid_field",
+           "plot_stability_map", "save_figure"]
+
 
 def _field_on_refined(basis, y, nrefs=2):
     """Refine the (curved) elements of ``basis`` for plotting: ``(z, r, triangles, values)``.

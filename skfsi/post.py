@@ -15,6 +15,10 @@ from .linalg import factorize
 from .spaces import facet_basis
 from .spaces import interface_nodes as spaces_interface_nodes
 
+__all__ = ["SurfaceField", "interface_geometry", "interface_nodes", "interface_projection",
+           "nodal_load", "nodal_load_of", "outline", "shape_measures", "sphere_data",
+           "stream_function", "surface_traction", "surface_vector"]
+
 
 def nodal_load(result, V: float | None = None) -> np.ndarray:
     """Consistent nodal load of the fluid on the particle (per radian, no ``2 pi``) for the

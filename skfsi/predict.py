@@ -32,6 +32,9 @@ from .results import velocity_from_factors
 from .second_order import cubic, quadratic, second_order_coefficients
 from .units import PhysicalProblem
 
+__all__ = ["Choice", "Coefficients", "PredictResult", "ale_state", "check_tol", "choose",
+           "coefficients", "predict"]
+
 LEVELS = ("rigid", "second", "ale")
 
 #: The second order's error, ``|V - V0 - eps^2 V2|``, against the estimate ``s eps^2 |V2|``

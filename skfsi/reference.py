@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+__all__ = ["faxen_V_hat", "haberman_sayre_K", "lubrication_K", "lubrication_V_hat", "stokes_drag"]
+
 #: Published values at ``alpha = 0.6`` (the paper, Figs. 2, 8-10): ``V_hat``, ``K`` and the
 #: body forces that give the listed leading-order velocities ``V0``.
 PUBLISHED_ALPHA_06 = {

@@ -32,6 +32,11 @@ from scipy.special import eval_legendre, gammaln, ive, kve
 from .params import check_alpha, check_finite, check_positive
 from .results import WallFactors, velocity_from_factors
 
+__all__ = ["SeriesField", "SeriesResult", "SeriesSolid", "SeriesSystem", "TruncationWarning",
+           "build_system", "direct", "factors_from", "field", "gegenbauer", "initial_modes",
+           "lambda_quadrature", "reflections", "series_solid", "surface_traction", "unbounded",
+           "wall_data"]
+
 #: Gauss points per panel of the ``lambda`` quadrature.
 LAMBDA_POINTS = 12
 #: Geometric panels below ``lambda = 1``: ``[2^-k-1, 2^-k]`` for ``k < LAMBDA_OCTAVES``.

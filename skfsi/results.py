@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = ["WallFactors", "velocity_from_factors"]
+
 
 @dataclass(frozen=True, eq=False)
 class WallFactors:

@@ -90,6 +90,11 @@ from .reflections import field as series_field
 from .results import velocity_from_factors
 from .spaces import facet_basis
 
+__all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SphereFlow", "cubic",
+           "first_order_flow", "neutral_alpha", "oneway_eps_limit", "quadratic", "second_order",
+           "second_order_V2", "second_order_coefficients", "second_order_solid",
+           "second_order_velocity", "solve_drive", "unit_flows"]
+
 #: Step of the central differences in ``theta`` of the series traction.
 _DTHETA = 1e-4
 

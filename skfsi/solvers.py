@@ -14,6 +14,11 @@ from skfem import Functional
 from .axisym import deformation, det2, radius
 from .linalg import BorderedSolve, factorize
 
+__all__ = ["BranchPoint", "ContinuationResult", "ContinuationStep", "Failure", "FailureKind",
+           "FoldReport", "NewtonResult", "StopKind", "TurningPoint", "arclength_march",
+           "branch_tangent", "continuation", "fold_report", "min_jacobian", "newton", "valid_map",
+           "volume_check"]
+
 
 @dataclass(frozen=True)
 class NewtonResult:

@@ -18,6 +18,9 @@ from skfem.generic_utils import OrientedBoundary
 
 from .geometry import FLUID, INTERFACE, SOLID, TubeMesh
 
+__all__ = ["MixedSpaces", "facet_basis", "fluid_spaces", "interface_nodes", "mixed_spaces",
+           "solid_spaces", "vector_p2"]
+
 #: Quadrature order for cell integrals on the curved P2 mesh (P2 gradients times ``r``).
 INTORDER = 4
 

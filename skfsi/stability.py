@@ -19,6 +19,9 @@ from .axisym import deformation, det2
 from .geometry import INTERFACE, SOLID
 from .spaces import facet_basis
 
+__all__ = ["InterfaceSymbol", "StretchMonitor", "SurfaceStretches", "interface_symbol",
+           "lopatinskii", "stretch_ratio", "surface_stretches"]
+
 
 def lopatinskii(Bxx, Bxy, Byy):
     """Lopatinskii determinant of the steady fluid-solid interface, normalised to 1 at rest.

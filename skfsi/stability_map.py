@@ -46,6 +46,9 @@ from .reflections import direct
 from .second_order import second_order_coefficients
 from .solvers import StopKind
 
+__all__ = ["MapPoint", "ScalesRow", "StabilityMap", "check_fold", "load_case", "march_point",
+           "peak_memory_MB", "scales", "stability_map"]
+
 #: Load cases: Poiseuille flow alone, the body force :data:`F_BODY` alone in fluid at
 #: rest (the paper's sedimentation case, Fig. 6), and Poiseuille flow with the critical
 #: force ``f*(alpha)`` at which the front does not move at leading order.

@@ -40,6 +40,9 @@ from .params import MeshParams, check_finite
 from .results import WallFactors, velocity_from_factors
 from .spaces import MixedSpaces, fluid_spaces
 
+__all__ = ["RigidResult", "StokesOperator", "free_particle", "poiseuille_data", "rigid_sphere",
+           "stokes_operator", "translation_data"]
+
 
 @dataclass(frozen=True, eq=False)
 class StokesOperator:

@@ -32,6 +32,8 @@ from pathlib import Path
 from .geometry import cache_dir, numerics_tag, store
 from .params import check_alpha, check_finite
 
+__all__ = ["grid", "points_dir", "run_task", "sweep", "write_table"]
+
 LEVELS = ("rigid", "oneway", "second", "ale")
 #: Each level's name in :data:`skfsi.params.NUMERICS`.
 _NUMERICS = {"rigid": "rigid", "oneway": "one-way", "second": "second-order", "ale": "ale"}

@@ -25,6 +25,8 @@ import pint
 
 from .params import check_alpha
 
+__all__ = ["PhysicalProblem", "physical", "quantity"]
+
 ureg = pint.get_application_registry()
 
 #: Standard gravity along the flow (a tube held vertical, flow downward).

@@ -1,5 +1,6 @@
 """Full nonlinear FSI: departures from the leading order, continuation, outputs."""
 
+import importlib
 import json
 
 import numpy as np
@@ -182,7 +183,7 @@ def test_continuation_stops_cleanly_at_the_fold(capsys):
 def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, capsys, tmp_path):
     """No converged target: an empty result with the reason, the last converged state's
     velocity, and outputs that still save, reload and print."""
-    import skfsi.ale as ale_module
+    ale_module = importlib.import_module("skfsi.ale")  # skfsi.ale is the function
     from skfsi.solvers import ContinuationResult, ContinuationStep
 
     def stalled(system, f, targets, y_start, eps_start, **kw):

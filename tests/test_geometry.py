@@ -1,5 +1,6 @@
 """Mesh generation: names, curved sphere, grading, cache and bad input."""
 
+import importlib
 from pathlib import Path
 
 import numpy as np
@@ -136,7 +137,10 @@ def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
     are not found after it (they were keyed by the version alone: a new recipe reused
     tables of the old mesh)."""
     import skfsi
-    from skfsi import fit, geometry, predict, sweep
+    from skfsi import geometry
+
+    fit, predict, sweep = (importlib.import_module(f"skfsi.{m}")
+                           for m in ("fit", "predict", "sweep"))
 
     point = dict(level="ale", alpha=0.6, f=0.0, eps=0.2, poiseuille=1.0, h=0.12)
 
@@ -165,7 +169,9 @@ def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
 def test_a_levels_numerics_version_invalidates_its_cached_entries(tmp_path, monkeypatch):
     """A second-order entry stored, then the level's numerics version bumped: the entry is
     not read (its key moved), and solving again stores it under the new key."""
-    from skfsi import params, predict
+    from skfsi import params
+
+    predict = importlib.import_module("skfsi.predict")
 
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     first = predict.coefficients(0.3, 0.2)

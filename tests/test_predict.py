@@ -1,6 +1,7 @@
 """The cheapest adequate level for an experiment (:mod:`skfsi.predict`), checked against
 the nonlinear ALE at the same ``eps``."""
 
+import importlib
 import json
 
 import numpy as np
@@ -49,7 +50,7 @@ def test_a_request_past_the_crease_onset_is_answered_with_a_warning(monkeypatch)
     """Consistency check of the validity range: an ALE answer at an ``eps`` past the march's
     crease onset says so (a march that put the onset at 0.1, before the request at 0.15),
     and carries the onsets; below the onset no warning."""
-    import skfsi.predict as pm
+    pm = importlib.import_module("skfsi.predict")     # skfsi.predict is the function
 
     real = pm.ale
     onset = {}

@@ -1,17 +1,19 @@
 """The stability map: how far each method marches, why it stops, and the scales beside it."""
 
+import importlib
 import json
 import warnings
 
 import numpy as np
 import pytest
 
-from skfsi import stability_map as sm
 from skfsi.ale import ale
 from skfsi.cli import main
 from skfsi.oneway import SmallStrainWarning, one_way
 from skfsi.reflections import direct
 from skfsi.stokes import rigid_sphere
+
+sm = importlib.import_module("skfsi.stability_map")   # skfsi.stability_map is the function
 
 
 @pytest.mark.slow

@@ -2,12 +2,14 @@
 resume; failed points are rows."""
 
 import csv
+import importlib
 import importlib.util
 
 import pytest
 
-from skfsi import sweep as sw
 from skfsi.cli import main
+
+sw = importlib.import_module("skfsi.sweep")     # skfsi.sweep is the function
 
 H = 0.15
 ALPHAS, FS, EPS = (0.3, 0.5), (-5.0, 0.0, 5.0), (0.05, 0.1)

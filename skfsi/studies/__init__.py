@@ -12,6 +12,8 @@ from importlib import import_module
 
 import numpy as np
 
+__all__ = ["FIGURES", "describe", "jsonable", "load"]
+
 #: Each study and the figure(s) of the paper it reproduces.
 FIGURES = {
     "wall_factors": "Fig. 2",

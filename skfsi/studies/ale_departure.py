@@ -18,6 +18,8 @@ from skfsi.ale import ale
 from skfsi.reflections import series_solid, unbounded
 from skfsi.second_order import second_order_coefficients
 
+__all__ = ["plot", "run"]
+
 ALPHAS = (0.2, 0.4, 0.6)
 DRIVES = {"poiseuille": (1.0, 0.0), "sedimentation": (0.0, 10.0)}
 FIT_MAX = 0.25

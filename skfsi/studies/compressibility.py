@@ -26,6 +26,8 @@ from scipy.optimize import brentq
 from skfsi.ale import ale
 from skfsi.second_order import second_order_coefficients
 
+__all__ = ["V2_ale", "V2_second", "plot", "run"]
+
 NUS = (0.5, 0.45, 0.4, 0.3, 0.2, 0.1)
 ALPHAS = (0.2, 0.6)
 DRIVES = {"flow": (1.0, 0.0), "sedimentation": (0.0, 10.0)}

@@ -11,6 +11,8 @@ import numpy as np
 from skfsi.oneway import leading_order
 from skfsi.reference import PUBLISHED_ALPHA_06
 
+__all__ = ["gap_velocity", "numbers", "plot", "recirculates", "run"]
+
 FORCES = (-107.7, -39.3, 100.3)
 
 

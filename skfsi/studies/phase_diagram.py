@@ -13,6 +13,8 @@ from skfsi.oneway import phase_diagram
 from skfsi.reference import PUBLISHED_ALPHA_06
 from skfsi.results import velocity_from_factors
 
+__all__ = ["against_paper", "numbers", "plot", "run"]
+
 #: The paper's critical body force and velocity at alpha = 0.6 (Figs. 8, 9: V0 = 0.493).
 PAPER_CRITICAL = (-39.3, 0.493)
 

@@ -14,6 +14,8 @@ import numpy as np
 
 from skfsi.reflections import direct, reflections
 
+__all__ = ["plot", "run"]
+
 ALPHAS = (0.2, 0.4, 0.6, 0.8)
 
 

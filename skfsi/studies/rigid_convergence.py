@@ -14,6 +14,8 @@ import numpy as np
 from skfsi.params import MeshParams
 from skfsi.stokes import rigid_sphere
 
+__all__ = ["plot", "richardson", "run"]
+
 ALPHAS = (0.1, 0.2, 0.4, 0.6, 0.8, 0.9)
 H_LADDER = (0.08, 0.06, 0.045, 0.034, 0.025, 0.019)
 

@@ -12,6 +12,8 @@ import numpy as np
 
 from skfsi.reflections import direct
 
+__all__ = ["plot", "run"]
+
 
 def run(quick=False):
     alphas = np.array([0.2, 0.5, 0.8]) if quick else np.round(np.arange(0.1, 0.951, 0.05), 2)

@@ -12,6 +12,8 @@ import numpy as np
 
 from skfsi.oneway import leading_order
 
+__all__ = ["plot", "run"]
+
 F_MAPS = (-107.7, -39.3, 31.0)
 
 

@@ -18,6 +18,8 @@ from skfsi.ale import ale
 from skfsi.reflections import series_solid, unbounded
 from skfsi.second_order import second_order
 
+__all__ = ["plot", "run"]
+
 ALPHA = 0.6
 CASES = {"flow": (1.0, 0.0, (0.08, 0.2, 0.4)), "body": (0.0, 10.0, (0.1, 0.4, 0.7))}
 

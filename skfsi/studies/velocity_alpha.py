@@ -20,6 +20,8 @@ from skfsi.reflections import direct, reflections
 from skfsi.results import velocity_from_factors
 from skfsi.stokes import rigid_sphere
 
+__all__ = ["plot", "run"]
+
 F_SED = 10.0
 DRIVES = {"poiseuille": (1.0, 0.0), "sedimentation": (0.0, F_SED)}
 

@@ -24,6 +24,9 @@ from skfsi.params import MeshParams
 from skfsi.reflections import direct
 from skfsi.spaces import INTORDER, facet_basis, vector_p2
 
+__all__ = ["body_force", "displacement", "error_sq", "load_body", "load_traction", "manufactured",
+           "plot", "run", "stress"]
+
 A, EPS, KAPPA, C = 0.6, 0.5, 2.0, 0.4   # radius, 1/mu, bulk parameter, amplitude
 
 

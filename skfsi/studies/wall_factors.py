@@ -15,6 +15,8 @@ from skfsi.reference import PUBLISHED_ALPHA_06, haberman_sayre_K, lubrication_K
 from skfsi.reflections import direct
 from skfsi.stokes import rigid_sphere
 
+__all__ = ["plot", "run"]
+
 
 def run(quick=False):
     """D, K, V_hat and V_tilde(f = 10) over alpha, by FEM and by the converged series."""

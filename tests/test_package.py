@@ -1,0 +1,57 @@
+"""The public namespace: ``skfsi.__all__`` and each module's ``__all__``."""
+
+import ast
+import importlib
+import pkgutil
+from pathlib import Path
+
+import skfsi
+import skfsi.studies
+
+ROOT = Path(__file__).resolve().parents[1]
+MODULES = (["skfsi." + m.name for m in pkgutil.iter_modules(skfsi.__path__) if not m.ispkg]
+           + ["skfsi.studies"]
+           + ["skfsi.studies." + m.name for m in pkgutil.iter_modules(skfsi.studies.__path__)])
+
+
+def test_every_public_name_exists_and_is_documented():
+    """Consistency check: each name of ``skfsi.__all__`` resolves and carries a docstring;
+    the level functions are the functions, not the same-named modules."""
+    for name in skfsi.__all__:
+        obj = getattr(skfsi, name)
+        assert name == "__version__" or obj.__doc__, name
+    for name in ("ale", "compare", "predict", "fit", "sweep", "second_order"):
+        assert callable(getattr(skfsi, name)), name
+
+
+def test_every_module_lists_its_names_and_defines_them():
+    """Consistency check: every module has ``__all__``; each entry is defined there and each
+    public function or class it defines is listed."""
+    for name in MODULES:
+        mod = importlib.import_module(name)
+        assert hasattr(mod, "__all__"), name
+        for entry in mod.__all__:
+            assert hasattr(mod, entry), (name, entry)
+        tree = ast.parse(Path(mod.__file__).read_text())
+        own = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))
+               and not n.name.startswith("_")}
+        assert own <= set(mod.__all__), (name, own - set(mod.__all__))
+
+
+def test_the_notebook_and_readme_import_only_public_names():
+    """Consistency check: the walkthrough and the README import from ``skfsi`` itself or its
+    public modules (``skfsi.plotting``, ``skfsi.post``, ``skfsi.reflections``) only."""
+    import nbformat
+
+    nb = nbformat.read(ROOT / "docs" / "walkthrough.ipynb", as_version=4)
+    code = [c.source for c in nb.cells if c.cell_type == "code"]
+    readme = (ROOT / "README.md").read_text().split("```")
+    code += [block.removeprefix("python\n") for block in readme[1::2]
+             if block.startswith("python\n")]
+    public_modules = {"skfsi", "skfsi.plotting", "skfsi.post", "skfsi.reflections"}
+    for src in code:
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, ast.ImportFrom) and node.module.startswith("skfsi"):
+                assert node.module in public_modules, node.module
+                if node.module == "skfsi":
+                    assert {a.name for a in node.names} <= set(skfsi.__all__)
