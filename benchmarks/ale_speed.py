@@ -33,7 +33,7 @@ def one(h, gamma, penalty):
             penalty=penalty)
     print(json.dumps(dict(h=h, unknowns=r.system.T.shape[1], eps=r.eps.tolist(),
                           V=r.V.tolist(), iterations=r.newton_iterations.tolist(),
-                          seconds=r.seconds.tolist(), total=r.total_seconds,
+                          seconds=r.step_seconds.tolist(), total=r.seconds,
                           eps_max=r.eps_max_reached, stop=r.stop_reason, V0=r.V0,
                           crease=r.eps_crease, wrinkle=r.eps_wrinkle,
                           fold=r.folds[0]["eps"] if r.folds else float("nan"),

@@ -32,7 +32,7 @@ def one(alpha, h, gamma):
                           eps_crease=r.eps_crease, eps_wrinkle=r.eps_wrinkle,
                           max_ratio=r.max_stretch_ratio,
                           fold=back[0] if back else np.nan, reach=r.eps_max_reached,
-                          stop=r.stop_kind, seconds=r.total_seconds,
+                          stop=r.stop_kind, seconds=r.seconds,
                           peak_MB=peak_memory_MB())))
 
 

@@ -28,7 +28,7 @@ def main():
     targets = np.round(np.arange(0.05, args.stop + 1e-9, 0.05), 10)
     runs = {m: ale(0.6, eps=targets, h=args.h, method=m) for m in ("newton", "picard")}
     by_eps = {m: {float(e): (V, n, s) for e, V, n, s in zip(r.eps, r.V, r.newton_iterations,
-                                                             r.seconds, strict=True)}
+                                                             r.step_seconds, strict=True)}
               for m, r in runs.items()}
     print(f"h = {args.h}: per converged eps, iterations and seconds")
     print(f"{'eps':>6} {'Newton it':>9} {'s':>6} {'Picard it':>9} {'s':>6} {'|V_N - V_P|':>11}")
@@ -39,7 +39,7 @@ def main():
         diff = f"{abs(n[0] - p[0]):11.1e}" if n and p else f"{'-':>11}"
         print(f"{e:6.2f} {_cell(n)} {_cell(p)} {diff}")
     for m, r in runs.items():
-        print(f"{m}: largest eps {r.eps_max_reached:.4f} in {r.total_seconds:.1f} s; "
+        print(f"{m}: largest eps {r.eps_max_reached:.4f} in {r.seconds:.1f} s; "
               f"{r.stop_reason.split(';')[0]}")
 
 

@@ -7,7 +7,6 @@ error: ``|V(eps) - V0|`` and the RMS over the surface nodes of ``u(eps) - eps u0
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -20,6 +19,7 @@ from .elasticity import check_poisson
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
 from .params import ALE_H, PENALTY, MeshParams, check_finite
+from .results import Result, package_version
 from .solvers import continuation, fold_report, min_jacobian, newton
 from .spaces import solid_spaces
 from .stability import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
@@ -31,15 +31,16 @@ METHODS = ("newton", "picard")
 
 
 @dataclass(frozen=True, eq=False)
-class AleResult:
+class AleResult(Result):
     """Converged states of a continuation in ``eps``.
 
     Attributes
     ----------
     alpha, f
         Parameters.
-    eps, V, newton_iterations, seconds
-        Per converged target ``eps`` (arrays).
+    eps, V, newton_iterations, step_seconds
+        Per converged target ``eps`` (arrays; ``step_seconds``: the wall time of the steps
+        that led to it).
     V0
         Rigid leading-order velocity on the same mesh.
     theta, u_r, u_theta
@@ -89,6 +90,16 @@ class AleResult:
         not reached before the march ended or the branch turned). Beyond the crease onset
         the smooth state is metastable (creasing is subcritical); beyond the wrinkle onset
         it is unstable to short waves.
+    seconds
+        Wall time of the whole march.
+    poiseuille, h, L, nu, mesh_model, mesh_nu
+        The remaining inputs: the flow's amplitude, the mesh (:func:`mesh_params`), the
+        particle's Poisson ratio and the mesh motion.
+    states, system
+        The converged states and the discrete system (not part of the result's value, not
+        saved: :meth:`export` writes the last state's fields).
+    version
+        The package version that computed it.
     """
 
     alpha: float
@@ -96,7 +107,7 @@ class AleResult:
     eps: np.ndarray
     V: np.ndarray
     newton_iterations: np.ndarray
-    seconds: np.ndarray
+    step_seconds: np.ndarray
     V0: float
     theta: np.ndarray
     u_r: np.ndarray
@@ -105,7 +116,7 @@ class AleResult:
     u0_theta: np.ndarray
     eps_max_reached: float
     stop_reason: str
-    total_seconds: float
+    seconds: float
     V_eps_max: float = np.nan
     fold: dict | None = None
     folds: list = field(default_factory=list)
@@ -120,8 +131,15 @@ class AleResult:
     max_stretch_ratio: float = np.nan
     eps_crease: float = np.nan
     eps_wrinkle: float = np.nan
-    states: list = field(default_factory=list, repr=False)
-    system: object = field(default=None, repr=False)
+    poiseuille: float = 1.0
+    h: float | None = None
+    L: float | None = None
+    nu: float = 0.5
+    mesh_model: str = "elastic"
+    mesh_nu: float = 0.1
+    states: list = field(default_factory=list, repr=False, compare=False)
+    system: object = field(default=None, repr=False, compare=False)
+    version: str = field(default_factory=package_version, kw_only=True)
 
     @property
     def departure_V(self) -> np.ndarray:
@@ -165,34 +183,32 @@ class AleResult:
                   "folds_before": int(k), "primary_branch": bool(k == 0),
                   "stretch_ratio": float(q), "stretch_ratio_theta_deg": float(t)}
                  for e, v, n, s, ur, k, q, t in zip(self.eps, self.V, self.newton_iterations,
-                                                    self.seconds, self.u_r, nf, ratio, where,
+                                                    self.step_seconds, self.u_r, nf, ratio,
+                                                    where,
                                                     strict=True)]
-        return {"alpha": self.alpha, "f": self.f, "gamma": self.gamma, "penalty": self.penalty,
-                "method": self.method,
-                "V0": self.V0,
+        return {"alpha": self.alpha, "f": self.f, "poiseuille": self.poiseuille, "h": self.h,
+                "L": self.L, "nu": self.nu, "mesh_model": self.mesh_model,
+                "mesh_nu": self.mesh_nu, "gamma": self.gamma, "penalty": self.penalty,
+                "method": self.method, "version": self.version, "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
                 "stop_kind": self.stop_kind,
                 "max_stretch_ratio": self.max_stretch_ratio, "eps_crease": self.eps_crease,
                 "eps_wrinkle": self.eps_wrinkle,
                 "fold": self.fold, "folds": self.folds, "branch_points": self.branch_points,
-                "total_seconds": self.total_seconds}
+                "seconds": self.seconds}
 
-    def save(self, path: str | Path) -> list[Path]:
-        """Write ``path`` (``.npz``: the arrays), ``path.csv`` (eps, V, departures) and, when
-        the fields are at hand, ``path.vtu`` (mesh and fields of the last state, meshio)."""
-        path = Path(path).with_suffix(".npz")
-        arrays = {k: getattr(self, k) for k in ("eps", "V", "newton_iterations", "seconds",
-                                                 "theta", "u_r", "u_theta", "u0_r", "u0_theta",
-                                                 "stretch_ratio", "stretch_ratio_theta")
-                  if getattr(self, k) is not None}
-        np.savez(path, summary=json.dumps(self.summary()), **arrays)
+    def export(self, path: str | Path) -> list[Path]:
+        """Write ``path.csv`` (eps, V, departures, iterations, seconds per step) and, when
+        the fields are at hand, ``path.vtu`` (mesh and fields of the last state, meshio);
+        :meth:`save` writes the result itself."""
+        path = Path(path)
         csv = path.with_suffix(".csv")
         rows = np.column_stack([self.eps, self.V, self.departure_V, self.departure_u,
-                                self.newton_iterations, self.seconds])
+                                self.newton_iterations, self.step_seconds])
         np.savetxt(csv, rows, delimiter=",", header="eps,V,abs(V-V0),rms(u-eps*u0),"
                    "newton_iterations,seconds", comments="")
-        out = [path, csv]
+        out = [csv]
         if self.system is not None and self.states:
             out.append(self._write_vtu(path.with_suffix(".vtu")))
         return out
@@ -215,21 +231,6 @@ class AleResult:
             "fluid_pressure": pf[:nv], "solid_pressure": ps[:nv]}))
         return path
 
-    @classmethod
-    def load(cls, path: str | Path) -> AleResult:
-        with np.load(Path(path).with_suffix(".npz")) as data:
-            s = json.loads(str(data["summary"]))
-            arrays = {k: data[k] for k in data.files if k != "summary"}
-        return cls(alpha=s["alpha"], f=s["f"], V0=s["V0"], eps_max_reached=s["eps_max_reached"],
-                   V_eps_max=s["V_eps_max"], fold=s["fold"], folds=s.get("folds", []),
-                   branch_points=s.get("branch_points", []),
-                   folds_before=np.array([st.get("folds_before", 0) for st in s["steps"]]),
-                   stop_reason=s["stop_reason"], stop_kind=s.get("stop_kind", ""),
-                   total_seconds=s["total_seconds"], method=s["method"], gamma=s["gamma"],
-                   penalty=s.get("penalty", 0.0),
-                   max_stretch_ratio=s.get("max_stretch_ratio", np.nan),
-                   eps_crease=s.get("eps_crease", np.nan),
-                   eps_wrinkle=s.get("eps_wrinkle", np.nan), **arrays)
 
 
 def parse_eps(targets) -> np.ndarray:
@@ -400,15 +401,16 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         eps=np.array([s.eps for s in cont.steps]),
         V=np.array([system.full(s.y)[-2] for s in cont.steps]),
         newton_iterations=np.array([s.iterations for s in cont.steps], dtype=int),
-        seconds=np.array([s.seconds for s in cont.steps]), V0=V0, theta=theta,
+        step_seconds=np.array([s.seconds for s in cont.steps]), V0=V0, theta=theta,
         u_r=np.array([s.u_r for s in surfaces]).reshape(n, m),
         u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, m),
         u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
         V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
         fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
         branch_points=[asdict(b) for b in cont.branch_points],
-        stop_reason=stop_reason, stop_kind=cont.kind, total_seconds=time.perf_counter() - t0,
-        method=method,
+        stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
+        method=method, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
+        mesh_model=mesh_model, mesh_nu=mesh_nu,
         gamma=system.gamma, penalty=system.penalty,
         stretch_ratio=np.array([q.max_ratio for q in ratios]),
         stretch_ratio_theta=np.array([q.theta_max for q in ratios]),

@@ -324,6 +324,7 @@ def _stability_map(args) -> int:
         save_figure(plot_stability_map(res), args.plot)
     if args.save:
         res.save(args.save)
+        res.write_csv(args.save)
     errors = [p for p in res.points if p.stop == "error"]
     for p in errors:
         print(f"skfsi stability-map: alpha = {p.alpha:g}, {p.load}, {p.method} raised: "
@@ -352,7 +353,7 @@ def _ale(args) -> None:
         print(f"{'eps':>8} {'V':>12} {'V - V0':>11} {'u_r front':>10} {'u_r rear':>10} "
               f"{'Newton':>6} {'s':>6}")
         nf = np.zeros(len(res.eps), int) if res.folds_before is None else res.folds_before
-        for e, v, n, t, ur, k in zip(res.eps, res.V, res.newton_iterations, res.seconds,
+        for e, v, n, t, ur, k in zip(res.eps, res.V, res.newton_iterations, res.step_seconds,
                                      res.u_r, nf, strict=True):
             print(f"{e:8.4f} {v:12.8f} {v - res.V0:11.2e} {ur[0]:10.5f} {ur[-1]:10.5f} "
                   f"{n:6d} {t:6.2f}{' *' if k else ''}")
@@ -395,13 +396,14 @@ def _ale(args) -> None:
               + (f"at eps = {res.eps_wrinkle:.5g}" if np.isfinite(res.eps_wrinkle)
                  else "not reached"))
         print(f"largest eps reached: {res.eps_max_reached:.5g} ({res.stop_reason}); "
-              f"total {res.total_seconds:.1f} s")
+              f"total {res.seconds:.1f} s")
     if args.plot:
         from .plotting import plot_ale, save_figure
 
         save_figure(plot_ale(res)[0], args.plot)
     if args.save:
         res.save(args.save)
+        res.export(args.save)
 
 
 def _onset(ratio: float) -> str:
@@ -627,8 +629,6 @@ def _rigid(args) -> None:
         save_figure((plot_series if args.method == "reflections" else plot_rigid)(res),
                     args.plot)
     if args.save:
-        if args.method == "reflections":
-            raise ValueError("--save is available for --method fem only")
         res.save(args.save)
 
 

@@ -30,14 +30,13 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from . import __version__
 from .ale import ale, mesh_params
 from .oneway import check_eps, leading_order, one_way
 from .params import check_alpha, check_finite
 from .predict import REACH_STRAIN, check_tol, choose, coefficients
 from .predict import ale_state as _ale_state
 from .reflections import direct, series_solid
-from .results import velocity_from_factors
+from .results import Result, package_version, velocity_from_factors
 from .stokes import rigid_sphere
 
 __all__ = ["LEVELS", "CompareResult", "LevelAnswer", "compare"]
@@ -67,10 +66,11 @@ class LevelAnswer:
     note: str = ""
 
 
-@dataclass(frozen=True)
-class CompareResult:
-    """:func:`compare`'s table: its inputs, one :class:`LevelAnswer` per level run
-    (``levels``, cheapest first), the level ``tol`` calls for (``chosen``) and why."""
+@dataclass(frozen=True, eq=False)
+class CompareResult(Result):
+    """:func:`compare`'s table: its inputs (``h = None``: each level's default mesh), one
+    :class:`LevelAnswer` per level run (``levels``, cheapest first), the level ``tol`` calls
+    for (``chosen``) and why, the wall time and the package version."""
 
     alpha: float
     f: float
@@ -86,7 +86,7 @@ class CompareResult:
     #: set when the chosen level's difference from the reference exceeds ``tol`` (the rule
     #: chose on an estimate the reference contradicts)
     warning: str = ""
-    version: str = field(default=__version__)
+    version: str = field(default_factory=package_version, kw_only=True)
 
     def level(self, name: str) -> LevelAnswer:
         """The answer of level ``name`` (``KeyError`` if it was not run)."""

@@ -18,7 +18,8 @@ extrapolation. Several observables are combined by their weights, and two that d
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+import time
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -27,6 +28,7 @@ from scipy.optimize import brentq
 from .geometry import cache_dir, numerics_tag, store
 from .post import outline, shape_measures
 from .predict import coefficients
+from .results import Result, package_version
 from .units import PhysicalProblem
 
 __all__ = ["Estimate", "FitResult", "ale_table", "fit"]
@@ -54,8 +56,13 @@ class Estimate:
     model: str
 
 
-@dataclass(frozen=True)
-class FitResult:
+@dataclass(frozen=True, eq=False)
+class FitResult(Result):
+    """``eps`` and the shear modulus with their standard errors, one :class:`Estimate` per
+    observable, whether they agree (``message`` when not), and the inputs: the experiment
+    (``problem``, its modulus unused), the ``observations`` (``name: (value, sigma)``, SI)
+    and the mesh ``h`` (``None``: the levels' defaults)."""
+
     eps: float
     eps_sigma: float
     shear_modulus_Pa: float
@@ -63,9 +70,11 @@ class FitResult:
     estimates: list = field(default_factory=list)
     consistent: bool = True
     message: str = ""
-
-    def summary(self) -> dict:
-        return asdict(self)
+    problem: PhysicalProblem | None = None
+    observations: dict = field(default_factory=dict)
+    h: float | None = None
+    seconds: float = 0.0
+    version: str = field(default_factory=package_version, kw_only=True)
 
 
 def _dimensionless(problem: PhysicalProblem, name: str, value: float) -> float:
@@ -158,6 +167,7 @@ def _root(g, name, target, eps_max):
 def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) -> FitResult:
     """``eps`` and the shear modulus from ``observations`` (``name: (value, sigma)`` in SI
     units, names from :data:`OBSERVABLES`); ``problem``'s own modulus is not used."""
+    t0 = time.perf_counter()
     if not observations:
         raise ValueError(f"give at least one observation: {', '.join(OBSERVABLES)}")
     second = _second_model(problem, h)
@@ -198,4 +208,6 @@ def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) ->
     scale = problem.viscosity * problem.speed_scale / problem.tube_radius
     return FitResult(eps=eps, eps_sigma=eps_sigma, shear_modulus_Pa=scale / eps,
                      shear_modulus_sigma_Pa=scale * eps_sigma / eps**2,
-                     estimates=estimates, consistent=consistent, message=message.strip("; "))
+                     estimates=estimates, consistent=consistent, message=message.strip("; "),
+                     problem=problem, h=h, seconds=time.perf_counter() - t0,
+                     observations={k: (float(v), float(e)) for k, (v, e) in observations.items()})

@@ -18,8 +18,7 @@ from __future__ import annotations
 
 import json
 import warnings
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -27,7 +26,7 @@ from . import post
 from .elasticity import SolidOperator, StressField, solid_operator, stress
 from .geometry import build_mesh
 from .params import MeshParams, check_finite
-from .results import velocity_from_factors
+from .results import Result, package_version, velocity_from_factors
 from .spaces import solid_spaces
 from .stokes import RigidResult, rigid_sphere
 
@@ -192,7 +191,7 @@ def leading_order(alpha: float, h: float | None = None, L: float | None = None,
 
 
 @dataclass(frozen=True, eq=False)
-class OneWayResult:
+class OneWayResult(Result):
     """Leading-order deformation and first-order velocity at one ``(alpha, f, eps)``.
 
     Attributes
@@ -212,13 +211,20 @@ class OneWayResult:
         Pinning multiplier of the combined load (zero when the force balance holds).
     small_strain
         Whether ``eps max |u0| <= SMALL_STRAIN_LIMIT * alpha`` on the surface.
-    theta, u_r, u_theta
+    seconds
+        Wall time.
+    theta, u0_r, u0_theta
         Surface displacement per unit ``eps`` at the interface nodes.
-    leading
-        The :class:`LeadingOrder` it came from (``None`` after :meth:`load` and for the
-        series).
     method
         ``'fem'`` or ``'reflections'``.
+    h, L, nu
+        Element size and tube half-length of the mesh (``None`` for the series) and the
+        particle's Poisson ratio.
+    leading
+        The :class:`LeadingOrder` it came from (``None`` after :meth:`load` and for the
+        series; not part of the result's value).
+    version
+        The package version that computed it.
     """
 
     alpha: float
@@ -237,14 +243,14 @@ class OneWayResult:
     small_strain: bool
     seconds: float
     theta: np.ndarray = field(repr=False)
-    u_r: np.ndarray = field(repr=False)
-    u_theta: np.ndarray = field(repr=False)
-    leading: LeadingOrder | None = field(default=None, repr=False)
+    u0_r: np.ndarray = field(repr=False)
+    u0_theta: np.ndarray = field(repr=False)
     method: str = "fem"
-
-    _SCALARS = ("alpha", "f", "eps", "V0", "V1", "u0_r_front", "u0_r_rear", "f_critical",
-                "sigma_rtheta_min", "sigma_rtheta_max", "sigma_rtheta_min_at",
-                "sigma_rtheta_max_at", "imbalance", "small_strain", "seconds", "method")
+    h: float | None = None
+    L: float | None = None
+    nu: float = 0.5
+    leading: LeadingOrder | None = field(default=None, repr=False, compare=False)
+    version: str = field(default_factory=package_version, kw_only=True)
 
     @property
     def u_r_front(self) -> float:
@@ -258,36 +264,30 @@ class OneWayResult:
 
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary (with ``u_r_front``, ``u_r_rear`` at ``eps``)."""
-        return {**{k: getattr(self, k) for k in self._SCALARS},
-                "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear}
+        return {**super().summary(), "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear}
 
     def shape(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Deformed surface ``(z, r)`` at the nodes: ``x + eps u0`` (default the result's eps)."""
         eps = self.eps if eps is None else check_eps(eps)
         c, s = np.cos(self.theta), np.sin(self.theta)
-        z = self.alpha * c + eps * (self.u_r * c - self.u_theta * s)
-        r = self.alpha * s + eps * (self.u_r * s + self.u_theta * c)
+        z = self.alpha * c + eps * (self.u0_r * c - self.u0_theta * s)
+        r = self.alpha * s + eps * (self.u0_r * s + self.u0_theta * c)
         return z, r
 
-    def save(self, path: str | Path) -> Path:
-        """Write the scalars and the surface displacement to ``path`` (``.npz``)."""
-        path = Path(path)
-        np.savez(path, summary=json.dumps(self.summary()), theta=self.theta, u_r=self.u_r,
-                 u_theta=self.u_theta)
-        return path
-
     @classmethod
-    def load(cls, path: str | Path) -> OneWayResult:
-        """Read a result written by :meth:`save` (without the fields behind it)."""
-        with np.load(path) as data:
-            s = json.loads(str(data["summary"]))
-            arrays = {k: data[k] for k in ("theta", "u_r", "u_theta")}
-        if "u0_r_front" not in s:              # written before 0.4.0, per unit eps as well
+    def _legacy(cls, path, data, arrays) -> OneWayResult:
+        """A file of 0.3 or 0.4 (``summary`` JSON; 0.3: ``u_r_front`` per unit eps)."""
+        if arrays is None or "summary" not in arrays:
+            return super()._legacy(path, data, arrays)
+        s = json.loads(str(arrays["summary"]))
+        if "u0_r_front" not in s:
             s["u0_r_front"], s["u0_r_rear"] = s["u_r_front"], s["u_r_rear"]
-        kw = {k: s[k] for k in cls._SCALARS}
+        names = {f.name for f in fields(cls)} - {"theta", "u0_r", "u0_theta", "leading"}
+        kw = {k: v for k, v in s.items() if k in names}
         kw["sigma_rtheta_min_at"] = tuple(kw["sigma_rtheta_min_at"])
         kw["sigma_rtheta_max_at"] = tuple(kw["sigma_rtheta_max_at"])
-        return cls(**kw, **arrays)
+        kw.setdefault("version", "before 0.5.0")
+        return cls(**kw, theta=arrays["theta"], u0_r=arrays["u_r"], u0_theta=arrays["u_theta"])
 
 
 def _small_strain(u_r, u_theta, eps, alpha) -> bool:
@@ -328,18 +328,20 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
         sigma_rtheta_max=ext["max"], sigma_rtheta_min_at=ext["min_at"],
         sigma_rtheta_max_at=ext["max_at"], imbalance=lo.imbalance_P + f * lo.imbalance_B,
         small_strain=small, seconds=time.perf_counter() - t0, theta=surf.theta,
-        u_r=surf.u_r, u_theta=surf.u_theta, leading=lo)
+        u0_r=surf.u_r, u0_theta=surf.u_theta, h=lo.rigid.mesh.h, L=lo.rigid.mesh.L,
+        nu=lo.solid.nu, leading=lo)
 
 
 @dataclass(frozen=True, eq=False)
-class PhaseDiagram:
+class PhaseDiagram(Result):
     """The shape phase diagram over ``alpha`` (paper, Fig. 8).
 
     Above the critical curve ``f*(alpha)`` the front displacement is positive (a bullet
     pointing downstream), below it negative. ``u_r_P``, ``u_theta_P`` and ``u_r_B``,
     ``u_theta_B`` hold, per ``alpha``, the surface displacement of the two drives at the
     nodes ``theta`` (lists: the node count differs between meshes), so that the shape at
-    any ``(alpha_i, f, eps)`` is available without solving again.
+    any ``(alpha_i, f, eps)`` is available without solving again. ``h`` is the element
+    size (``None``: the series) and ``seconds`` the wall time.
     """
 
     alpha: np.ndarray
@@ -353,6 +355,10 @@ class PhaseDiagram:
     u_r_B: list
     u_theta_B: list
     seconds: float
+    h: float | None = None
+    version: str = field(default_factory=package_version, kw_only=True)
+
+    _SUFFIX = ".json"
 
     def u0_r_front(self, i: int, f: float) -> float:
         """Front displacement per unit ``eps``, ``u0_r(alpha_i, 0)``, at body force ``f``."""
@@ -366,35 +372,12 @@ class PhaseDiagram:
         c, s = np.cos(th), np.sin(th)
         return a * c + eps * (ur * c - ut * s), a * s + eps * (ur * s + ut * c)
 
-    def to_dict(self) -> dict:
-        out = {}
-        for k, v in self.__dict__.items():
-            if isinstance(v, np.ndarray):
-                v = v.tolist()
-            elif isinstance(v, list):
-                v = [np.asarray(x).tolist() for x in v]
-            out[k] = v
-        return out
-
-    def save(self, path: str | Path) -> Path:
-        """Write the diagram as JSON."""
-        path = Path(path)
-        path.write_text(json.dumps(self.to_dict()))
-        return path
-
-    @classmethod
-    def load(cls, path: str | Path) -> PhaseDiagram:
-        d = json.loads(Path(path).read_text())
-        for k in ("alpha", "f_critical", "V0_critical", "K", "V_hat"):
-            d[k] = np.asarray(d[k])
-        return cls(**d)
-
 
 _PHASE_COLUMNS = ("f_critical", "V0_critical", "K", "V_hat", "theta", "u_r_P", "u_theta_P",
                   "u_r_B", "u_theta_B")
 
 
-def _phase(alphas, row, progress) -> PhaseDiagram:
+def _phase(alphas, row, progress, h: float | None = None) -> PhaseDiagram:
     """Tabulate ``row(alpha)`` (a dict of :data:`_PHASE_COLUMNS` and a ``note``)."""
     import time
 
@@ -413,7 +396,8 @@ def _phase(alphas, row, progress) -> PhaseDiagram:
                      f"{values['note']})")
     arrays = {k: np.asarray(cols[k]) for k in ("f_critical", "V0_critical", "K", "V_hat")}
     lists = {k: cols[k] for k in _PHASE_COLUMNS[4:]}
-    return PhaseDiagram(alpha=alphas, **arrays, **lists, seconds=time.perf_counter() - t0)
+    return PhaseDiagram(alpha=alphas, **arrays, **lists, seconds=time.perf_counter() - t0,
+                        h=h)
 
 
 def phase_diagram(alphas, h: float | None = None, solver: str = "superlu",
@@ -431,7 +415,7 @@ def phase_diagram(alphas, h: float | None = None, solver: str = "superlu",
                     theta=sP.theta, u_r_P=sP.u_r, u_theta_P=sP.u_theta, u_r_B=sB.u_r,
                     u_theta_B=sB.u_theta, note="")
 
-    return _phase(alphas, row, progress)
+    return _phase(alphas, row, progress, h=MeshParams(0.5, **({} if h is None else {"h": h})).h)
 
 
 #: Polar angles at which the series results are tabulated.
@@ -475,7 +459,7 @@ def one_way_series(alpha: float, f: float = 0.0, eps: float = 0.1, N: int | None
         f_critical=solid.f_critical, sigma_rtheta_min=ext["min"], sigma_rtheta_max=ext["max"],
         sigma_rtheta_min_at=ext["min_at"], sigma_rtheta_max_at=ext["max_at"],
         imbalance=solid.imbalance["P"] + f * solid.imbalance["B"], small_strain=small,
-        seconds=time.perf_counter() - t0, theta=SERIES_THETA, u_r=ur, u_theta=ut,
+        seconds=time.perf_counter() - t0, theta=SERIES_THETA, u0_r=ur, u0_theta=ut,
         method="reflections")
 
 

@@ -126,7 +126,7 @@ def plot_shape(result, ax=None, exaggerate: bool = True):
     _mirrored(ax, a * np.cos(th), a * np.sin(th), color="0.5", lw=1, label="undeformed")
     z, r = result.shape()
     _mirrored(ax, z, r, color="C0", label=f"eps = {result.eps:g}")
-    amp = np.hypot(result.u_r, result.u_theta).max()
+    amp = np.hypot(result.u0_r, result.u0_theta).max()
     if exaggerate and amp > 0:
         eps_x = min(0.15 * a, 0.5 * (1 - a)) / amp
         if eps_x > 1.5 * result.eps:

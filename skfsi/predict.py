@@ -20,7 +20,7 @@ the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +28,7 @@ import numpy as np
 from .ale import ale
 from .geometry import cache_dir, numerics_tag, store
 from .params import MeshParams, check_alpha
-from .results import velocity_from_factors
+from .results import Result, package_version, velocity_from_factors
 from .second_order import cubic, quadratic, second_order_coefficients
 from .units import PhysicalProblem
 
@@ -119,9 +119,10 @@ def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -
     return c
 
 
-@dataclass(frozen=True)
-class PredictResult:
-    """The answer, the level that gave it and why (``reason``), in both unit systems."""
+@dataclass(frozen=True, eq=False)
+class PredictResult(Result):
+    """The answer, the level that gave it and why (``reason``), in both unit systems, with
+    the inputs (``h``: the mesh of the level used, ``tol``) and the package version."""
 
     level: str
     reason: str
@@ -142,9 +143,9 @@ class PredictResult:
     #: NaN: not reached, or no march made)
     eps_crease: float = float("nan")
     eps_wrinkle: float = float("nan")
-
-    def summary(self) -> dict:
-        return asdict(self)
+    h: float | None = None
+    tol: float = 1e-3
+    version: str = field(default_factory=package_version, kw_only=True)
 
 
 def _scale(c: Coefficients, p: float, f: float, V0: float) -> float:
@@ -231,7 +232,7 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     u0, u1 = c.u0(f, p), c.u1(f, p)
     choice = choose(c, eps, f, p, tol)
     level, reason, est = choice.level, choice.reason, choice.error_estimate
-    warning, onsets = "", {}
+    warning, onsets, h_used = "", {}, c.h
     if level == "rigid":
         V, front, rear = V0, eps * u0[0, 0], eps * u0[0, -1]
     elif level == "second":
@@ -248,10 +249,11 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
             r = ale(a, f, eps=[eps], h=h, poiseuille=p, progress=progress)
             onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
             V, front, rear, warning = ale_state(r, eps)
+            h_used = r.h
     return PredictResult(**onsets, level=level, reason=reason, alpha=a, eps=eps, f=f,
                          poiseuille=p,
                          V0=V0, V2=V2, V=float(V), error_estimate=float(est),
                          velocity_m_per_s=problem.velocity(float(V)),
                          front_m=float(problem.length(front)),
                          rear_m=float(problem.length(rear)), warning=warning,
-                         seconds=time.perf_counter() - t0)
+                         seconds=time.perf_counter() - t0, h=h_used, tol=tol)

@@ -201,24 +201,25 @@ class SeriesResult(WallFactors):
     history
         ``(D, K)`` after each reflection, or ``(N, D, K)`` for every truncation up to ``N``
         (direct solve).
+    system, s_P, s_T
+        The truncated system and the coefficients of the two problems' solutions.
     """
 
     N: int = 0
     algorithm: str = "direct"
     reflections: int = 0
     error_estimate: float = float("nan")
-    history: list = field(default_factory=list, repr=False)
-    system: SeriesSystem | None = field(default=None, repr=False)
+    history: list = field(default_factory=list, repr=False, metadata={"summary": False})
+    system: SeriesSystem | None = field(default=None, repr=False, compare=False)
     s_P: np.ndarray | None = field(default=None, repr=False)
     s_T: np.ndarray | None = field(default=None, repr=False)
 
     METHOD = "reflections"
 
-    def summary(self) -> dict:
-        out = super().summary()
-        out.update(N=self.N, algorithm=self.algorithm, reflections=self.reflections,
-                   error_estimate=self.error_estimate)
-        return out
+    @classmethod
+    def _restore(cls, values: dict) -> SeriesResult:
+        """The truncated system rebuilt (cheap: no finite elements)."""
+        return cls(**values, system=build_system(values["alpha"], values["N"]))
 
 
 def _result(system, sP, sT, f, algorithm, reflections, err, t0, history):

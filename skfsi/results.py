@@ -1,14 +1,215 @@
-"""Result types shared by the solver levels (no finite-element dependency)."""
+"""Result types shared by the solver levels (no finite-element dependency).
+
+:class:`Result` gives every ``*Result`` dataclass of the package the same three methods and
+one notion of equality. A result's value is its fields with ``compare=True`` (its inputs,
+numbers and surface fields); fields with ``compare=False`` hold the live objects behind it
+(operators, meshes, solver states), which are neither saved nor compared. ``load(save(r))``
+equals ``r``.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+import importlib
+import json
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+from pathlib import Path
 
-__all__ = ["WallFactors", "velocity_from_factors"]
+import numpy as np
+
+__all__ = ["Result", "WallFactors", "package_version", "same", "velocity_from_factors"]
+
+#: The file formats of :meth:`Result.save`, by suffix.
+FORMATS = (".npz", ".json")
+
+
+def _encode(value, arrays: dict | None = None, name: str = ""):
+    """``value`` as JSON-ready data: arrays (into ``arrays`` under ``name`` at the top level
+    of an ``.npz``, inline otherwise), tuples and dataclasses tagged so :func:`_decode`
+    returns the same types."""
+    if isinstance(value, np.ndarray):
+        if arrays is not None:
+            arrays[name] = value
+            return {"__npz__": name}
+        return {"__array__": value.tolist(), "dtype": value.dtype.str}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        cls = type(value)
+        return {"__dataclass__": f"{cls.__module__}:{cls.__qualname__}",
+                "fields": {f.name: _encode(getattr(value, f.name))
+                           for f in dataclasses.fields(value) if f.init and f.compare}}
+    if isinstance(value, Enum):
+        cls = type(value)
+        return {"__enum__": f"{cls.__module__}:{cls.__qualname__}", "value": value.value}
+    if isinstance(value, tuple):
+        return {"__tuple__": [_encode(v) for v in value]}
+    if isinstance(value, list):
+        return [_encode(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _encode(v) for k, v in value.items()}
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _decode(value, arrays=None):
+    if isinstance(value, list):
+        return [_decode(v, arrays) for v in value]
+    if not isinstance(value, dict):
+        return value
+    if "__npz__" in value:
+        return arrays[value["__npz__"]]
+    if "__array__" in value:
+        return np.array(value["__array__"], dtype=value["dtype"])
+    if "__tuple__" in value:
+        return tuple(_decode(v, arrays) for v in value["__tuple__"])
+    if "__dataclass__" in value:
+        return _type(value["__dataclass__"])(**{k: _decode(v, arrays)
+                                                for k, v in value["fields"].items()})
+    if "__enum__" in value:
+        return _type(value["__enum__"])(value["value"])
+    return {k: _decode(v, arrays) for k, v in value.items()}
+
+
+def _holds_array(value) -> bool:
+    if isinstance(value, np.ndarray):
+        return True
+    if isinstance(value, list | tuple):
+        return any(map(_holds_array, value))
+    if isinstance(value, dict):
+        return any(map(_holds_array, value.values()))
+    return False
+
+
+def _plain(value):
+    """``value`` as plain JSON data (tuples as lists, dataclasses as dicts)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {k: _plain(v) for k, v in dataclasses.asdict(value).items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def package_version() -> str:
+    """The installed package's version (the default of every result's ``version``)."""
+    from . import __version__
+
+    return __version__
+
+
+def _type(name: str) -> type:
+    """The class ``'module:qualname'`` (of a dataclass or an enum in a saved result)."""
+    module, qualname = name.split(":")
+    if module.split(".")[0] != "skfsi":
+        raise ValueError(f"a saved result names the type {name!r}, not one of skfsi's")
+    return getattr(importlib.import_module(module), qualname)
+
+
+def same(a, b) -> bool:
+    """Whether two values are equal, arrays elementwise with NaN equal to NaN (the
+    equality of :class:`Result`)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return (isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and a.shape == b.shape
+                and bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")))
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        return type(a) is type(b) and all(
+            same(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(a)
+            if f.compare)
+    if isinstance(a, list | tuple) and isinstance(b, list | tuple):
+        return type(a) is type(b) and len(a) == len(b) and all(map(same, a, b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+    return bool(a == b)
+
+
+class Result:
+    """What every ``*Result`` dataclass can do: ``summary``, ``save``, ``load``, ``==``.
+
+    A subclass is a frozen dataclass with ``eq=False`` and a ``version`` field; ``_SUFFIX``
+    is the format :meth:`save` uses for a path without one of :data:`FORMATS`, and
+    :meth:`_restore` rebuilds the live objects a loaded result can have cheaply (default:
+    none).
+    """
+
+    _SUFFIX = ".npz"
+
+    def _values(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.init and f.compare}
+
+    def __eq__(self, other) -> bool:
+        return type(self) is type(other) and same(self, other)
+
+    __hash__ = None
+
+    def summary(self) -> dict:
+        """The result's inputs and numbers as a JSON-ready dictionary: every field but the
+        arrays and what holds them (the surface fields, in :meth:`save`'s file) and the
+        fields marked ``metadata={"summary": False}`` (long histories)."""
+        skip = {f.name for f in dataclasses.fields(self) if not f.metadata.get("summary", True)}
+        return {k: _plain(v) for k, v in self._values().items()
+                if k not in skip and not _holds_array(v)}
+
+    def save(self, path: str | Path) -> Path:
+        """Write the result's value to ``path`` and return the path written: ``.npz``
+        (arrays binary, the rest as JSON in it) or ``.json`` (all of it as text); a path
+        without one of those suffixes gets the class's own."""
+        path = Path(path)
+        if path.suffix not in FORMATS:
+            path = path.with_name(path.name + self._SUFFIX)
+        head = {"type": f"{type(self).__module__}:{type(self).__qualname__}"}
+        if path.suffix == ".json":
+            fields = _encode(self._values())
+            path.write_text(json.dumps({**head, "fields": fields}, indent=1))
+        else:
+            arrays = {}
+            fields = {k: _encode(v, arrays, k) for k, v in self._values().items()}
+            np.savez(path, fields=json.dumps({**head, "fields": fields}), **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path):
+        """Read a result written by :meth:`save` (``path`` with or without its suffix)."""
+        path = Path(path)
+        if path.suffix not in FORMATS:
+            path = path.with_name(path.name + cls._SUFFIX)
+        if path.suffix == ".json":
+            data, arrays = json.loads(path.read_text()), None
+        else:
+            with np.load(path) as npz:
+                arrays = {k: npz[k] for k in npz.files}
+            data = json.loads(str(arrays.pop("fields"))) if "fields" in arrays else {}
+        if "type" not in data:
+            return cls._legacy(path, data, arrays)
+        if data["type"] != f"{cls.__module__}:{cls.__qualname__}":
+            raise ValueError(f"{path} holds a {data.get('type')}, not a {cls.__qualname__}")
+        return cls._restore({k: _decode(v, arrays) for k, v in data["fields"].items()})
+
+    @classmethod
+    def _restore(cls, values: dict):
+        return cls(**values)
+
+    @classmethod
+    def _legacy(cls, path: Path, data: dict, arrays: dict | None):
+        """A file of an earlier format (``data``: its JSON, ``arrays``: its ``.npz``
+        entries); the classes that still read one override this."""
+        raise ValueError(f"{path} was not written by {cls.__qualname__}.save of this version")
+
 
 
 @dataclass(frozen=True, eq=False)
-class WallFactors:
+class WallFactors(Result):
     """Leading-order rigid-sphere scalars, whatever method produced them.
 
     Attributes
@@ -23,6 +224,8 @@ class WallFactors:
         Unknowns of the discrete problem (FEM unknowns, or ``2N`` series coefficients).
     seconds
         Wall time of the solve.
+    version
+        The package version that computed it.
     """
 
     alpha: float
@@ -34,15 +237,14 @@ class WallFactors:
     V0: float
     ndofs: int
     seconds: float
+    version: str = field(default_factory=package_version, kw_only=True)
 
     METHOD = "?"
-    _KEYS = ("alpha", "f", "D", "K", "V_hat", "V_tilde", "V0", "ndofs", "seconds")
 
     def summary(self) -> dict:
-        """Scalars as a JSON-ready dictionary (the same keys for every method)."""
-        out = {k: getattr(self, k) for k in self._KEYS}
-        out["method"] = self.METHOD
-        return out
+        """Scalars as a JSON-ready dictionary, with ``method`` (``'fem'`` or
+        ``'reflections'``)."""
+        return {**super().summary(), "method": self.METHOD}
 
 
 def velocity_from_factors(D: float, K: float, alpha: float, f: float) -> tuple[float, float]:

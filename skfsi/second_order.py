@@ -71,10 +71,8 @@ and ``V2`` a cubic form in ``(p, f)``, so four solves per ``alpha`` give every `
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
@@ -87,7 +85,7 @@ from .oneway import LeadingOrder, check_eps, leading_order
 from .params import check_finite
 from .reflections import SeriesResult, direct, surface_traction
 from .reflections import field as series_field
-from .results import velocity_from_factors
+from .results import Result, package_version, velocity_from_factors
 from .spaces import facet_basis
 
 __all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SphereFlow", "cubic",
@@ -529,7 +527,7 @@ def oneway_eps_limit(V2: float, tol: float) -> float:
 
 
 @dataclass(frozen=True, eq=False)
-class SecondOrderResult:
+class SecondOrderResult(Result):
     """Second-order answer at one ``(alpha, f)`` (and optionally ``eps``).
 
     Attributes
@@ -554,6 +552,10 @@ class SecondOrderResult:
         Pinning multiplier of the second-order solid (zero when the first-order force is).
     nu
         The particle's Poisson ratio (1/2: incompressible).
+    drive
+        The drive's solution the fields came from (not part of the result's value).
+    version
+        The package version that computed it.
     """
 
     alpha: float
@@ -576,18 +578,16 @@ class SecondOrderResult:
     u0_theta: np.ndarray = field(repr=False)
     u1_r: np.ndarray = field(repr=False)
     u1_theta: np.ndarray = field(repr=False)
-    drive: DriveSolution | None = field(default=None, repr=False)
+    drive: DriveSolution | None = field(default=None, repr=False, compare=False)
     nu: float = 0.5
-
-    _SCALARS = ("alpha", "f", "poiseuille", "V0", "V1", "V2", "V2_coefficients", "V2_field",
-                "eps", "V_predicted", "eps_oneway", "imbalance", "h", "L", "seconds", "nu")
-    _ARRAYS = ("theta", "u0_r", "u0_theta", "u1_r", "u1_theta")
+    version: str = field(default_factory=package_version, kw_only=True)
 
     def summary(self) -> dict:
-        out = {k: getattr(self, k) for k in self._SCALARS}
-        out["u1_r_front"], out["u1_r_rear"] = float(self.u1_r[0]), float(self.u1_r[-1])
-        out["u0_r_front"], out["u0_r_rear"] = float(self.u0_r[0]), float(self.u0_r[-1])
-        return out
+        """Scalars as a JSON-ready dictionary, with ``u0_r`` (per ``eps``) and ``u1_r`` (per
+        ``eps^2``) at the front and the rear."""
+        return {**super().summary(),
+                "u0_r_front": float(self.u0_r[0]), "u0_r_rear": float(self.u0_r[-1]),
+                "u1_r_front": float(self.u1_r[0]), "u1_r_rear": float(self.u1_r[-1])}
 
     def shape(self, eps: float) -> tuple[np.ndarray, np.ndarray]:
         """Surface ``(z, r)`` at the nodes to second order: ``X + eps u0 + eps^2 u1``."""
@@ -596,20 +596,6 @@ class SecondOrderResult:
         ur = eps * self.u0_r + eps**2 * self.u1_r
         ut = eps * self.u0_theta + eps**2 * self.u1_theta
         return self.alpha * c + ur * c - ut * s, self.alpha * s + ur * s + ut * c
-
-    def save(self, path: str | Path) -> Path:
-        """Write the scalars and the surface displacements to ``path`` (``.npz``)."""
-        path = Path(path)
-        np.savez(path, summary=json.dumps(self.summary()),
-                 **{k: getattr(self, k) for k in self._ARRAYS})
-        return path
-
-    @classmethod
-    def load(cls, path: str | Path) -> SecondOrderResult:
-        with np.load(path) as data:
-            s = json.loads(str(data["summary"]))
-            arrays = {k: data[k] for k in cls._ARRAYS}
-        return cls(**{k: s[k] for k in cls._SCALARS if k in s}, **arrays)
 
 
 #: Velocity tolerance (centre-line speeds) of the reported one-way validity bound.

@@ -29,7 +29,6 @@ Points are independent: :func:`stability_map` runs them in a process pool.
 from __future__ import annotations
 
 import csv
-import json
 import os
 import sys
 import time
@@ -43,6 +42,7 @@ from .ale import FOLD_REFINE, ale, classify_folds
 from .oneway import SMALL_STRAIN_LIMIT, leading_order
 from .params import MAP_H, MAP_LOADS, MAP_METHODS, check_alpha
 from .reflections import direct
+from .results import Result, package_version
 from .second_order import second_order_coefficients
 from .solvers import StopKind
 
@@ -107,8 +107,9 @@ class ScalesRow:
 
 
 @dataclass(frozen=True, eq=False)
-class StabilityMap:
-    """Points and scales of the map, with the mesh and the wall time."""
+class StabilityMap(Result):
+    """Points and scales of the map, with the mesh, the wall time, the processes and the
+    package version (``meta``: what the caller adds)."""
 
     points: list
     scales: list
@@ -116,33 +117,34 @@ class StabilityMap:
     seconds: float
     workers: int = 1
     meta: dict = field(default_factory=dict)
+    version: str = field(default_factory=package_version, kw_only=True)
+
+    _SUFFIX = ".json"
 
     def table(self) -> list[dict]:
         """One row per point, its scales joined on ``(alpha, load)``."""
         sc = {(s.alpha, s.load): asdict(s) for s in self.scales}
         return [{**sc.get((p.alpha, p.load), {}), **asdict(p)} for p in self.points]
 
-    def save(self, path: str | Path) -> list[Path]:
-        """Write ``path.json`` (everything) and ``path.csv`` (:meth:`table`)."""
-        path = Path(path)
-        js, cs = path.with_suffix(".json"), path.with_suffix(".csv")
-        js.write_text(json.dumps({"points": [asdict(p) for p in self.points],
-                                  "scales": [asdict(s) for s in self.scales], "h": self.h,
-                                  "seconds": self.seconds, "workers": self.workers,
-                                  "meta": self.meta}, indent=1))
+    def write_csv(self, path: str | Path) -> Path:
+        """Write :meth:`table` to ``path`` (``.csv``)."""
+        path = Path(path).with_suffix(".csv")
         rows = self.table()
-        with cs.open("w", newline="") as fh:
+        with path.open("w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["alpha"])
             w.writeheader()
             w.writerows(rows)
-        return [js, cs]
+        return path
 
     @classmethod
-    def load(cls, path: str | Path) -> StabilityMap:
-        d = json.loads(Path(path).with_suffix(".json").read_text())
-        return cls(points=[MapPoint(**p) for p in d["points"]],
-                   scales=[ScalesRow(**s) for s in d["scales"]], h=d["h"],
-                   seconds=d["seconds"], workers=d.get("workers", 1), meta=d.get("meta", {}))
+    def _legacy(cls, path, data, arrays) -> StabilityMap:
+        """A map written before 0.5.0 (plain JSON of its fields)."""
+        if "points" not in data:
+            return super()._legacy(path, data, arrays)
+        return cls(points=[MapPoint(**p) for p in data["points"]],
+                   scales=[ScalesRow(**s) for s in data["scales"]], h=data["h"],
+                   seconds=data["seconds"], workers=data.get("workers", 1),
+                   meta=data.get("meta", {}), version="before 0.5.0")
 
 
 def load_case(alpha: float, load: str, h: float, f_critical: float | None = None

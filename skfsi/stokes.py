@@ -23,10 +23,8 @@ at unit speed through fluid at rest (``K``).
 
 from __future__ import annotations
 
-import json
 import time
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -141,7 +139,7 @@ class RigidResult(WallFactors):
 
     mesh: MeshParams | None = None
     timings: dict = field(default_factory=dict)
-    operator: StokesOperator | None = field(default=None, repr=False)
+    operator: StokesOperator | None = field(default=None, repr=False, compare=False)
     x_poiseuille: np.ndarray | None = field(default=None, repr=False)
     x_translate: np.ndarray | None = field(default=None, repr=False)
 
@@ -177,29 +175,15 @@ class RigidResult(WallFactors):
 
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary, with the mesh size and time split."""
-        out = super().summary()
-        out.update(h=self.mesh.h, L=self.mesh.L, timings=self.timings)
-        return out
-
-    def save(self, path: str | Path) -> Path:
-        """Write scalars and the two unit solutions to ``path`` (``.npz``)."""
-        path = Path(path)
-        np.savez(path, summary=json.dumps(self.summary()), mesh=json.dumps(asdict(self.mesh)),
-                 x_poiseuille=self.x_poiseuille, x_translate=self.x_translate)
-        return path
+        return {**super().summary(), "h": self.mesh.h, "L": self.mesh.L}
 
     @classmethod
-    def load(cls, path: str | Path) -> RigidResult:
-        """Read a result written by :meth:`save`; the mesh is rebuilt (or read from the cache)."""
-        with np.load(path) as data:
-            s = json.loads(str(data["summary"]))
-            mp = MeshParams(**json.loads(str(data["mesh"])))
-            xp, xt = data["x_poiseuille"], data["x_translate"]
-        spaces = fluid_spaces(build_mesh(mp))
-        if spaces.N != len(xp):
-            raise ValueError(f"{path}: the rebuilt mesh does not match the saved fields")
-        return cls(**{k: s[k] for k in WallFactors._KEYS}, mesh=mp, timings=s["timings"],
-                   operator=stokes_operator(spaces), x_poiseuille=xp, x_translate=xt)
+    def _restore(cls, values: dict) -> RigidResult:
+        """The operator rebuilt on the saved mesh parameters (or read from the mesh cache)."""
+        spaces = fluid_spaces(build_mesh(values["mesh"]))
+        if spaces.N != len(values["x_poiseuille"]):
+            raise ValueError("the rebuilt mesh does not match the saved fields")
+        return cls(**values, operator=stokes_operator(spaces))
 
 
 def rigid_sphere(alpha: float, f: float = 0.0, h: float | None = None, L: float | None = None,

@@ -125,7 +125,7 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
              "u_r_front": float(r.u_r[-1][0]) if ok else math.nan,
              "u_r_rear": float(r.u_r[-1][-1]) if ok else math.nan,
              "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
-             "seconds": r.total_seconds,
+             "seconds": r.seconds,
              "stop": "ok" if ok else f"not reached: {r.stop_reason}"}]
 
 

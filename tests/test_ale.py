@@ -48,17 +48,18 @@ def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille
 def test_save_and_load(poiseuille, tmp_path):
     import meshio
 
-    paths = poiseuille.save(tmp_path / "run")
-    back = AleResult.load(paths[0])
+    back = AleResult.load(poiseuille.save(tmp_path / "run"))
+    assert back == poiseuille
+    paths = poiseuille.export(tmp_path / "run")
     np.testing.assert_array_equal(back.V, poiseuille.V)
     np.testing.assert_array_equal(back.u_r, poiseuille.u_r)
     assert back.summary()["steps"] == poiseuille.summary()["steps"]
     np.testing.assert_array_equal(back.stretch_ratio, poiseuille.stretch_ratio)
     for name in ("max_stretch_ratio", "eps_crease", "eps_wrinkle"):
         np.testing.assert_equal(getattr(back, name), getattr(poiseuille, name))
-    rows = np.loadtxt(paths[1], delimiter=",", skiprows=1)
+    rows = np.loadtxt(paths[0], delimiter=",", skiprows=1)
     np.testing.assert_allclose(rows[:, 1], poiseuille.V)
-    vtu = meshio.read(paths[2])
+    vtu = meshio.read(paths[1])
     assert {"displacement", "velocity", "fluid_pressure"} <= set(vtu.point_data)
 
 
@@ -195,7 +196,8 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
     r = ale(0.6, eps=[0.3], h=0.12)
     assert r.eps.size == 0 and r.u_r.shape == (0, r.theta.size)
     assert r.V_eps_max == pytest.approx(r.V0, abs=1e-6)   # the stiff state
-    back = AleResult.load(r.save(tmp_path / "stalled")[0])
+    back = AleResult.load(r.save(tmp_path / "stalled"))
+    assert back == r
     assert back.V0 == r.V0 and back.stop_reason == r.stop_reason and back.eps.size == 0
     assert back.fold == r.fold
     png = tmp_path / "stalled.png"

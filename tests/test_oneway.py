@@ -85,14 +85,16 @@ def test_one_way_result_save_load_and_warning(lo06, tmp_path):
     assert r.small_strain and r.V0 == pytest.approx(0.493, abs=1.5e-3)
     assert r.sigma_rtheta_min < 0
     back = OneWayResult.load(r.save(tmp_path / "ow.npz"))
-    assert back.summary() == r.summary()
+    assert back == r and back.summary() == r.summary()
     assert r.u_r_front == pytest.approx(0.1 * r.u0_r_front, rel=1e-15)
-    old = {k: v for k, v in r.summary().items() if k not in ("u0_r_front", "u0_r_rear")}
+    old = {k: v for k, v in r.summary().items()
+           if k not in ("u0_r_front", "u0_r_rear", "h", "L", "nu", "version")}
     old.update(u_r_front=r.u0_r_front, u_r_rear=r.u0_r_rear)    # 0.3's keys, per unit eps
-    np.savez(tmp_path / "old.npz", summary=json.dumps(old), theta=r.theta, u_r=r.u_r,
-             u_theta=r.u_theta)
-    assert OneWayResult.load(tmp_path / "old.npz").summary() == r.summary()
-    np.testing.assert_array_equal(back.u_r, r.u_r)
+    np.savez(tmp_path / "old.npz", summary=json.dumps(old), theta=r.theta, u_r=r.u0_r,
+             u_theta=r.u0_theta)
+    assert OneWayResult.load(tmp_path / "old.npz").summary() == {
+        **r.summary(), "h": None, "L": None, "version": "before 0.5.0"}
+    np.testing.assert_array_equal(back.u0_r, r.u0_r)
     z, rr = r.shape(0.0)
     np.testing.assert_allclose(np.hypot(z, rr), 0.6, atol=1e-12)
     with pytest.warns(SmallStrainWarning):

@@ -298,7 +298,7 @@ def test_oneway_bound():
 def test_result_save_load_and_shape(so06, tmp_path):
     r = second_order(0.6, f=-39.3, eps=0.1, so=so06)
     back = SecondOrderResult.load(r.save(tmp_path / "second.npz"))
-    assert back.summary() == r.summary()
+    assert back == r and back.summary() == r.summary()
     z, rr = back.shape(0.1)
     np.testing.assert_allclose(np.hypot(z, rr)[[0, -1]],
                                0.6 + 0.1 * r.u0_r[[0, -1]] + 0.01 * r.u1_r[[0, -1]] * [1, 1],

@@ -83,9 +83,9 @@ def test_pool_and_serial_give_the_same_map(tmp_path):
     # f* = -2.9e3 at alpha = 0.1: the branch folds near eps = 0.008 (arclength), where the
     # natural march's step floor 1e-3 is an eighth of eps
     assert crit.stop == "Newton failure" and 0.004 < crit.eps_reached < 0.008
-    js, cs = one.save(tmp_path / "map")
+    js, cs = one.save(tmp_path / "map"), one.write_csv(tmp_path / "map")
     back = sm.StabilityMap.load(js)
-    assert _points(back) == _points(one) and back.scales == one.scales
+    assert back == one and _points(back) == _points(one) and back.scales == one.scales
     header = cs.read_text().splitlines()[0].split(",")
     assert {"alpha", "load", "method", "eps_reached", "stop", "eps_1pct",
             "eps_small_strain", "series_N3_error"} <= set(header)

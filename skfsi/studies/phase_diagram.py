@@ -7,6 +7,8 @@ by superposition.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from skfsi.oneway import phase_diagram
@@ -45,7 +47,7 @@ def against_paper(data) -> dict:
 
 def numbers(data):
     """The diagram and its comparison with the paper."""
-    return {**data.to_dict(), "paper": against_paper(data)}
+    return {**dataclasses.asdict(data), "paper": against_paper(data)}
 
 
 def plot(data, ax=None):
