@@ -37,7 +37,7 @@ def main():
     times = {}
     for workers in (1, 2):
         with tempfile.TemporaryDirectory() as cache:
-            tasks = grid("oneway", alphas, fs, eps, cache=cache)
+            tasks = grid("one-way", alphas, fs, eps, cache=cache)
             t0 = time.perf_counter()
             rows = sweep(tasks, workers=workers)
             times[workers] = time.perf_counter() - t0

@@ -13,6 +13,7 @@ import sys
 from . import __version__
 from .linalg import SOLVERS
 from .params import ALE_H, MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
+from .sweep import LEVELS
 
 __all__ = ["main"]
 
@@ -98,7 +99,8 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_options(rigid, "draw streamlines (lab frame) and pressure", "FILE.npz")
     rigid.set_defaults(run=_rigid)
 
-    oneway = sub.add_parser("oneway", help="leading-order deformation, solid stress and V1")
+    oneway = sub.add_parser("oneway", aliases=["one-way"],
+                            help="leading-order deformation, solid stress and V1")
     oneway.add_argument("--alpha", type=float, default=0.6,
                         help="particle radius / tube radius, in (0, 1) (default %(default)s)")
     oneway.add_argument("--f", type=float, default=0.0,
@@ -158,7 +160,8 @@ def _parser() -> argparse.ArgumentParser:
     alep.add_argument("--quiet", action="store_true", help="no progress lines")
     alep.set_defaults(run=_ale)
 
-    second = sub.add_parser("second", help="second order: V2 and the O(eps^2) shape")
+    second = sub.add_parser("second", aliases=["second-order"],
+                            help="second order: V2 and the O(eps^2) shape")
     second.add_argument("--alpha", type=_alpha_range, default="0.6",
                         help="a value, a,b,c or START:STOP:NUM (a V2(alpha) table; "
                              "default %(default)s)")
@@ -257,7 +260,8 @@ def _parser() -> argparse.ArgumentParser:
 
     sw = sub.add_parser("sweep", help="a table over grids of alpha, f and eps at one level "
                                       "(process pool or Dask; points cached, resumable)")
-    sw.add_argument("--level", choices=("rigid", "oneway", "second", "ale"), required=True)
+    sw.add_argument("--level", choices=LEVELS, required=True,
+                    help="the level each point is solved at")
     sw.add_argument("--alpha", type=_alpha_range, required=True,
                     help="a value, a,b,c or START:STOP:NUM")
     sw.add_argument("--f", type=lambda t: _values(t, "f"), default="0",

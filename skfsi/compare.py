@@ -47,8 +47,6 @@ LEVELS = ("rigid", "series", "one-way", "second-order", "ale")
 #: The mesh of the ALE's own error estimate, relative to its mesh.
 COARSER = 1.5
 
-#: ``predict``'s names of the levels it chooses, in this module's words.
-_CHOSEN = {"rigid": "rigid", "second": "second-order", "ale": "ale"}
 
 
 @dataclass(frozen=True)
@@ -223,7 +221,7 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
             LevelAnswer(**{**asdict(r), "error_estimate": (
                 ref_error if r.level == reference else abs(r.V - ref.V) / scale)})
             for r in rows]
-    chosen = _CHOSEN[choice.level]
+    chosen = choice.level
     err = next(r.error_estimate for r in rows if r.level == chosen)
     warning = (f"the {chosen} level's V differs from the {reference}'s by {err:.1e} (relative), "
                f"more than tol {tol:g}" if chosen != reference and err > tol else "")

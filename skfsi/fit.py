@@ -181,7 +181,7 @@ def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) ->
         target = _dimensionless(problem, name, value)
         sig = abs(_dimensionless(problem, name, sigma))
         g, eps_max = second
-        eps, model = _root(g, name, target, eps_max), "second"
+        eps, model = _root(g, name, target, eps_max), "second-order"
         if eps is None:
             ale_model = _ale_model(problem, h) if ale_model is None else ale_model
             g, eps_max = ale_model

@@ -35,7 +35,7 @@ from .units import PhysicalProblem
 __all__ = ["Choice", "Coefficients", "PredictResult", "ale_state", "check_tol", "choose",
            "coefficients", "predict"]
 
-LEVELS = ("rigid", "second", "ale")
+LEVELS = ("rigid", "second-order", "ale")
 
 #: The second order's error, ``|V - V0 - eps^2 V2|``, against the estimate ``s eps^2 |V2|``
 #: (ALE at h = 0.08): 0.04-0.9 at ``eps <= 0.2`` for alpha 0.2, 0.4, 0.6 with flow and 0.6
@@ -157,7 +157,7 @@ def _scale(c: Coefficients, p: float, f: float, V0: float) -> float:
 @dataclass(frozen=True)
 class Choice:
     """The cheapest level accurate to ``tol`` in ``V`` (module doc): ``level`` (``'rigid'``,
-    ``'second'`` or ``'ale'``), the estimates that chose it (relative: ``second = eps^2
+    ``'second-order'`` or ``'ale'``), the estimates that chose it (relative: ``second = eps^2
     |V2| / |V0|``, ``next_term`` = :data:`NEXT_TERM` ``/ |V0|``), the leading-order strain
     ``eps max|u0| / alpha`` and the reason in words."""
 
@@ -170,7 +170,8 @@ class Choice:
     @property
     def error_estimate(self) -> float:
         """The chosen level's estimated relative error in ``V`` (``nan`` for the ALE)."""
-        return {"rigid": self.second, "second": self.next_term}.get(self.level, float("nan"))
+        return {"rigid": self.second, "second-order": self.next_term}.get(self.level,
+                                                                            float("nan"))
 
 
 def check_tol(tol: float) -> float:
@@ -192,7 +193,7 @@ def choose(c: Coefficients, eps: float, f: float, p: float, tol: float) -> Choic
                       f"eps^2 |V2| / |V0| = {second:.1e} <= tol {tol:g}: the rigid sphere's V0 "
                       f"(V1 = 0), the one-way shape eps u0")
     if nxt <= tol:
-        return Choice("second", second, nxt, strain,
+        return Choice("second-order", second, nxt, strain,
                       f"eps^2 |V2| / |V0| = {second:.1e} > tol {tol:g}, the next term's "
                       f"estimate {NEXT_TERM} / |V0| = {nxt:.1e} <= tol: the second order")
     return Choice("ale", second, nxt, strain,
@@ -235,7 +236,7 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     warning, onsets, h_used = "", {}, c.h
     if level == "rigid":
         V, front, rear = V0, eps * u0[0, 0], eps * u0[0, -1]
-    elif level == "second":
+    elif level == "second-order":
         V = V0 + eps**2 * V2
         front = eps * u0[0, 0] + eps**2 * u1[0, 0]
         rear = eps * u0[0, -1] + eps**2 * u1[0, -1]

@@ -34,14 +34,16 @@ from .params import check_alpha, check_finite
 
 __all__ = ["grid", "points_dir", "run_task", "sweep", "write_table"]
 
-LEVELS = ("rigid", "oneway", "second", "ale")
-#: Each level's name in :data:`skfsi.params.NUMERICS`.
-_NUMERICS = {"rigid": "rigid", "oneway": "one-way", "second": "second-order", "ale": "ale"}
+#: The levels a sweep runs, by the names :func:`skfsi.compare.compare` and
+#: :data:`skfsi.params.NUMERICS` use.
+LEVELS = ("rigid", "one-way", "second-order", "ale")
+#: Names of 0.4 and before, refused with the new one.
+RENAMED = {"oneway": "one-way", "second": "second-order"}
 INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
 
 
 def _key(point: dict) -> str:
-    tag = numerics_tag(_NUMERICS[point["level"]])
+    tag = numerics_tag(point["level"])
     spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": tag}, sort_keys=True)
     return hashlib.sha1(spec.encode()).hexdigest()[:16]
 
@@ -85,7 +87,7 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
             out.append({"D": r.D, "K": r.K, "V_hat": V_hat, "V_tilde": V_tilde, "V0": V0,
                         "V": V0, "ndofs": r.ndofs, "seconds": share})
         return out
-    if level == "second":
+    if level == "second-order":
         from .predict import coefficients
 
         c = coefficients(alpha, h)
@@ -101,12 +103,12 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
                         "u_r_front": e * u0[0, 0] + e**2 * u1[0, 0],
                         "u_r_rear": e * u0[0, -1] + e**2 * u1[0, -1], "seconds": share})
         return out
-    if level == "oneway":
+    if level == "one-way":
         from .oneway import leading_order, one_way
 
         if any(p["poiseuille"] != 1 for p in points):
-            raise ValueError("the oneway level solves with the flow; for the body force alone "
-                             "use --level second")
+            raise ValueError("the one-way level solves with the flow; for the body force alone "
+                             "use --level second-order")
         lo = leading_order(alpha, h=h)
         share = (time.perf_counter() - t0) / len(points)
         out = []
@@ -154,6 +156,8 @@ def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
     """The tasks of a sweep (module doc), in the order of the table's rows; ``cache``: the
     folder of the point cache (default :func:`points_dir`)."""
     root = str(points_dir() if cache is None else cache)
+    if level in RENAMED:
+        raise ValueError(f"level {level!r} is now {RENAMED[level]!r}")
     if level not in LEVELS:
         raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
     if poiseuille not in (0.0, 1.0):

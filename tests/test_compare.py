@@ -53,8 +53,7 @@ def test_tol_picks_the_level_predicts_rule_picks(flow):
     distance from the ALE exceeds tol (at eps = 0.3 the second order's next-term estimate,
     5.5e-4, is below tol = 1e-3; the ALE finds 1.2e-3)."""
     c = coefficients(0.6, H)
-    assert flow.chosen == {"rigid": "rigid", "second": "second-order",
-                           "ale": "ale"}[choose(c, 0.2, 0.0, 1.0, 1e-3).level]
+    assert flow.chosen == choose(c, 0.2, 0.0, 1.0, 1e-3).level
     assert not flow.warning and flow.level(flow.chosen).error_estimate < flow.tol
     assert choose(c, 0.05, 0.0, 1.0, 0.5).level == "rigid"
     assert choose(c, 0.05, 0.0, 1.0, 1e-9).level == "ale"

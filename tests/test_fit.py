@@ -28,9 +28,9 @@ def _problem(alpha):
 
 
 @pytest.mark.parametrize("alpha, eps, model", [
-    (0.6, 0.05, "second"), pytest.param(0.6, 0.25, "ale", marks=pytest.mark.slow),
-    (0.2, 0.1, "second"),
-    pytest.param(0.4, 0.05, "second", marks=pytest.mark.slow),
+    (0.6, 0.05, "second-order"), pytest.param(0.6, 0.25, "ale", marks=pytest.mark.slow),
+    (0.2, 0.1, "second-order"),
+    pytest.param(0.4, 0.05, "second-order", marks=pytest.mark.slow),
     pytest.param(0.4, 0.35, "ale", marks=pytest.mark.slow),
     pytest.param(0.2, 0.6, "ale", marks=pytest.mark.slow)])
 def test_round_trip_recovers_eps_to_one_percent(alpha, eps, model):
@@ -68,7 +68,7 @@ def test_disagreeing_observables_and_a_problem_without_a_flow():
     particle has no flow to fit a velocity against."""
     front, aspect = _observed(0.6, 0.05)["front"], _observed(0.6, 0.02)["aspect"][0]
     res = fit(_problem(0.6), {"front": front, "aspect": (aspect, 1e-5)}, h=H)
-    assert [e.model for e in res.estimates] == ["second", "second"]
+    assert [e.model for e in res.estimates] == ["second-order", "second-order"]
     assert not res.consistent and "disagree" in res.message
     with pytest.raises(ValueError, match="needs a flow"):
         sed = physical("50 um", "30 um", "1 mPa*s", shear_modulus="1 Pa",

@@ -22,7 +22,7 @@ def _problem(eps, alpha=0.6, **kw):
                     **drive)
 
 
-@pytest.mark.parametrize("eps, level", [(0.1, "rigid"), (0.24, "second")])
+@pytest.mark.parametrize("eps, level", [(0.1, "rigid"), (0.24, "second-order")])
 def test_the_chosen_level_is_within_tol_of_the_nonlinear_answer(eps, level):
     """At alpha = 0.6 with flow: the rigid V0 at eps = 0.1 (eps^2 |V2| / V0 = 2.8e-4) and the
     second order at 0.24 (1.6e-3 beyond the rigid answer) agree with the ALE on the same mesh
@@ -78,7 +78,7 @@ def test_sedimentation_and_pinned_particles():
     b = f_pin * 1e-3 * 1e-3 / 50e-6**2            # b = f mu_f U_c / rho0^2
     force = f"{b * 4 / 3 * np.pi * 30e-6**3} N"
     pinned = predict(_problem(0.01, centreline_speed="1 mm/s", force=force), h=H)
-    assert abs(pinned.V0) < 1e-9 and pinned.level in ("rigid", "second")
+    assert abs(pinned.V0) < 1e-9 and pinned.level in ("rigid", "second-order")
 
 
 def test_coefficients_are_cached_and_reloaded(tmp_path, monkeypatch):

@@ -29,14 +29,14 @@ def _problem():
 
 
 def _fit():
-    est = [Estimate("front", 1e-7, 1e-8, 0.1, 0.01, "second")]
+    est = [Estimate("front", 1e-7, 1e-8, 0.1, 0.01, "second-order")]
     return skfsi.FitResult(eps=0.1, eps_sigma=0.01, shear_modulus_Pa=1e3,
                            shear_modulus_sigma_Pa=100.0, estimates=est, problem=_problem(),
                            observations={"front": (1e-7, 1e-8)}, h=H, seconds=0.5)
 
 
 def _predict():
-    return skfsi.PredictResult(level="second", reason="why", alpha=0.6, eps=0.1, f=0.0,
+    return skfsi.PredictResult(level="second-order", reason="why", alpha=0.6, eps=0.1, f=0.0,
                                poiseuille=1.0, V0=0.77, V2=-0.02, V=0.7698,
                                error_estimate=1e-5, velocity_m_per_s=0.01, front_m=1e-7,
                                rear_m=-1e-7, h=H)

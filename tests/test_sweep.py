@@ -22,7 +22,7 @@ def _table(rows):
 
 def test_serial_pool_and_dask_give_the_same_table(tmp_path):
     dd = pytest.importorskip("distributed")
-    tasks = {k: sw.grid("second", ALPHAS, FS, EPS, h=H, cache=tmp_path / k)
+    tasks = {k: sw.grid("second-order", ALPHAS, FS, EPS, h=H, cache=tmp_path / k)
              for k in ("serial", "pool", "dask")}
     serial = sw.sweep(tasks["serial"], workers=1)
     pool = sw.sweep(tasks["pool"], workers=2)
@@ -61,9 +61,9 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch)
 
 
 def test_a_failed_point_is_a_row_with_its_reason(tmp_path):
-    rows = sw.sweep(sw.grid("oneway", [0.4], [5.0], poiseuille=0.0, h=H, cache=tmp_path),
+    rows = sw.sweep(sw.grid("one-way", [0.4], [5.0], poiseuille=0.0, h=H, cache=tmp_path),
                     workers=1)
-    assert len(rows) == 1 and rows[0]["stop"].startswith("failed: the oneway level")
+    assert len(rows) == 1 and rows[0]["stop"].startswith("failed: the one-way level")
 
 
 def test_bad_grids():
