@@ -16,7 +16,7 @@ from skfsi.stability_map import stability_map
 
 def main():
     t0 = time.perf_counter()
-    m = stability_map([0.7, 0.9], loads=("poiseuille", "critical"), methods=("arclength",),
+    m = stability_map([0.7, 0.9], loads=("poiseuille", "critical"), marches=("arclength",),
                       workers=2)
     print(f"{'alpha':>5} {'load':>10} {'reached':>8} {'stop':>14} {'refined':>8} "
           f"{'s':>6} {'peak MB':>7}")

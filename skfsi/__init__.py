@@ -25,7 +25,8 @@ from importlib import metadata as _metadata
 #: reaches; 0.3.2: the interface penalty's second-derivative jump and the mesh sliding along
 #: the wall, which move reaches and the velocities at large eps; 0.3.3: the ALE level's
 #: layered mesh, which moves its every number within the old mesh's error; 0.4.0: the cache
-#: keys carry the levels' numerics versions). CHANGELOG.md has the rest.
+#: keys carry the levels' numerics versions; 0.5.0: one result format and one vocabulary).
+#: CHANGELOG.md has the rest.
 try:
     __version__ = _metadata.version("skfsi")
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed

@@ -27,7 +27,7 @@ from .stokes import rigid_sphere
 
 __all__ = ["AleResult", "ale", "classify_folds", "inflated_particle", "mesh_params", "parse_eps"]
 
-METHODS = ("newton", "picard")
+ITERATIONS = ("newton", "picard")
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,6 +55,8 @@ class AleResult(Result):
         ``'budget'``, ``'branch point'``.
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
+    iteration
+        ``'newton'`` or ``'picard'``.
     gamma
         Interfacial tension (0: the paper's model).
     penalty
@@ -123,7 +125,7 @@ class AleResult(Result):
     folds_before: np.ndarray | None = None
     branch_points: list = field(default_factory=list)
     stop_kind: str = ""
-    method: str = "newton"
+    iteration: str = "newton"
     gamma: float = 0.0
     penalty: float = 0.0
     stretch_ratio: np.ndarray | None = None
@@ -189,7 +191,7 @@ class AleResult(Result):
         return {"alpha": self.alpha, "f": self.f, "poiseuille": self.poiseuille, "h": self.h,
                 "L": self.L, "nu": self.nu, "mesh_model": self.mesh_model,
                 "mesh_nu": self.mesh_nu, "gamma": self.gamma, "penalty": self.penalty,
-                "method": self.method, "version": self.version, "V0": self.V0,
+                "iteration": self.iteration, "version": self.version, "V0": self.V0,
                 "steps": steps, "eps_max_reached": self.eps_max_reached,
                 "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
                 "stop_kind": self.stop_kind,
@@ -253,7 +255,9 @@ def mesh_params(alpha: float, h: float | None = None, L: float | None = None) ->
 
 
 #: Keywords of :func:`ale` that were renamed, and what they are now.
-RENAMED = {"solid_nu": "nu (the particle's Poisson ratio, as at every level)"}
+RENAMED = {"solid_nu": "nu (the particle's Poisson ratio, as at every level; the mesh "
+                        "motion's is mesh_nu)",
+           "method": "iteration ('newton' or 'picard'; method names fem or reflections only)"}
 
 
 def _no_removed_keywords(name: str, removed: dict) -> None:
@@ -261,13 +265,12 @@ def _no_removed_keywords(name: str, removed: dict) -> None:
     unknown keyword, so that an old call fails instead of being reinterpreted."""
     for key in removed:
         if key in RENAMED:
-            raise TypeError(f"{name}(): the keyword {key!r} is now {RENAMED[key]}; the mesh "
-                            f"motion's Poisson ratio is mesh_nu")
+            raise TypeError(f"{name}(): the keyword {key!r} is now {RENAMED[key]}")
         raise TypeError(f"{name}() got an unexpected keyword argument {key!r}")
 
 
 def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
-        L: float | None = None, method: str = "newton", mesh_model: str = "elastic",
+        L: float | None = None, iteration: str = "newton", mesh_model: str = "elastic",
         mesh_nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
         penalty: float = PENALTY, step0: float | None = None,
         progress=None, check_folds: bool = False, arclength: bool = True,
@@ -289,8 +292,10 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         Increasing targets; the march stops early (``stop_reason``) if Newton fails with
         the step at its floor or an element inverts, and then ``stop_reason`` also says
         where the branch turned (:func:`skfsi.solvers.fold_report`).
-    method
-        ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned).
+    iteration
+        ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned); ``method=``
+        raises a ``TypeError`` naming it (``method`` is the rigid and one-way levels'
+        ``'fem'`` or ``'reflections'``).
     arclength
         Newton only: switch to pseudo-arclength when the natural step fails
         (:func:`skfsi.solvers.continuation`); ``False``: stop there.
@@ -331,13 +336,13 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     if targets[0] <= EPS_START:
         raise ValueError(f"eps targets must exceed the stiff start eps = {EPS_START:g}, "
                          f"got {targets[0]:g}")
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if iteration not in ITERATIONS:
+        raise ValueError(f"iteration must be one of {ITERATIONS}, got {iteration!r}")
     tube = build_mesh(mesh_params(alpha, h, L))
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     nu = check_poisson(nu)
-    if nu < 0.5 and method != "newton":
-        raise ValueError("a compressible particle (nu < 1/2) needs method 'newton'")
+    if nu < 0.5 and iteration != "newton":
+        raise ValueError("a compressible particle (nu < 1/2) needs iteration 'newton'")
     rig = rigid_sphere(alpha, f=f, tube=tube)
     lo = leading_order(alpha, rigid=rig, nu=nu)
     u0 = lo.surface(f, poiseuille)
@@ -360,7 +365,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     if not start.converged:
         raise ValueError(f"Newton failed in the stiff limit (eps = {eps_start:g}): "
                          f"{start.reason}")
-    if method == "picard":
+    if iteration == "picard":
         from .picard import picard_continuation
 
         cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress,
@@ -390,7 +395,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
     ratios = [stretch(st.y) for st in cont.steps]    # every reported state
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
-        again = dict(eps=targets, L=L, method=method, mesh_model=mesh_model, mesh_nu=mesh_nu,
+        again = dict(eps=targets, L=L, iteration=iteration, mesh_model=mesh_model, mesh_nu=mesh_nu,
                      poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress,
                      arclength=arclength, max_iterations=max_iterations, nu=nu)
         fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
@@ -409,7 +414,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
         branch_points=[asdict(b) for b in cont.branch_points],
         stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
-        method=method, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
+        iteration=iteration, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
         mesh_model=mesh_model, mesh_nu=mesh_nu,
         gamma=system.gamma, penalty=system.penalty,
         stretch_ratio=np.array([q.max_ratio for q in ratios]),

@@ -11,8 +11,9 @@ import json
 import sys
 
 from . import __version__
+from .ale import ITERATIONS
 from .linalg import SOLVERS
-from .params import ALE_H, MAP_H, MAP_LOADS, MAP_METHODS, PENALTY, MeshParams
+from .params import ALE_H, MAP_H, MAP_LOADS, MAP_MARCHES, PENALTY, MeshParams
 from .sweep import LEVELS
 
 __all__ = ["main"]
@@ -135,7 +136,8 @@ def _parser() -> argparse.ArgumentParser:
     alep.add_argument("--eps", type=_eps_range, default="0.05:0.3:6",
                       help="START:STOP[:NUM] (linspace, default NUM 8) or a,b,c "
                            "(default %(default)s)")
-    alep.add_argument("--method", choices=("newton", "picard"), default="newton")
+    alep.add_argument("--iteration", choices=ITERATIONS, default="newton",
+                      help="monolithic Newton or partitioned Picard (default %(default)s)")
     alep.add_argument("--h", type=float, default=ALE_H,
                       help="element size in the near region (default %(default)s)")
     alep.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
@@ -186,8 +188,8 @@ def _parser() -> argparse.ArgumentParser:
                       help="START:STOP:NUM or a,b,c (default %(default)s)")
     smap.add_argument("--loads", nargs="+", default=list(MAP_LOADS), choices=MAP_LOADS,
                       help="load cases (default: all)")
-    smap.add_argument("--methods", nargs="+", default=list(MAP_METHODS), choices=MAP_METHODS,
-                      help="continuation methods (default: all)")
+    smap.add_argument("--marches", nargs="+", default=list(MAP_MARCHES), choices=MAP_MARCHES,
+                      help="marches: Newton with arclength, natural Newton, Picard (default: all)")
     smap.add_argument("--quick", action="store_true",
                       help="5 values of alpha from 0.1 to 0.9, arclength Newton only, folds "
                            "not re-checked on the refined mesh")
@@ -301,23 +303,23 @@ def _stability_map(args) -> int:
 
     from .stability_map import stability_map
 
-    alphas, methods, check = args.alpha, args.methods, not args.no_check
+    alphas, marches, check = args.alpha, args.marches, not args.no_check
     if args.quick:
-        alphas, methods, check = np.linspace(0.1, 0.9, 5), ["arclength"], False
+        alphas, marches, check = np.linspace(0.1, 0.9, 5), ["arclength"], False
 
     def progress(line):
         if not args.quiet:
             print(line, file=sys.stderr, flush=True)
 
-    res = stability_map(alphas, loads=args.loads, methods=methods, h=args.h, check=check,
+    res = stability_map(alphas, loads=args.loads, marches=marches, h=args.h, check=check,
                         workers=args.workers, progress=progress)
     if args.json:
         print(json.dumps(res.table()))
     else:
-        print(f"{'alpha':>6} {'load':>10} {'method':>9} {'eps reached':>11} "
+        print(f"{'alpha':>6} {'load':>10} {'march':>9} {'eps reached':>11} "
               f"{'eps 1%':>8} {'small strain':>12}  stop")
         for r in res.table():
-            print(f"{r['alpha']:6.3f} {r['load']:>10} {r['method']:>9} "
+            print(f"{r['alpha']:6.3f} {r['load']:>10} {r['march']:>9} "
                   f"{r['eps_reached']:11.4f} {r.get('eps_1pct', np.nan):8.4f} "
                   f"{r.get('eps_small_strain', np.nan):12.4f}  {r['stop']}")
         print(f"{len(res.points)} marches in {res.seconds:.0f} s on {res.workers} processes "
@@ -331,7 +333,7 @@ def _stability_map(args) -> int:
         res.write_csv(args.save)
     errors = [p for p in res.points if p.stop == "error"]
     for p in errors:
-        print(f"skfsi stability-map: alpha = {p.alpha:g}, {p.load}, {p.method} raised: "
+        print(f"skfsi stability-map: alpha = {p.alpha:g}, {p.load}, {p.march} raised: "
               f"{p.reason}", file=sys.stderr)
     return 1 if errors else 0
 
@@ -345,7 +347,7 @@ def _ale(args) -> None:
         if not args.quiet:
             print(line, file=sys.stderr, flush=True)
 
-    res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, method=args.method,
+    res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, iteration=args.iteration,
               mesh_model=args.mesh_model, mesh_nu=args.mesh_nu, nu=args.nu, gamma=args.gamma,
               penalty=args.penalty, poiseuille=0.0 if args.no_flow else 1.0,
               progress=progress, check_folds=args.check_folds)
@@ -353,7 +355,7 @@ def _ale(args) -> None:
         print(json.dumps(res.summary()))
     else:
         print(f"alpha = {res.alpha:g}   f = {res.f:g}   rigid V0 = {res.V0:.8f}   "
-              f"({res.method})")
+              f"({res.iteration})")
         print(f"{'eps':>8} {'V':>12} {'V - V0':>11} {'u_r front':>10} {'u_r rear':>10} "
               f"{'Newton':>6} {'s':>6}")
         nf = np.zeros(len(res.eps), int) if res.folds_before is None else res.folds_before

@@ -39,11 +39,11 @@ NUMERICS_INPUTS = {"rigid": ("rigid",), "one-way": ("rigid", "one-way"),
 #: stops").
 PENALTY = 5.0
 
-#: Stability map (:mod:`skfsi.stability_map`): its load cases, continuation methods and
+#: Stability map (:mod:`skfsi.stability_map`): its load cases, marches and
 #: default element size (coarser than the ALE level's 0.08: every point is a full march,
 #: and the check of a fold repeats it on a mesh refined 1.5-fold).
 MAP_LOADS = ("poiseuille", "body", "critical")
-MAP_METHODS = ("arclength", "natural", "picard")
+MAP_MARCHES = ("arclength", "natural", "picard")
 MAP_H = 0.12
 
 

@@ -340,19 +340,19 @@ def plot_stability_map(smap, axes=None):
             ax.plot(a, [s.eps_small_strain for s in sc], "k:", lw=1,
                     label="eps max|u0| = 0.25 alpha")
             ax.plot(a, [s.lubrication for s in sc], color="0.6", lw=1, label="delta^(5/2)")
-        for method, color in colors.items():
-            pts = sorted((p for p in smap.points if p.load == load and p.method == method),
+        for march, color in colors.items():
+            pts = sorted((p for p in smap.points if p.load == load and p.march == march),
                          key=lambda p: p.alpha)
             if not pts:
                 continue
             ax.plot([p.alpha for p in pts], [p.eps_reached for p in pts], "-", color=color,
-                    lw=1, label=method)
+                    lw=1, label=march)
             for name, style in (("eps_crease", "--"), ("eps_wrinkle", ":")):
                 on = [(p.alpha, getattr(p, name, np.nan)) for p in pts]
                 on = [(a, e) for a, e in on if np.isfinite(e)]
                 if on:
                     ax.plot(*zip(*on, strict=True), style, color=color, lw=2, alpha=0.6,
-                            label=f"{method}: {name[4:]} onset (l3/l1 = "
+                            label=f"{march}: {name[4:]} onset (l3/l1 = "
                                   f"{'2.4' if name == 'eps_crease' else '3.4'})")
             for p in pts:
                 ax.plot(p.alpha, p.eps_reached, _STOP_MARKERS.get(p.stop, "."), color=color,

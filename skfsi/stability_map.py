@@ -1,7 +1,7 @@
-"""The stability map of the ALE march: how far in ``eps`` each method gets, and why it stops.
+"""The stability map of the ALE march: how far in ``eps`` each march gets, and why it stops.
 
 For each blockage ``alpha`` and load case the full nonlinear problem is continued from the
-stiff limit by three methods — Newton with pseudo-arclength (``'arclength'``), plain
+stiff limit by three marches — Newton with pseudo-arclength (``'arclength'``), plain
 natural-parameter Newton (``'natural'``) and the partitioned Picard iteration
 (``'picard'``, within an iteration budget) — and each point records the largest converged
 ``eps`` and the stop reason (:data:`STOP_REASONS`), and where the surface reached the
@@ -40,7 +40,7 @@ import numpy as np
 
 from .ale import FOLD_REFINE, ale, classify_folds
 from .oneway import SMALL_STRAIN_LIMIT, leading_order
-from .params import MAP_H, MAP_LOADS, MAP_METHODS, check_alpha
+from .params import MAP_H, MAP_LOADS, MAP_MARCHES, check_alpha
 from .reflections import direct
 from .results import Result, package_version
 from .second_order import second_order_coefficients
@@ -52,7 +52,7 @@ __all__ = ["MapPoint", "ScalesRow", "StabilityMap", "check_fold", "load_case", "
 #: Load cases: Poiseuille flow alone, the body force :data:`F_BODY` alone in fluid at
 #: rest (the paper's sedimentation case, Fig. 6), and Poiseuille flow with the critical
 #: force ``f*(alpha)`` at which the front does not move at leading order.
-LOADS, METHODS = MAP_LOADS, MAP_METHODS
+LOADS, MARCHES = MAP_LOADS, MAP_MARCHES
 F_BODY = 10.0
 
 #: Stop reasons of a point.
@@ -72,7 +72,7 @@ class MapPoint:
 
     alpha: float
     load: str
-    method: str
+    march: str
     f: float
     poiseuille: float
     eps_reached: float
@@ -141,7 +141,9 @@ class StabilityMap(Result):
         """A map written before 0.5.0 (plain JSON of its fields)."""
         if "points" not in data:
             return super()._legacy(path, data, arrays)
-        return cls(points=[MapPoint(**p) for p in data["points"]],
+        points = [{("march" if k == "method" else k): v for k, v in p.items()}
+                  for p in data["points"]]
+        return cls(points=[MapPoint(**p) for p in points],
                    scales=[ScalesRow(**s) for s in data["scales"]], h=data["h"],
                    seconds=data["seconds"], workers=data.get("workers", 1),
                    meta=data.get("meta", {}), version="before 0.5.0")
@@ -162,7 +164,7 @@ def load_case(alpha: float, load: str, h: float, f_critical: float | None = None
     return 1.0, float(f_critical)
 
 
-def _stop(r, method: str) -> str:
+def _stop(r, march: str) -> str:
     """The :data:`STOP_REASONS` entry of a march before any fold check. A march that ends
     (short of the range) after its surface passed the wrinkle onset ends ``'past the wrinkle
     onset'``, whatever stopped it: beyond the onset the smooth surface is unstable to short
@@ -176,35 +178,35 @@ def _stop(r, method: str) -> str:
         return "fold (not checked)"
     if kind in (StopKind.INVERTED, StopKind.BRANCH_POINT):
         return str(kind)
-    if method == "picard":
+    if march == "picard":
         return "Picard iteration budget" if kind == StopKind.BUDGET else "Picard not converging"
     return "Newton failure"
 
 
-def _march_kw(alpha: float, load: str, method: str, h: float) -> tuple[float, dict]:
+def _march_kw(alpha: float, load: str, march: str, h: float) -> tuple[float, dict]:
     """The body force and the :func:`skfsi.ale.ale` arguments of a map march."""
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if march not in MARCHES:
+        raise ValueError(f"march must be one of {MARCHES}, got {march!r}")
     p, f = load_case(alpha, load, h)
     kw = dict(eps=[EPS_END], h=h, poiseuille=p)
-    if method == "picard":
-        kw.update(method="picard", max_iterations=PICARD_BUDGET)
+    if march == "picard":
+        kw.update(iteration="picard", max_iterations=PICARD_BUDGET)
     else:
-        kw.update(arclength=method == "arclength")
+        kw.update(arclength=march == "arclength")
     return f, kw
 
 
-def march_point(alpha: float, load: str, method: str, h: float = MAP_H,
+def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
                 check: bool = True) -> MapPoint:
-    """One point: the march of ``method`` at ``(alpha, load)`` to :data:`EPS_END`, and for
+    """One point: the march of ``march`` at ``(alpha, load)`` to :data:`EPS_END`, and for
     a fold of the arclength march (``check``) :func:`check_fold`."""
     t0 = time.perf_counter()
-    f, kw = _march_kw(alpha, load, method, h)
+    f, kw = _march_kw(alpha, load, march, h)
     r = ale(alpha, f, **kw)
     back = [fo for fo in r.folds if fo["direction"] < 0]
-    point = MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
+    point = MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
                      poiseuille=float(kw["poiseuille"]), eps_reached=float(r.eps_max_reached),
-                     V=float(r.V_eps_max), stop=_stop(r, method),
+                     V=float(r.V_eps_max), stop=_stop(r, march),
                      fold_eps=float(back[0]["eps"]) if back else np.nan,
                      seconds=time.perf_counter() - t0, reason=r.stop_reason,
                      max_stretch_ratio=float(r.max_stretch_ratio),
@@ -220,7 +222,7 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
     if point.stop != "fold (not checked)":
         return point
     t0 = time.perf_counter()
-    _, kw = _march_kw(point.alpha, point.load, point.method, h)
+    _, kw = _march_kw(point.alpha, point.load, point.march, h)
     fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
     c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
     return replace(point, stop="genuine fold" if c["kind"] == "model" else "spurious fold",
@@ -272,12 +274,12 @@ def _failed(kind, args, err: Exception) -> MapPoint:
     if kind == "check":
         point = args[0]
         return replace(point, stop="error", reason=f"{point.reason}; fold check: {why}")
-    alpha, load, method, h = args[:4]
+    alpha, load, march, h = args[:4]
     try:
-        f, kw = _march_kw(alpha, load, method, h)
+        f, kw = _march_kw(alpha, load, march, h)
     except Exception:           # the load case itself failed
         f, kw = np.nan, {"poiseuille": np.nan}
-    return MapPoint(alpha=float(alpha), load=load, method=method, f=float(f),
+    return MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
                     poiseuille=float(kw["poiseuille"]), eps_reached=np.nan, V=np.nan,
                     stop="error", reason=why)
 
@@ -301,30 +303,30 @@ def peak_memory_MB() -> float:
     return peak / (1 << 20 if sys.platform == "darwin" else 1024)
 
 
-def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
+def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
                   check: bool = True, workers: int | None = None,
                   progress=None) -> StabilityMap:
-    """The map over ``alphas`` x ``loads`` x ``methods`` (module doc), every march and every
+    """The map over ``alphas`` x ``loads`` x ``marches`` (module doc), every march and every
     ``alpha``'s scales a task of a pool of ``workers`` processes (default: the cores; 1 runs
     them in this process). ``progress`` gets a line per finished task."""
     t0 = time.perf_counter()
     alphas = [check_alpha(a) for a in np.atleast_1d(np.asarray(alphas, float))]
     if not alphas:
         raise ValueError("no alpha values given")
-    for name, given, allowed in (("load", loads, LOADS), ("method", methods, METHODS)):
+    for name, given, allowed in (("loads", loads, LOADS), ("marches", marches, MARCHES)):
         bad = [x for x in given if x not in allowed]
         if bad or not given:
-            raise ValueError(f"{name}s must be a non-empty subset of {allowed}, got {given}")
+            raise ValueError(f"{name} must be a non-empty subset of {allowed}, got {given}")
     tasks = [("scales", (a, h)) for a in alphas]
     tasks += [("point", (a, load, m, h, check)) for a in alphas for load in loads
-              for m in methods]
+              for m in marches]
     workers = (os.cpu_count() or 1) if workers is None else max(1, int(workers))
     points, rows = [], []
 
     def take(kind, value, n):
         if kind == "point":
             points.append(value)
-            line = (f"alpha = {value.alpha:g}, {value.load}, {value.method}: eps "
+            line = (f"alpha = {value.alpha:g}, {value.load}, {value.march}: eps "
                     f"{value.eps_reached:.4f}, {value.stop} ({value.seconds:.1f} s"
                     + (f", {value.peak_MB:.0f} MB)" if np.isfinite(value.peak_MB) else ")"))
         else:
@@ -359,8 +361,8 @@ def stability_map(alphas, loads=LOADS, methods=METHODS, h: float = MAP_H,
                     n += 1
                     take(kind, value, n)
     key = {(a, load, m): i for i, (a, load, m) in enumerate(
-        (a, load, m) for a in alphas for load in loads for m in methods)}
-    points.sort(key=lambda p: key[(p.alpha, p.load, p.method)])
+        (a, load, m) for a in alphas for load in loads for m in marches)}
+    points.sort(key=lambda p: key[(p.alpha, p.load, p.march)])
     rows.sort(key=lambda s: (s.alpha, LOADS.index(s.load)))
     return StabilityMap(points=points, scales=rows, h=h, seconds=time.perf_counter() - t0,
                         workers=workers, meta={"eps_end": EPS_END, "f_body": F_BODY,

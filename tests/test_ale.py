@@ -135,7 +135,7 @@ def test_cli_bad_parameters(capsys):
 
 @pytest.mark.slow
 def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
-    r = ale(0.6, eps=EPS[:3], h=0.12, method="picard")
+    r = ale(0.6, eps=EPS[:3], h=0.12, iteration="picard")
     np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
     np.testing.assert_allclose(r.u_r, poiseuille.u_r[:3], atol=1e-8)
     assert np.all(r.newton_iterations > poiseuille.newton_iterations[:3])
@@ -437,8 +437,8 @@ def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_or
     sV, su = r.slopes()
     assert 1.95 < sV < 2.1 and 1.98 < su < 2.02
     assert r.u_r[-1, 0] > 1.3 * inc.u_r[-1, 0]
-    with pytest.raises(ValueError, match="needs method 'newton'"):
-        ale(0.6, eps=[0.02], h=0.12, nu=0.3, method="picard")
+    with pytest.raises(ValueError, match="needs iteration 'newton'"):
+        ale(0.6, eps=[0.02], h=0.12, nu=0.3, iteration="picard")
 
 
 @pytest.mark.slow
@@ -502,13 +502,16 @@ def test_the_exported_pressure_level_does_not_depend_on_the_mesh_motion():
 def test_nu_is_the_particles_and_the_old_keyword_an_error(capsys):
     """Consistency check of the vocabulary: ``nu`` is the particle's Poisson ratio at the ALE
     as at every level (``skfsi ale --nu``), the mesh motion's is ``mesh_nu``; the renamed
-    ``solid_nu`` raises a ``TypeError`` that names its replacement."""
+    ``solid_nu`` raises a ``TypeError`` that names its replacement, as does ``method`` (now
+    ``iteration``: ``method`` is fem or reflections)."""
     with pytest.raises(TypeError, match="now nu"):
         ale(0.6, eps=[0.02], h=0.12, solid_nu=0.4)
+    with pytest.raises(TypeError, match="'method' is now iteration"):
+        ale(0.6, eps=[0.02], h=0.12, method="picard")
     with pytest.raises(TypeError, match="unexpected keyword argument 'nuu'"):
         ale(0.6, eps=[0.02], h=0.12, nuu=0.4)
     with pytest.raises(ValueError, match="mesh_nu"):
         ale(0.6, eps=[0.02], h=0.12, mesh_nu=0.5)
-    assert main(["ale", "--nu", "0.3", "--method", "picard", "--h", "0.12", "--eps", "0.01",
+    assert main(["ale", "--nu", "0.3", "--iteration", "picard", "--h", "0.12", "--eps", "0.01",
                  "--quiet"]) == 2
-    assert "needs method 'newton'" in capsys.readouterr().err
+    assert "needs iteration 'newton'" in capsys.readouterr().err

@@ -62,8 +62,8 @@ def test_the_stability_map_draws_the_onsets_where_the_marches_reached_them(tmp_p
     from skfsi.plotting import plot_stability_map
     from skfsi.stability_map import MapPoint, StabilityMap
 
-    def point(alpha, method, crease=math.nan, wrinkle=math.nan):
-        return MapPoint(alpha=alpha, load="poiseuille", method=method, f=0.0, poiseuille=1.0,
+    def point(alpha, march, crease=math.nan, wrinkle=math.nan):
+        return MapPoint(alpha=alpha, load="poiseuille", march=march, f=0.0, poiseuille=1.0,
                         eps_reached=0.5, V=0.7, stop="end of range", eps_crease=crease,
                         eps_wrinkle=wrinkle)
 
@@ -79,7 +79,8 @@ def test_the_stability_map_draws_the_onsets_where_the_marches_reached_them(tmp_p
     assert len(wrinkle) == 1 and list(wrinkle[0].get_xdata()) == [0.2]
     assert not any(label.startswith("natural: ") for label in lines)
     old = tmp_path / "old.json"
-    row = {k: v for k, v in point(0.2, "arclength").__dict__.items()
+    row = {("method" if k == "march" else k): v                 # a map of 0.3
+           for k, v in point(0.2, "arclength").__dict__.items()
            if k not in ("max_stretch_ratio", "eps_crease", "eps_wrinkle")}
     old.write_text(json.dumps({"points": [row], "scales": [], "h": 0.12, "seconds": 1.0}))
     back = StabilityMap.load(old)

@@ -72,7 +72,7 @@ def _points(smap):
 @pytest.mark.slow
 def test_pool_and_serial_give_the_same_map(tmp_path):
     """Two processes or one: the same points (seconds aside); saved and reloaded whole."""
-    kw = dict(loads=["poiseuille", "critical"], methods=["natural"], check=False)
+    kw = dict(loads=["poiseuille", "critical"], marches=["natural"], check=False)
     one = sm.stability_map([0.1], workers=1, **kw)
     two = sm.stability_map([0.1], workers=2, **kw)
     assert _points(one) == _points(two)
@@ -87,15 +87,15 @@ def test_pool_and_serial_give_the_same_map(tmp_path):
     back = sm.StabilityMap.load(js)
     assert back == one and _points(back) == _points(one) and back.scales == one.scales
     header = cs.read_text().splitlines()[0].split(",")
-    assert {"alpha", "load", "method", "eps_reached", "stop", "eps_1pct",
+    assert {"alpha", "load", "march", "eps_reached", "stop", "eps_1pct",
             "eps_small_strain", "series_N3_error"} <= set(header)
 
 
 def test_bad_requests_are_refused():
     with pytest.raises(ValueError, match="loads must be"):
         sm.stability_map([0.5], loads=["shear"])
-    with pytest.raises(ValueError, match="methods must be"):
-        sm.stability_map([0.5], methods=[])
+    with pytest.raises(ValueError, match="marches must be"):
+        sm.stability_map([0.5], marches=[])
     with pytest.raises(ValueError, match="alpha"):
         sm.stability_map([1.2])
     with pytest.raises(ValueError, match="method must be"):
@@ -104,7 +104,7 @@ def test_bad_requests_are_refused():
 
 def test_cli_writes_the_table_the_json_and_the_figure(tmp_path, capsys):
     out = tmp_path / "m"
-    assert main(["stability-map", "--alpha", "0.1", "--loads", "critical", "--methods",
+    assert main(["stability-map", "--alpha", "0.1", "--loads", "critical", "--marches",
                  "natural", "--no-check", "--workers", "1", "--quiet", "--json",
                  "--save", str(out), "--plot", str(tmp_path / "m.png")]) == 0
     rows = json.loads(capsys.readouterr().out)
@@ -128,7 +128,7 @@ def test_a_march_that_raises_is_an_error_point_and_the_map_goes_on(monkeypatch, 
     monkeypatch.setattr(sm, "march_point", march)
     out = tmp_path / "m"
     assert main(["stability-map", "--alpha", "0.1", "--loads", "poiseuille", "critical",
-                 "--methods", "natural", "--no-check", "--workers", "1", "--quiet", "--json",
+                 "--marches", "natural", "--no-check", "--workers", "1", "--quiet", "--json",
                  "--save", str(out), "--plot", str(tmp_path / "m.png")]) == 1
     captured = capsys.readouterr()
     rows = json.loads(captured.out)
