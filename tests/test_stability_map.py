@@ -98,7 +98,7 @@ def test_bad_requests_are_refused():
         sm.stability_map([0.5], marches=[])
     with pytest.raises(ValueError, match="alpha"):
         sm.stability_map([1.2])
-    with pytest.raises(ValueError, match="method must be"):
+    with pytest.raises(ValueError, match="march must be"):
         sm.march_point(0.5, "body", "secant")
 
 
