@@ -31,7 +31,8 @@ from .spaces import solid_spaces
 from .stokes import RigidResult, rigid_sphere
 
 __all__ = ["FirstOrderFlow", "LeadingOrder", "OneWayResult", "PhaseDiagram", "SmallStrainWarning",
-           "check_eps", "leading_order", "one_way", "one_way_series", "phase_diagram",
+           "check_eps", "first_order_flow", "leading_order", "one_way", "one_way_series",
+           "phase_diagram",
            "phase_diagram_series"]
 
 #: A surface displacement larger than this fraction of the radius breaks the small-strain
@@ -150,22 +151,35 @@ class LeadingOrder:
         return values.min(axis=1), values.max(axis=1)
 
     def first_order(self, f: float) -> FirstOrderFlow:
-        """Solve the first-order flow for body force ``f`` (one more fluid solve).
+        """The first-order flow for body force ``f`` (one more fluid solve,
+        :func:`first_order_flow`).
 
         On a rigid no-slip sphere (particle frame: ``v0 = 0`` there) the tangential
         derivatives of ``v0`` vanish, so ``dv0_r/dr = 0`` by continuity and
-        ``dv0_theta/dr = sigma_f,rtheta`` (the shear traction). The moved no-slip data is
-        therefore ``g = -u0_r sigma_f,rtheta e_theta``, taken at the interface nodes from
-        the nodal displacement and the traction recovered from the consistent load, which
-        is more accurate than differentiating the P2 velocity.
+        ``dv0_theta/dr = sigma_f,rtheta`` (the shear traction), here the traction recovered
+        from the consistent load at the interface nodes (:func:`skfsi.post.surface_traction`),
+        more accurate than differentiating the P2 velocity.
         """
-        rig = self.rigid
-        spaces, op = rig.spaces, rig.operator
-        traction = post.surface_traction(rig, V=self.V0(f))
-        g_theta = -self.surface(f).u_r * traction.sigma_rtheta
-        x_g, = op.solve([post.sphere_data(spaces, np.zeros_like(g_theta), g_theta)])
-        V1 = op.drag(x_g) / (6.0 * np.pi * self.alpha * rig.K)
-        return FirstOrderFlow(f, V1, x_g + V1 * rig.x_translate)
+        traction = post.surface_traction(self.rigid, V=self.V0(f))
+        return first_order_flow(self.rigid, self.surface(f).u_r, traction.sigma_rtheta, f)
+
+
+def first_order_flow(rigid: RigidResult, u0_r: np.ndarray, tau: np.ndarray,
+                     f: float = float("nan")) -> FirstOrderFlow:
+    """The first-order flow of the surface displacement ``u0_r`` on the sphere whose
+    leading-order flow has the shear traction ``tau`` (both at the interface nodes), the one
+    routine of every level that needs it.
+
+    The no-slip data moved from the displaced surface to the sphere is ``g = -u0_r tau
+    e_theta`` (:meth:`LeadingOrder.first_order`); the flow with that data and the sphere at
+    rest, ``x_g``, plus ``V1`` times the unit translation, with ``V1`` from the force balance
+    ``F(x_g) = 6 pi alpha K V1``.
+    """
+    spaces, op = rigid.spaces, rigid.operator
+    g_theta = -u0_r * tau
+    x_g, = op.solve([post.sphere_data(spaces, np.zeros_like(g_theta), g_theta)])
+    V1 = op.drag(x_g) / (6.0 * np.pi * rigid.alpha * rigid.K)
+    return FirstOrderFlow(f, V1, x_g + V1 * rigid.x_translate)
 
 
 def leading_order(alpha: float, h: float | None = None, L: float | None = None,

@@ -81,7 +81,7 @@ from skfem import LinearForm, asm
 from . import post
 from .axisym import radius
 from .geometry import INTERFACE, SOLID
-from .oneway import LeadingOrder, check_eps, leading_order
+from .oneway import LeadingOrder, check_eps, first_order_flow, leading_order
 from .params import check_finite
 from .reflections import SeriesResult, direct, surface_traction
 from .reflections import field as series_field
@@ -89,7 +89,7 @@ from .results import Result, package_version, velocity_from_factors
 from .spaces import facet_basis
 
 __all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SphereFlow", "cubic",
-           "first_order_flow", "neutral_alpha", "oneway_eps_limit", "quadratic", "second_order",
+           "neutral_alpha", "oneway_eps_limit", "quadratic", "second_order",
            "second_order_V2", "second_order_coefficients", "second_order_solid",
            "second_order_velocity", "solve_drive", "unit_flows"]
 
@@ -262,19 +262,6 @@ def _context(lo: LeadingOrder, series: SeriesResult | None = None) -> _Context:
                     unit_flows(series, theta_q))
 
 
-def first_order_flow(ctx: _Context, u0r: np.ndarray, flow: SphereFlow):
-    """The first-order flow for the surface displacement ``u0r`` (at the interface nodes):
-    data ``w1 = -u0_r tau e_theta`` on the sphere. Returns ``(V1, x1, l1)``: the velocity,
-    the lab-frame ``(v1, p1)`` and its consistent nodal load on the particle."""
-    rig = ctx.lo.rigid
-    fs, op = rig.spaces, rig.operator
-    G = -u0r * flow.tau
-    x1, = op.solve([post.sphere_data(fs, np.zeros_like(G), G)])
-    V1 = op.drag(x1) / (6 * np.pi * ctx.lo.alpha * ctx.K)
-    x1 = x1 + V1 * rig.x_translate
-    return V1, x1, post.nodal_load_of(op, x1)
-
-
 def second_order_velocity(ctx: _Context, u0r, u0t, u1r, flow: SphereFlow, l1):
     """``V2`` from the transferred no-slip data (module docstring) for the surface
     displacements ``u0 = (u0r, u0t)``, ``u1r`` at the interface nodes and the first-order
@@ -385,7 +372,8 @@ def solve_drive(ctx: _Context, p: float, f: float) -> DriveSolution:
     s0 = p * lo.x_P + f * lo.x_B
     u0r, u0t = _spherical(ss, s0[: ss.nu])
     flow = ctx.flow(p, f)
-    V1, x1, l1 = first_order_flow(ctx, u0r, flow)
+    first = first_order_flow(lo.rigid, u0r, flow.tau, f)
+    V1, x1, l1 = first.V1, first.x, post.nodal_load_of(lo.rigid.operator, first.x)
     s1, lam = second_order_solid(ctx, s0, ctx.flow(p, f, "quad"), l1)
     u1r = _spherical(ss, s1[: ss.nu])[0]
     V2, V2_field, x2 = second_order_velocity(ctx, u0r, u0t, u1r, flow, l1)

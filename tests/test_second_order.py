@@ -10,10 +10,10 @@ import sympy as sp
 from skfsi import post
 from skfsi.ale import ale
 from skfsi.cli import main
+from skfsi.oneway import first_order_flow
 from skfsi.reflections import direct
 from skfsi.second_order import (
     SecondOrderResult,
-    first_order_flow,
     neutral_alpha,
     oneway_eps_limit,
     second_order,
@@ -32,7 +32,8 @@ def so06():
 
 def _rigid_motion(ctx, u0r, u0t):
     flow = ctx.flow(1.0, 0.0)
-    V1, _, l1 = first_order_flow(ctx, u0r, flow)
+    first = first_order_flow(ctx.lo.rigid, u0r, flow.tau)
+    V1, l1 = first.V1, post.nodal_load_of(ctx.lo.rigid.operator, first.x)
     V2, V2_field, _ = second_order_velocity(ctx, u0r, u0t, np.zeros_like(u0r), flow, l1)
     return V1, V2, V2_field
 
