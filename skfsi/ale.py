@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, field
+from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +26,18 @@ from .spaces import solid_spaces
 from .stability import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
 from .stokes import rigid_sphere
 
-__all__ = ["AleResult", "ale", "classify_folds", "inflated_particle", "mesh_params", "parse_eps"]
+__all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds", "inflated_particle",
+           "mesh_params", "parse_eps"]
 
 ITERATIONS = ("newton", "picard")
+
+
+class FoldVerdict(StrEnum):
+    """Whether a fold belongs to the model or to the discretisation
+    (:func:`classify_folds`)."""
+
+    MODEL = "model"                     #: the same fold on the refined mesh and treatment
+    DISCRETISATION = "discretisation"   #: it moves, or vanishes, with the mesh or treatment
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,6 +104,8 @@ class AleResult(Result):
         it is unstable to short waves.
     seconds
         Wall time of the whole march.
+    missed_eps
+        The targets the path passed without a converged state there.
     poiseuille, h, L, nu, mesh_model, mesh_nu
         The remaining inputs: the flow's amplitude, the mesh (:func:`mesh_params`), the
         particle's Poisson ratio and the mesh motion.
@@ -137,6 +149,7 @@ class AleResult(Result):
     h: float | None = None
     L: float | None = None
     nu: float = 0.5
+    missed_eps: tuple = ()
     mesh_model: str = "elastic"
     mesh_nu: float = 0.1
     states: list = field(default_factory=list, repr=False, compare=False)
@@ -414,6 +427,7 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
         branch_points=[asdict(b) for b in cont.branch_points],
         stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
+        missed_eps=tuple(float(e) for e in cont.missed),
         iteration=iteration, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
         mesh_model=mesh_model, mesh_nu=mesh_nu,
         gamma=system.gamma, penalty=system.penalty,
@@ -439,9 +453,9 @@ def classify_folds(coarse: list, fine: list, other: list | None = None,
     """Each fold of ``coarse`` with the nearest fold of the same direction on the refined
     mesh (``refined_eps``, relative ``shift``) and with the other interface treatment
     (``other_eps``, ``other_shift``; inconclusive, ``None``, when that march stopped before
-    the fold), and ``kind``: ``'model'`` when it moved by less than ``tol`` under both
-    changes, ``'discretisation'`` otherwise (a fold that moves with the mesh or with the
-    interface treatment, or vanishes, belongs to the discretisation)."""
+    the fold), and ``kind``, a :class:`FoldVerdict`: ``MODEL`` when it moved by less than
+    ``tol`` under both changes, ``DISCRETISATION`` otherwise (a fold that moves with the mesh
+    or with the interface treatment, or vanishes, belongs to the discretisation)."""
     def nearest(fo, folds):
         same = [g["eps"] for g in folds if g["direction"] == fo["direction"]]
         near = min(same, key=lambda e: abs(e - fo["eps"])) if same else None
@@ -452,8 +466,8 @@ def classify_folds(coarse: list, fine: list, other: list | None = None,
         near, shift = nearest(fo, fine)
         far_enough = other is not None and other_reach >= fo["eps"] * (1 - tol)
         o_near, o_shift = nearest(fo, other) if far_enough else (None, None)
-        kind = "model" if shift < tol and (o_shift is None or o_shift < tol) else \
-            "discretisation"
+        kind = (FoldVerdict.MODEL if shift < tol and (o_shift is None or o_shift < tol)
+                else FoldVerdict.DISCRETISATION)
         out.append({**fo, "refined_eps": near, "shift": None if near is None else shift,
                     "other_eps": o_near, "other_reached": bool(far_enough),
                     "other_shift": None if o_near is None else o_shift, "kind": kind})

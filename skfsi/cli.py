@@ -301,7 +301,7 @@ def _eps_range(text: str):
 def _stability_map(args) -> int:
     import numpy as np
 
-    from .stability_map import stability_map
+    from .stability_map import MapStop, stability_map
 
     alphas, marches, check = args.alpha, args.marches, not args.no_check
     if args.quick:
@@ -331,7 +331,7 @@ def _stability_map(args) -> int:
     if args.save:
         res.save(args.save)
         res.write_csv(args.save)
-    errors = [p for p in res.points if p.stop == "error"]
+    errors = [p for p in res.points if p.stop == MapStop.ERROR]
     for p in errors:
         print(f"skfsi stability-map: alpha = {p.alpha:g}, {p.load}, {p.march} raised: "
               f"{p.reason}", file=sys.stderr)

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from . import post
+from .stability_map import MapStop
 
 __all__ = ["plot_ale", "plot_flows", "plot_phase", "plot_rigid", "plot_second_alpha",
            "plot_second_shape", "plot_series", "plot_shape", "plot_solid_field",
@@ -313,11 +314,11 @@ def plot_second_alpha(rows, ax=None):
 
 
 #: Marker per stop reason of the stability map.
-_STOP_MARKERS = {"end of range": "^", "past the wrinkle onset": "p", "genuine fold": "*",
-                 "spurious fold": "x",
-                 "fold (not checked)": "+", "branch point": "P", "Newton failure": "o",
-                 "inverted element": "v",
-                 "Picard not converging": "s", "Picard iteration budget": "D", "error": "X"}
+_STOP_MARKERS = {
+    MapStop.END_OF_RANGE: "^", MapStop.PAST_WRINKLE: "p", MapStop.GENUINE_FOLD: "*",
+    MapStop.SPURIOUS_FOLD: "x", MapStop.UNCHECKED_FOLD: "+", MapStop.BRANCH_POINT: "P",
+    MapStop.NEWTON_FAILURE: "o", MapStop.INVERTED: "v", MapStop.PICARD_FAILURE: "s",
+    MapStop.PICARD_BUDGET: "D", MapStop.ERROR: "X"}
 
 
 def plot_stability_map(smap, axes=None):

@@ -250,6 +250,8 @@ class ContinuationResult:
     monitored: list = field(default_factory=list)
     #: the ``eps`` where the monitor first reached each of its ``levels`` on the path
     crossings: dict = field(default_factory=dict)
+    #: the targets the path passed without a converged state there (path order)
+    missed: list = field(default_factory=list)
 
     @property
     def completed(self) -> bool:
@@ -401,13 +403,13 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
     else:
         out.stop_reason = COMPLETED
     solved = {st.eps for st in out.steps}
-    missed = [fl.eps for fl in out.failures
-              if fl.kind == FailureKind.TARGET and fl.eps not in solved]
-    if missed:
+    out.missed = [fl.eps for fl in out.failures
+                  if fl.kind == FailureKind.TARGET and fl.eps not in solved]
+    if out.missed:
         out.stop_reason = ("the path passed every target" if out.stop_reason == COMPLETED
                            else out.stop_reason) + (
             "; no converged state at the target(s) eps = "
-            + ", ".join(f"{e:.5g}" for e in missed) + " that it passed")
+            + ", ".join(f"{e:.5g}" for e in out.missed) + " that it passed")
     out.kind = _kind(out)
     return out
 

@@ -34,11 +34,12 @@ import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field, replace
+from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
 
-from .ale import FOLD_REFINE, ale, classify_folds
+from .ale import FOLD_REFINE, FoldVerdict, ale, classify_folds
 from .oneway import SMALL_STRAIN_LIMIT, leading_order
 from .params import MAP_H, MAP_LOADS, MAP_MARCHES, check_alpha
 from .reflections import direct
@@ -46,8 +47,8 @@ from .results import Result, package_version
 from .second_order import second_order_coefficients
 from .solvers import StopKind
 
-__all__ = ["MapPoint", "ScalesRow", "StabilityMap", "check_fold", "load_case", "march_point",
-           "peak_memory_MB", "scales", "stability_map"]
+__all__ = ["MapPoint", "MapStop", "ScalesRow", "StabilityMap", "check_fold", "load_case",
+           "march_point", "peak_memory_MB", "scales", "stability_map"]
 
 #: Load cases: Poiseuille flow alone, the body force :data:`F_BODY` alone in fluid at
 #: rest (the paper's sedimentation case, Fig. 6), and Poiseuille flow with the critical
@@ -56,9 +57,23 @@ LOADS, MARCHES = MAP_LOADS, MAP_MARCHES
 F_BODY = 10.0
 
 #: Stop reasons of a point.
-STOP_REASONS = ("end of range", "past the wrinkle onset", "genuine fold", "spurious fold",
-                "fold (not checked)", "branch point", "Newton failure", "inverted element",
-                "Picard not converging", "Picard iteration budget", "error")
+class MapStop(StrEnum):
+    """Why a march of the map stopped (module doc); the value is the table's text."""
+
+    END_OF_RANGE = "end of range"
+    PAST_WRINKLE = "past the wrinkle onset"
+    GENUINE_FOLD = "genuine fold"
+    SPURIOUS_FOLD = "spurious fold"
+    UNCHECKED_FOLD = "fold (not checked)"
+    BRANCH_POINT = "branch point"
+    NEWTON_FAILURE = "Newton failure"
+    INVERTED = "inverted element"
+    PICARD_FAILURE = "Picard not converging"
+    PICARD_BUDGET = "Picard iteration budget"
+    ERROR = "error"
+
+
+STOP_REASONS = tuple(s.value for s in MapStop)
 
 #: The largest ``eps`` a march is asked for; a point that gets there is ``'end of range'``.
 EPS_END = 2.0
@@ -143,6 +158,7 @@ class StabilityMap(Result):
             return super()._legacy(path, data, arrays)
         points = [{("march" if k == "method" else k): v for k, v in p.items()}
                   for p in data["points"]]
+        points = [{**p, "stop": MapStop(p["stop"])} for p in points]
         return cls(points=[MapPoint(**p) for p in points],
                    scales=[ScalesRow(**s) for s in data["scales"]], h=data["h"],
                    seconds=data["seconds"], workers=data.get("workers", 1),
@@ -164,23 +180,25 @@ def load_case(alpha: float, load: str, h: float, f_critical: float | None = None
     return 1.0, float(f_critical)
 
 
-def _stop(r, march: str) -> str:
+def _stop(r, march: str) -> MapStop:
     """The :data:`STOP_REASONS` entry of a march before any fold check. A march that ends
     (short of the range) after its surface passed the wrinkle onset ends ``'past the wrinkle
     onset'``, whatever stopped it: beyond the onset the smooth surface is unstable to short
     waves, the end is the mesh's shortest wave's and no refinement converges it."""
     kind = r.stop_kind
     if kind == StopKind.COMPLETED:
-        return "end of range"
+        return MapStop.END_OF_RANGE
     if np.isfinite(r.eps_wrinkle):
-        return "past the wrinkle onset"
+        return MapStop.PAST_WRINKLE
     if kind == StopKind.FOLD:
-        return "fold (not checked)"
-    if kind in (StopKind.INVERTED, StopKind.BRANCH_POINT):
-        return str(kind)
+        return MapStop.UNCHECKED_FOLD
+    if kind == StopKind.INVERTED:
+        return MapStop.INVERTED
+    if kind == StopKind.BRANCH_POINT:
+        return MapStop.BRANCH_POINT
     if march == "picard":
-        return "Picard iteration budget" if kind == StopKind.BUDGET else "Picard not converging"
-    return "Newton failure"
+        return MapStop.PICARD_BUDGET if kind == StopKind.BUDGET else MapStop.PICARD_FAILURE
+    return MapStop.NEWTON_FAILURE
 
 
 def _march_kw(alpha: float, load: str, march: str, h: float) -> tuple[float, dict]:
@@ -219,13 +237,14 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
     :data:`FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within the tolerance of
     :func:`skfsi.ale.classify_folds`, ``spurious fold`` otherwise (other points unchanged).
     The map runs it as a task of its own, in a fresh process."""
-    if point.stop != "fold (not checked)":
+    if point.stop != MapStop.UNCHECKED_FOLD:
         return point
     t0 = time.perf_counter()
     _, kw = _march_kw(point.alpha, point.load, point.march, h)
     fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
     c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
-    return replace(point, stop="genuine fold" if c["kind"] == "model" else "spurious fold",
+    verdict = MapStop.GENUINE_FOLD if c["kind"] == FoldVerdict.MODEL else MapStop.SPURIOUS_FOLD
+    return replace(point, stop=verdict,
                    refined_fold_eps=np.nan if c["refined_eps"] is None else c["refined_eps"],
                    seconds=point.seconds + time.perf_counter() - t0)
 
@@ -273,7 +292,7 @@ def _failed(kind, args, err: Exception) -> MapPoint:
     why = f"{type(err).__name__}: {err}"
     if kind == "check":
         point = args[0]
-        return replace(point, stop="error", reason=f"{point.reason}; fold check: {why}")
+        return replace(point, stop=MapStop.ERROR, reason=f"{point.reason}; fold check: {why}")
     alpha, load, march, h = args[:4]
     try:
         f, kw = _march_kw(alpha, load, march, h)
@@ -281,7 +300,7 @@ def _failed(kind, args, err: Exception) -> MapPoint:
         f, kw = np.nan, {"poiseuille": np.nan}
     return MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
                     poiseuille=float(kw["poiseuille"]), eps_reached=np.nan, V=np.nan,
-                    stop="error", reason=why)
+                    stop=MapStop.ERROR, reason=why)
 
 
 def peak_memory_MB() -> float:
@@ -353,7 +372,7 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in finished:
                     kind, value = fut.result()
-                    if kind == "point" and check and value.stop == "fold (not checked)":
+                    if kind == "point" and check and value.stop == MapStop.UNCHECKED_FOLD:
                         pending.add(pool.submit(_run, ("check", (value, h)), True))
                         continue
                     if kind == "check":

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from skfsi.ale import AleResult, ale, parse_eps
+from skfsi.ale import AleResult, FoldVerdict, ale, parse_eps
 from skfsi.cli import main
 from skfsi.params import PENALTY
 from skfsi.solvers import newton
@@ -302,7 +302,7 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     assert fold["direction"] == -1 and fold["det_sign_changed"]
     assert fold["eps"] == pytest.approx(0.30861, abs=1e-5) and 80 < fold["theta_deg"] < 110
     assert fold["V"] < r.V[-1]
-    assert r.stop_kind == "fold" and "turned back at eps = 0.30861" in r.stop_reason
+    assert r.stop_kind == "fold" and r.eps_max_reached == pytest.approx(fold["eps"], abs=1e-5)
     summary = r.summary()
     assert summary["folds"][0]["eps"] == fold["eps"]
     assert all(s["primary_branch"] for s in summary["steps"])
@@ -372,12 +372,13 @@ def test_fold_classification_by_refinement():
     fine = [{"eps": 0.305, "direction": -1}, {"eps": 0.33, "direction": 1},
             {"eps": 0.385, "direction": -1}]
     kinds = classify_folds(coarse, fine)
-    assert [k["kind"] for k in kinds] == ["model", "discretisation", "model"]
+    M, D = FoldVerdict.MODEL, FoldVerdict.DISCRETISATION
+    assert [k["kind"] for k in kinds] == [M, D, M]
     assert kinds[0]["refined_eps"] == 0.305 and kinds[1]["shift"] == pytest.approx(0.05 / 0.28)
     # the other treatment reaches 0.32 and has no fold near 0.30: that one is an artefact,
     # the fold at 0.38 lies beyond its reach (inconclusive)
     kinds = classify_folds(coarse, fine, [{"eps": 0.25, "direction": -1}], 0.32)
-    assert [k["kind"] for k in kinds] == ["discretisation", "discretisation", "model"]
+    assert [k["kind"] for k in kinds] == [D, D, M]
     assert kinds[2]["other_eps"] is None
     assert classify_folds([{"eps": 0.3, "direction": 1}], [])[0]["refined_eps"] is None
 
@@ -399,7 +400,7 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
     monkeypatch.setattr(solvers, "newton", failing_at_015)
     r = ale(0.6, eps=[0.1, 0.15, 0.2], h=0.12)
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
-    assert "no converged state at the target(s) eps = 0.15" in r.stop_reason
+    assert r.missed_eps == (0.15,)
 
 
 def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum():
