@@ -21,24 +21,75 @@ __all__ = ["main"]
 _MESH_DEFAULTS = MeshParams(0.5)
 
 
-def _add_mesh_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
-                   help="element size in the near region, tube radii (default %(default)s)")
-    p.add_argument("--L", type=float, default=_MESH_DEFAULTS.L,
-                   help="tube half-length, tube radii (default %(default)s)")
-    p.add_argument("--solver", choices=SOLVERS, default="superlu",
-                   help="sparse direct solver (default %(default)s)")
+# ----------------------------------------------------------------- shared option groups
+# Each option means the same in every subcommand that has it; its help is written once.
+
+def _add_alpha(p: argparse.ArgumentParser, default="0.6", table: bool = False) -> None:
+    if table:
+        p.add_argument("--alpha", type=_alpha_range, default=default,
+                       help="particle radius / tube radius, in (0, 1): a value, a,b,c or "
+                            "START:STOP[:NUM] (a table; default %(default)s)")
+    else:
+        p.add_argument("--alpha", type=float, default=float(default),
+                       help="particle radius / tube radius, in (0, 1) (default %(default)s)")
+
+
+def _add_drive(p: argparse.ArgumentParser, no_flow: bool = True) -> None:
+    p.add_argument("--f", type=float, default=0.0,
+                   help="axial body-force density on the particle, positive along the flow "
+                        "(default %(default)s)")
+    if no_flow:
+        p.add_argument("--no-flow", action="store_true", dest="no_flow",
+                       help="no Poiseuille flow: the body force alone drives the particle")
+
+
+def _add_eps(p: argparse.ArgumentParser, default, help_: str = "") -> None:
+    p.add_argument("--eps", type=float, default=default,
+                   help="elasticity parameter mu_f U_c / (mu_s rho0), viscous stress over "
+                        "shear modulus " + (help_ or "(default %(default)s)"))
+
+
+def _add_mesh(p: argparse.ArgumentParser, h=_MESH_DEFAULTS.h, L: bool = True,
+              solver: bool = False) -> None:
+    p.add_argument("--h", type=float, default=h,
+                   help="element size near the particle, tube radii (default "
+                        + ("%(default)s)" if h is not None else "each level's own)"))
+    if L:
+        p.add_argument("--L", type=float, default=_MESH_DEFAULTS.L,
+                       help="tube half-length, tube radii (default %(default)s)")
+    if solver:
+        p.add_argument("--solver", choices=SOLVERS, default="superlu",
+                       help="sparse direct solver (default %(default)s)")
+
+
+def _add_nu(p: argparse.ArgumentParser, note: str = "") -> None:
+    p.add_argument("--nu", type=float, default=0.5,
+                   help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
+                        f"incompressible{note})")
+
+
+def _add_method(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", choices=("fem", "reflections"), default="fem",
+                   help="finite elements or the semi-analytic series (default %(default)s)")
+
+
+def _add_json(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _add_quiet(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
 
 
 def _add_output_options(p: argparse.ArgumentParser, plot: str, save: str) -> None:
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_json(p)
     p.add_argument("--plot", metavar="FILE.png", help=plot)
-    p.add_argument("--save", metavar=save, help="save the result for reloading")
+    p.add_argument("--save", metavar=save, help="save the result for reloading (.npz or "
+                                                ".json; the result type's load reads it)")
 
 
 def _add_series_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--method", choices=("fem", "reflections"), default="fem",
-                   help="finite elements or the semi-analytic series (default %(default)s)")
+    _add_method(p)
     p.add_argument("--N", type=int, default=None,
                    help="series: modes n = 2..2N (default: chosen for --tol)")
     p.add_argument("--tol", type=float, default=None,
@@ -51,6 +102,25 @@ def _add_series_options(p: argparse.ArgumentParser) -> None:
                         "instead of the direct solve")
 
 
+def _add_experiment(p: argparse.ArgumentParser, modulus: bool) -> None:
+    """The experiment of ``predict`` and ``fit``, quantities with units (pint)."""
+    for name, what in (("tube-radius", "tube radius (required)"),
+                       ("particle-radius", "undeformed particle radius (required)"),
+                       ("viscosity", "fluid viscosity (required)"),
+                       *((("shear-modulus", "particle shear modulus"),
+                          ("youngs-modulus", "or Young's modulus (incompressible: 3 x shear)"))
+                         if modulus else ()),
+                       ("flow-rate", "drive: volume flow rate"),
+                       ("mean-speed", "or the mean speed of the flow"),
+                       ("centreline-speed", "or its centre-line speed"),
+                       ("pressure-gradient", "or the pressure gradient -dp/dz"),
+                       ("density-difference", "body force: particle minus fluid density"),
+                       ("g", "its gravity along the flow (default 9.80665 m/s^2)"),
+                       ("force", "or an applied axial force on the particle")):
+        p.add_argument(f"--{name}", dest=name.replace("-", "_"), metavar="QUANTITY",
+                       help=what)
+
+
 def _series(args):
     from .reflections import direct, reflections
 
@@ -59,7 +129,6 @@ def _series(args):
                            tol=1e-5 if args.tol is None else args.tol)
     return direct(args.alpha, f=args.f, N=args.N, N_max=args.N_max,
                   tol=1e-10 if args.tol is None else args.tol)
-
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
@@ -72,120 +141,86 @@ def _parser() -> argparse.ArgumentParser:
         description="Rigid sphere (finite elements and the series), one-way coupled, second "
                     "order and the nonlinear ALE at one (alpha, f, eps); the error estimates "
                     "are against the most accurate level run (skfsi.compare).")
-    comp.add_argument("--alpha", type=float, default=0.6,
-                      help="particle radius / tube radius, in (0, 1) (default %(default)s)")
-    comp.add_argument("--f", type=float, default=0.0,
-                      help="axial body-force density on the particle (default %(default)s)")
-    comp.add_argument("--no-flow", action="store_true", dest="no_flow",
-                      help="no Poiseuille flow: the body force alone drives the particle")
-    comp.add_argument("--eps", type=float, default=0.2,
-                      help="elasticity parameter (default %(default)s)")
+    _add_alpha(comp)
+    _add_drive(comp)
+    _add_eps(comp, 0.2)
     comp.add_argument("--tol", type=float, default=1e-3,
                       help="relative error allowed in V: the level it calls for is marked "
                            "(default %(default)s)")
-    comp.add_argument("--h", type=float, default=None,
-                      help="element size of every finite-element level (default: each "
-                           "level's own)")
-    comp.add_argument("--json", action="store_true", help="print one JSON object")
-    comp.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_mesh(comp, h=None, L=False)
+    _add_json(comp)
+    _add_quiet(comp)
     comp.set_defaults(run=_compare)
 
     rigid = sub.add_parser("rigid", help="rigid sphere: wall-correction factors D, K and V0")
-    rigid.add_argument("--alpha", type=float, default=0.6,
-                       help="sphere radius / tube radius, in (0, 1) (default %(default)s)")
-    rigid.add_argument("--f", type=float, default=0.0,
-                       help="axial body-force density on the particle (default %(default)s)")
-    _add_mesh_options(rigid)
+    _add_alpha(rigid)
+    _add_drive(rigid, no_flow=False)
+    _add_mesh(rigid, solver=True)
     _add_series_options(rigid)
     _add_output_options(rigid, "draw streamlines (lab frame) and pressure", "FILE.npz")
     rigid.set_defaults(run=_rigid)
 
     oneway = sub.add_parser("oneway", aliases=["one-way"],
                             help="leading-order deformation, solid stress and V1")
-    oneway.add_argument("--alpha", type=float, default=0.6,
-                        help="particle radius / tube radius, in (0, 1) (default %(default)s)")
-    oneway.add_argument("--f", type=float, default=0.0,
-                        help="axial body-force density (default %(default)s)")
-    oneway.add_argument("--eps", type=float, default=0.1,
-                        help="stiffness ratio mu_f U_c / (mu_s rho0) (default %(default)s)")
-    oneway.add_argument("--nu", type=float, default=0.5,
-                        help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
-                             "incompressible; fem only)")
-    _add_mesh_options(oneway)
-    oneway.add_argument("--method", choices=("fem", "reflections"), default="fem",
-                        help="finite elements or the semi-analytic series (default %(default)s)")
+    _add_alpha(oneway)
+    _add_drive(oneway, no_flow=False)
+    _add_eps(oneway, 0.1)
+    _add_nu(oneway, "; fem only")
+    _add_mesh(oneway, solver=True)
+    _add_method(oneway)
     _add_output_options(oneway, "draw the undeformed and deformed shape", "FILE.npz")
     oneway.set_defaults(run=_oneway)
 
     phase = sub.add_parser("phase", help="shape phase diagram: critical body force f*(alpha)")
-    phase.add_argument("--alpha", type=_alpha_range, default="0.1:0.8:15",
-                       help="START:STOP:NUM (linspace) or comma-separated values "
-                            "(default %(default)s)")
-    phase.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
-                       help="element size in the near region (default %(default)s)")
-    phase.add_argument("--solver", choices=SOLVERS, default="superlu")
-    phase.add_argument("--method", choices=("fem", "reflections"), default="fem",
-                       help="finite elements or the semi-analytic series (default %(default)s)")
+    _add_alpha(phase, "0.1:0.8:15", table=True)
+    _add_mesh(phase, L=False, solver=True)
+    _add_method(phase)
     _add_output_options(phase, "draw the phase diagram", "FILE.json")
+    _add_quiet(phase)
     phase.set_defaults(run=_phase)
 
     alep = sub.add_parser("ale", help="nonlinear ALE FSI: continuation in eps")
-    alep.add_argument("--alpha", type=float, default=0.6,
-                      help="particle radius / tube radius (default %(default)s)")
-    alep.add_argument("--f", type=float, default=0.0, help="axial body force (default 0)")
+    _add_alpha(alep)
+    _add_drive(alep)
     alep.add_argument("--eps", type=_eps_range, default="0.05:0.3:6",
-                      help="START:STOP[:NUM] (linspace, default NUM 8) or a,b,c "
-                           "(default %(default)s)")
+                      help="elasticity parameter: the march's targets, START:STOP[:NUM] (NUM "
+                           "default 8) or a,b,c (default %(default)s)")
     alep.add_argument("--iteration", choices=ITERATIONS, default="newton",
                       help="monolithic Newton or partitioned Picard (default %(default)s)")
-    alep.add_argument("--h", type=float, default=ALE_H,
-                      help="element size in the near region (default %(default)s)")
-    alep.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
+    _add_mesh(alep, h=ALE_H)
+    _add_nu(alep, "; below it Newton only")
     alep.add_argument("--mesh-model", choices=("elastic", "harmonic"), default="elastic",
-                      dest="mesh_model")
-    alep.add_argument("--nu", type=float, default=0.5,
-                      help="Poisson ratio of the particle (default %(default)s: "
-                           "incompressible; below it Newton only)")
+                      dest="mesh_model", help="mesh-motion equation (default %(default)s)")
     alep.add_argument("--mesh-nu", type=float, default=0.1, dest="mesh_nu",
                       help="Poisson ratio of the elastic mesh motion (default %(default)s)")
     alep.add_argument("--gamma", type=float, default=0.0,
                       help="interfacial tension (default 0, the paper's model; see docs/guide.md)")
     alep.add_argument("--penalty", type=float, default=PENALTY,
                       help="interface penalty weight (default %(default)s; 0: plain Galerkin)")
-    alep.add_argument("--no-flow", action="store_true", dest="no_flow",
-                      help="no Poiseuille flow: the body force alone drives the particle")
     alep.add_argument("--check-folds", action="store_true", dest="check_folds",
                       help="re-run on a mesh refined 1.5-fold and classify each fold as a "
                            "property of the model or of the discretisation")
     _add_output_options(alep, "shapes and the departure plot",
                         "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
-    alep.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_quiet(alep)
     alep.set_defaults(run=_ale)
 
     second = sub.add_parser("second", aliases=["second-order"],
                             help="second order: V2 and the O(eps^2) shape")
-    second.add_argument("--alpha", type=_alpha_range, default="0.6",
-                        help="a value, a,b,c or START:STOP:NUM (a V2(alpha) table; "
-                             "default %(default)s)")
-    second.add_argument("--f", type=float, default=0.0, help="axial body force (default 0)")
-    second.add_argument("--no-flow", action="store_true", dest="no_flow",
-                        help="no Poiseuille flow: the body force alone")
-    second.add_argument("--eps", type=float, default=None,
-                        help="also print the prediction V0 + eps^2 V2 and the shape there")
-    second.add_argument("--h", type=float, default=_MESH_DEFAULTS.h,
-                        help="element size in the near region (default %(default)s)")
-    second.add_argument("--L", type=float, default=_MESH_DEFAULTS.L)
-    second.add_argument("--nu", type=float, default=0.5,
-                        help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
-                             "incompressible; below, the compressible neo-Hookean solid)")
+    _add_alpha(second, table=True)
+    _add_drive(second)
+    _add_eps(second, None, "(optional): also print the prediction V0 + eps^2 V2 and the "
+                           "shape there")
+    _add_mesh(second)
+    _add_nu(second, "; below, the compressible neo-Hookean solid")
     _add_output_options(second, "the second-order shape (one alpha) or V2(alpha)",
                         "FILE.npz (one alpha) or FILE.json (a table)")
+    _add_quiet(second)
     second.set_defaults(run=_second)
 
     smap = sub.add_parser("stability-map",
-                          help="how far each ALE method gets in eps, and why it stops")
-    smap.add_argument("--alpha", type=_alpha_range, default="0.1:0.9:9",
-                      help="START:STOP:NUM or a,b,c (default %(default)s)")
+                          help="how far each ALE march gets in eps, and why it stops")
+    _add_alpha(smap, "0.1:0.9:9", table=True)
     smap.add_argument("--loads", nargs="+", default=list(MAP_LOADS), choices=MAP_LOADS,
                       help="load cases (default: all)")
     smap.add_argument("--marches", nargs="+", default=list(MAP_MARCHES), choices=MAP_MARCHES,
@@ -195,11 +230,10 @@ def _parser() -> argparse.ArgumentParser:
                            "not re-checked on the refined mesh")
     smap.add_argument("--no-check", action="store_true", dest="no_check",
                       help="do not re-check folds on the refined mesh")
-    smap.add_argument("--h", type=float, default=MAP_H,
-                      help="element size in the near region (default %(default)s)")
+    _add_mesh(smap, h=MAP_H, L=False)
     smap.add_argument("--workers", type=int, default=None,
                       help="processes (default: the number of cores)")
-    smap.add_argument("--quiet", action="store_true", help="no progress lines")
+    _add_quiet(smap)
     _add_output_options(smap, "draw the map", "FILE (writes FILE.json and FILE.csv)")
     smap.set_defaults(run=_stability_map)
 
@@ -210,7 +244,8 @@ def _parser() -> argparse.ArgumentParser:
     study.add_argument("--quick", action="store_true",
                        help="the coarse, fast run of the test suite")
     study.add_argument("--out", default=".",
-                       help="folder for NAME.png, NAME.pdf and NAME.json (default: here)")
+                       help="where the output goes: the folder for NAME.png, NAME.pdf and "
+                            "NAME.json (default: here)")
     study.add_argument("--dpi", type=int, default=110, help="PNG resolution (default 110)")
     study.set_defaults(run=_study)
 
@@ -220,34 +255,18 @@ def _parser() -> argparse.ArgumentParser:
         description="Quantities with units, e.g. --tube-radius 50um --particle-radius 30um "
                     "--viscosity 1mPa*s --shear-modulus 2kPa --flow-rate 1uL/min. Axial "
                     "quantities are positive along the flow.")
-    for name, what in (("tube-radius", "tube radius (required)"),
-                       ("particle-radius", "undeformed particle radius (required)"),
-                       ("viscosity", "fluid viscosity (required)"),
-                       ("shear-modulus", "particle shear modulus"),
-                       ("youngs-modulus", "or Young's modulus (incompressible: 3 x shear)"),
-                       ("flow-rate", "drive: volume flow rate"),
-                       ("mean-speed", "or the mean speed of the flow"),
-                       ("centreline-speed", "or its centre-line speed"),
-                       ("pressure-gradient", "or the pressure gradient -dp/dz"),
-                       ("density-difference", "body force: particle minus fluid density"),
-                       ("g", "its gravity along the flow (default 9.80665 m/s^2)"),
-                       ("force", "or an applied axial force on the particle")):
-        pred.add_argument(f"--{name}", dest=name.replace("-", "_"), metavar="QUANTITY",
-                          help=what)
+    _add_experiment(pred, modulus=True)
     pred.add_argument("--tol", type=float, default=1e-3,
                       help="relative error allowed in the velocity (default %(default)s)")
-    pred.add_argument("--h", type=float, default=None,
-                      help="element size (default: the levels' own)")
-    pred.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_mesh(pred, h=None, L=False)
+    _add_json(pred)
     pred.set_defaults(run=_predict)
 
     fitp = sub.add_parser(
         "fit", help="the shear modulus from a measured velocity and/or shape",
         description="The experiment as for predict (no modulus), and one or more "
                     "observations VALUE+-ERROR, e.g. --front 1.2um+-0.1um --aspect 1.05+-0.01.")
-    for name in ("tube-radius", "particle-radius", "viscosity", "flow-rate", "mean-speed",
-                 "centreline-speed", "pressure-gradient", "density-difference", "g", "force"):
-        fitp.add_argument(f"--{name}", dest=name.replace("-", "_"), metavar="QUANTITY")
+    _add_experiment(fitp, modulus=False)
     for name, what in (("velocity", "particle velocity (m/s units)"),
                        ("relative-velocity", "velocity over the mean flow speed"),
                        ("front", "radial displacement of the front"),
@@ -256,8 +275,8 @@ def _parser() -> argparse.ArgumentParser:
                        ("deformation", "RT-DC deformation, 1 - circularity")):
         fitp.add_argument(f"--{name}", dest=f"obs_{name.replace('-', '_')}",
                           metavar="VALUE+-ERROR", help=what)
-    fitp.add_argument("--h", type=float, default=None, help="element size")
-    fitp.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_mesh(fitp, h=None, L=False)
+    _add_json(fitp)
     fitp.set_defaults(run=_fit)
 
     sw = sub.add_parser("sweep", help="a table over grids of alpha, f and eps at one level "
@@ -265,27 +284,32 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--level", choices=LEVELS, required=True,
                     help="the level each point is solved at")
     sw.add_argument("--alpha", type=_alpha_range, required=True,
-                    help="a value, a,b,c or START:STOP:NUM")
+                    help="particle radius / tube radius, in (0, 1): a value, a,b,c or "
+                         "START:STOP[:NUM]")
     sw.add_argument("--f", type=lambda t: _values(t, "f"), default="0",
-                    help="body forces, as --alpha (default 0)")
+                    help="axial body-force density on the particle: values as --alpha "
+                         "(default 0)")
     sw.add_argument("--eps", type=lambda t: _values(t, "eps"), default="0.1",
-                    help="stiffness ratios, as --alpha (default 0.1; unused by rigid)")
+                    help="elasticity parameter: values as --alpha (default 0.1; unused by "
+                         "rigid)")
     sw.add_argument("--no-flow", action="store_true", dest="no_flow",
-                    help="no Poiseuille flow: the body force alone")
-    sw.add_argument("--h", type=float, default=None, help="element size (default the levels')")
+                    help="no Poiseuille flow: the body force alone drives the particle")
+    _add_mesh(sw, h=None, L=False)
     sw.add_argument("--out", required=True, metavar="FILE.csv",
-                    help="the table: CSV, or Parquet for FILE.parquet (needs pyarrow)")
+                    help="where the output goes: the table, CSV, or Parquet for "
+                         "FILE.parquet (needs pyarrow)")
     sw.add_argument("--workers", type=int, default=None,
                     help="local processes (default: the cores; 1: this process)")
     sw.add_argument("--dask", metavar="ADDRESS", default=None,
                     help="run on this dask.distributed scheduler instead (skfsi[dask])")
-    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_quiet(sw)
     sw.set_defaults(run=_sweep)
 
     cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
     cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
     cache.set_defaults(run=_cache)
     return parser
+
 
 
 def _eps_range(text: str):
@@ -307,9 +331,7 @@ def _stability_map(args) -> int:
     if args.quick:
         alphas, marches, check = np.linspace(0.1, 0.9, 5), ["arclength"], False
 
-    def progress(line):
-        if not args.quiet:
-            print(line, file=sys.stderr, flush=True)
+    progress = _progress(args)
 
     res = stability_map(alphas, loads=args.loads, marches=marches, h=args.h, check=check,
                         workers=args.workers, progress=progress)
@@ -343,14 +365,10 @@ def _ale(args) -> None:
 
     from .ale import ale
 
-    def progress(line):
-        if not args.quiet:
-            print(line, file=sys.stderr, flush=True)
-
     res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, iteration=args.iteration,
               mesh_model=args.mesh_model, mesh_nu=args.mesh_nu, nu=args.nu, gamma=args.gamma,
               penalty=args.penalty, poiseuille=0.0 if args.no_flow else 1.0,
-              progress=progress, check_folds=args.check_folds)
+              progress=_progress(args), check_folds=args.check_folds)
     if args.json:
         print(json.dumps(res.summary()))
     else:
@@ -455,25 +473,27 @@ def _alpha_range(text: str):
     return values
 
 
+def _progress(args):
+    """The progress callback of a subcommand: lines on stderr unless ``--quiet``."""
+    def progress(line: str) -> None:
+        if not getattr(args, "quiet", False):
+            print(line, file=sys.stderr, flush=True)
+
+    return progress
+
+
 def _second(args) -> None:
-    from .second_order import ONEWAY_TOL, second_order, second_order_coefficients
+    from .second_order import ONEWAY_TOL, second_order, second_order_table
 
     pois = 0.0 if args.no_flow else 1.0
     if args.no_flow and args.f == 0:
         raise ValueError("--no-flow needs a nonzero body force --f")
     if len(args.alpha) > 1:
-        rows = []
-        for a in args.alpha:
-            so = second_order_coefficients(a, h=args.h, L=args.L, nu=args.nu)
-            rows.append({"alpha": float(a), "V0": so.V0(args.f, pois),
-                         "V2": float(so.V2(args.f, pois)),
-                         "V2_flow": float(so.V2(0.0)), "V2_body_unit": float(so.V2(1.0, 0.0)),
-                         "V2_coefficients": so.V2_coefficients.tolist(),
-                         "seconds": so.seconds})
-            print(f"alpha = {a:.4g}: V2 = {rows[-1]['V2']:.6e} ({so.seconds:.2f} s)",
-                  file=sys.stderr, flush=True)
+        table = second_order_table(args.alpha, args.f, pois, h=args.h, L=args.L, nu=args.nu,
+                                   progress=_progress(args))
+        rows = table.rows()
         if args.json:
-            print(json.dumps({"f": args.f, "poiseuille": pois, "nu": args.nu, "rows": rows}))
+            print(json.dumps({**table.summary(), "rows": rows}))
         else:
             print(f"{'alpha':>8} {'V0':>12} {'V2':>13} {'V2 (f=0)':>13} {'V2 (no flow, f=1)':>18}")
             for r in rows:
@@ -484,10 +504,7 @@ def _second(args) -> None:
 
             save_figure(plot_second_alpha(rows), args.plot)
         if args.save:
-            from pathlib import Path
-
-            Path(args.save).write_text(json.dumps({"f": args.f, "poiseuille": pois,
-                                                   "nu": args.nu, "rows": rows}))
+            table.save(args.save)
         return
     res = second_order(float(args.alpha[0]), f=args.f, poiseuille=pois, eps=args.eps, h=args.h,
                        L=args.L, nu=args.nu)
@@ -509,8 +526,7 @@ def _second(args) -> None:
               f"the elastic one for eps < {res.eps_oneway:.4g}")
         if res.eps is not None:
             print(f"at eps = {res.eps:g}: V = V0 + eps^2 V2 = {res.V_predicted:.8f}, front "
-                  f"{res.eps * res.u0_r[0] + res.eps**2 * res.u1_r[0]:+.5f}, rear "
-                  f"{res.eps * res.u0_r[-1] + res.eps**2 * res.u1_r[-1]:+.5f}")
+                  f"{res.u_r_front:+.5f}, rear {res.u_r_rear:+.5f}")
         print(f"solid load imbalance {res.imbalance:.1e}; time {res.seconds:.2f} s")
     if args.plot:
         from .plotting import plot_second_shape, save_figure
@@ -573,8 +589,7 @@ def _oneway(args) -> None:
 def _phase(args) -> None:
     from .oneway import phase_diagram, phase_diagram_series
 
-    def progress(line):
-        print(line, file=sys.stderr, flush=True)
+    progress = _progress(args)
 
     if args.method == "reflections":
         pd = phase_diagram_series(args.alpha, progress=progress)
@@ -676,9 +691,7 @@ def _study(args):
 def _compare(args):
     from .compare import compare
 
-    def progress(line):
-        if not args.quiet:
-            print(line, file=sys.stderr, flush=True)
+    progress = _progress(args)
 
     res = compare(args.alpha, f=args.f, poiseuille=0.0 if args.no_flow else 1.0,
                   eps=args.eps, tol=args.tol, h=args.h, progress=progress)

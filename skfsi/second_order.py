@@ -90,7 +90,8 @@ from .spaces import facet_basis
 
 __all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SphereFlow", "cubic",
            "neutral_alpha", "oneway_eps_limit", "quadratic", "second_order",
-           "second_order_V2", "second_order_coefficients", "second_order_solid",
+           "SecondOrderTable", "second_order_V2", "second_order_coefficients",
+           "second_order_solid", "second_order_table",
            "second_order_velocity", "solve_drive", "unit_flows"]
 
 #: Step of the central differences in ``theta`` of the series traction.
@@ -570,12 +571,26 @@ class SecondOrderResult(Result):
     nu: float = 0.5
     version: str = field(default_factory=package_version, kw_only=True)
 
+    @property
+    def u_r_front(self) -> float | None:
+        """``eps u0_r + eps^2 u1_r`` at the front (``theta = 0``) at the result's ``eps``
+        (``None`` without one)."""
+        return None if self.eps is None else float(
+            self.eps * self.u0_r[0] + self.eps**2 * self.u1_r[0])
+
+    @property
+    def u_r_rear(self) -> float | None:
+        """The same at the rear (``theta = pi``)."""
+        return None if self.eps is None else float(
+            self.eps * self.u0_r[-1] + self.eps**2 * self.u1_r[-1])
+
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary, with ``u0_r`` (per ``eps``) and ``u1_r`` (per
-        ``eps^2``) at the front and the rear."""
+        ``eps^2``) at the front and the rear, and ``u_r`` there at ``eps``."""
         return {**super().summary(),
                 "u0_r_front": float(self.u0_r[0]), "u0_r_rear": float(self.u0_r[-1]),
-                "u1_r_front": float(self.u1_r[0]), "u1_r_rear": float(self.u1_r[-1])}
+                "u1_r_front": float(self.u1_r[0]), "u1_r_rear": float(self.u1_r[-1]),
+                "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear}
 
     def shape(self, eps: float) -> tuple[np.ndarray, np.ndarray]:
         """Surface ``(z, r)`` at the nodes to second order: ``X + eps u0 + eps^2 u1``."""
@@ -637,3 +652,61 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
         L=mesh.L, seconds=time.perf_counter() - t0,
         theta=u1.theta, u0_r=u0.values["r"], u0_theta=u0.values["theta"], u1_r=u1.u_r,
         u1_theta=u1.u_theta, drive=d, nu=lo.solid.nu)
+
+
+@dataclass(frozen=True, eq=False)
+class SecondOrderTable(Result):
+    """``V2(alpha)`` at one drive (:func:`second_order_table`): per ``alpha``, ``V0`` and
+    ``V2`` at ``(f, poiseuille)``, ``V2_flow`` (Poiseuille flow, ``f = 0``),
+    ``V2_body_unit`` (the unit body force alone) and the cubic's ``V2_coefficients`` (one
+    row of four per ``alpha``); the inputs and the wall time."""
+
+    alpha: np.ndarray
+    V0: np.ndarray
+    V2: np.ndarray
+    V2_flow: np.ndarray
+    V2_body_unit: np.ndarray
+    V2_coefficients: np.ndarray
+    f: float
+    poiseuille: float
+    nu: float
+    h: float
+    L: float
+    seconds: float
+    version: str = field(default_factory=package_version, kw_only=True)
+
+    def rows(self) -> list[dict]:
+        """One dict per ``alpha`` (``alpha``, ``V0``, ``V2``, ``V2_flow``, ``V2_body_unit``,
+        ``V2_coefficients``)."""
+        return [{"alpha": float(a), "V0": float(v0), "V2": float(v2), "V2_flow": float(vf),
+                 "V2_body_unit": float(vb), "V2_coefficients": c.tolist()}
+                for a, v0, v2, vf, vb, c in zip(self.alpha, self.V0, self.V2, self.V2_flow,
+                                                self.V2_body_unit, self.V2_coefficients,
+                                                strict=True)]
+
+
+def second_order_table(alphas, f: float = 0.0, poiseuille: float = 1.0,
+                       h: float | None = None, L: float | None = None, nu: float = 0.5,
+                       progress=None) -> SecondOrderTable:
+    """:func:`second_order_coefficients` at each ``alpha`` (four drive solves each) and the
+    ``V2`` cubic read at ``(f, poiseuille)``, at the flow alone and at the unit body force
+    alone; ``progress`` (e.g. ``print``) gets a line per ``alpha``."""
+    t0 = time.perf_counter()
+    alphas = np.atleast_1d(np.asarray(alphas, float))
+    if alphas.size == 0:
+        raise ValueError("no alpha values given")
+    sos = []
+    for a in alphas:
+        sos.append(second_order_coefficients(a, h=h, L=L, nu=nu))
+        if progress is not None:
+            progress(f"alpha = {a:.4g}: V2 = {float(sos[-1].V2(f, poiseuille)):.6e} "
+                     f"({sos[-1].seconds:.2f} s)")
+    mesh = sos[0].lo.rigid.mesh
+    return SecondOrderTable(
+        alpha=alphas, V0=np.array([so.V0(f, poiseuille) for so in sos]),
+        V2=np.array([float(so.V2(f, poiseuille)) for so in sos]),
+        V2_flow=np.array([float(so.V2(0.0)) for so in sos]),
+        V2_body_unit=np.array([float(so.V2(1.0, 0.0)) for so in sos]),
+        V2_coefficients=np.array([np.asarray(so.V2_coefficients, float) for so in sos]),
+        f=float(f), poiseuille=float(poiseuille), nu=float(nu), h=mesh.h, L=mesh.L,
+        seconds=time.perf_counter() - t0)

@@ -103,6 +103,32 @@ def test_one_range_grammar_for_every_option():
         np.testing.assert_allclose(parse("0.2,0.3"), [0.2, 0.3])
 
 
+def test_every_flag_has_help_and_a_shared_flag_means_the_same_everywhere():
+    """Consistency check of the CLI grammar: every option of every subcommand has a help
+    text; the shared ones (``--alpha``, ``--f``, ``--no-flow``, ``--eps``, ``--h``, ``--L``,
+    ``--nu``, ``--json``, ``--quiet``, ``--out``) keep one destination and one meaning (their
+    help opens with the same words) in every subcommand that has them; ``--alpha`` takes a
+    range wherever the subcommand makes a table over it."""
+    from skfsi.cli import _alpha_range, _parser
+
+    subs = next(a for a in _parser()._actions if a.dest == "command").choices
+    shared = {}
+    for name, sp in subs.items():
+        for act in sp._actions:
+            if act.dest == "help":
+                continue
+            assert act.help, (name, act.option_strings or act.dest)
+            for flag in act.option_strings:
+                if flag in ("--alpha", "--f", "--no-flow", "--eps", "--h", "--L", "--nu",
+                            "--json", "--quiet", "--out"):
+                    shared.setdefault(flag, set()).add((act.dest, act.help[:20]))
+    for flag, meanings in shared.items():
+        assert len(meanings) == 1, (flag, meanings)
+    for name in ("phase", "second", "stability-map", "sweep"):
+        alpha = next(a for a in subs[name]._actions if a.dest == "alpha")
+        assert alpha.type is _alpha_range, name
+
+
 def test_rigid_reflections_same_keys_as_fem(capsys, tmp_path):
     keys = {"alpha", "f", "D", "K", "V_hat", "V0", "ndofs", "seconds", "method"}
     assert main(["rigid", "--alpha", "0.6", "--f", "-39.3", "--method", "reflections",
