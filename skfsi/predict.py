@@ -19,20 +19,21 @@ the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
 
 from __future__ import annotations
 
+import os
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .ale import ale
-from .geometry import cache_dir, numerics_tag, store
+from .geometry import cache_dir, numerics_tag
 from .params import MeshParams, check_alpha
-from .results import Result, package_version, velocity_from_factors
-from .second_order import cubic, quadratic, second_order_coefficients
+from .results import Result, package_version
+from .second_order import SecondOrder, second_order_coefficients
 from .units import PhysicalProblem
 
-__all__ = ["Choice", "Coefficients", "PredictResult", "ale_state", "check_tol", "choose",
+__all__ = ["Choice", "PredictResult", "ale_state", "check_tol", "choose",
            "coefficients", "predict"]
 
 LEVELS = ("rigid", "second-order", "ale")
@@ -51,72 +52,27 @@ NEXT_TERM = "s eps^2 |V2|"
 REACH_STRAIN = 4.5 * 0.25
 
 
-@dataclass(frozen=True, eq=False)
-class Coefficients:
-    """The leading and second orders at one ``(alpha, h)`` on the interface nodes ``theta``:
-    ``V_hat``, ``K``, the ``V2`` cubic, ``u0`` of the two drives and ``u1`` of the three
-    products (``(u_r, u_theta)`` each) — all :func:`predict` needs for any ``(eps, f)``."""
-
-    alpha: float
-    h: float
-    V_hat: float
-    K: float
-    V2_coefficients: np.ndarray
-    theta: np.ndarray
-    u0_P: np.ndarray
-    u0_B: np.ndarray
-    u1_PP: np.ndarray
-    u1_PB: np.ndarray
-    u1_BB: np.ndarray
-
-    def V0(self, f: float, poiseuille: float = 1.0) -> float:
-        V_hat, V_tilde = velocity_from_factors(self.V_hat * self.K, self.K, self.alpha, f)
-        return poiseuille * V_hat + V_tilde
-
-    def V2(self, f: float, poiseuille: float = 1.0) -> float:
-        return float(cubic(self.V2_coefficients, f, poiseuille))
-
-    def u0(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
-        return poiseuille * self.u0_P + f * self.u0_B
-
-    def u1(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
-        return quadratic((self.u1_PP, self.u1_PB, self.u1_BB), f, poiseuille)
-
-
-def _pair(surface) -> np.ndarray:
-    return np.array([surface.u_r, surface.u_theta])
-
-
 def _path(alpha: float, h: float) -> Path:
     tag = numerics_tag("second-order")
     return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_{tag}.npz"
 
 
-def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> Coefficients:
-    """:class:`Coefficients` at ``(alpha, h)`` from the cache (beside the meshes, keyed by
-    ``alpha``, ``h``, the package version, the mesh recipe and the numerics versions of the rigid,
-    one-way and second-order levels; written atomically), else solved
+def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> SecondOrder:
+    """The second order at ``(alpha, h)`` (:class:`skfsi.second_order.SecondOrder`, its
+    numbers only) from the cache (beside the meshes, keyed by ``alpha``, ``h``, the package
+    version, the mesh recipe and the numerics versions of the rigid, one-way and
+    second-order levels; written atomically), else solved
     (:func:`skfsi.second_order.second_order_coefficients`) and stored."""
     alpha = check_alpha(alpha)
     h = MeshParams(alpha).h if h is None else MeshParams(alpha, h=h).h
     path = _path(alpha, h)
     if use_cache and path.is_file():
-        with np.load(path) as d:
-            return Coefficients(**{k.name: (float(d[k.name]) if d[k.name].ndim == 0
-                                            else d[k.name]) for k in fields(Coefficients)})
+        return SecondOrder.load(path)
     so = second_order_coefficients(alpha, h=h)
-    lo = so.lo
-    sP, sB = lo.surface(0.0), lo.surface(1.0)
-    c = Coefficients(
-        alpha=alpha, h=h, V_hat=lo.rigid.V_hat, K=lo.rigid.K,
-        V2_coefficients=np.asarray(so.V2_coefficients), theta=np.asarray(sP.theta),
-        u0_P=_pair(sP), u0_B=_pair(sB) - _pair(sP), u1_PP=_pair(so.surface(0.0, 1.0)),
-        u1_BB=_pair(so.surface(1.0, 0.0)),
-        u1_PB=_pair(so.surface(1.0, 1.0)) - _pair(so.surface(0.0, 1.0)) - _pair(
-            so.surface(1.0, 0.0)))
     if use_cache:
-        store(path, {k.name: getattr(c, k.name) for k in fields(Coefficients)})
-    return c
+        path.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(so.save(path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")), path)
+    return so
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,7 +104,7 @@ class PredictResult(Result):
     version: str = field(default_factory=package_version, kw_only=True)
 
 
-def _scale(c: Coefficients, p: float, f: float, V0: float) -> float:
+def _scale(c: SecondOrder, p: float, f: float, V0: float) -> float:
     """``|V0|``, or the drive's own speed when the particle is nearly pinned."""
     drive = abs(c.V0(0.0, p)) if p else abs(c.V0(f, 0.0))
     return max(abs(V0), drive)
@@ -181,7 +137,7 @@ def check_tol(tol: float) -> float:
     return float(tol)
 
 
-def choose(c: Coefficients, eps: float, f: float, p: float, tol: float) -> Choice:
+def choose(c: SecondOrder, eps: float, f: float, p: float, tol: float) -> Choice:
     """The level :func:`predict` uses at ``(eps, f, poiseuille = p)`` for ``tol``."""
     tol = check_tol(tol)
     V0, V2 = c.V0(f, p), c.V2(f, p)

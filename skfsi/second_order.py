@@ -384,12 +384,15 @@ def solve_drive(ctx: _Context, p: float, f: float) -> DriveSolution:
 # ------------------------------------------------------------------- coefficients, result
 
 @dataclass(frozen=True, eq=False)
-class SecondOrder:
-    """The second order at one ``alpha`` for every drive, by superposition.
+class SecondOrder(Result):
+    """The leading and second orders at one ``alpha`` for every drive, by superposition:
+    the second-order level's one container.
 
     With Poiseuille weight ``p`` (1, or 0 for fluid at rest far away) and body force ``f``::
 
+        V0(p, f) = p D / K + 2 alpha^2 f / (9 K),
         V2(p, f) = c0 p^3 + c1 p^2 f + c2 p f^2 + c3 f^3,
+        u0(p, f) = p u0_P + f u0_B,
         u1(p, f) = p^2 u1_PP + p f u1_PB + f^2 u1_BB,
 
     the coefficients from four drives: ``(1, 0)``, ``(0, s)``, ``(1, s)``, ``(1, -s)`` with
@@ -397,45 +400,81 @@ class SecondOrder:
 
     Attributes
     ----------
-    lo
-        The leading order (rigid and solid operators, both drives).
+    alpha, h, L, nu
+        The particle, the mesh and the particle's Poisson ratio.
+    D, K
+        The rigid sphere's wall-correction factors on that mesh.
     V2_coefficients
         ``(c0, c1, c2, c3)``.
-    u1_PP, u1_PB, u1_BB
-        Stacked solid ``(u1, p1)`` coefficients.
-    drives
-        The four :class:`DriveSolution` (fields, ``V1``, imbalances).
+    theta
+        The interface nodes.
+    u0_P, u0_B, u1_PP, u1_PB, u1_BB
+        ``(u_r, u_theta)`` there (two rows each): ``u0`` per ``eps`` of the flow and of the
+        unit body force, ``u1`` per ``eps^2`` of the three products.
+    seconds, version
+        Wall time and the package version.
+    lo, ctx, drives, solid
+        The leading order, the transfer context, the four :class:`DriveSolution` and the
+        stacked solid ``(u1, p1)`` coefficients (``PP``, ``PB``, ``BB``) behind the numbers:
+        not part of the result's value, absent after :meth:`load` (e.g. from the cache of
+        :func:`skfsi.predict.coefficients`).
     """
 
-    lo: LeadingOrder
-    ctx: _Context = field(repr=False)
+    alpha: float
+    h: float
+    L: float
+    nu: float
+    D: float
+    K: float
     V2_coefficients: np.ndarray
+    theta: np.ndarray = field(repr=False)
+    u0_P: np.ndarray = field(repr=False)
+    u0_B: np.ndarray = field(repr=False)
     u1_PP: np.ndarray = field(repr=False)
     u1_PB: np.ndarray = field(repr=False)
     u1_BB: np.ndarray = field(repr=False)
-    drives: tuple = field(repr=False)
     seconds: float = 0.0
+    lo: LeadingOrder | None = field(default=None, repr=False, compare=False)
+    ctx: _Context | None = field(default=None, repr=False, compare=False)
+    drives: tuple = field(default=(), repr=False, compare=False)
+    solid: tuple = field(default=(), repr=False, compare=False)
+    version: str = field(default_factory=package_version, kw_only=True)
 
     @property
-    def alpha(self) -> float:
-        return self.lo.alpha
+    def V_hat(self) -> float:
+        """``D / K``: the force-free velocity in the flow."""
+        return velocity_from_factors(self.D, self.K, self.alpha, 0.0)[0]
 
     def V0(self, f: float, poiseuille: float = 1.0) -> float:
-        V_hat, V_tilde = velocity_from_factors(self.lo.rigid.D, self.lo.rigid.K, self.alpha, f)
+        """Leading-order velocity (:func:`skfsi.results.velocity_from_factors`)."""
+        V_hat, V_tilde = velocity_from_factors(self.D, self.K, self.alpha, f)
         return poiseuille * V_hat + V_tilde
 
     def V2(self, f, poiseuille: float = 1.0):
         """``V2`` at body force(s) ``f`` (the cubic; no solve)."""
-        return cubic(self.V2_coefficients, f, poiseuille)
+        out = cubic(self.V2_coefficients, f, poiseuille)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def u0(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
+        """``(u0_r, u0_theta)`` per ``eps`` at the interface nodes."""
+        return poiseuille * self.u0_P + f * self.u0_B
 
     def u1(self, f: float, poiseuille: float = 1.0) -> np.ndarray:
-        """Stacked second-order solid ``(u1, p1)`` at ``f`` (the quadratic; no solve)."""
+        """``(u1_r, u1_theta)`` per ``eps^2`` at the interface nodes (the quadratic)."""
         return quadratic((self.u1_PP, self.u1_PB, self.u1_BB), f, poiseuille)
 
     def surface(self, f: float, poiseuille: float = 1.0) -> post.SurfaceField:
-        """``u1_r``, ``u1_theta`` at the interface nodes."""
-        ss = self.lo.solid.spaces
-        return post.surface_vector(ss, self.u1(f, poiseuille)[: ss.nu], names=("u_r", "u_theta"))
+        """``u1_r``, ``u1_theta`` as a :class:`skfsi.post.SurfaceField` (interpolable; needs
+        the solid behind the numbers)."""
+        ss = self._live().lo.solid.spaces
+        u1 = quadratic(self.solid, f, poiseuille)
+        return post.surface_vector(ss, u1[: ss.nu], names=("u_r", "u_theta"))
+
+    def _live(self) -> SecondOrder:
+        if self.lo is None:
+            raise ValueError("this SecondOrder was loaded without its finite-element fields; "
+                             "solve it again (second_order_coefficients) for them")
+        return self
 
 
 def cubic(c, f, poiseuille: float = 1.0):
@@ -477,8 +516,20 @@ def second_order_coefficients(alpha: float, h: float | None = None, L: float | N
     c1 = ((d[2].V2 - d[3].V2) / 2 - c3 * s**3) / s
     uPP, uBB = d[0].s1, d[1].s1 / s**2
     uPB = (d[2].s1 - uPP - s**2 * uBB) / s
-    return SecondOrder(lo, ctx, np.array([c0, c1, c2, c3]), uPP, uPB, uBB, tuple(d),
-                       time.perf_counter() - t0)
+    ss = lo.solid.spaces
+
+    def pair(x):
+        surf = post.surface_vector(ss, x[: ss.nu], names=("u_r", "u_theta"))
+        return np.array([surf.u_r, surf.u_theta])
+
+    mesh = lo.rigid.mesh
+    return SecondOrder(
+        alpha=lo.alpha, h=mesh.h, L=mesh.L, nu=lo.solid.nu, D=lo.rigid.D, K=lo.rigid.K,
+        V2_coefficients=np.array([c0, c1, c2, c3]),
+        theta=np.asarray(post.surface_vector(ss, lo.x_P[: ss.nu]).theta),
+        u0_P=pair(lo.x_P), u0_B=pair(lo.x_B), u1_PP=pair(uPP), u1_PB=pair(uPB),
+        u1_BB=pair(uBB), seconds=time.perf_counter() - t0, lo=lo, ctx=ctx, drives=tuple(d),
+        solid=(uPP, uPB, uBB))
 
 
 def second_order_V2(lo: LeadingOrder, f: float, poiseuille: float = 1.0) -> float:
@@ -634,7 +685,7 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
     eps = None if eps is None else check_eps(eps)
     if so is None:
         so = second_order_coefficients(alpha, h=h, L=L, nu=nu)
-    _check_nu(nu, so.lo)
+    _check_nu(nu, so._live().lo)
     lo = so.lo
     d = next((d for d in so.drives if (d.p, d.f) == (poiseuille, f)), None) \
         or solve_drive(so.ctx, poiseuille, f)

@@ -10,7 +10,7 @@ import skfsi
 from skfsi.compare import LevelAnswer
 from skfsi.fit import Estimate
 from skfsi.results import Result, same
-from skfsi.second_order import SecondOrderTable, second_order_table
+from skfsi.second_order import SecondOrder, SecondOrderTable, second_order_table
 from skfsi.stability_map import MapPoint, ScalesRow
 
 H = 0.2
@@ -57,6 +57,7 @@ BUILDERS = {
     skfsi.PhaseDiagram: lambda: skfsi.phase_diagram_series([0.4, 0.6]),
     skfsi.SecondOrderResult: lambda: skfsi.second_order(0.6, f=-3.0, eps=0.1, h=H),
     SecondOrderTable: lambda: second_order_table([0.4, 0.6], f=-3.0, h=H),
+    SecondOrder: lambda: skfsi.second_order_coefficients(0.6, h=H),
     skfsi.AleResult: lambda: skfsi.ale(0.6, eps=[0.05], h=H),
     skfsi.CompareResult: _compare,
     skfsi.PredictResult: _predict,

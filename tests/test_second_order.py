@@ -16,6 +16,7 @@ from skfsi.second_order import (
     SecondOrderResult,
     neutral_alpha,
     oneway_eps_limit,
+    quadratic,
     second_order,
     second_order_coefficients,
     second_order_velocity,
@@ -63,8 +64,12 @@ def test_the_cubic_and_the_quadratic_hold_at_a_fifth_drive(so06):
     for p, f in ((1.0, -39.3), (0.0, 10.0)):
         d = solve_drive(so06.ctx, p, f)
         assert d.V2 == pytest.approx(float(so06.V2(f, p)), rel=1e-8, abs=1e-12)
-        u1 = so06.u1(f, p)
+        u1 = quadratic(so06.solid, f, p)             # the stacked solid (u1, p1)
         assert np.abs(d.s1 - u1).max() < 1e-8 * np.abs(u1).max()
+        ss = so06.lo.solid.spaces
+        surface = post.surface_vector(ss, d.s1[: ss.nu], names=("u_r", "u_theta"))
+        np.testing.assert_allclose(so06.u1(f, p), [surface.u_r, surface.u_theta],
+                                   atol=1e-8 * np.abs(u1).max())
         assert abs(d.V1) < 1e-6                     # theory: 0
 
 
