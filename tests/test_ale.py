@@ -20,6 +20,8 @@ def poiseuille():
 
 
 def test_departures_are_second_order_with_poiseuille_flow(poiseuille):
+    """Independent route (the leading order): V and the shape depart from it as eps^2; the
+    particle slows and is a bullet pointing downstream (paper, alpha = 0.6)."""
     sV, su = poiseuille.slopes()
     assert 1.8 < sV < 2.3 and 1.8 < su < 2.3, (sV, su)
     # the nonlinear velocity falls below the leading-order one (paper, alpha = 0.6)
@@ -29,6 +31,8 @@ def test_departures_are_second_order_with_poiseuille_flow(poiseuille):
 
 
 def test_departures_are_second_order_with_body_force_alone():
+    """Independent route (the leading order): sedimenting, V and the shape depart from it as
+    eps^2; V0 is the sedimentation velocity 2 alpha^2 f / (9 K)."""
     r = ale(0.6, f=20.0, poiseuille=0.0, eps=EPS, h=0.12)
     sV, su = r.slopes()
     assert 1.8 < sV < 2.3 and 1.8 < su < 2.3, (sV, su)
@@ -37,6 +41,8 @@ def test_departures_are_second_order_with_body_force_alone():
 
 
 def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille):
+    """Consistency check: every target converged, few Newton iterations each, no fold; the stop
+    says so."""
     assert list(poiseuille.eps) == EPS
     assert poiseuille.stop_reason == "reached the last target"
     # the path's own steps end at the first converged state past the last target
@@ -46,6 +52,7 @@ def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille
 
 
 def test_save_and_load(poiseuille, tmp_path):
+    """Consistency check: the result reloads equal; the CSV holds V and the VTU the fields."""
     import meshio
 
     back = AleResult.load(poiseuille.save(tmp_path / "run"))
@@ -64,6 +71,8 @@ def test_save_and_load(poiseuille, tmp_path):
 
 
 def test_velocity_coefficients_recover_a_quadratic(poiseuille):
+    """Independent route (a made-up quadratic V(eps)): the least-squares V1, V2 recover it; one
+    eps is refused."""
     from dataclasses import replace
 
     eps = poiseuille.eps
@@ -74,6 +83,8 @@ def test_velocity_coefficients_recover_a_quadratic(poiseuille):
 
 
 def test_cli_ale_json(capsys, tmp_path):
+    """Consistency check: ``skfsi ale --json`` has the steps with V, V0, iterations, seconds, and
+    draws its figure."""
     png = tmp_path / "ale.png"
     assert main(["ale", "--alpha", "0.6", "--eps", "0.02,0.04", "--h", "0.12", "--json",
                  "--quiet", "--plot", str(png)]) == 0
@@ -86,9 +97,9 @@ def test_cli_ale_json(capsys, tmp_path):
 
 @pytest.mark.slow
 def test_ale_does_not_depend_on_the_tube_length():
-    """Inlet and outlet pinned (issue 10): before, the mesh slid radially there while the
-    Poiseuille data stayed at the reference radius, and V(0.2) moved by 1.1e-4 between
-    L = 3 and 5 (h = 0.08). Now V moves by less than 1e-7 (the rigid level's 2e-8 plus
+    """Consistency check: inlet and outlet pinned (issue 10): before, the mesh slid radially
+    there while the Poiseuille data stayed at the reference radius, and V(0.2) moved by 1.1e-4
+    between L = 3 and 5 (h = 0.08). Now V moves by less than 1e-7 (the rigid level's 2e-8 plus
     the two meshes' difference) and the shape by less than the mesh error (5e-5)."""
     short, long_ = (ale(0.6, eps=[0.1, 0.2], h=0.08, L=L) for L in (3.0, 6.0))
     assert abs(short.V[-1] - long_.V[-1]) < 1e-7
@@ -99,6 +110,8 @@ def test_ale_does_not_depend_on_the_tube_length():
 
 
 def test_cli_ale_without_flow(capsys):
+    """Independent route (the sedimentation velocity): ``--no-flow --f 20`` starts from 2 alpha^2
+    f / (9 K)."""
     assert main(["ale", "--no-flow", "--f", "20", "--eps", "0.02", "--h", "0.12", "--json",
                  "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -107,24 +120,29 @@ def test_cli_ale_without_flow(capsys):
 
 @pytest.mark.parametrize("eps", [[], [0.1, 0.05], [-0.1], [float("nan")], [0.0, 0.1]])
 def test_bad_eps(eps):
+    """Consistency check: malformed or non-increasing eps targets are refused."""
     with pytest.raises(ValueError):
         parse_eps(eps)
 
 
 def test_targets_below_the_fixed_stiff_start_are_refused():
-    """Every march starts at the same eps (so its path cannot depend on the targets)."""
+    """Consistency check: every march starts at the same eps (so its path cannot depend on the
+    targets)."""
     with pytest.raises(ValueError, match="stiff start"):
         ale(0.6, eps=[5e-5, 0.1], h=0.12)
 
 
 @pytest.mark.parametrize("args", [["--eps", "0.3:0.1"], ["--eps", "x"], ["--eps", "0:0.1:3"]])
 def test_cli_bad_eps(args):
+    """Consistency check: the command line refuses malformed eps targets (exit status 2)."""
     with pytest.raises(SystemExit) as exc:
         main(["ale", *args])
     assert exc.value.code == 2
 
 
 def test_cli_bad_parameters(capsys):
+    """Consistency check: bad alpha, nu, gamma and penalty are one-line errors naming the
+    parameter."""
     assert main(["ale", "--alpha", "1.1", "--quiet"]) == 2
     assert main(["ale", "--nu", "0.7", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
     assert main(["ale", "--gamma", "-0.1", "--h", "0.12", "--eps", "0.01", "--quiet"]) == 2
@@ -135,6 +153,8 @@ def test_cli_bad_parameters(capsys):
 
 @pytest.mark.slow
 def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
+    """Independent route (Newton): partitioned Picard reaches the monolithic Newton's states to
+    1e-9 with more iterations."""
     r = ale(0.6, eps=EPS[:3], h=0.12, iteration="picard")
     np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
     np.testing.assert_allclose(r.u_r, poiseuille.u_r[:3], atol=1e-8)
@@ -143,6 +163,8 @@ def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
 
 @pytest.mark.parametrize("delta", [0.1, -0.1])
 def test_inflated_particle_moves_like_the_larger_rigid_sphere(delta):
+    """Independent route (the rigid level): a uniformly inflated particle moves like the rigid
+    sphere of the larger radius."""
     from skfsi.ale import inflated_particle
     from skfsi.stokes import rigid_sphere
 
@@ -154,6 +176,7 @@ def test_inflated_particle_moves_like_the_larger_rigid_sphere(delta):
 
 
 def test_inflated_particle_bad_delta():
+    """Consistency check: an inflation that would touch the wall is refused."""
     from skfsi.ale import inflated_particle
 
     with pytest.raises(ValueError, match="delta"):
@@ -162,9 +185,10 @@ def test_inflated_particle_bad_delta():
 
 @pytest.mark.slow
 def test_continuation_stops_cleanly_at_the_fold(capsys):
-    """Plain Galerkin (no interface penalty): beyond the fold at eps = 0.30861 (alpha = 0.6,
-    h = 0.12; 0.31886 on the standard mesh, 0.29244 with the mesh held on the wall) the march
-    stops, says why and where the branch turns, and returns only the converged targets."""
+    """Consistency check: plain Galerkin (no interface penalty): beyond the fold at eps = 0.30861
+    (alpha = 0.6, h = 0.12; 0.31886 on the standard mesh, 0.29244 with the mesh held on the
+    wall) the march stops, says why and where the branch turns, and returns only the converged
+    targets."""
     assert main(["ale", "--eps", "0.1,0.2,0.28,0.4", "--h", "0.12", "--penalty", "0",
                  "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -182,8 +206,8 @@ def test_continuation_stops_cleanly_at_the_fold(capsys):
 
 
 def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, capsys, tmp_path):
-    """No converged target: an empty result with the reason, the last converged state's
-    velocity, and outputs that still save, reload and print."""
+    """Consistency check: no converged target: an empty result with the reason, the last
+    converged state's velocity, and outputs that still save, reload and print."""
     ale_module = importlib.import_module("skfsi.ale")  # skfsi.ale is the function
     from skfsi.solvers import ContinuationResult, ContinuationStep
 
@@ -209,10 +233,10 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
 
 @pytest.mark.slow
 def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
-    """With ``gamma = 0.3`` the mesh-scale interface mode is damped: the march reaches
-    eps = 0.4 without the interface penalty (the plain tension-free march stops near 0.31),
-    the particle is a bullet and slower than the rigid sphere, and the departures still start
-    quadratically."""
+    """Consistency check: with ``gamma = 0.3`` the mesh-scale interface mode is damped: the march
+    reaches eps = 0.4 without the interface penalty (the plain tension-free march stops near
+    0.31), the particle is a bullet and slower than the rigid sphere, and the departures still
+    start quadratically."""
     r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], h=0.12, gamma=0.3, penalty=0.0)
     assert r.stop_reason == "reached the last target" and r.gamma == 0.3
     assert np.all(np.diff(r.V) < 0) and r.V[-1] < r.V0 - 5e-3
@@ -223,13 +247,13 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
 
 @pytest.mark.slow
 def test_interface_penalty_carries_the_branch_past_the_crease_onset():
-    """With the default interface penalty the march at h = 0.12 passes the crease onset
-    (0.38517) and folds just after the wrinkle onset (0.45913, the fold at 0.46642), where
-    plain Galerkin folds at 0.30861 (on the standard mesh the penalised march folded at
-    0.43725, and the penalty on the first derivative's jump alone at 0.30575: the pattern it
-    could not see, :func:`skfsi.coupled.interface_penalty`). V(0.2) moves by 1.6e-8 from plain
-    Galerkin's (the mesh error is 4.1e-6). Before the fold the departure steepens beyond
-    eps^2 and the particle is a bullet."""
+    """Consistency check: with the default interface penalty the march at h = 0.12 passes the
+    crease onset (0.38517) and folds just after the wrinkle onset (0.45913, the fold at
+    0.46642), where plain Galerkin folds at 0.30861 (on the standard mesh the penalised march
+    folded at 0.43725, and the penalty on the first derivative's jump alone at 0.30575: the
+    pattern it could not see, :func:`skfsi.coupled.interface_penalty`). V(0.2) moves by 1.6e-8
+    from plain Galerkin's (the mesh error is 4.1e-6). Before the fold the departure steepens
+    beyond eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4, 0.5], h=0.12)
     assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3, 0.4] and r.stop_kind == "fold"
@@ -246,11 +270,11 @@ def test_interface_penalty_carries_the_branch_past_the_crease_onset():
 
 
 def test_the_penalty_enters_neither_V2_nor_u1():
-    """Against the elasticity the penalty weighs ``PENALTY eps^2``: it changes the shape at
-    ``O(eps^3)`` and the velocity beyond ``eps^2``, so the second-order coefficients fitted
-    from the penalised march are those of plain Galerkin (measured at h = 0.12: V2 6.2e-6,
-    u0 4.1e-7, u1 3.1e-4 apart, relative; the 1/eps-weighted penalty of before changed the
-    leading-order shape itself by about 1e-4)."""
+    """Consistency check: against the elasticity the penalty weighs ``PENALTY eps^2``: it changes
+    the shape at ``O(eps^3)`` and the velocity beyond ``eps^2``, so the second-order
+    coefficients fitted from the penalised march are those of plain Galerkin (measured at h =
+    0.12: V2 6.2e-6, u0 4.1e-7, u1 3.1e-4 apart, relative; the 1/eps-weighted penalty of
+    before changed the leading-order shape itself by about 1e-4)."""
     eps = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
     fits = []
     for penalty in (0.0, PENALTY):
@@ -274,9 +298,9 @@ SCHEDULES = [_every(0.01, 0.3), _every(0.05, 0.3), _every(0.1, 0.3), [0.3]]
 
 @pytest.mark.slow
 def test_the_path_does_not_depend_on_the_targets():
-    """Targets 0.01, 0.05, 0.1 apart and a single one: the march takes the same steps, so
-    it reaches the same eps and gives the same V at the shared targets (side solves from
-    the same bracketing path states; measured: identical to the last digit)."""
+    """Consistency check: targets 0.01, 0.05, 0.1 apart and a single one: the march takes the
+    same steps, so it reaches the same eps and gives the same V at the shared targets (side
+    solves from the same bracketing path states; measured: identical to the last digit)."""
     runs = [ale(0.6, eps=t, h=0.12) for t in SCHEDULES]
     assert len({r.eps_max_reached for r in runs}) == 1
     assert len({r.max_stretch_ratio for r in runs}) == 1     # the monitor sees the path
@@ -289,13 +313,12 @@ def test_the_path_does_not_depend_on_the_targets():
 
 @pytest.mark.slow
 def test_arclength_goes_round_the_plain_galerkin_fold():
-    """Plain Galerkin at h = 0.12: the arclength phase finds the turning point (``deps/ds``
-    and ``det J`` change sign at eps = 0.30861, the mode largest near the equator, at 100
-    degrees; 0.31886 on the standard mesh, 0.29244 with the mesh held on the wall) and
-    follows the branch back until it has fallen 5 % below the fold: every returned state is
-    on the primary branch. Checked by another
-    route: natural steps of 5e-4 from the state at 0.3 converge up to the fold and fail on
-    the first step past it."""
+    """Consistency check: plain Galerkin at h = 0.12: the arclength phase finds the turning point
+    (``deps/ds`` and ``det J`` change sign at eps = 0.30861, the mode largest near the
+    equator, at 100 degrees; 0.31886 on the standard mesh, 0.29244 with the mesh held on the
+    wall) and follows the branch back until it has fallen 5 % below the fold: every returned
+    state is on the primary branch. Checked by another route: natural steps of 5e-4 from the
+    state at 0.3 converge up to the fold and fail on the first step past it."""
     r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.32], h=0.12, penalty=0.0)
     assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.3]
     fold = r.folds[0]
@@ -319,14 +342,14 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
 
 @pytest.mark.slow
 def test_the_reach_and_the_fold_do_not_depend_on_the_targets_or_the_first_step():
-    """To 0.6 (past the penalised march's fold) with targets 0.05 and 0.1 apart and a single
-    one: the same reach and the same fold (0.46642 at h = 0.12) from every schedule; a first
-    step of 0.005 instead of 0.02 takes another path to the same fold (measured 4e-13 apart)
-    and to the same crease and wrinkle onsets (h = 0.12: 1.6e-7 and 7e-10 apart; h = 0.08:
-    5e-8 and 6e-9). At h = 0.12 the largest surface ratio is not monotone next to the fold
-    (3.42 at eps = 0.461, 3.29 at 0.464, 3.45 at 0.466): compared at the steps' ends only,
-    the first crossing of 3.4 was 0.45913 or 0.46574 with the two first steps; the path is
-    now sampled where a level is within reach (``solvers.MONITOR_STEP``)."""
+    """Consistency check: to 0.6 (past the penalised march's fold) with targets 0.05 and 0.1
+    apart and a single one: the same reach and the same fold (0.46642 at h = 0.12) from every
+    schedule; a first step of 0.005 instead of 0.02 takes another path to the same fold
+    (measured 4e-13 apart) and to the same crease and wrinkle onsets (h = 0.12: 1.6e-7 and
+    7e-10 apart; h = 0.08: 5e-8 and 6e-9). At h = 0.12 the largest surface ratio is not
+    monotone next to the fold (3.42 at eps = 0.461, 3.29 at 0.464, 3.45 at 0.466): compared at
+    the steps' ends only, the first crossing of 3.4 was 0.45913 or 0.46574 with the two first
+    steps; the path is now sampled where a level is within reach (``solvers.MONITOR_STEP``)."""
     runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
@@ -344,13 +367,13 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets_or_the_first_step()
 
 @pytest.mark.slow
 def test_the_compressible_march_depends_on_neither_the_targets_nor_the_first_step():
-    """The continuation does not know which solid it carries; checked on the compressible
-    one too (nu = 0.4, h = 0.12) up to 0.3: targets 0.05 apart and two targets give the
-    same path (V(0.25) and V(0.3) identical); a first step of 0.005 instead of 0.02 another
-    path to the same V. (Beyond 0.316 the two first steps part: each passes a sign change
-    of ``det J`` without a turn of the tangent, the one at 0.3166-0.3189, the other at
-    0.3270-0.3289, and folds at 0.32204 or 0.32996 — docs/guide.md, "A compressible
-    particle"; with the first-derivative penalty alone both folded at 0.27601.)"""
+    """Consistency check: the continuation does not know which solid it carries; checked on the
+    compressible one too (nu = 0.4, h = 0.12) up to 0.3: targets 0.05 apart and two targets
+    give the same path (V(0.25) and V(0.3) identical); a first step of 0.005 instead of 0.02
+    another path to the same V. (Beyond 0.316 the two first steps part: each passes a sign
+    change of ``det J`` without a turn of the tangent, the one at 0.3166-0.3189, the other at
+    0.3270-0.3289, and folds at 0.32204 or 0.32996 — docs/guide.md, "A compressible particle";
+    with the first-derivative penalty alone both folded at 0.27601.)"""
     runs = [ale(0.6, eps=t, h=0.12, nu=0.4, step0=s)
             for t, s in ((_every(0.05, 0.3), None), ([0.25, 0.3], None), ([0.25, 0.3], 0.005))]
     V = [[dict(zip(np.round(r.eps, 10), r.V, strict=True))[e] for e in (0.25, 0.3)]
@@ -361,10 +384,10 @@ def test_the_compressible_march_depends_on_neither_the_targets_nor_the_first_ste
 
 
 def test_fold_classification_by_refinement():
-    """A fold that stays within 3 % of its ``eps`` on the refined mesh and with the other
-    interface treatment (same direction) belongs to the model; one that moves further or
-    vanishes under either change to the discretisation; the other treatment's verdict is
-    inconclusive where that march stopped before the fold."""
+    """Consistency check: a fold that stays within 3 % of its ``eps`` on the refined mesh and
+    with the other interface treatment (same direction) belongs to the model; one that moves
+    further or vanishes under either change to the discretisation; the other treatment's
+    verdict is inconclusive where that march stopped before the fold."""
     from skfsi.ale import classify_folds
 
     coarse = [{"eps": 0.30, "direction": -1}, {"eps": 0.28, "direction": 1},
@@ -384,8 +407,8 @@ def test_fold_classification_by_refinement():
 
 
 def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
-    """A target whose own solve fails is not silently dropped: the march does not call
-    itself completed and names the target."""
+    """Consistency check: a target whose own solve fails is not silently dropped: the march does
+    not call itself completed and names the target."""
     import skfsi.solvers as solvers
 
     real = solvers.newton
@@ -404,12 +427,12 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
 
 
 def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum():
-    """Sedimenting at alpha = 0.6 with nu = 0.4 the ALE's ``V2`` (least squares of ``V - V0
-    = V1 eps + V2 eps^2``, the discrete ``V1`` 5e-6) is the second order's, an independent
-    route, to 1 % (measured 0.2 %). A uniform pressure squeezes a compressible particle, so
-    this sees the pressure datum: with the wall sliding and only the datum point (0, 1)
-    held, the mesh kinked there, the datum was 0.22 eps off the smooth field and the ALE's
-    ``V2`` 33 % off (-1.18e-2 against -1.77e-2)."""
+    """Independent route (the second order): sedimenting at alpha = 0.6 with nu = 0.4 the ALE's
+    ``V2`` (least squares of ``V - V0 = V1 eps + V2 eps^2``, the discrete ``V1`` 5e-6) is the
+    second order's, an independent route, to 1 % (measured 0.2 %). A uniform pressure squeezes
+    a compressible particle, so this sees the pressure datum: with the wall sliding and only
+    the datum point (0, 1) held, the mesh kinked there, the datum was 0.22 eps off the smooth
+    field and the ALE's ``V2`` 33 % off (-1.18e-2 against -1.77e-2)."""
     from skfsi.second_order import second_order_coefficients
 
     r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], h=0.12, poiseuille=0.0, nu=0.4)
@@ -420,9 +443,9 @@ def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum()
 
 
 def test_the_compressible_ale_does_not_depend_on_the_tube_length():
-    """``nu = 0.4``, sedimenting at alpha = 0.6, eps = 0.02: ``V`` and the shape of the tube
-    twice as long (a different mesh) to 2e-6 and 1e-3 of the shape's size (measured 4.5e-7
-    and 6e-4; ``V``'s mesh error at h = 0.12 is about 8e-6)."""
+    """Consistency check: ``nu = 0.4``, sedimenting at alpha = 0.6, eps = 0.02: ``V`` and the
+    shape of the tube twice as long (a different mesh) to 2e-6 and 1e-3 of the shape's size
+    (measured 4.5e-7 and 6e-4; ``V``'s mesh error at h = 0.12 is about 8e-6)."""
     a = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, nu=0.4)
     b = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, nu=0.4, L=6.0)
     assert abs(a.V[0] - b.V[0]) < 2e-6
@@ -430,9 +453,9 @@ def test_the_compressible_ale_does_not_depend_on_the_tube_length():
 
 
 def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_order():
-    """The compressible ALE (``nu = 0.3``) departs from the one-way shape of the same
-    Poisson ratio as ``eps^2`` (slope 2.003 measured), and V by ``eps^2`` too; it deforms
-    more than the incompressible particle; Picard is refused."""
+    """Independent route (the one-way level): the compressible ALE (``nu = 0.3``) departs from
+    the one-way shape of the same Poisson ratio as ``eps^2`` (slope 2.003 measured), and V by
+    ``eps^2`` too; it deforms more than the incompressible particle; Picard is refused."""
     r = ale(0.6, eps=[0.005, 0.01, 0.02], h=0.12, nu=0.3)
     inc = ale(0.6, eps=[0.02], h=0.12)
     sV, su = r.slopes()
@@ -461,11 +484,11 @@ def test_alpha_09_passes_eps_01_with_the_papers_departures():
 
 @pytest.mark.slow
 def test_the_crease_onset_converges_with_the_mesh_and_does_not_depend_on_the_targets():
-    """With an interfacial tension 0.3 the alpha = 0.6 branch passes the crease onset
-    (``l3 / l1 = 2.4``, behind the equator): located on the path at the same ``eps`` from
-    targets 0.05 apart and from a single one (to 1e-6), and within 1 % on a mesh refined
-    1.5-fold (measured 0.44105 / 0.43966 / 0.44064 / 0.44037 at h = 0.12 / 0.08 / 0.06 /
-    0.04, ``benchmarks/crease_onset.py``); the ratio stays below the wrinkle onset to 0.5."""
+    """Consistency check: with an interfacial tension 0.3 the alpha = 0.6 branch passes the
+    crease onset (``l3 / l1 = 2.4``, behind the equator): located on the path at the same
+    ``eps`` from targets 0.05 apart and from a single one (to 1e-6), and within 1 % on a mesh
+    refined 1.5-fold (measured 0.44105 / 0.43966 / 0.44064 / 0.44037 at h = 0.12 / 0.08 / 0.06
+    / 0.04, ``benchmarks/crease_onset.py``); the ratio stays below the wrinkle onset to 0.5."""
     one = ale(0.6, eps=[0.5], h=0.12, gamma=0.3)
     many = ale(0.6, eps=_every(0.05, 0.5), h=0.12, gamma=0.3)
     fine = ale(0.6, eps=[0.5], h=0.08, gamma=0.3)
@@ -478,11 +501,11 @@ def test_the_crease_onset_converges_with_the_mesh_and_does_not_depend_on_the_tar
 
 @pytest.mark.slow
 def test_the_exported_pressure_level_does_not_depend_on_the_mesh_motion():
-    """The datum ``p_f = 0`` sits on the wall vertex that starts at ``(0, 1)`` and slides
-    with the mesh; :meth:`~skfsi.coupled.AleSystem.pressure_level` puts it back at that
-    point. Two mesh motions (Poisson ratio 0.1 and 0.4) slide the datum vertex by different
-    amounts (measured -0.062 and -0.040 at eps = 0.3, h = 0.12); the raw pressure at the
-    inlet's axis point differs between them by 4.2e-2 (the wall's pressure gradient times
+    """Consistency check: the datum ``p_f = 0`` sits on the wall vertex that starts at ``(0, 1)``
+    and slides with the mesh; :meth:`~skfsi.coupled.AleSystem.pressure_level` puts it back at
+    that point. Two mesh motions (Poisson ratio 0.1 and 0.4) slide the datum vertex by
+    different amounts (measured -0.062 and -0.040 at eps = 0.3, h = 0.12); the raw pressure at
+    the inlet's axis point differs between them by 4.2e-2 (the wall's pressure gradient times
     that difference), the level-corrected one by 1.1e-3."""
     raw, corrected, slid = [], [], []
     for mesh_nu in (0.1, 0.4):

@@ -22,6 +22,8 @@ def volume(w):
 
 
 def test_volumes_of_fluid_and_solid(tube):
+    """Independent route (closed forms): the sphere's volume to the P2 geometric error, the
+    tube's exactly."""
     a, L = 0.6, 2.0
     solid = volume.assemble(Basis(tube.mesh, ElementTriP1(), elements=tube.elements(SOLID)))
     fluid = volume.assemble(Basis(tube.mesh, ElementTriP1(), elements=tube.elements(FLUID)))
@@ -40,6 +42,8 @@ def _interpolated(tube, fz, fr):
 
 def test_divergence_of_known_fields(tube):
     # stagnation flow (-2z, r) is divergence free only with the hoop term u_r / r
+    """Independent route (closed forms): the axisymmetric divergence and hoop term of known
+    fields."""
     basis, u = _interpolated(tube, lambda z, r: -2 * z, lambda z, r: r)
     r = basis.global_coordinates()[1]
     assert np.abs(axisym.div(u, r)).max() < 1e-12
@@ -52,6 +56,7 @@ def test_divergence_of_known_fields(tube):
 
 def test_strain_energy_of_radial_field():
     # u = (0, r): e = diag(0, 1, 1), 2 e:e r integrated over [-L, L] x [0, 1] is 4 L
+    """Independent route (a closed form): the strain energy of u = (0, r)."""
     tube = build_mesh(MeshParams(0.5, h=0.1, L=2.0))
     basis, u = _interpolated(tube, lambda z, r: 0 * z, lambda z, r: r)
 
@@ -63,7 +68,8 @@ def test_strain_energy_of_radial_field():
 
 
 def test_poiseuille_flow_in_empty_tube_is_exact():
-    """Straight P2 mesh of an empty tube: Taylor-Hood reproduces v = (1 - r^2) e_z, p = -4 z.
+    """Independent route (an exact solution): straight P2 mesh of an empty tube: Taylor-Hood
+    reproduces v = (1 - r^2) e_z, p = -4 z.
 
     (On curved isoparametric elements ``r^2`` is no longer in the space, so the tube mesh
     with its sphere is not used here.)

@@ -11,6 +11,8 @@ from skfsi.cli import main
 
 
 def test_rigid_json_keys(capsys):
+    """Independent route (the paper's V0 at alpha = 0.6): ``skfsi rigid --json`` has its keys and
+    the published V0."""
     assert main(["rigid", "--alpha", "0.6", "--f", "-39.3", "--h", "0.08", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert {"alpha", "f", "D", "K", "V_hat", "V0", "ndofs", "seconds"} <= set(out)
@@ -19,6 +21,8 @@ def test_rigid_json_keys(capsys):
 
 
 def test_rigid_text_plot_and_save(tmp_path, capsys):
+    """Consistency check: the text output names its numbers; the figure and the saved result are
+    written."""
     png, npz = tmp_path / "flow.png", tmp_path / "r.npz"
     assert main(["rigid", "--alpha", "0.4", "--h", "0.1", "--plot", str(png),
                  "--save", str(npz)]) == 0
@@ -34,12 +38,14 @@ def test_rigid_text_plot_and_save(tmp_path, capsys):
     (["--L", "1.0"], "too short"), (["--f", "inf"], "f (body force)"),
 ])
 def test_bad_input_gives_one_line_error(args, message, capsys):
+    """Consistency check: a bad rigid-sphere request is a one-line error naming the parameter."""
     assert main(["rigid", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("skfsi: error:") and message in err and "\n" not in err
 
 
 def test_console_script_exit_status():
+    """Consistency check: the console script exits 2 without a traceback on bad input."""
     proc = subprocess.run([sys.executable, "-m", "skfsi.cli", "rigid", "--alpha", "-1"],
                           capture_output=True, text=True)
     assert proc.returncode == 2
@@ -47,6 +53,8 @@ def test_console_script_exit_status():
 
 
 def test_oneway_json_keys_and_plot(tmp_path, capsys):
+    """Independent route (the paper's f* at alpha = 0.6): ``skfsi oneway --json`` keys, u at eps,
+    V1 ~ 0 and the one-way bound from V2."""
     png = tmp_path / "shape.png"
     assert main(["oneway", "--alpha", "0.6", "--f", "-39.3", "--eps", "0.1", "--h", "0.08",
                  "--json", "--plot", str(png)]) == 0
@@ -60,17 +68,21 @@ def test_oneway_json_keys_and_plot(tmp_path, capsys):
 
 
 def test_oneway_warns_when_strain_is_not_small(capsys):
+    """Consistency check: a large strain at the one-way level warns."""
     assert main(["oneway", "--f", "100.3", "--eps", "0.3", "--h", "0.1"]) == 0
     assert "warning" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("args", [["--eps", "-1"], ["--eps", "nan"], ["--alpha", "1"]])
 def test_oneway_bad_input(args, capsys):
+    """Consistency check: bad one-way requests are one-line errors."""
     assert main(["oneway", "--h", "0.1", *args]) == 2
     assert capsys.readouterr().err.startswith("skfsi: error:")
 
 
 def test_phase_json_and_plot(tmp_path, capsys):
+    """Consistency check: ``skfsi phase`` tabulates f*(alpha) (rising with alpha), draws it and
+    saves a diagram that reloads."""
     png, saved = tmp_path / "phase.png", tmp_path / "phase.json"
     assert main(["phase", "--alpha", "0.4:0.6:3", "--h", "0.08", "--json", "--plot", str(png),
                  "--save", str(saved)]) == 0
@@ -87,6 +99,7 @@ def test_phase_json_and_plot(tmp_path, capsys):
 
 @pytest.mark.parametrize("value", ["0.1:0.8:3:4", "a:b:3", "0.1:1.2:3", "0", ""])
 def test_phase_malformed_range(value):
+    """Consistency check: a malformed alpha range is refused by the parser."""
     with pytest.raises(SystemExit) as exc:
         main(["phase", "--alpha", value])
     assert exc.value.code == 2
@@ -130,6 +143,8 @@ def test_every_flag_has_help_and_a_shared_flag_means_the_same_everywhere():
 
 
 def test_rigid_reflections_same_keys_as_fem(capsys, tmp_path):
+    """Independent route (FEM against the series): the same keys and K to 3e-5; the paper's
+    iteration takes its N = 3 and tens of reflections."""
     keys = {"alpha", "f", "D", "K", "V_hat", "V0", "ndofs", "seconds", "method"}
     assert main(["rigid", "--alpha", "0.6", "--f", "-39.3", "--method", "reflections",
                  "--json"]) == 0
@@ -148,17 +163,21 @@ def test_rigid_reflections_same_keys_as_fem(capsys, tmp_path):
 
 @pytest.mark.parametrize("args", [["--N", "0"], ["--tol", "-1"], ["--alpha", "1.0"]])
 def test_rigid_reflections_bad_input(args, capsys):
+    """Consistency check: bad series requests are one-line errors."""
     assert main(["rigid", "--method", "reflections", *args]) == 2
     assert capsys.readouterr().err.startswith("skfsi: error:")
 
 
 def test_rigid_reflections_unreachable_tolerance_warns(capsys):
+    """Consistency check: a tolerance the series cannot reach within N_max warns."""
     assert main(["rigid", "--method", "reflections", "--alpha", "0.95", "--tol", "1e-12",
                  "--N-max", "12"]) == 0
     assert "warning" in capsys.readouterr().err
 
 
 def test_oneway_and_phase_from_the_series(capsys):
+    """Independent route (FEM against the series): the one-way level's f* and stress from both,
+    and the series' phase diagram."""
     assert main(["oneway", "--method", "reflections", "--f", "-39.3", "--json"]) == 0
     series = json.loads(capsys.readouterr().out)
     assert main(["oneway", "--f", "-39.3", "--h", "0.08", "--json"]) == 0
@@ -173,8 +192,9 @@ def test_oneway_and_phase_from_the_series(capsys):
 
 
 def test_the_mesh_cache_lives_outside_the_working_folder(tmp_path, monkeypatch, capsys):
-    """Meshes go to the per-user cache (here ``$SKFSI_MESH_DIR``), never into the folder a
-    command runs in; ``skfsi cache`` says where and how big, ``--clear`` empties it."""
+    """Consistency check: meshes go to the per-user cache (here ``$SKFSI_MESH_DIR``), never into
+    the folder a command runs in; ``skfsi cache`` says where and how big, ``--clear`` empties
+    it."""
     from skfsi.geometry import build_mesh, cache_dir
     from skfsi.params import MeshParams
 

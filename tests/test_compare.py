@@ -63,8 +63,9 @@ def test_tol_picks_the_level_predicts_rule_picks(flow):
 
 
 def test_the_body_force_alone(capsys):
-    """Superposition of the series' two drives against the one-way FEM without a flow (the
-    one-way V is V0: V1 = 0 by symmetry, noted); the JSON the CLI prints."""
+    """Independent route (series against FEM): superposition of the series' two drives against
+    the one-way FEM without a flow (the one-way V is V0: V1 = 0 by symmetry, noted); the JSON
+    the CLI prints."""
     assert main(["compare", "--no-flow", "--f", "10", "--eps", "0.1", "--h", str(H),
                  "--json", "--quiet"]) == 0
     out = json.loads(capsys.readouterr().out)

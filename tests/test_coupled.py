@@ -42,7 +42,8 @@ def _taylor_slopes(S, eps, f, seed=1):
 
 @pytest.mark.parametrize("eps, f", [(0.05, 0.0), (0.2, -30.0)])
 def test_taylor_remainder_is_second_order(system, eps, f):
-    """|R(y + h dy) - R(y) - h J dy| ~ h^2 about a deformed, flowing state."""
+    """Independent route (finite differences of the residual): |R(y + h dy) - R(y) - h J dy| ~
+    h^2 about a deformed, flowing state."""
     slopes = _taylor_slopes(system, eps, f)
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
@@ -64,6 +65,8 @@ def test_a_uniform_pressure_is_a_null_load(system):
 
 
 def test_newton_converges_quadratically(system):
+    """Independent route (Newton's theory): with the exact Jacobian each step squares the
+    residual."""
     _, norms = _newton(system, 0.1, 0.0)
     norms = np.array(norms)
     assert norms[-1] < 1e-10
@@ -74,6 +77,8 @@ def test_newton_converges_quadratically(system):
 
 
 def test_stiff_limit_is_the_rigid_sphere(system):
+    """Independent route (the rigid level): at eps -> 0 the ALE velocity is the rigid sphere's,
+    with and without a body force."""
     y, _ = _newton(system, 1e-6, 0.0)
     x = system.full(y)
     rig = rigid_sphere(0.6, tube=system.tube)
@@ -86,8 +91,9 @@ def test_stiff_limit_is_the_rigid_sphere(system):
 
 @pytest.mark.parametrize("penalty", [0.0, 5.0])
 def test_branch_tangent_is_the_derivative_of_the_solution(system, penalty):
-    """``dy/deps`` from ``J t = -dR/deps`` against a central difference of two solves,
-    with and without the interface penalty (whose ``eps`` factor ``dR/deps`` must see)."""
+    """Independent route (a central difference of two solves): ``dy/deps`` from ``J t =
+    -dR/deps`` against a central difference of two solves, with and without the interface
+    penalty (whose ``eps`` factor ``dR/deps`` must see)."""
     from skfsi.solvers import branch_tangent
 
     if penalty:
@@ -108,13 +114,16 @@ def tension_system():
 
 
 def test_taylor_remainder_with_interfacial_tension(tension_system):
+    """Independent route (finite differences of the residual): the tension's rows of the
+    Jacobian."""
     slopes = _taylor_slopes(tension_system, 0.2, 0.0, seed=2)
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
 
 def test_interfacial_tension_on_a_stiff_sphere_is_the_laplace_pressure(system, tension_system):
-    """A stiff sphere with tension ``gamma``: the solid pressure rises by ``2 gamma / alpha``
-    (Young-Laplace), the shape and the velocity do not change."""
+    """Independent route (Young-Laplace): a stiff sphere with tension ``gamma``: the solid
+    pressure rises by ``2 gamma / alpha`` (Young-Laplace), the shape and the velocity do not
+    change."""
     eps = 1e-6
     x0 = system.full(_newton(system, eps, 0.0)[0])
     x1 = tension_system.full(_newton(tension_system, eps, 0.0)[0])
@@ -126,16 +135,18 @@ def test_interfacial_tension_on_a_stiff_sphere_is_the_laplace_pressure(system, t
 
 
 def test_taylor_remainder_with_the_interface_penalty():
-    """The penalty's rows enter the Jacobian (without them the remainder would fall like h)."""
+    """Independent route (finite differences of the residual): the penalty's rows enter the
+    Jacobian (without them the remainder would fall like h)."""
     S = ale_system(build_mesh(MeshParams(0.6, h=0.1)), penalty=5.0)
     slopes = _taylor_slopes(S, 0.2, 0.0, seed=3)
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
 
 def test_interface_penalty_sees_wiggles_not_smooth_fields(system):
-    """``d . K d`` is zero for a translation, small for a smooth field and large for a
-    node-to-node wiggle and for bumps of alternating sign on the facets (vertices at rest),
-    the pattern the first-derivative jump alone misses (``d . K d`` of it was 5e-15)."""
+    """Consistency check: ``d . K d`` is zero for a translation, small for a smooth field and
+    large for a node-to-node wiggle and for bumps of alternating sign on the facets (vertices
+    at rest), the pattern the first-derivative jump alone misses (``d . K d`` of it was
+    5e-15)."""
     from skfsi.coupled import interface_penalty
     from skfsi.spaces import interface_nodes
 
@@ -156,8 +167,9 @@ def test_interface_penalty_sees_wiggles_not_smooth_fields(system):
 
 
 def test_interface_penalty_is_of_fifth_order_on_a_smooth_field():
-    """On a smooth field the jumps are those of the P2 interpolant: ``d . K d`` falls like
-    ``h^5`` (each vertex ``h^6``, ``1 / h`` vertices); an observed order, two meshes."""
+    """Independent route (an observed order): on a smooth field the jumps are those of the P2
+    interpolant: ``d . K d`` falls like ``h^5`` (each vertex ``h^6``, ``1 / h`` vertices); an
+    observed order, two meshes."""
     from skfem import Basis
 
     from skfsi.coupled import interface_penalty
@@ -177,13 +189,15 @@ def test_interface_penalty_is_of_fifth_order_on_a_smooth_field():
 
 
 def test_bad_penalty():
+    """Consistency check: a negative interface penalty is refused."""
     with pytest.raises(ValueError, match="penalty"):
         ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=-1.0)
 
 
 def test_precomputed_assembly_is_scikit_fems():
-    """The residual and Jacobian blocks assembled from precomputed shape-function terms
-    (``_Terms``, ``_Pair``) equal scikit-fem's ``asm`` of the same forms, written out."""
+    """Independent route (scikit-fem's own assembly): the residual and Jacobian blocks assembled
+    from precomputed shape-function terms (``_Terms``, ``_Pair``) equal scikit-fem's ``asm``
+    of the same forms, written out."""
     from skfem import BilinearForm, ElementTriP1, LinearForm, asm
     from skfem.helpers import ddot
 

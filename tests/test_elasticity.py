@@ -55,6 +55,8 @@ def error_sq(wf):
 
 
 def test_manufactured_solution_converges_at_third_order():
+    """Independent route (a manufactured solution): the incompressible solid's L2 error falls at
+    third order."""
     hs = np.array([0.2, 0.1, 0.05])
     errors, lams = [], []
     for h in hs:
@@ -70,6 +72,8 @@ def test_manufactured_solution_converges_at_third_order():
 
 
 def test_manufactured_stress_and_pressure():
+    """Independent route (a manufactured solution): the recovered stress and pressure, and the
+    pinned mean displacement."""
     spaces, x, lam, load = solve_manufactured(0.05)
     s = stress(spaces, x)
     szz, szr, srr = exact_stress(s.z, s.r)
@@ -83,7 +87,8 @@ def test_manufactured_stress_and_pressure():
 
 
 def test_equilibrium_of_loads_and_multiplier():
-    """A load with a net axial force is balanced by the multiplier: lam = F / V_s."""
+    """Independent route (a closed form): a load with a net axial force is balanced by the
+    multiplier: lam = F / V_s."""
     spaces, _, _, load = solve_manufactured(0.1)
     op = solid_operator(spaces)
     unit = asm(axial_unit, spaces.u)
@@ -101,10 +106,10 @@ def compressible_error_sq(wf):
 
 @pytest.mark.parametrize("nu", [0.1, 0.3, 0.45])
 def test_compressible_manufactured_solution_converges(nu):
-    """``u = (z^2, r z)``, ``div u = 4 z``, ``p = -4 lambda z``: the body force ``-div sigma =
-    (-(4 lambda + 6), 0)`` and the traction of the exact stress on the sphere. P2 would hold
-    it exactly but for the polygonal interface: third order in ``h`` (up to the rigid shift
-    that the zero-mean pin takes out)."""
+    """Independent route (a manufactured solution): ``u = (z^2, r z)``, ``div u = 4 z``, ``p = -4
+    lambda z``: the body force ``-div sigma = (-(4 lambda + 6), 0)`` and the traction of the
+    exact stress on the sphere. P2 would hold it exactly but for the polygonal interface:
+    third order in ``h`` (up to the rigid shift that the zero-mean pin takes out)."""
     lam_ = 2 * nu / (1 - 2 * nu)
 
     @LinearForm
@@ -134,9 +139,10 @@ def test_compressible_manufactured_solution_converges(nu):
 
 
 def test_the_compressible_operator_is_the_linearised_neo_hookean_solid():
-    """The nonlinear compressible solid (:func:`skfsi.coupled.solve_solid`, bulk parameter
-    ``kappa``) under a small load is the linear one with ``lambda = kappa``, ``nu = kappa /
-    (2 (1 + kappa))`` — an independent code; and ``nu -> 1/2`` is the incompressible solid."""
+    """Independent route (the nonlinear solid): the nonlinear compressible solid
+    (:func:`skfsi.coupled.solve_solid`, bulk parameter ``kappa``) under a small load is the
+    linear one with ``lambda = kappa``, ``nu = kappa / (2 (1 + kappa))`` — an independent
+    code; and ``nu -> 1/2`` is the incompressible solid."""
     from skfsi.coupled import solve_solid
 
     tube = build_mesh(MeshParams(ALPHA, h=0.15, L=1.8))

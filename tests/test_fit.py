@@ -34,12 +34,12 @@ def _problem(alpha):
     pytest.param(0.4, 0.35, "ale", marks=pytest.mark.slow),
     pytest.param(0.2, 0.6, "ale", marks=pytest.mark.slow)])
 def test_round_trip_recovers_eps_to_one_percent(alpha, eps, model):
-    """Small eps by the second order's closed form, large eps by the ALE table (measured:
-    0.05 -> 0.05004 / 0.05015 from the front / the aspect at alpha 0.6; 0.25 -> 0.25000).
-    The front and the combined estimate to 1 %; the aspect within its own propagated error:
-    at small eps the particle's length hardly changes (front out, rear in), ``aspect - 1``
-    is ``O(eps)`` and the second order's ``O(eps^2)`` error is ``O(eps)`` of it (0.04947 at
-    alpha 0.4, eps 0.05, against an error of 0.0076 for an aspect known to 1e-4)."""
+    """Consistency check: small eps by the second order's closed form, large eps by the ALE table
+    (measured: 0.05 -> 0.05004 / 0.05015 from the front / the aspect at alpha 0.6; 0.25 ->
+    0.25000). The front and the combined estimate to 1 %; the aspect within its own propagated
+    error: at small eps the particle's length hardly changes (front out, rear in), ``aspect -
+    1`` is ``O(eps)`` and the second order's ``O(eps^2)`` error is ``O(eps)`` of it (0.04947
+    at alpha 0.4, eps 0.05, against an error of 0.0076 for an aspect known to 1e-4)."""
     obs = _observed(alpha, eps)
     res = fit(_problem(alpha), {"front": obs["front"], "aspect": obs["aspect"]}, h=H)
     front, aspect = res.estimates
@@ -85,10 +85,10 @@ def test_an_observable_past_the_tables_end_is_not_extrapolated():
 
 
 def test_the_first_root_of_an_observable_that_rises_and_falls():
-    """Closed form: an observable that rises and falls in ``eps`` (as the aspect does at
-    alpha = 0.6, to 1.012 near ``eps = 0.3`` and down again) is reproduced at the smallest
-    ``eps`` that gives it, though both ends of the range are below it (a bracket of the
-    ends alone found no root); a value it never reaches has none."""
+    """Independent route (a closed form): closed form: an observable that rises and falls in
+    ``eps`` (as the aspect does at alpha = 0.6, to 1.012 near ``eps = 0.3`` and down again) is
+    reproduced at the smallest ``eps`` that gives it, though both ends of the range are below
+    it (a bracket of the ends alone found no root); a value it never reaches has none."""
     from skfsi.fit import _root
 
     def g(eps, name):
@@ -99,6 +99,8 @@ def test_the_first_root_of_an_observable_that_rises_and_falls():
 
 
 def test_cli_fit(capsys):
+    """Consistency check: ``skfsi fit --json`` returns eps from a front displacement; a value
+    without error is refused."""
     args = ["fit", "--tube-radius", "50um", "--particle-radius", "30um", "--viscosity",
             "1mPa*s", "--centreline-speed", "1mm/s", "--front", "0.5um+-0.02um", "--h", str(H)]
     assert main(args + ["--json"]) == 0

@@ -26,6 +26,8 @@ def tube():
 
 
 def test_names_survive_the_quadratic_lift(tube):
+    """Consistency check: boundary and subdomain names survive the P2 lift; the interface
+    separates the subdomains."""
     m = tube.mesh
     assert set(BOUNDARY_NAMES) <= set(m.boundaries)
     assert {FLUID, SOLID} <= set(m.subdomains)
@@ -46,6 +48,8 @@ def test_names_survive_the_quadratic_lift(tube):
 
 
 def test_sphere_is_curved(tube):
+    """Independent route (the sphere r = alpha): vertices and edge mid-nodes of the interface lie
+    on it."""
     m = tube.mesh
     mid = m.nvertices + tube.facets(INTERFACE)
     ends = m.facets[:, tube.facets(INTERFACE)].ravel()
@@ -61,6 +65,7 @@ def _max_edge(m, pick):
 
 
 def test_near_region_fine_and_far_field_graded(tube):
+    """Consistency check: elements near the particle at h, graded coarser far away."""
     m, h = tube.mesh, 0.08
     near = _max_edge(m, lambda z, r: (np.abs(z) < 1.0) & (np.hypot(z, r) > 0.6))
     far = _max_edge(m, lambda z, r: np.abs(z) > 2.5)
@@ -69,6 +74,7 @@ def test_near_region_fine_and_far_field_graded(tube):
 
 
 def test_several_elements_across_the_gap_at_alpha_095():
+    """Consistency check: at alpha = 0.95 several elements span the sphere-wall gap."""
     tube = build_mesh(MeshParams(0.95))
     gap = 0.05
     edge = _max_edge(tube.mesh, lambda z, r: (np.abs(z) < 0.02) & (r > 0.95))
@@ -87,9 +93,9 @@ def _triangles(m, pick):
 
 @pytest.mark.parametrize("alpha", [0.2, 0.6, 0.95])
 def test_the_layered_mesh_is_its_own_mirror_image(alpha):
-    """The layered mesh is the half ``z >= 0`` and its image under ``z -> -z``: the same
-    P2 triangles (node coordinates to round-off), the inlet the image of the outlet, no
-    node doubled on ``z = 0``, and every curved element valid."""
+    """Consistency check: the layered mesh is the half ``z >= 0`` and its image under ``z ->
+    -z``: the same P2 triangles (node coordinates to round-off), the inlet the image of the
+    outlet, no node doubled on ``z = 0``, and every curved element valid."""
     tube = build_mesh(MeshParams(alpha, h=0.1, layered=True), use_cache=False)
     m = tube.mesh
     flip = np.array([[-1.0], [1.0]])
@@ -102,9 +108,9 @@ def test_the_layered_mesh_is_its_own_mirror_image(alpha):
 
 
 def test_the_layered_mesh_is_finer_on_the_surface_and_coarser_away_from_it(tube):
-    """The layered recipe against the standard one at the same ``h``: surface facets half as
-    long (``LAYER`` against ``SPHERE``), the particle's centre and the gap's middle coarser,
-    fewer nodes; named sets and the curved interface as on the standard mesh."""
+    """Consistency check: the layered recipe against the standard one at the same ``h``: surface
+    facets half as long (``LAYER`` against ``SPHERE``), the particle's centre and the gap's
+    middle coarser, fewer nodes; named sets and the curved interface as on the standard mesh."""
     layered = build_mesh(MeshParams(0.6, h=0.08, layered=True))
     m, s = layered.mesh, tube.mesh
 
@@ -124,6 +130,8 @@ def test_the_layered_mesh_is_finer_on_the_surface_and_coarser_away_from_it(tube)
 
 
 def test_default_mesh_cache_is_outside_the_working_folder(tmp_path, monkeypatch):
+    """Consistency check: the default cache is under the user's cache folder ($XDG_CACHE_HOME or
+    the home)."""
     monkeypatch.delenv("SKFSI_MESH_DIR")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     assert cache_dir() == tmp_path / "skfsi" / "meshes"
@@ -167,8 +175,8 @@ def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
 
 
 def test_a_levels_numerics_version_invalidates_its_cached_entries(tmp_path, monkeypatch):
-    """A second-order entry stored, then the level's numerics version bumped: the entry is
-    not read (its key moved), and solving again stores it under the new key."""
+    """Consistency check: a second-order entry stored, then the level's numerics version bumped:
+    the entry is not read (its key moved), and solving again stores it under the new key."""
     from skfsi import params
 
     predict = importlib.import_module("skfsi.predict")
@@ -183,6 +191,7 @@ def test_a_levels_numerics_version_invalidates_its_cached_entries(tmp_path, monk
 
 
 def test_mesh_cache_is_reused(tmp_path, monkeypatch):
+    """Consistency check: a second request reads the cached mesh, identical to the first."""
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     p = MeshParams(0.3, h=0.1)
     first = build_mesh(p)
@@ -204,18 +213,21 @@ def test_mesh_cache_is_reused(tmp_path, monkeypatch):
     (dict(alpha=0.5, layered="yes"), "layered"),
 ])
 def test_bad_parameters_raise_value_error(kwargs, message):
+    """Consistency check: bad mesh parameters are refused with a message naming them."""
     with pytest.raises(ValueError, match=message):
         MeshParams(**kwargs)
 
 
 @pytest.mark.parametrize("size", [lambda *a: float("nan"), lambda *a: 1 / 0])
 def test_broken_size_field_becomes_mesh_error(monkeypatch, size):
+    """Consistency check: a failing size field is a MeshError, not a gmsh traceback."""
     monkeypatch.setattr(geometry, "size_field", size)
     with pytest.raises(MeshError, match="gmsh failed"):
         build_mesh(MeshParams(0.5, h=0.1), use_cache=False)
 
 
 def test_gmsh_error_becomes_mesh_error(monkeypatch):
+    """Consistency check: a gmsh failure is a MeshError naming gmsh's reason."""
     import gmsh
 
     def generate(dim):
@@ -227,8 +239,8 @@ def test_gmsh_error_becomes_mesh_error(monkeypatch):
 
 
 def test_parameters_that_differ_in_the_last_bits_name_one_mesh():
-    """``linspace``'s 0.7000000000000001 is 0.7 and ``0.12 / 1.5`` is 0.08: the same mesh
-    (gmsh meshed a sphere 1e-16 larger with 2975 nodes instead of 2979)."""
+    """Consistency check: ``linspace``'s 0.7000000000000001 is 0.7 and ``0.12 / 1.5`` is 0.08:
+    the same mesh (gmsh meshed a sphere 1e-16 larger with 2975 nodes instead of 2979)."""
     import numpy as np
 
     from skfsi.geometry import cache_key

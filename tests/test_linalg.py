@@ -16,14 +16,16 @@ def _saddle(n, seed=0):
 
 
 def test_solves_a_saddle_point_system_to_round_off():
+    """Independent route (the residual): a saddle-point system solved to round-off."""
     M, b = _saddle(60)
     x = factorize(M, symmetric=True)(b)
     assert np.linalg.norm(M @ x - b) < 1e-12 * np.linalg.norm(b)
 
 
 def test_a_rejected_fast_solve_falls_back_to_the_pivoted_one(monkeypatch):
-    """When the residual check rejects the unpivoted solve and the threshold-pivoted one,
-    COLAMD with partial pivoting gives the answer (forced here by a negative tolerance)."""
+    """Independent route (the residual of the answer): when the residual check rejects the
+    unpivoted solve and the threshold-pivoted one, COLAMD with partial pivoting gives the
+    answer (forced here by a negative tolerance)."""
     import skfsi.linalg as linalg
 
     monkeypatch.setattr(linalg, "FAST_TOL", -1.0)
@@ -36,8 +38,9 @@ def test_a_rejected_fast_solve_falls_back_to_the_pivoted_one(monkeypatch):
 
 
 def test_tiny_diagonal_pivots_are_passed_over_in_the_first_stage():
-    """Diagonal pivots of 1e-15 in a dense random matrix: the first stage's threshold takes
-    an off-diagonal pivot there and its solve passes the residual check."""
+    """Independent route (the residual of the answer): diagonal pivots of 1e-15 in a dense random
+    matrix: the first stage's threshold takes an off-diagonal pivot there and its solve passes
+    the residual check."""
     A = np.random.default_rng(0).standard_normal((50, 50))
     np.fill_diagonal(A, 1e-15)
     solve = factorize(sp.csc_matrix(A), symmetric=True)
@@ -46,9 +49,10 @@ def test_tiny_diagonal_pivots_are_passed_over_in_the_first_stage():
 
 
 def test_equilibration_scales_every_row_and_column_to_unit_size():
-    """Ruiz's sweeps on a saddle-point matrix whose rows and columns span 12 orders of
-    magnitude: every row's and column's largest entry ends within 1e-2 of 1, the scalings
-    reproduce the matrix, and the solve through them is exact to round-off (consistency)."""
+    """Consistency check: Ruiz's sweeps on a saddle-point matrix whose rows and columns span 12
+    orders of magnitude: every row's and column's largest entry ends within 1e-2 of 1, the
+    scalings reproduce the matrix, and the solve through them is exact to round-off
+    (consistency)."""
     from skfsi.linalg import equilibrate
 
     M, b = _saddle(90)
@@ -66,6 +70,7 @@ def test_equilibration_scales_every_row_and_column_to_unit_size():
 
 
 def test_several_right_hand_sides_and_singular_matrices():
+    """Consistency check: several right-hand sides at once; a singular matrix is refused."""
     M, b = _saddle(30, seed=1)
     X = factorize(M, symmetric=True)(np.column_stack([b, 2 * b]))
     assert np.allclose(X[:, 1], 2 * X[:, 0])
@@ -75,8 +80,8 @@ def test_several_right_hand_sides_and_singular_matrices():
 
 @pytest.mark.parametrize("stage", range(len(STAGES)))
 def test_det_sign_against_numpy(stage):
-    """The sign of the determinant from the sparse LU (pivots and both permutations), from
-    the factors of each stage; saddle-point matrices too."""
+    """Independent route (numpy's determinant): the sign of the determinant from the sparse LU
+    (pivots and both permutations), from the factors of each stage; saddle-point matrices too."""
     rng = np.random.default_rng(0)
     mats = [rng.standard_normal((n, n)) + 0.1 * np.eye(n) for n in (5, 30, 200) for _ in range(4)]
     mats += [_saddle(n, seed)[0].toarray() for n in (30, 60) for seed in range(3)]
@@ -91,10 +96,10 @@ def test_det_sign_against_numpy(stage):
 
 @pytest.mark.parametrize("stage", range(len(STAGES)))
 def test_the_pivots_read_in_place_are_scipys(stage):
-    """``diag U`` read from SuperLU's supernodes without copying the factors is the diagonal
-    of SciPy's own copy of ``U``, bit for bit (independent route: SciPy's conversion), on
-    sparse, dense and saddle-point matrices of every stage; the read path is the one
-    taken (not the fallback)."""
+    """Independent route (scipy's SuperLU): ``diag U`` read from SuperLU's supernodes without
+    copying the factors is the diagonal of SciPy's own copy of ``U``, bit for bit (independent
+    route: SciPy's conversion), on sparse, dense and saddle-point matrices of every stage; the
+    read path is the one taken (not the fallback)."""
     from scipy.sparse.linalg import splu
 
     from skfsi.linalg import _diagonal_in_place
@@ -110,8 +115,9 @@ def test_the_pivots_read_in_place_are_scipys(stage):
 
 
 def test_bordered_solve_against_the_assembled_matrix():
-    """Block elimination on the factors of ``A`` solves ``[[A, b], [c^T, d]]`` to round-off
-    and gives the sign of its determinant; a zero Schur complement is refused."""
+    """Independent route (the assembled matrix): block elimination on the factors of ``A`` solves
+    ``[[A, b], [c^T, d]]`` to round-off and gives the sign of its determinant; a zero Schur
+    complement is refused."""
     from skfsi.linalg import BorderedSolve
 
     rng = np.random.default_rng(3)
@@ -130,8 +136,9 @@ def test_bordered_solve_against_the_assembled_matrix():
 
 
 def test_a_new_border_row_on_the_same_factors():
-    """``rebordered(c, d)`` (the arclength's chord step) solves the matrix with the new last
-    row, to round-off, without touching the original."""
+    """Independent route (the assembled matrix): ``rebordered(c, d)`` (the arclength's chord
+    step) solves the matrix with the new last row, to round-off, without touching the
+    original."""
     from skfsi.linalg import BorderedSolve
 
     rng = np.random.default_rng(5)
@@ -149,6 +156,8 @@ def test_a_new_border_row_on_the_same_factors():
 
 
 def test_parity_against_the_permutation_matrix():
+    """Independent route (numpy's determinant of the permutation matrix): the parity of a
+    permutation."""
     rng = np.random.default_rng(3)
     for n in (1, 2, 3, 6, 9):
         for _ in range(20):

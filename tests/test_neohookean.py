@@ -13,6 +13,8 @@ from skfsi.studies.verification import EPS, A, load_traction, manufactured
 
 
 def test_finite_strain_manufactured_solution_converges():
+    """Independent route (a manufactured solution at 14 % strain): third order in h, balanced
+    loads, several Newton steps."""
     hs = np.array([0.2, 0.1, 0.05])
     results = [manufactured(h) for h in hs]
     errors = np.array([r[0] for r in results])
@@ -25,7 +27,8 @@ def test_finite_strain_manufactured_solution_converges():
 
 
 def test_compressible_limit_is_the_incompressible_solid():
-    """A large bulk parameter makes the compressible and incompressible answers agree."""
+    """Independent route (the incompressible formulation): a large bulk parameter makes the
+    compressible and incompressible answers agree."""
     tube = build_mesh(MeshParams(A, h=0.15, L=1.8))
     load = 0.05 * asm(load_traction, facet_basis(tube, INTERFACE, tube.elements(SOLID)))
     d_inc = solve_solid(tube, EPS, load)[0]

@@ -9,9 +9,9 @@ NOTEBOOK = Path(__file__).resolve().parent.parent / "docs" / "walkthrough.ipynb"
 
 
 def test_the_walkthrough_runs_and_its_numbers_hold():
-    """Every cell executes (figures inline); the rigid-sphere FEM and series agree, the
-    departures of the nonlinear solution have slope 2, and what V0 + eps^2 V2 leaves of the
-    ALE's V falls faster than eps^2."""
+    """Consistency check: every cell executes (figures inline); the rigid-sphere FEM and series
+    agree, the departures of the nonlinear solution have slope 2, and what V0 + eps^2 V2
+    leaves of the ALE's V falls faster than eps^2."""
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     nb = nbformat.read(NOTEBOOK, as_version=4)

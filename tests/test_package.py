@@ -55,3 +55,16 @@ def test_the_notebook_and_readme_import_only_public_names():
                 assert node.module in public_modules, node.module
                 if node.module == "skfsi":
                     assert {a.name for a in node.names} <= set(skfsi.__all__)
+
+
+def test_every_test_says_what_it_checks_against():
+    """Consistency check of the suite: each test's docstring opens with ``Independent route``
+    (a closed form, published numbers, another level or method, an observed order) or
+    ``Consistency check`` (the code agreeing with itself: knobs that should not matter,
+    round trips, refusals)."""
+    for path in sorted((ROOT / "tests").glob("test_*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
+                doc = ast.get_docstring(node) or ""
+                assert doc.startswith(("Independent route", "Consistency check")), \
+                    f"{path.name}::{node.name}"

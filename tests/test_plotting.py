@@ -10,9 +10,9 @@ matplotlib.use("Agg")
 
 
 def test_the_exaggerated_one_way_shape_stays_inside_the_tube():
-    """Near ``f*`` the front hardly moves while the rest does: the exaggeration is chosen
-    from the largest displacement (both components), not the radial one at the front, so
-    the shape drawn stays inside the tube wall, which is drawn."""
+    """Consistency check: near ``f*`` the front hardly moves while the rest does: the
+    exaggeration is chosen from the largest displacement (both components), not the radial one
+    at the front, so the shape drawn stays inside the tube wall, which is drawn."""
     import matplotlib.pyplot as plt
 
     for alpha, f in ((0.6, -39.3), (0.9, 0.0)):
@@ -27,7 +27,8 @@ def test_the_exaggerated_one_way_shape_stays_inside_the_tube():
 
 
 def test_the_ale_shapes_and_the_outline_have_their_own_colours():
-    """Eight or more ``eps`` once reused the outline's grey for the last shape."""
+    """Consistency check: eight or more ``eps`` once reused the outline's grey for the last
+    shape."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import to_rgb
 

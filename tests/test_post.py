@@ -21,8 +21,8 @@ def at06():
 
 
 def test_traction_on_small_translating_sphere_is_uniform(small):
-    """Stokes: a translating sphere feels the uniform traction -3 U / (2 a) e_z; the wall
-    multiplies it by K to first order in alpha."""
+    """Independent route (Stokes' closed form): Stokes: a translating sphere feels the uniform
+    traction -3 U / (2 a) e_z; the wall multiplies it by K to first order in alpha."""
     translating = dataclasses.replace(small, x_poiseuille=0 * small.x_poiseuille)
     t = post.surface_traction(translating, V=1.0)
     expected = -1.5 / 0.1 * small.K
@@ -31,6 +31,8 @@ def test_traction_on_small_translating_sphere_is_uniform(small):
 
 
 def test_nodal_load_sums_to_drag_and_traction_integrates_to_it(at06):
+    """Independent route (the drag): the nodal load sums to it, lives on the interface, and the
+    recovered traction integrates to it."""
     for V in (0.0, 1.0, at06.V0):
         load = post.nodal_load(at06, V)
         drag = at06.drag(V)
@@ -49,8 +51,9 @@ def test_nodal_load_sums_to_drag_and_traction_integrates_to_it(at06):
 
 
 def test_traction_symmetry_of_fixed_sphere(at06):
-    """Stokes flow is reversible: for the fixed sphere in Poiseuille flow sigma_rtheta is
-    even and sigma_rr odd about theta = pi/2 (up to the pressure level)."""
+    """Independent route (Stokes reversibility): Stokes flow is reversible: for the fixed sphere
+    in Poiseuille flow sigma_rtheta is even and sigma_rr odd about theta = pi/2 (up to the
+    pressure level)."""
     t = post.surface_traction(at06, V=0.0)
     th = np.linspace(0.2, np.pi / 2 - 0.1, 20)
     srr1, srt1 = t.at("sigma_rr", th), t.at("sigma_rtheta", th)
@@ -62,6 +65,8 @@ def test_traction_symmetry_of_fixed_sphere(at06):
 
 
 def test_stream_function(at06):
+    """Independent route (the Poiseuille flux): psi = -1/4 on the wall in the lab frame, 0 on the
+    sphere in the particle frame."""
     basis, psi = post.stream_function(at06.spaces, at06.velocity("lab"))
     wall = basis.get_dofs(at06.spaces.tube.facets(WALL)).all()
     # lab frame: psi = -Q / (2 pi) = -1/4 on the wall (Poiseuille flux pi / 2)
@@ -76,10 +81,10 @@ def test_stream_function(at06):
 
 
 def test_interface_geometry_of_an_inflated_and_a_stretched_sphere():
-    """A uniform inflation ``u = delta X``: both stretches ``1 + delta``, curvature
-    ``1 / (1 + delta)`` of the sphere's; the axial stretch ``u = (0.8 z, -0.4 r)`` makes a
-    prolate spheroid whose hoop stretch is 0.6 everywhere and whose tip curvature is
-    ``1.8 / 0.36 = 5`` times the sphere's."""
+    """Independent route (closed forms): a uniform inflation ``u = delta X``: both stretches ``1
+    + delta``, curvature ``1 / (1 + delta)`` of the sphere's; the axial stretch ``u = (0.8 z,
+    -0.4 r)`` makes a prolate spheroid whose hoop stretch is 0.6 everywhere and whose tip
+    curvature is ``1.8 / 0.36 = 5`` times the sphere's."""
     from skfsi.post import SurfaceField, interface_geometry
 
     a, th = 0.6, np.linspace(0, np.pi, 401)

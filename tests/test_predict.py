@@ -24,9 +24,9 @@ def _problem(eps, alpha=0.6, **kw):
 
 @pytest.mark.parametrize("eps, level", [(0.1, "rigid"), (0.24, "second-order")])
 def test_the_chosen_level_is_within_tol_of_the_nonlinear_answer(eps, level):
-    """At alpha = 0.6 with flow: the rigid V0 at eps = 0.1 (eps^2 |V2| / V0 = 2.8e-4) and the
-    second order at 0.24 (1.6e-3 beyond the rigid answer) agree with the ALE on the same mesh
-    to 1e-3; the error estimate is not below the error."""
+    """Independent route (the ALE level): at alpha = 0.6 with flow: the rigid V0 at eps = 0.1
+    (eps^2 |V2| / V0 = 2.8e-4) and the second order at 0.24 (1.6e-3 beyond the rigid answer)
+    agree with the ALE on the same mesh to 1e-3; the error estimate is not below the error."""
     res = predict(_problem(eps), tol=1e-3, h=H)
     assert res.level == level and not res.warning
     V = ale(0.6, eps=[eps], h=H).V[-1]
@@ -36,8 +36,8 @@ def test_the_chosen_level_is_within_tol_of_the_nonlinear_answer(eps, level):
 
 
 def test_the_ale_beyond_the_second_order_and_a_warning_beyond_any_reach():
-    """At tol 1e-5 eps = 0.15 needs the ALE (its V is the march's); at eps = 2 the
-    leading-order strain (1.46) is beyond every march of the stability map: a warning, no
+    """Consistency check: at tol 1e-5 eps = 0.15 needs the ALE (its V is the march's); at eps = 2
+    the leading-order strain (1.46) is beyond every march of the stability map: a warning, no
     march."""
     res = predict(_problem(0.15), tol=1e-5, h=H)
     assert res.level == "ale" and res.V == pytest.approx(ale(0.6, eps=[0.15], h=H).V[-1])
@@ -69,8 +69,8 @@ def test_a_request_past_the_crease_onset_is_answered_with_a_warning(monkeypatch)
 
 
 def test_sedimentation_and_pinned_particles():
-    """Without a flow the body force sets the scale (f = 1); a particle held near V0 = 0 by
-    a body force against the flow is judged on the flow's speed, not on |V0|."""
+    """Consistency check: without a flow the body force sets the scale (f = 1); a particle held
+    near V0 = 0 by a body force against the flow is judged on the flow's speed, not on |V0|."""
     sed = predict(_problem(0.05, density_difference="50 kg/m^3"), h=H)
     assert sed.poiseuille == 0 and sed.f == pytest.approx(1) and sed.level == "rigid"
     c = coefficients(0.6, H)
@@ -82,6 +82,8 @@ def test_sedimentation_and_pinned_particles():
 
 
 def test_coefficients_are_cached_and_reloaded(tmp_path, monkeypatch):
+    """Consistency check: the second-order coefficients are stored in the cache and read back
+    equal."""
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     a = coefficients(0.5, 0.15)
     assert _path(0.5, 0.15).is_file() and _path(0.5, 0.15).parent == tmp_path
@@ -90,6 +92,8 @@ def test_coefficients_are_cached_and_reloaded(tmp_path, monkeypatch):
 
 
 def test_cli_predict(capsys):
+    """Independent route (the hand calculation of eps): ``skfsi predict`` in SI units picks the
+    rigid level; a wrong unit is a one-line error."""
     args = ["predict", "--tube-radius", "50um", "--particle-radius", "30um", "--viscosity",
             "1mPa*s", "--shear-modulus", "2kPa", "--flow-rate", "1uL/min", "--h", str(H)]
     assert main(args + ["--json"]) == 0

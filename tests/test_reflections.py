@@ -21,6 +21,8 @@ from skfsi.reflections import (
 
 
 def test_module_has_no_finite_element_dependency():
+    """Consistency check: the series imports no finite-element code (so it is an independent
+    route)."""
     src = Path(__file__).resolve().parent.parent / "skfsi" / "reflections.py"
     imported = set()
     for node in ast.walk(ast.parse(src.read_text())):
@@ -33,7 +35,8 @@ def test_module_has_no_finite_element_dependency():
 
 
 def test_wall_data_reproduces_the_sphere_modes():
-    """Fourier-Bessel wall data against the closed-form mode at points of the wall."""
+    """Independent route (the closed-form modes): Fourier-Bessel wall data against the
+    closed-form mode at points of the wall."""
     from scipy.special import eval_legendre
 
     lam, w = lambda_quadrature(0.5, 12)
@@ -50,7 +53,8 @@ def test_wall_data_reproduces_the_sphere_modes():
 
 @pytest.mark.parametrize("alpha", [0.05, 0.3, 0.7])
 def test_first_reflection_is_the_unbounded_result(alpha):
-    """No wall: Stokes' law (K = 1) and Faxen's law (D = 1 - 2 alpha^2 / 3) exactly."""
+    """Independent route (Stokes' and Faxen's laws): no wall: Stokes' law (K = 1) and Faxen's law
+    (D = 1 - 2 alpha^2 / 3) exactly."""
     sys_ = build_system(alpha, 3)
     D, K = factors_from(sys_, sys_.s1["P"], sys_.s1["T"])
     assert K == pytest.approx(1.0, abs=1e-15)
@@ -58,6 +62,7 @@ def test_first_reflection_is_the_unbounded_result(alpha):
 
 
 def test_small_sphere_limits():
+    """Independent route (Haberman & Sayre, Faxen): K and V_hat of a small sphere."""
     r = direct(0.02)
     assert (r.K - 1) / 0.02 == pytest.approx(2.1044, abs=0.12)
     assert r.V_hat == pytest.approx(reference.faxen_V_hat(0.02), abs=1e-3 * 0.02**2)
@@ -67,7 +72,8 @@ def test_small_sphere_limits():
 
 @pytest.mark.parametrize("alpha, h_rel", [(0.2, 5e-6), (0.6, 5e-6), (0.9, 3e-5)])
 def test_agrees_with_the_finite_element_level(alpha, h_rel):
-    """Two methods that share no code, to the FEM accuracy of the default mesh."""
+    """Independent route (FEM): two methods that share no code, to the FEM accuracy of the
+    default mesh."""
     from skfsi.stokes import rigid_sphere
 
     fem, series = rigid_sphere(alpha), direct(alpha)
@@ -77,6 +83,7 @@ def test_agrees_with_the_finite_element_level(alpha, h_rel):
 
 
 def test_fine_fem_agrees_to_1e7():
+    """Independent route (FEM on a fine mesh): D and K to 5e-7."""
     from skfsi.stokes import rigid_sphere
 
     fem, series = rigid_sphere(0.6, h=0.025), direct(0.6)
@@ -85,6 +92,7 @@ def test_fine_fem_agrees_to_1e7():
 
 @pytest.mark.parametrize("alpha", [0.6, 0.9])
 def test_exponential_convergence_in_N(alpha):
+    """Independent route (an observed rate): the truncation error falls exponentially in N."""
     r = direct(alpha, tol=1e-11)
     N = np.array([h[0] for h in r.history])
     err = np.array([abs(h[2] / r.K - 1) for h in r.history])
@@ -97,6 +105,8 @@ def test_exponential_convergence_in_N(alpha):
 
 
 def test_direct_reaches_1e9_up_to_alpha_09():
+    """Consistency check: the chosen truncation is within 1e-9 of ten more modes, up to alpha =
+    0.9."""
     for a in (0.1, 0.5, 0.8, 0.9):
         r = direct(a, tol=1e-10)
         finer = direct(a, N=r.N + 10)
@@ -104,14 +114,15 @@ def test_direct_reaches_1e9_up_to_alpha_09():
 
 
 def test_lubrication_limit_approached_at_alpha_099():
+    """Independent route (the lubrication limit): K approaches it from below as alpha -> 1."""
     ratios = [direct(a, tol=1e-8).K / reference.lubrication_K(a) for a in (0.95, 0.97, 0.99)]
     assert np.all(np.diff(ratios) > 0) and 0.985 < ratios[-1] < 1.0, ratios
 
 
 def test_V_hat_approaches_the_mean_speed_with_the_lubrication_correction():
-    """``V_hat -> 1/2 + 2 (1 - alpha) / 3``: the series' error falls like ``(1 - alpha)^2``
-    (measured order 2.1-2.2 between 0.9 and 0.98, a log factor slowly creeping in), where
-    the mean speed alone is off at first order."""
+    """Independent route (the lubrication limit): ``V_hat -> 1/2 + 2 (1 - alpha) / 3``: the
+    series' error falls like ``(1 - alpha)^2`` (measured order 2.1-2.2 between 0.9 and 0.98, a
+    log factor slowly creeping in), where the mean speed alone is off at first order."""
     gaps = np.array([0.1, 0.05, 0.02])
     err = [abs(direct(1 - g, tol=1e-8).V_hat - reference.lubrication_V_hat(1 - g)) for g in gaps]
     order = np.diff(np.log(err)) / np.diff(np.log(gaps))
@@ -121,6 +132,8 @@ def test_V_hat_approaches_the_mean_speed_with_the_lubrication_correction():
 
 
 def test_reflections_converge_to_direct_at_rate_one_minus_one_over_K():
+    """Independent route (the direct solve): the reflections converge to it at the rate 1 - 1/K,
+    monotonically."""
     d = direct(0.6, N=6)
     r = reflections(0.6, N=6, tol=1e-13)
     assert r.K == pytest.approx(d.K, rel=1e-10) and r.D == pytest.approx(d.D, rel=1e-10)
@@ -132,7 +145,8 @@ def test_reflections_converge_to_direct_at_rate_one_minus_one_over_K():
 
 
 def test_paper_truncation_and_stopping_rule():
-    """N = 3 and 'latest contribution below 1e-5 of the total', as in the paper."""
+    """Independent route (the paper's numbers): N = 3 and 'latest contribution below 1e-5 of the
+    total', as in the paper."""
     paper = reflections(0.6, N=3, tol=1e-5)
     assert 50 < paper.reflections < 500                     # hundreds at alpha = 0.6
     exact = direct(0.6)
@@ -145,6 +159,7 @@ def test_paper_truncation_and_stopping_rule():
 
 
 def test_bad_input_and_unreachable_tolerance():
+    """Consistency check: bad series requests are refused; an unreachable tolerance warns."""
     for kwargs in (dict(alpha=1.0), dict(alpha=0.5, N=0), dict(alpha=0.5, N=2.5),
                    dict(alpha=0.5, tol=0.0), dict(alpha=0.5, tol=-1),
                    dict(alpha=0.5, f=float("nan"))):
@@ -158,6 +173,8 @@ def test_bad_input_and_unreachable_tolerance():
 
 
 def test_converged_field_satisfies_the_boundary_conditions():
+    """Independent route (the boundary conditions): no slip on the wall and the sphere, the
+    Poiseuille flux."""
     from skfsi.reflections import field
 
     r = direct(0.6)
@@ -179,6 +196,7 @@ def test_converged_field_satisfies_the_boundary_conditions():
 
 @pytest.mark.parametrize("V", [0.0, 1.0, 0.4])
 def test_traction_integrates_to_the_drag(V):
+    """Independent route (the drag from D and K): the series' surface traction integrates to it."""
     from skfsi.reflections import surface_traction
 
     r = direct(0.6)
@@ -191,7 +209,8 @@ def test_traction_integrates_to_the_drag(V):
 
 
 def test_fem_traction_converges_to_the_series():
-    """Pointwise, the FEM traction recovered from the nodal load converges (about h^2)."""
+    """Independent route (FEM): pointwise, the FEM traction recovered from the nodal load
+    converges (about h^2)."""
     from skfsi import post
     from skfsi.reflections import surface_traction
     from skfsi.stokes import rigid_sphere
@@ -215,6 +234,8 @@ def solids():
 
 
 def test_series_solid_balances_and_is_pinned(solids):
+    """Consistency check: the series' solid loads balance and its mean axial displacement is
+    zero."""
     s, _, _ = solids
     assert abs(s.imbalance["P"]) < 1e-11 and abs(s.imbalance["B"]) < 1e-11
     # zero mean axial displacement: int u_z dV = -(4 pi / 3) a f_2(a) = 0
@@ -223,6 +244,8 @@ def test_series_solid_balances_and_is_pinned(solids):
 
 
 def test_series_solid_agrees_with_the_fem_one_way_level(solids):
+    """Independent route (the FEM one-way level): the series' surface displacement and f* to
+    5e-5."""
     s, lo, _ = solids
     th = np.linspace(0, np.pi, 61)
     for f in (0.0, -107.7, -39.3, 100.3):
@@ -240,7 +263,8 @@ def test_series_solid_agrees_with_the_fem_one_way_level(solids):
 
 
 def test_paper_three_mode_tractions_explain_its_critical_force(solids):
-    """With N = 3 tractions f*(0.6) comes out as the paper's -39.3; converged it is -39.156."""
+    """Independent route (the paper's numbers): with N = 3 tractions f*(0.6) comes out as the
+    paper's -39.3; converged it is -39.156."""
     s, _, s3 = solids
     assert s3.f_critical == pytest.approx(-39.3, abs=0.05)
     assert s.f_critical == pytest.approx(-39.156, abs=0.002)
@@ -250,10 +274,10 @@ def test_paper_three_mode_tractions_explain_its_critical_force(solids):
 
 
 def test_unbounded_is_murata_faxen_and_the_tube_enters_at_alpha_to_the_fifth():
-    """The first reflection alone (Murata): ``K = 1``, ``D = 1 - 2 alpha^2 / 3`` (Faxen); no
-    change of shape under a body force alone (Murata 1980: ``u_r = 0`` on the surface, the
-    material only slides along it); and its Poiseuille shape departs from the bounded
-    series' by ``O(alpha^5)`` (relative rms)."""
+    """Independent route (Murata, Faxen): the first reflection alone (Murata): ``K = 1``, ``D = 1
+    - 2 alpha^2 / 3`` (Faxen); no change of shape under a body force alone (Murata 1980: ``u_r
+    = 0`` on the surface, the material only slides along it); and its Poiseuille shape departs
+    from the bounded series' by ``O(alpha^5)`` (relative rms)."""
     theta = np.linspace(0, np.pi, 41)
     rel = []
     for a in (0.05, 0.1, 0.2):

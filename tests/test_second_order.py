@@ -40,9 +40,10 @@ def _rigid_motion(ctx, u0r, u0t):
 
 
 def test_transfer_of_a_uniform_inflation_is_the_larger_rigid_sphere(so06):
-    """``u0 = e_r`` (not a solid solution, a test of the fluid transfer alone): the sphere of
-    radius ``alpha + eps``, so ``V1 = V_hat'(alpha)`` and ``V2 = V_hat''(alpha) / 2`` (series,
-    central differences). Measured at h = 0.08: 3e-5 and 1.2e-4 relative."""
+    """Independent route (the series of the larger sphere): ``u0 = e_r`` (not a solid solution, a
+    test of the fluid transfer alone): the sphere of radius ``alpha + eps``, so ``V1 =
+    V_hat'(alpha)`` and ``V2 = V_hat''(alpha) / 2`` (series, central differences). Measured at
+    h = 0.08: 3e-5 and 1.2e-4 relative."""
     ctx = so06.ctx
     V1, V2, _ = _rigid_motion(ctx, np.ones_like(ctx.theta), np.zeros_like(ctx.theta))
     d = 1e-3
@@ -52,15 +53,17 @@ def test_transfer_of_a_uniform_inflation_is_the_larger_rigid_sphere(so06):
 
 
 def test_transfer_of_an_axial_translation_changes_nothing(so06):
-    """``u0 = e_z``: the particle moved along the tube axis moves like the original one, so
-    ``V1 = V2 = 0`` (measured 1e-7 and 8e-5 against V_hat''/2 = -0.248 at h = 0.08)."""
+    """Independent route (an exact answer): ``u0 = e_z``: the particle moved along the tube axis
+    moves like the original one, so ``V1 = V2 = 0`` (measured 1e-7 and 8e-5 against V_hat''/2
+    = -0.248 at h = 0.08)."""
     ctx = so06.ctx
     V1, V2, _ = _rigid_motion(ctx, np.cos(ctx.theta), -np.sin(ctx.theta))
     assert abs(V1) < 1e-6 and abs(V2) < 1e-3 * 0.248
 
 
 def test_the_cubic_and_the_quadratic_hold_at_a_fifth_drive(so06):
-    """The coefficients come from four drives; a fifth solved directly agrees to rounding."""
+    """Consistency check: the coefficients come from four drives; a fifth solved directly agrees
+    to rounding."""
     for p, f in ((1.0, -39.3), (0.0, 10.0)):
         d = solve_drive(so06.ctx, p, f)
         assert d.V2 == pytest.approx(float(so06.V2(f, p)), rel=1e-8, abs=1e-12)
@@ -74,9 +77,10 @@ def test_the_cubic_and_the_quadratic_hold_at_a_fifth_drive(so06):
 
 
 def test_second_order_solid_is_loaded_in_balance(so06):
-    """The first-order force vanishes, and so does the total of the transferred surface
-    load (with the discrete ``div u0`` kept in Nanson's formula): the pinning multiplier
-    of the u1 solve is at rounding level (5e-9 at h = 0.08, against 1e-2 without)."""
+    """Consistency check: the first-order force vanishes, and so does the total of the
+    transferred surface load (with the discrete ``div u0`` kept in Nanson's formula): the
+    pinning multiplier of the u1 solve is at rounding level (5e-9 at h = 0.08, against 1e-2
+    without)."""
     assert all(abs(d.imbalance) < 1e-7 for d in so06.drives)
 
 
@@ -109,9 +113,9 @@ def _ale_coefficients(alpha, f, poiseuille, h, eps=EPS_FIT, theta=None):
 
 @pytest.mark.slow
 def test_body_force_alone_agrees_with_the_ale_level():
-    """alpha = 0.6, f = 20, no flow, h = 0.05, each level on its own mesh: V2 to 1e-3
-    (measured 7.9e-6), u1 to 1e-3 of its size (measured 1.2e-4; on one mesh 2.3e-5 and
-    4.6e-4)."""
+    """Independent route (the ALE level): alpha = 0.6, f = 20, no flow, h = 0.05, each level on
+    its own mesh: V2 to 1e-3 (measured 7.9e-6), u1 to 1e-3 of its size (measured 1.2e-4; on
+    one mesh 2.3e-5 and 4.6e-4)."""
     r = second_order(0.6, f=20.0, poiseuille=0.0, h=0.05)
     V2_ale, u1_ale = _ale_coefficients(0.6, 20.0, 0.0, 0.05, theta=r.theta)
     assert r.V2 == pytest.approx(V2_ale, rel=1e-3)
@@ -131,13 +135,13 @@ def _check_flow_against_ale(alpha, h, u1_tol, eps=EPS_FIT):
     pytest.param(0.6, 0.05, 2e-3, EPS_FIT, marks=pytest.mark.slow),
     (0.8, 0.08, 1e-3, EPS_FIT_NARROW_GAP)])
 def test_poiseuille_flow_agrees_with_the_ale_level(alpha, h, u1_tol, eps):
-    """Poiseuille flow, the same ``h`` (each level on its mesh): V2 to 1e-3 (measured 4.4e-4
-    at alpha = 0.8, h = 0.08; on one mesh, before the ALE level had its own, 1.2e-4 at
-    alpha = 0.6, h = 0.05, and 1.4e-4), u1 to ``u1_tol`` of its size (measured 4.6e-4; on one
-    mesh 1.06e-3 and 6.0e-4; at alpha = 0.6 the two discretisations meet 1e-3 from h = 0.035,
-    the slow test below).
-    At 0.6 the elastic particle is slower than the rigid one, at 0.8 faster; at both the
-    second-order displacement moves both poles downstream."""
+    """Independent route (the ALE level): Poiseuille flow, the same ``h`` (each level on its
+    mesh): V2 to 1e-3 (measured 4.4e-4 at alpha = 0.8, h = 0.08; on one mesh, before the ALE
+    level had its own, 1.2e-4 at alpha = 0.6, h = 0.05, and 1.4e-4), u1 to ``u1_tol`` of its
+    size (measured 4.6e-4; on one mesh 1.06e-3 and 6.0e-4; at alpha = 0.6 the two
+    discretisations meet 1e-3 from h = 0.035, the slow test below). At 0.6 the elastic
+    particle is slower than the rigid one, at 0.8 faster; at both the second-order
+    displacement moves both poles downstream."""
     r = _check_flow_against_ale(alpha, h, u1_tol, eps)
     assert (r.V2 < 0) == (alpha < 0.63)
     assert r.u1_r[0] > 0 and r.u1_r[-1] > 0
@@ -146,11 +150,12 @@ def test_poiseuille_flow_agrees_with_the_ale_level(alpha, h, u1_tol, eps):
 @pytest.mark.slow
 @pytest.mark.parametrize("alpha", [0.2, 0.4, 0.6])
 def test_poiseuille_flow_agrees_with_the_ale_level_to_1e_3(alpha):
-    """h = 0.035, each level on its own mesh: V2 to 1e-3 (measured 2.4e-5 / 6.6e-5 / 4.9e-5
-    at alpha = 0.2 / 0.4 / 0.6) and u1 to 1.5e-3 of its size (5.2e-4 / 1.04e-3 / 6.5e-4).
-    The 1.04e-3 is the second order's: its u1 wiggles from node to node near the front pole
-    on its mesh (4.6e-5 of 0.044 at 5 degrees), where the ALE's, on its layered mesh, is
-    smooth; when the two shared a mesh they shared the wiggle (7.7e-4 then)."""
+    """Independent route (the ALE level): h = 0.035, each level on its own mesh: V2 to 1e-3
+    (measured 2.4e-5 / 6.6e-5 / 4.9e-5 at alpha = 0.2 / 0.4 / 0.6) and u1 to 1.5e-3 of its
+    size (5.2e-4 / 1.04e-3 / 6.5e-4). The 1.04e-3 is the second order's: its u1 wiggles from
+    node to node near the front pole on its mesh (4.6e-5 of 0.044 at 5 degrees), where the
+    ALE's, on its layered mesh, is smooth; when the two shared a mesh they shared the wiggle
+    (7.7e-4 then)."""
     _check_flow_against_ale(alpha, 0.035, 1.5e-3)
 
 
@@ -243,12 +248,13 @@ def _unbounded_second_order(nu=None):
 
 
 def test_small_particles_under_a_body_force_tend_to_the_unbounded_sphere():
-    """Body force alone, alpha -> 0: the tube's ``V2 = c3 f^3`` tends to the exact unbounded
-    value (above) with a wall correction of order ``alpha^3`` (measured at h = 0.08: ratio
-    0.99962, 0.99608, 0.96675 at alpha = 0.05, 0.1, 0.2; order 3.08 from the last two, the
-    first is at the mesh error, 1e-4), and so does the ``P2`` part of the shape (0.9987,
-    0.9964 at 0.05, 0.1); the leading-order surface displacement is a slip along the surface
-    (its normal part, less a translation, 3e-4 of it at alpha = 0.05)."""
+    """Independent route (the exact unbounded sphere): body force alone, alpha -> 0: the tube's
+    ``V2 = c3 f^3`` tends to the exact unbounded value (above) with a wall correction of order
+    ``alpha^3`` (measured at h = 0.08: ratio 0.99962, 0.99608, 0.96675 at alpha = 0.05, 0.1,
+    0.2; order 3.08 from the last two, the first is at the mesh error, 1e-4), and so does the
+    ``P2`` part of the shape (0.9987, 0.9964 at 0.05, 0.1); the leading-order surface
+    displacement is a slip along the surface (its normal part, less a translation, 3e-4 of it
+    at alpha = 0.05)."""
     V2_exact, f2_exact = (float(v) for v in _unbounded_second_order())
     ratio = []
     for alpha, tol in ((0.05, 2e-3), (0.1, 6e-3), (0.2, 0.05)):
@@ -269,15 +275,16 @@ def test_small_particles_under_a_body_force_tend_to_the_unbounded_sphere():
 
 
 def test_second_order_does_not_depend_on_the_tube_length(so06):
+    """Consistency check: the V2 cubic of a tube twice as long agrees to 1e-4."""
     long_ = second_order_coefficients(0.6, h=H, L=6.0)
     np.testing.assert_allclose(long_.V2_coefficients, so06.V2_coefficients, rtol=1e-4)
 
 
 def test_the_compressible_second_order_does_not_depend_on_the_tube_length():
-    """The pressure level squeezes a compressible particle: with ``nu = 0.3`` too ``V2``
-    (every drive) and ``u1`` are those of the tube twice as long, to 1e-3 (measured 4.8e-4
-    and 4.6e-4 of their sizes, on two different meshes of ``h = 0.12``, whose own error in
-    ``V2`` is about 3e-3; 2e-5 and 4e-4 at ``nu = 1/2``)."""
+    """Consistency check: the pressure level squeezes a compressible particle: with ``nu = 0.3``
+    too ``V2`` (every drive) and ``u1`` are those of the tube twice as long, to 1e-3 (measured
+    4.8e-4 and 4.6e-4 of their sizes, on two different meshes of ``h = 0.12``, whose own error
+    in ``V2`` is about 3e-3; 2e-5 and 4e-4 at ``nu = 1/2``)."""
     short = second_order_coefficients(0.6, h=0.12, nu=0.3)
     long_ = second_order_coefficients(0.6, h=0.12, L=6.0, nu=0.3)
     np.testing.assert_allclose(long_.V2_coefficients, short.V2_coefficients, rtol=1e-3)
@@ -286,8 +293,8 @@ def test_the_compressible_second_order_does_not_depend_on_the_tube_length():
 
 
 def test_mesh_convergence_of_V2():
-    """h = 0.12, 0.08, 0.053: the differences shrink with an observed order above 2.5
-    (measured 3.4 from 0.12, 0.08, 0.05)."""
+    """Independent route (an observed order): h = 0.12, 0.08, 0.053: the differences shrink with
+    an observed order above 2.5 (measured 3.4 from 0.12, 0.08, 0.05)."""
     V = [second_order_coefficients(0.6, h=h).V2(0.0) for h in (0.12, 0.08, 0.08 / 1.5)]
     d1, d2 = abs(V[1] - V[0]), abs(V[2] - V[1])
     order = np.log(d1 / d2) / np.log(1.5)
@@ -295,6 +302,8 @@ def test_mesh_convergence_of_V2():
 
 
 def test_oneway_bound():
+    """Independent route (the formula sqrt(tol / |V2|)): the one-way bound; a negative tol is
+    refused."""
     assert oneway_eps_limit(-0.0216, 1e-3) == pytest.approx(np.sqrt(1e-3 / 0.0216))
     assert oneway_eps_limit(0.0, 1e-3) == np.inf
     with pytest.raises(ValueError, match="tol"):
@@ -302,6 +311,8 @@ def test_oneway_bound():
 
 
 def test_result_save_load_and_shape(so06, tmp_path):
+    """Consistency check: the result reloads equal; its shape is X + eps u0 + eps^2 u1 and
+    V_predicted is V0 + eps^2 V2."""
     r = second_order(0.6, f=-39.3, eps=0.1, so=so06)
     back = SecondOrderResult.load(r.save(tmp_path / "second.npz"))
     assert back == r and back.summary() == r.summary()
@@ -315,17 +326,22 @@ def test_result_save_load_and_shape(so06, tmp_path):
 @pytest.mark.parametrize("kw", [dict(poiseuille=0.0, f=0.0), dict(poiseuille=0.5),
                                 dict(eps=-0.1), dict(f=float("nan")), dict(nu=0.3)])
 def test_bad_input(so06, kw):
+    """Consistency check: bad second-order requests are refused."""
     with pytest.raises(ValueError):
         second_order(0.6, so=so06, **kw)
 
 
 def test_a_poisson_ratio_other_than_the_reused_leading_orders_is_refused(so06):
+    """Consistency check: a nu that differs from the reused leading order's is refused, not
+    ignored."""
     with pytest.raises(ValueError, match="nu = 0.3 differs"):
         second_order_coefficients(0.6, lo=so06.lo, nu=0.3)
     assert second_order(0.6, so=so06, nu=0.5).nu == 0.5
 
 
 def test_cli_second_json_and_plot(capsys, tmp_path):
+    """Consistency check: ``skfsi second --json`` has its keys and V_predicted = V0 + eps^2 V2;
+    the figure is drawn."""
     png = tmp_path / "shape.png"
     assert main(["second", "--alpha", "0.6", "--h", "0.12", "--eps", "0.2", "--json",
                  "--plot", str(png)]) == 0
@@ -336,6 +352,8 @@ def test_cli_second_json_and_plot(capsys, tmp_path):
 
 
 def test_cli_second_alpha_table(capsys, tmp_path):
+    """Consistency check: ``skfsi second --alpha a,b`` tabulates V2(alpha), negative with the
+    flow below 0.63, and draws it."""
     png = tmp_path / "v2.png"
     assert main(["second", "--alpha", "0.3,0.6", "--h", "0.12", "--json", "--plot",
                  str(png)]) == 0
@@ -345,6 +363,7 @@ def test_cli_second_alpha_table(capsys, tmp_path):
 
 
 def test_cli_second_bad_input(capsys):
+    """Consistency check: --no-flow without a body force and alpha outside (0, 1) are refused."""
     assert main(["second", "--no-flow", "--h", "0.12"]) == 2
     err = capsys.readouterr().err
     assert err.count("skfsi: error:") == 1 and "body force" in err
@@ -357,9 +376,10 @@ def test_cli_second_bad_input(capsys):
 @pytest.mark.parametrize("alpha, excess", [
     (0.4, 1.1), pytest.param(0.6, 1.25, marks=pytest.mark.slow)])
 def test_the_oneway_bound_against_the_ale_level(alpha, excess):
-    """At ``eps = sqrt(1e-3 / |V2|)`` the ALE's ``V0 - V`` is 1e-3 to within the next order
-    (measured 1.06e-3 at alpha = 0.4, 1.20e-3 at 0.6: the departure steepens beyond eps^2),
-    and at half that eps it is ``eps^2 |V2|`` to 5 % (1.3 %, 4.2 %)."""
+    """Independent route (the ALE level): at ``eps = sqrt(1e-3 / |V2|)`` the ALE's ``V0 - V`` is
+    1e-3 to within the next order (measured 1.06e-3 at alpha = 0.4, 1.20e-3 at 0.6: the
+    departure steepens beyond eps^2), and at half that eps it is ``eps^2 |V2|`` to 5 % (1.3 %,
+    4.2 %)."""
     so = second_order_coefficients(alpha, h=H)
     V2 = float(so.V2(0.0))
     e = oneway_eps_limit(V2, 1e-3)
@@ -371,9 +391,10 @@ def test_the_oneway_bound_against_the_ale_level(alpha, excess):
 
 @pytest.mark.slow
 def test_the_sign_of_V2_changes_below_alpha_0_7():
-    """At alpha = 0.7 (f = 0, h = 0.08) the elastic particle is faster than the rigid one:
-    V2 = +0.1518 from both routes (agreement measured 4.5e-4, each on its own mesh; 2e-5
-    when the ALE level shared the second order's), against -0.0215 at 0.6."""
+    """Independent route (the ALE level): at alpha = 0.7 (f = 0, h = 0.08) the elastic particle
+    is faster than the rigid one: V2 = +0.1518 from both routes (agreement measured 4.5e-4,
+    each on its own mesh; 2e-5 when the ALE level shared the second order's), against -0.0215
+    at 0.6."""
     V2_ale, _ = _ale_coefficients(0.7, 0.0, 1.0, H)
     V2 = float(second_order_coefficients(0.7, h=H).V2(0.0))
     assert V2 > 0.1 and V2 == pytest.approx(V2_ale, rel=1e-3)
@@ -381,10 +402,10 @@ def test_the_sign_of_V2_changes_below_alpha_0_7():
 
 @pytest.mark.slow
 def test_the_neutral_blockage_ratio():
-    """``V2(alpha, f = 0)`` changes sign at alpha = 0.63092 (h = 0.08; 0.630993 / 0.630917 /
-    0.630901 / 0.630898 at h = 0.12 / 0.08 / 0.05 / 0.035, ``benchmarks/second_order_speed.py
-    --root``). The ALE route there gives ``V2`` = -1.3e-5 (against 0.0099 at 0.64 and -0.0094
-    at 0.62: the root to 1.5e-5 in alpha)."""
+    """Independent route (the ALE level): ``V2(alpha, f = 0)`` changes sign at alpha = 0.63092 (h
+    = 0.08; 0.630993 / 0.630917 / 0.630901 / 0.630898 at h = 0.12 / 0.08 / 0.05 / 0.035,
+    ``benchmarks/second_order_speed.py --root``). The ALE route there gives ``V2`` = -1.3e-5
+    (against 0.0099 at 0.64 and -0.0094 at 0.62: the root to 1.5e-5 in alpha)."""
     alpha = neutral_alpha(h=H, xtol=1e-5)
     assert alpha == pytest.approx(0.63092, abs=2e-5)
     V2_ale, _ = _ale_coefficients(alpha, 0.0, 1.0, H)
@@ -395,11 +416,12 @@ def test_the_neutral_blockage_ratio():
 
 @pytest.mark.parametrize("nu", [0.5, 0.4, 0.2])
 def test_the_solid_expansion_against_the_finite_strain_solid(nu):
-    """The second-order solid terms alone — the volume load ``-int Q : grad w`` and the
-    pressure equation's right-hand side (``det F = 1`` or, compressible, ``ln J + eps p /
-    kappa = 0``) — against the neo-Hookean solid of the ALE level under a dead load
-    (:func:`skfsi.coupled.solve_solid`, an independent code): ``(d(eps) - eps u0) / eps^2``
-    tends to ``u1`` with an error that halves with ``eps`` (first order in ``eps``)."""
+    """Independent route (the finite-strain solid): the second-order solid terms alone — the
+    volume load ``-int Q : grad w`` and the pressure equation's right-hand side (``det F = 1``
+    or, compressible, ``ln J + eps p / kappa = 0``) — against the neo-Hookean solid of the ALE
+    level under a dead load (:func:`skfsi.coupled.solve_solid`, an independent code):
+    ``(d(eps) - eps u0) / eps^2`` tends to ``u1`` with an error that halves with ``eps``
+    (first order in ``eps``)."""
     from skfem import LinearForm, asm
 
     from skfsi.axisym import radius
@@ -440,11 +462,12 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
     pytest.param(0.3, -3.19416224e-4, marks=pytest.mark.slow), (0.1, 1.06363915e-3)])
 def test_a_small_compressible_particle_under_a_body_force_tends_to_the_unbounded_one(nu,
                                                                                      exact):
-    """The compressible second order in the tube tends to the exact unbounded sphere of the
-    same ``nu`` (:func:`_unbounded_second_order`; at 0.5 -1.0685e-3, 0.3 -3.194e-4, 0.2
-    +2.606e-4, 0.1 +1.0636e-3: the sign changes between 0.3 and 0.2, as Murata found):
-    ratio within 3e-3 at alpha = 0.05 (measured 1.0007, 0.9985 at h = 0.08) and a wall
-    correction of order ``alpha^3`` (2.96 at ``nu = 0.1`` from alpha = 0.1, 0.2)."""
+    """Independent route (the exact unbounded sphere): the compressible second order in the tube
+    tends to the exact unbounded sphere of the same ``nu`` (:func:`_unbounded_second_order`;
+    at 0.5 -1.0685e-3, 0.3 -3.194e-4, 0.2 +2.606e-4, 0.1 +1.0636e-3: the sign changes between
+    0.3 and 0.2, as Murata found): ratio within 3e-3 at alpha = 0.05 (measured 1.0007, 0.9985
+    at h = 0.08) and a wall correction of order ``alpha^3`` (2.96 at ``nu = 0.1`` from alpha =
+    0.1, 0.2)."""
     V2_exact = float(_unbounded_second_order(sp.Rational(str(nu)))[0])
     assert V2_exact == pytest.approx(exact, rel=1e-8)
     ratio = [second_order_coefficients(alpha, h=H, nu=nu).V2_coefficients[3]

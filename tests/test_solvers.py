@@ -23,10 +23,10 @@ class _Parabola:
 
 @pytest.mark.parametrize("ds0", [0.013, 0.02])
 def test_the_fold_is_located_where_deps_ds_vanishes_whatever_the_step(monkeypatch, ds0):
-    """The fold is the root of ``deps/ds`` between the two states that bracket it, not an
-    interpolation between them: at ``eps = 1`` and ``y = 0`` to 1e-9 for two first steps
-    that put the states either side of it at different places (linear interpolation of
-    ``eps`` between those states is off by about ``ds^2``)."""
+    """Independent route (a closed form): the fold is the root of ``deps/ds`` between the two
+    states that bracket it, not an interpolation between them: at ``eps = 1`` and ``y = 0`` to
+    1e-9 for two first steps that put the states either side of it at different places (linear
+    interpolation of ``eps`` between those states is off by about ``ds^2``)."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     start = (1 - 0.3 ** 2, np.array([0.3, 0.3]))
@@ -73,9 +73,9 @@ def test_no_two_factorisations_are_alive_while_a_fold_is_located(monkeypatch):
 
 
 def test_a_corrector_that_converges_on_its_predictor_still_gives_the_tangent(monkeypatch):
-    """With a tolerance the predictor meets (1e-3 against its error of about ``ds^2``) no
-    corrector iteration builds factors; the tangent and the fold's solves then factorise
-    the converged state itself (the map once stopped on a fold solve that had none)."""
+    """Consistency check: with a tolerance the predictor meets (1e-3 against its error of about
+    ``ds^2``) no corrector iteration builds factors; the tangent and the fold's solves then
+    factorise the converged state itself (the map once stopped on a fold solve that had none)."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     start = (1 - 0.3 ** 2, np.array([0.3, 0.3]))
@@ -127,13 +127,13 @@ def test_the_pitchfork_is_passed_on_the_branch_the_march_follows(monkeypatch):
 
 
 def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(monkeypatch):
-    """Where the tangent turns too much over a step across a branch point (here: any turn,
-    :data:`~skfsi.solvers.BRANCH_COSINE` above 1) every arclength step across ``eps = 1`` is
-    refused (``det J`` changes sign, ``deps/ds`` does not) down to the smallest step, and
-    the march stops there with ``kind = 'branch point'``, its last state on the branch from
-    ``eps = 0`` and before the branch point. A refused step's factors go before the next
-    step's are built: when a bordered matrix is factorised, no other factors are alive (a
-    chord step uses its factors without building any)."""
+    """Consistency check: where the tangent turns too much over a step across a branch point
+    (here: any turn, :data:`~skfsi.solvers.BRANCH_COSINE` above 1) every arclength step across
+    ``eps = 1`` is refused (``det J`` changes sign, ``deps/ds`` does not) down to the smallest
+    step, and the march stops there with ``kind = 'branch point'``, its last state on the
+    branch from ``eps = 0`` and before the branch point. A refused step's factors go before
+    the next step's are built: when a bordered matrix is factorised, no other factors are
+    alive (a chord step uses its factors without building any)."""
     monkeypatch.setattr(solvers, "BRANCH_COSINE", 1.5)
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
@@ -152,10 +152,10 @@ def test_a_branch_point_stops_the_march_and_a_refused_step_frees_its_factors(mon
 
 
 def test_the_natural_march_refuses_a_step_across_the_branch_point(monkeypatch):
-    """Natural-parameter steps across the pitchfork converge on the branch ``y_0 = 0`` on
-    both sides; each is refused because ``det J`` changed sign within it, the step shrinks,
-    and the march hands over to arclength, which passes the branch point on its branch
-    (checked against the closed form at the target) and records it."""
+    """Independent route (a closed form): natural-parameter steps across the pitchfork converge
+    on the branch ``y_0 = 0`` on both sides; each is refused because ``det J`` changed sign
+    within it, the step shrinks, and the march hands over to arclength, which passes the
+    branch point on its branch (checked against the closed form at the target) and records it."""
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     monkeypatch.setattr(solvers, "_scaled_displacement", lambda system, y, factor: y)
@@ -257,9 +257,10 @@ def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alon
 
 
 def test_a_side_solve_on_factors_too_far_away_gives_up(monkeypatch):
-    """On the parabola, factors at ``y_0 = 0.05`` (near the fold) for a solve at
-    ``eps = 0.5`` (``y_0 = 0.71``): the simplified Newton steps overshoot and the merit does
-    not fall by :data:`solvers.CHORD_RATE`; the solve says so instead of returning a state."""
+    """Consistency check: on the parabola, factors at ``y_0 = 0.05`` (near the fold) for a solve
+    at ``eps = 0.5`` (``y_0 = 0.71``): the simplified Newton steps overshoot and the merit
+    does not fall by :data:`solvers.CHORD_RATE`; the solve says so instead of returning a
+    state."""
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)
     P = _Parabola()
     y_near = np.array([0.05, 0.05])
@@ -271,9 +272,10 @@ def test_a_side_solve_on_factors_too_far_away_gives_up(monkeypatch):
 
 def test_a_branch_point_is_not_passed_by_any_step_when_the_cap_is_below_the_smallest(
         monkeypatch):
-    """With :data:`~skfsi.solvers.BRANCH_DS` below the smallest step the pitchfork that the
-    march passes otherwise is refused at every step down to ``ds_min``: the march stops
-    before it with ``kind = 'branch point'`` (the cap, not the tangent's turn, refused it)."""
+    """Consistency check: with :data:`~skfsi.solvers.BRANCH_DS` below the smallest step the
+    pitchfork that the march passes otherwise is refused at every step down to ``ds_min``: the
+    march stops before it with ``kind = 'branch point'`` (the cap, not the tangent's turn,
+    refused it)."""
     monkeypatch.setattr(solvers, "BRANCH_DS", 1e-6)
     monkeypatch.setattr(solvers, "min_jacobian", lambda system, y: 1.0)
     monkeypatch.setattr(solvers, "valid_map", lambda system, y: True)

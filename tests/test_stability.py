@@ -9,13 +9,15 @@ from skfsi.stability import interface_symbol, lopatinskii
 
 
 def test_rest_state_is_one_and_approached_continuously():
+    """Independent route (the rest state): the Lopatinskii determinant is 1 there and continuous."""
     assert lopatinskii(1.0, 0.0, 1.0) == pytest.approx(1.0)
     assert lopatinskii(1 + 1e-6, 1e-6, 1 - 1e-6) == pytest.approx(1.0, abs=1e-5)
 
 
 def test_biot_surface_instability_of_a_compressed_half_space():
-    """Without shear the fluid drops out: the zero is Biot's critical stretch 0.5437 for an
-    incompressible neo-Hookean half-space in plane-strain compression (Biot 1963)."""
+    """Independent route (Biot 1963): without shear the fluid drops out: the zero is Biot's
+    critical stretch 0.5437 for an incompressible neo-Hookean half-space in plane-strain
+    compression (Biot 1963)."""
     def D(stretch):
         return lopatinskii(stretch**2, 0.0, stretch**-2)
 
@@ -25,14 +27,15 @@ def test_biot_surface_instability_of_a_compressed_half_space():
 
 
 def test_the_symbol_does_not_depend_on_the_tangent_orientation():
-    """Reversing ``x`` flips the sign of ``B_xy`` and conjugates the determinant."""
+    """Consistency check: reversing ``x`` flips the sign of ``B_xy`` and conjugates the
+    determinant."""
     a, b = lopatinskii(0.7, 0.6, 1.8), lopatinskii(0.7, -0.6, 1.8)
     assert a == pytest.approx(np.conj(b))
 
 
 def test_interface_symbol_of_a_computed_state():
-    """At alpha = 0.6 the surface behind the equator is compressed along the meridian and
-    sheared, and |D| falls from 1 as eps grows, there and not at the poles."""
+    """Consistency check: at alpha = 0.6 the surface behind the equator is compressed along the
+    meridian and sheared, and |D| falls from 1 as eps grows, there and not at the poles."""
     r = ale(0.6, eps=[0.1, 0.25], h=0.12)
     s1, s2 = (interface_symbol(r.system, y) for y in r.states)
     assert s1.theta.min() < 5 and s1.theta.max() > 175
@@ -41,7 +44,7 @@ def test_interface_symbol_of_a_computed_state():
 
 
 def test_onset_ratios_reproduce_the_published_onset_stretches():
-    """Independent route: Hong, Zhao & Suo's creasing stretches (0.645 plane strain, 0.747
+    """Independent route: hong, Zhao & Suo's creasing stretches (0.645 plane strain, 0.747
     equibiaxial) and Biot's wrinkling stretch (0.5437, plane strain) give ``l3 / l1``
     within 1 % of the single ratios 2.4 and 3.4 the package uses."""
     from skfsi.stability import CREASE_RATIO, WRINKLE_RATIO, stretch_ratio

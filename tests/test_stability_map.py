@@ -18,12 +18,12 @@ sm = importlib.import_module("skfsi.stability_map")   # skfsi.stability_map is t
 
 @pytest.mark.slow
 def test_each_method_at_alpha_06():
-    """Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march passes the wrinkle onset
-    (0.45913) and goes round the fold just after it (0.46642, docs/guide.md): its point says
-    'past the wrinkle onset' and is not re-checked on the refined mesh (there the end moves,
-    0.47295 on h = 0.08, as an end past the onset must); natural-parameter Newton stops just
-    before that fold (measured 0.46240), past the onset too; Picard, with a budget of 20
-    iterations, stops on the budget."""
+    """Consistency check: Poiseuille flow, alpha = 0.6, h = 0.12: the arclength march passes the
+    wrinkle onset (0.45913) and goes round the fold just after it (0.46642, docs/guide.md):
+    its point says 'past the wrinkle onset' and is not re-checked on the refined mesh (there
+    the end moves, 0.47295 on h = 0.08, as an end past the onset must); natural-parameter
+    Newton stops just before that fold (measured 0.46240), past the onset too; Picard, with a
+    budget of 20 iterations, stops on the budget."""
     arc = sm.march_point(0.6, "poiseuille", "arclength", check=True)
     assert arc.stop == "past the wrinkle onset" and np.isnan(arc.refined_fold_eps)
     assert arc.eps_wrinkle == pytest.approx(0.45913, abs=1e-5)
@@ -41,10 +41,10 @@ def test_each_method_at_alpha_06():
 
 
 def test_the_scales_against_the_levels_they_come_from():
-    """At alpha = 0.6 under the body force alone the ALE velocity at ``eps_1pct`` is 1 %
-    away from the leading order (to the next order); the small-strain bound is where the
-    one-way level starts warning; at alpha = 0.9 the series' N = 3 error is its distance
-    from the FEM rigid sphere."""
+    """Independent route (the ALE, one-way and FEM levels): at alpha = 0.6 under the body force
+    alone the ALE velocity at ``eps_1pct`` is 1 % away from the leading order (to the next
+    order); the small-strain bound is where the one-way level starts warning; at alpha = 0.9
+    the series' N = 3 error is its distance from the FEM rigid sphere."""
     rows = {r.load: r for r in sm.scales(0.6)}
     body = rows["body"]
     assert body.f == sm.F_BODY and body.poiseuille == 0.0
@@ -71,7 +71,8 @@ def _points(smap):
 
 @pytest.mark.slow
 def test_pool_and_serial_give_the_same_map(tmp_path):
-    """Two processes or one: the same points (seconds aside); saved and reloaded whole."""
+    """Consistency check: two processes or one: the same points (seconds aside); saved and
+    reloaded whole."""
     kw = dict(loads=["poiseuille", "critical"], marches=["natural"], check=False)
     one = sm.stability_map([0.1], workers=1, **kw)
     two = sm.stability_map([0.1], workers=2, **kw)
@@ -92,6 +93,7 @@ def test_pool_and_serial_give_the_same_map(tmp_path):
 
 
 def test_bad_requests_are_refused():
+    """Consistency check: unknown loads, marches and alpha outside (0, 1) are refused."""
     with pytest.raises(ValueError, match="loads must be"):
         sm.stability_map([0.5], loads=["shear"])
     with pytest.raises(ValueError, match="marches must be"):
@@ -103,6 +105,8 @@ def test_bad_requests_are_refused():
 
 
 def test_cli_writes_the_table_the_json_and_the_figure(tmp_path, capsys):
+    """Consistency check: ``skfsi stability-map`` prints the rows and writes the JSON, the CSV
+    and the figure."""
     out = tmp_path / "m"
     assert main(["stability-map", "--alpha", "0.1", "--loads", "critical", "--marches",
                  "natural", "--no-check", "--workers", "1", "--quiet", "--json",
@@ -116,8 +120,8 @@ def test_cli_writes_the_table_the_json_and_the_figure(tmp_path, capsys):
 @pytest.mark.slow
 def test_a_march_that_raises_is_an_error_point_and_the_map_goes_on(monkeypatch, tmp_path,
                                                                     capsys):
-    """A bug in one march does not lose the others: its row says ``error`` with the
-    exception, the figure and the table are still written, and the command exits 1."""
+    """Consistency check: a bug in one march does not lose the others: its row says ``error``
+    with the exception, the figure and the table are still written, and the command exits 1."""
     real = sm.march_point
 
     def march(alpha, load, method, *args):
@@ -163,8 +167,9 @@ def _peaks():
 
 
 def test_a_task_s_peak_memory_is_its_own_not_its_parent_s():
-    """A process spawned from a parent holding 480 MB: ``ru_maxrss`` counts the parent's
-    pages it mapped before ``exec`` (measured 539 MB), ``VmHWM`` does not (81 MB)."""
+    """Consistency check: a process spawned from a parent holding 480 MB: ``ru_maxrss`` counts
+    the parent's pages it mapped before ``exec`` (measured 539 MB), ``VmHWM`` does not (81
+    MB)."""
     from concurrent.futures import ProcessPoolExecutor
 
     big = np.ones(60_000_000)

@@ -11,6 +11,8 @@ from skfsi.studies import FIGURES, load
 
 
 def test_rigid_convergence_quick():
+    """Independent route (an observed order): K converges at order 3-5, the default mesh within
+    1e-5."""
     study = load("rigid_convergence")
     data = study.run(quick=True)
     e = data["alpha"][0.6]
@@ -20,9 +22,9 @@ def test_rigid_convergence_quick():
 
 
 def test_wall_factors_quick():
-    """Fig. 2: FEM and series agree; K(0.6) is the paper's 11.09; Haberman & Sayre hold at
-    0.3 and not at 0.6; the lubrication limit is approached from above; the sedimentation
-    velocity peaks at 0.4 (Fig. 6a)."""
+    """Independent route (the series, the paper, Haberman & Sayre): Fig. 2: FEM and series agree;
+    K(0.6) is the paper's 11.09; Haberman & Sayre hold at 0.3 and not at 0.6; the lubrication
+    limit is approached from above; the sedimentation velocity peaks at 0.4 (Fig. 6a)."""
     study = load("wall_factors")
     data = study.run(quick=True)
     K, Ks, D, Ds = (np.array(data[k]) for k in ("K", "K_series", "D", "D_series"))
@@ -37,9 +39,9 @@ def test_wall_factors_quick():
 
 
 def test_reflection_convergence_quick():
-    """Fig. A.1: the paper's rule takes 32 reflections at alpha = 0.4 and 100 at 0.6, the
-    error shrinking per reflection by a factor that approaches 1 as alpha grows, down to
-    the three-mode floor."""
+    """Independent route (the paper's numbers): Fig. A.1: the paper's rule takes 32 reflections
+    at alpha = 0.4 and 100 at 0.6, the error shrinking per reflection by a factor that
+    approaches 1 as alpha grows, down to the three-mode floor."""
     study = load("reflection_convergence")
     data = study.run(quick=True)
     assert data["paper_rule"] == [32, 100]
@@ -50,8 +52,8 @@ def test_reflection_convergence_quick():
 
 
 def test_sphere_modes_quick():
-    """Fig. A.2: three modes beat two, and the error grows steeply with alpha (5.5e-4 at
-    0.8 with three, the map's series error)."""
+    """Independent route (the converged series): Fig. A.2: three modes beat two, and the error
+    grows steeply with alpha (5.5e-4 at 0.8 with three, the map's series error)."""
     study = load("sphere_modes")
     data = study.run(quick=True)
     assert all(e3 < e2 for e2, e3 in zip(data["N2"], data["N3"], strict=True))
@@ -61,6 +63,8 @@ def test_sphere_modes_quick():
 
 
 def test_phase_diagram_quick():
+    """Independent route (the paper's numbers): f*(0.6) = -39.2 and V0 at the published forces;
+    f* rises with alpha."""
     study = load("phase_diagram")
     data = study.run(quick=True)
     assert data.f_critical[1] == pytest.approx(-39.2, abs=0.3)      # alpha = 0.6
@@ -73,6 +77,8 @@ def test_phase_diagram_quick():
 
 
 def test_stress_range_quick():
+    """Independent route (linearity in f): the stress envelopes are convex and concave; the
+    pinned particle's shear sign."""
     study = load("stress_range")
     data = study.run(quick=True)
     f, smin, smax = data["f"], data["min"], data["max"]
@@ -85,6 +91,8 @@ def test_stress_range_quick():
 
 
 def test_first_order_flow_quick():
+    """Independent route (the paper's V0, theory V1 = 0): the first-order flow recirculates at f
+    = 100.3 only."""
     study = load("first_order_flow")
     data = study.run(quick=True)
     rows = {r["f"]: r for r in data["rows"]}
@@ -96,10 +104,11 @@ def test_first_order_flow_quick():
 
 
 def test_ale_departure_quick():
-    """Figs. 3b, 5, 6b: the ALE departs from the leading order as eps^2 in V (with flow and
-    sedimenting) and in the shape from the one-way one, as eps from Murata's (the paper:
-    2.17, 2.00, 1.07, 2.00); at eps = 0.02 the departure of V is the second order's
-    eps^2 |V2| to 1 % (measured 0.05-0.5 %: the two routes share only the mesh)."""
+    """Independent route (the second order, the paper's slopes): Figs. 3b, 5, 6b: the ALE departs
+    from the leading order as eps^2 in V (with flow and sedimenting) and in the shape from the
+    one-way one, as eps from Murata's (the paper: 2.17, 2.00, 1.07, 2.00); at eps = 0.02 the
+    departure of V is the second order's eps^2 |V2| to 1 % (measured 0.05-0.5 %: the two
+    routes share only the mesh)."""
     study = load("ale_departure")
     data = study.run(quick=True)
     for name in ("poiseuille", "sedimentation"):
@@ -113,6 +122,7 @@ def test_ale_departure_quick():
 
 
 def test_every_study_is_tested_here():
+    """Consistency check: each study of skfsi.studies has a test here."""
     import inspect
     import sys
 
@@ -122,9 +132,9 @@ def test_every_study_is_tested_here():
 
 
 def test_the_study_command(tmp_path, capsys):
-    """``--list`` names every study with its figure; a run writes the figure as PNG and PDF
-    and the data as JSON into ``--out``, with a progress line and the wall time; an
-    unknown name is a one-line error before anything runs."""
+    """Consistency check: ``--list`` names every study with its figure; a run writes the figure
+    as PNG and PDF and the data as JSON into ``--out``, with a progress line and the wall
+    time; an unknown name is a one-line error before anything runs."""
     assert main(["study", "--list"]) == 0
     listing = capsys.readouterr().out
     assert all(name in listing and FIGURES[name] in listing for name in FIGURES)
@@ -140,11 +150,11 @@ def test_the_study_command(tmp_path, capsys):
 
 
 def test_velocity_alpha_quick():
-    """Figs. 3a, 6a: the first reflection is Murata's unbounded result (Faxen's
-    ``1 - 2 alpha^2 / 3`` with flow, Stokes' law sedimenting), the lubrication limit is
-    approached as ``alpha -> 1``; series and FEM agree; the
-    elastic particle is slower than the rigid one, by ``eps^2``; sedimentation is fastest
-    near ``alpha = 0.4``."""
+    """Independent route (Murata, Faxen, the lubrication limit, FEM against the series): Figs.
+    3a, 6a: the first reflection is Murata's unbounded result (Faxen's ``1 - 2 alpha^2 / 3``
+    with flow, Stokes' law sedimenting), the lubrication limit is approached as ``alpha ->
+    1``; series and FEM agree; the elastic particle is slower than the rigid one, by
+    ``eps^2``; sedimentation is fastest near ``alpha = 0.4``."""
     from skfsi.reference import faxen_V_hat
 
     study = load("velocity_alpha")
@@ -166,11 +176,12 @@ def test_velocity_alpha_quick():
 
 
 def test_surface_shapes_quick():
-    """Figs. 4, 7: against the ALE surface the one-way shape is off by O(eps) of its size and
-    the second-order shape by O(eps^2) (ratios between the two eps within 25 % of eps and
-    eps^2), for the flow and for the body force alone; Murata's (unbounded) shape misses
-    the tube's part of ``u0`` and is off by O(1) of it (measured 0.15 with flow, 0.62 under
-    the body force, where it is the undeformed sphere in shape) at every eps."""
+    """Independent route (the ALE surface): Figs. 4, 7: against the ALE surface the one-way shape
+    is off by O(eps) of its size and the second-order shape by O(eps^2) (ratios between the
+    two eps within 25 % of eps and eps^2), for the flow and for the body force alone; Murata's
+    (unbounded) shape misses the tube's part of ``u0`` and is off by O(1) of it (measured 0.15
+    with flow, 0.62 under the body force, where it is the undeformed sphere in shape) at every
+    eps."""
     study = load("surface_shapes")
     data = study.run(quick=True)
     for case in ("flow", "body"):
@@ -184,10 +195,10 @@ def test_surface_shapes_quick():
 
 
 def test_verification_quick():
-    """Figs. B.1, B.2: the inflated particle moves like the larger rigid sphere to the mesh's
-    accuracy (1e-6 against the series at the default mesh), its error falls at more than
-    second order in h, and the neo-Hookean manufactured solution converges at third order
-    (P2; measured 2.99)."""
+    """Independent route (the series, a manufactured solution): Figs. B.1, B.2: the inflated
+    particle moves like the larger rigid sphere to the mesh's accuracy (1e-6 against the
+    series at the default mesh), its error falls at more than second order in h, and the
+    neo-Hookean manufactured solution converges at third order (P2; measured 2.99)."""
     study = load("verification")
     data = study.run(quick=True)
     assert max(data["inflated"][0.6]["error"]) < 1e-6
@@ -197,10 +208,11 @@ def test_verification_quick():
 
 
 def test_compressibility_quick():
-    """Sedimenting at alpha = 0.2, V2 changes sign with the Poisson ratio (measured at
-    h = 0.12: -1.6534e-3 at nu = 1/2, -5.128e-4 at 0.3, +1.549e-3 at 0.1), as Murata (1980)
-    found for the unbounded particle; the second order and the ALE agree to 0.1 % (measured
-    1e-4, 7e-4, 4e-4) and the second order's root lies between 0.2 and 0.3."""
+    """Independent route (the ALE level, Murata 1980): sedimenting at alpha = 0.2, V2 changes
+    sign with the Poisson ratio (measured at h = 0.12: -1.6534e-3 at nu = 1/2, -5.128e-4 at
+    0.3, +1.549e-3 at 0.1), as Murata (1980) found for the unbounded particle; the second
+    order and the ALE agree to 0.1 % (measured 1e-4, 7e-4, 4e-4) and the second order's root
+    lies between 0.2 and 0.3."""
     study = load("compressibility")
     data = study.run(quick=True)
     (case,) = data["cases"]

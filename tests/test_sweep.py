@@ -21,6 +21,7 @@ def _table(rows):
 
 
 def test_serial_pool_and_dask_give_the_same_table(tmp_path):
+    """Consistency check: one process, a pool and Dask give the same table."""
     dd = pytest.importorskip("distributed")
     tasks = {k: sw.grid("second-order", ALPHAS, FS, EPS, h=H, cache=tmp_path / k)
              for k in ("serial", "pool", "dask")}
@@ -38,8 +39,8 @@ def test_serial_pool_and_dask_give_the_same_table(tmp_path):
 
 
 def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch):
-    """Killed in its second task (one alpha each), the sweep kept the first task's points;
-    run again, it solves only the second."""
+    """Consistency check: killed in its second task (one alpha each), the sweep kept the first
+    task's points; run again, it solves only the second."""
     solved = []
     real = sw._solve
 
@@ -61,12 +62,14 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch)
 
 
 def test_a_failed_point_is_a_row_with_its_reason(tmp_path):
+    """Consistency check: a point that fails is a row that says why; the sweep goes on."""
     rows = sw.sweep(sw.grid("one-way", [0.4], [5.0], poiseuille=0.0, h=H, cache=tmp_path),
                     workers=1)
     assert len(rows) == 1 and rows[0]["stop"].startswith("failed: the one-way level")
 
 
 def test_bad_grids():
+    """Consistency check: an unknown level, negative eps and no drive are refused."""
     for kw, msg in ((dict(level="fem"), "level must be one of"),
                     (dict(eps=[-0.1]), "eps must be positive"),
                     (dict(fs=[0.0], poiseuille=0.0), "no drive")):
@@ -75,6 +78,8 @@ def test_bad_grids():
 
 
 def test_cli_sweep_writes_a_tidy_csv(tmp_path, monkeypatch, capsys):
+    """Consistency check: ``skfsi sweep`` writes one row per point with the inputs first, CSV or
+    Parquet."""
     monkeypatch.setattr(sw, "points_dir", lambda: tmp_path / "points")
     out = tmp_path / "t.csv"
     assert main(["sweep", "--level", "rigid", "--alpha", "0.3:0.5:2", "--f=-5,5", "--h",

@@ -11,8 +11,8 @@ BASE = dict(tube_radius="50um", particle_radius="30um", viscosity="1 mPa*s",
 
 
 def test_the_issue_example_by_hand():
-    """1 uL/min through a 50 um tube: U_c = 2 Q / (pi rho0^2) = 4.244 mm/s; eps = mu_f U_c /
-    (mu_s rho0) = 4.244e-5."""
+    """Independent route (a hand calculation): 1 uL/min through a 50 um tube: U_c = 2 Q / (pi
+    rho0^2) = 4.244 mm/s; eps = mu_f U_c / (mu_s rho0) = 4.244e-5."""
     p = physical(**BASE, flow_rate="1 uL/min")
     U_c = 2 * (1e-9 / 60) / (math.pi * 50e-6**2)
     assert p.alpha == pytest.approx(0.6) and p.f == 0 and p.poiseuille == 1
@@ -24,6 +24,8 @@ def test_the_issue_example_by_hand():
 
 
 def test_every_drive_and_unit_spelling_gives_the_same_problem():
+    """Independent route (the drive by hand in SI units): every drive and unit spelling gives the
+    same eps."""
     Q = 1e-9 / 60
     U_c = 2 * Q / (math.pi * 50e-6**2)
     drives = [{"flow_rate": "1 uL/min"}, {"flow_rate": ureg.Quantity(Q, "m^3/s")},
@@ -37,8 +39,9 @@ def test_every_drive_and_unit_spelling_gives_the_same_problem():
 
 
 def test_body_force_with_and_without_flow():
-    """f = Delta rho g rho0^2 / (mu_f U_c); an applied force F over the volume is the same
-    density; without a flow the body force sets the speed scale and f = +-1."""
+    """Independent route (the formula by hand): f = Delta rho g rho0^2 / (mu_f U_c); an applied
+    force F over the volume is the same density; without a flow the body force sets the speed
+    scale and f = +-1."""
     p = physical(**BASE, flow_rate="1 uL/min", density_difference="50 kg/m^3")
     b = 50 * 9.80665
     assert p.f == pytest.approx(b * 50e-6**2 / (1e-3 * p.speed_scale), rel=1e-12)
@@ -64,6 +67,7 @@ def test_body_force_with_and_without_flow():
      "not both"),
 ])
 def test_bad_input_is_a_one_line_error_that_names_the_quantity(change, message):
+    """Consistency check: bad quantities are one-line errors naming them."""
     with pytest.raises(ValueError, match=message) as err:
         physical(**{**BASE, **change})
     assert "\n" not in str(err.value)
