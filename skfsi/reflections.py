@@ -344,25 +344,40 @@ def _cylindrical(system: SeriesSystem, s: np.ndarray, z: np.ndarray, rho: np.nda
     """Wall-reflection field of coefficients ``s`` at points: ``psi``, its first and
     second derivatives in ``(z, rho)``, ``u_z``, ``u_rho`` and ``p`` (those in ``keys``).
 
+    Each is ``int F(rho, lambda) T(lambda z) dlambda`` with ``T`` the cosine or the sine
+    (:func:`_cylindrical_terms`). On points that form a grid (few distinct ``z`` and
+    ``rho``, a figure's) the quadrature in ``lambda`` is one matrix product of the
+    ``rho`` and the ``z`` factors; elsewhere it is summed point by point, in chunks.
     ``s`` may carry trailing axes (several flows at once, sharing the Bessel functions);
     the outputs then have those axes first.
     """
     pq = np.tensordot(np.moveaxis(np.asarray(s), 0, -1), system.PQ, axes=(-1, 0))
     P, Q = pq[..., 0, None, :], pq[..., 1, None, :]               # scaled P, Q (..., 1, L)
     lead = P.shape[:-2]
-    out = {k: np.empty(lead + (z.size,)) for k in keys}
+    L = system.lam[None, :]
     zf, rf = z.ravel(), rho.ravel()
+    uz, iz = np.unique(zf, return_inverse=True)
+    ur, ir = np.unique(rf, return_inverse=True)
+    if uz.size * ur.size <= 4 * zf.size:
+        F = _cylindrical_terms(system, P, Q, ur[:, None])
+        trig = {"c": np.cos(L * uz[:, None]), "s": np.sin(L * uz[:, None])}
+        out = {k: (F[k][0]() @ trig[F[k][1]].T)[..., ir, iz] for k in keys}
+        return {k: v.reshape(lead + z.shape) for k, v in out.items()}
+    out = {k: np.empty(lead + (zf.size,)) for k in keys}
     for start in range(0, zf.size, chunk):
         sl = slice(start, start + chunk)
-        vals = _cylindrical_terms(system, P, Q, zf[sl, None], rf[sl, None])
+        F = _cylindrical_terms(system, P, Q, rf[sl, None])
+        trig = {"c": np.cos(L * zf[sl, None]), "s": np.sin(L * zf[sl, None])}
         for k in keys:
-            out[k][..., sl] = vals[k]().sum(axis=-1)
+            out[k][..., sl] = (F[k][0]() * trig[F[k][1]]).sum(axis=-1)
     return {k: v.reshape(lead + z.shape) for k, v in out.items()}
 
 
-def _cylindrical_terms(system: SeriesSystem, P, Q, Z, Rr) -> dict:
-    """The integrands in ``lambda`` of :func:`_cylindrical` at points ``(Z, Rr)`` (columns),
-    each evaluated on demand; ``I_2 = I_0 - 2 I_1 / x`` where that does not cancel."""
+def _cylindrical_terms(system: SeriesSystem, P, Q, Rr) -> dict:
+    """The integrands in ``lambda`` of :func:`_cylindrical` at radii ``Rr`` (a column):
+    per output its ``rho`` factor (evaluated on demand) and whether the ``z`` factor is the
+    cosine (``'c'``) or the sine (``'s'``) of ``lambda z``; ``I_2 = I_0 - 2 I_1 / x`` where
+    that does not cancel."""
     L = system.lam[None, :]
     x = L * Rr
     decay = np.exp(-L * (2 - Rr)) * system.wlam[None, :]
@@ -371,7 +386,6 @@ def _cylindrical_terms(system: SeriesSystem, P, Q, Z, Rr) -> dict:
     i2 = i0 - 2 * np.divide(i1, x, out=np.zeros_like(x), where=~small)
     i2[small] = ive(2, x[small])
     I0, I1, I2 = i0 * decay, i1 * decay, i2 * decay
-    c, sn = np.cos(L * Z), np.sin(L * Z)
 
     def A():                                                       # psi = int A cos
         return P * Rr * I1 + Q * Rr**2 * I2
@@ -379,14 +393,14 @@ def _cylindrical_terms(system: SeriesSystem, P, Q, Z, Rr) -> dict:
     def A_r():                                                     # dA/drho
         return P * L * Rr * I0 + Q * L * Rr**2 * I1
 
-    return {"psi": lambda: A() * c, "psi_z": lambda: -L * A() * sn,
-            "psi_rho": lambda: A_r() * c, "psi_zz": lambda: -L**2 * A() * c,
-            "psi_zrho": lambda: -L * A_r() * sn,
-            "psi_rhorho": lambda: (P * (L * I0 + L**2 * Rr * I1)
-                                   + Q * (L * Rr * I1 + L**2 * Rr**2 * I0)) * c,
-            "u_z": lambda: -L * (P * I0 + Q * Rr * I1) * c,
-            "u_rho": lambda: -L * (P * I1 + Q * Rr * I2) * sn,
-            "p": lambda: -2 * L * Q * I0 * sn}
+    return {"psi": (A, "c"), "psi_z": (lambda: -L * A(), "s"),
+            "psi_rho": (A_r, "c"), "psi_zz": (lambda: -L**2 * A(), "c"),
+            "psi_zrho": (lambda: -L * A_r(), "s"),
+            "psi_rhorho": (lambda: (P * (L * I0 + L**2 * Rr * I1)
+                                    + Q * (L * Rr * I1 + L**2 * Rr**2 * I0)), "c"),
+            "u_z": (lambda: -L * (P * I0 + Q * Rr * I1), "c"),
+            "u_rho": (lambda: -L * (P * I1 + Q * Rr * I2), "s"),
+            "p": (lambda: -2 * L * Q * I0, "s")}
 
 
 def _sphere_modes(system: SeriesSystem, s: np.ndarray, z, rho) -> dict:

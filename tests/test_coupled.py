@@ -120,6 +120,7 @@ def test_taylor_remainder_with_interfacial_tension(tension_system):
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
 
+@pytest.mark.slow
 def test_interfacial_tension_on_a_stiff_sphere_is_the_laplace_pressure(system, tension_system):
     """Independent route (Young-Laplace): a stiff sphere with tension ``gamma``: the solid
     pressure rises by ``2 gamma / alpha`` (Young-Laplace), the shape and the velocity do not

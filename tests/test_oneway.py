@@ -70,6 +70,7 @@ def test_superposition_is_exact(lo06):
         lo_max[0] == pytest.approx(st.sigma_rtheta.max())
 
 
+@pytest.mark.slow
 def test_first_order_velocity_vanishes_and_shrinks_with_refinement():
     """Independent route (theory: V1 = 0): the computed V1 falls faster than h^2 with refinement."""
     hs = np.array([0.1, 0.07, 0.05, 0.035])

@@ -82,6 +82,7 @@ def test_agrees_with_the_finite_element_level(alpha, h_rel):
     assert fem.V_hat == pytest.approx(series.V_hat, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_fine_fem_agrees_to_1e7():
     """Independent route (FEM on a fine mesh): D and K to 5e-7."""
     from skfsi.stokes import rigid_sphere
@@ -113,6 +114,7 @@ def test_direct_reaches_1e9_up_to_alpha_09():
         assert abs(r.K / finer.K - 1) < 1e-9 and abs(r.D / finer.D - 1) < 1e-9
 
 
+@pytest.mark.slow
 def test_lubrication_limit_approached_at_alpha_099():
     """Independent route (the lubrication limit): K approaches it from below as alpha -> 1."""
     ratios = [direct(a, tol=1e-8).K / reference.lubrication_K(a) for a in (0.95, 0.97, 0.99)]

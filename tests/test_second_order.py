@@ -133,7 +133,7 @@ def _check_flow_against_ale(alpha, h, u1_tol, eps=EPS_FIT):
 
 @pytest.mark.parametrize("alpha, h, u1_tol, eps", [
     pytest.param(0.6, 0.05, 2e-3, EPS_FIT, marks=pytest.mark.slow),
-    (0.8, 0.08, 1e-3, EPS_FIT_NARROW_GAP)])
+    pytest.param(0.8, 0.08, 1e-3, EPS_FIT_NARROW_GAP, marks=pytest.mark.slow)])
 def test_poiseuille_flow_agrees_with_the_ale_level(alpha, h, u1_tol, eps):
     """Independent route (the ALE level): Poiseuille flow, the same ``h`` (each level on its
     mesh): V2 to 1e-3 (measured 4.4e-4 at alpha = 0.8, h = 0.08; on one mesh, before the ALE
@@ -247,6 +247,7 @@ def _unbounded_second_order(nu=None):
     return sp.simplify(V2 / (a**4 * f**3)), sp.simplify(fk[2] / (a**2 * f**2))
 
 
+@pytest.mark.slow
 def test_small_particles_under_a_body_force_tend_to_the_unbounded_sphere():
     """Independent route (the exact unbounded sphere): body force alone, alpha -> 0: the tube's
     ``V2 = c3 f^3`` tends to the exact unbounded value (above) with a wall correction of order
@@ -374,7 +375,8 @@ def test_cli_second_bad_input(capsys):
 
 
 @pytest.mark.parametrize("alpha, excess", [
-    (0.4, 1.1), pytest.param(0.6, 1.25, marks=pytest.mark.slow)])
+    pytest.param(0.4, 1.1, marks=pytest.mark.slow),
+    pytest.param(0.6, 1.25, marks=pytest.mark.slow)])
 def test_the_oneway_bound_against_the_ale_level(alpha, excess):
     """Independent route (the ALE level): at ``eps = sqrt(1e-3 / |V2|)`` the ALE's ``V0 - V`` is
     1e-3 to within the next order (measured 1.06e-3 at alpha = 0.4, 1.20e-3 at 0.6: the
@@ -459,7 +461,8 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
 
 
 @pytest.mark.parametrize("nu, exact", [
-    pytest.param(0.3, -3.19416224e-4, marks=pytest.mark.slow), (0.1, 1.06363915e-3)])
+    pytest.param(0.3, -3.19416224e-4, marks=pytest.mark.slow),
+    pytest.param(0.1, 1.06363915e-3, marks=pytest.mark.slow)])
 def test_a_small_compressible_particle_under_a_body_force_tends_to_the_unbounded_one(nu,
                                                                                      exact):
     """Independent route (the exact unbounded sphere): the compressible second order in the tube

@@ -13,6 +13,7 @@ def at06():
     return rigid_sphere(0.6)
 
 
+@pytest.mark.slow
 def test_observed_convergence_order_of_K():
     """Independent route (an observed order): successive differences of K over four meshes (h
     ratio 4/3) decay like h^p, p ~ 3-4."""
