@@ -106,6 +106,10 @@ class AleResult(Result):
         Wall time of the whole march.
     missed_eps
         The targets the path passed without a converged state there.
+    targets, arclength, step0, max_iterations
+        The march asked for: its targets in ``eps``, whether it may switch to
+        pseudo-arclength, its first step and its budget of iterations (``None``: the
+        defaults).
     poiseuille, h, L, nu, mesh_model, mesh_nu
         The remaining inputs: the flow's amplitude, the mesh (:func:`mesh_params`), the
         particle's Poisson ratio and the mesh motion.
@@ -150,6 +154,10 @@ class AleResult(Result):
     L: float | None = None
     nu: float = 0.5
     missed_eps: tuple = ()
+    targets: tuple = ()
+    arclength: bool = True
+    step0: float | None = None
+    max_iterations: int | None = None
     mesh_model: str = "elastic"
     mesh_nu: float = 0.1
     states: list = field(default_factory=list, repr=False, compare=False)
@@ -188,6 +196,9 @@ class AleResult(Result):
         return float(V1), float(V2)
 
     def summary(self) -> dict:
+        """Every input and scalar of the march (:meth:`skfsi.results.Result.summary`) and
+        ``steps``: per converged ``eps`` its ``V``, iterations, seconds, front and rear
+        ``u_r``, folds passed and the surface's largest stretch ratio and where."""
         n_eps = len(self.eps)
         nf = np.zeros(n_eps, int) if self.folds_before is None else self.folds_before
         ratio = np.full(n_eps, np.nan) if self.stretch_ratio is None else self.stretch_ratio
@@ -201,17 +212,7 @@ class AleResult(Result):
                                                     self.step_seconds, self.u_r, nf, ratio,
                                                     where,
                                                     strict=True)]
-        return {"alpha": self.alpha, "f": self.f, "poiseuille": self.poiseuille, "h": self.h,
-                "L": self.L, "nu": self.nu, "mesh_model": self.mesh_model,
-                "mesh_nu": self.mesh_nu, "gamma": self.gamma, "penalty": self.penalty,
-                "iteration": self.iteration, "version": self.version, "V0": self.V0,
-                "steps": steps, "eps_max_reached": self.eps_max_reached,
-                "V_eps_max": self.V_eps_max, "stop_reason": self.stop_reason,
-                "stop_kind": self.stop_kind,
-                "max_stretch_ratio": self.max_stretch_ratio, "eps_crease": self.eps_crease,
-                "eps_wrinkle": self.eps_wrinkle,
-                "fold": self.fold, "folds": self.folds, "branch_points": self.branch_points,
-                "seconds": self.seconds}
+        return {**super().summary(), "steps": steps}
 
     def export(self, path: str | Path) -> list[Path]:
         """Write ``path.csv`` (eps, V, departures, iterations, seconds per step) and, when
@@ -428,6 +429,8 @@ def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = No
         branch_points=[asdict(b) for b in cont.branch_points],
         stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
         missed_eps=tuple(float(e) for e in cont.missed),
+        targets=tuple(float(e) for e in targets), arclength=arclength, step0=step0,
+        max_iterations=max_iterations,
         iteration=iteration, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
         mesh_model=mesh_model, mesh_nu=mesh_nu,
         gamma=system.gamma, penalty=system.penalty,

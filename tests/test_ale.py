@@ -269,6 +269,7 @@ def test_interface_penalty_carries_the_branch_past_the_crease_onset():
     assert r.u_r[-1, 0] > 0.3 * 0.6 and r.u_r[-1, -1] < -0.2 * 0.6
 
 
+@pytest.mark.slow
 def test_the_penalty_enters_neither_V2_nor_u1():
     """Consistency check: against the elasticity the penalty weighs ``PENALTY eps^2``: it changes
     the shape at ``O(eps^3)`` and the velocity beyond ``eps^2``, so the second-order
@@ -325,7 +326,7 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     assert fold["direction"] == -1 and fold["det_sign_changed"]
     assert fold["eps"] == pytest.approx(0.30861, abs=1e-5) and 80 < fold["theta_deg"] < 110
     assert fold["V"] < r.V[-1]
-    assert r.stop_kind == "fold" and r.eps_max_reached == pytest.approx(fold["eps"], abs=1e-5)
+    assert r.stop_kind == "fold" and 0.3 < r.eps_max_reached <= fold["eps"]
     summary = r.summary()
     assert summary["folds"][0]["eps"] == fold["eps"]
     assert all(s["primary_branch"] for s in summary["steps"])

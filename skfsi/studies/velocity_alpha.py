@@ -35,7 +35,7 @@ def run(quick=False):
     """Series and Murata on a fine ``alpha`` grid; the rigid FEM (default mesh) and the ALE
     (``h = 0.12``) on a coarse one."""
     fine = np.round(np.arange(0.1, 0.951, 0.05), 2)
-    coarse = (0.4, 0.6) if quick else (0.2, 0.4, 0.6, 0.8)
+    coarse = (0.6,) if quick else (0.2, 0.4, 0.6, 0.8)
     eps = (0.05, 0.1) if quick else (0.1, 0.2, 0.3)
     h = 0.12
     first = [reflections(a, N=3, max_reflections=1, tol=1e30).history[0] for a in fine]
