@@ -19,7 +19,7 @@ from .coupled import ale_system
 from .elasticity import check_poisson
 from .geometry import build_mesh
 from .oneway import check_eps, leading_order
-from .params import ALE_H, PENALTY, MeshParams, check_finite
+from .params import ALE_EPS, ALE_H, PENALTY, MeshParams, check_finite
 from .results import Result, package_version
 from .solvers import continuation, fold_report, min_jacobian, newton
 from .spaces import solid_spaces
@@ -283,7 +283,7 @@ def _no_removed_keywords(name: str, removed: dict) -> None:
         raise TypeError(f"{name}() got an unexpected keyword argument {key!r}")
 
 
-def ale(alpha: float, f: float = 0.0, eps=(0.05, 0.1, 0.2), h: float | None = None,
+def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
         L: float | None = None, iteration: str = "newton", mesh_model: str = "elastic",
         mesh_nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
         penalty: float = PENALTY, step0: float | None = None,

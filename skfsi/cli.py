@@ -13,7 +13,7 @@ import sys
 from . import __version__
 from .ale import ITERATIONS
 from .linalg import SOLVERS
-from .params import ALE_H, MAP_H, MAP_LOADS, MAP_MARCHES, PENALTY, MeshParams
+from .params import ALE_EPS, ALE_H, MAP_H, MAP_LOADS, MAP_MARCHES, PENALTY, MeshParams
 from .sweep import LEVELS
 
 __all__ = ["main"]
@@ -182,7 +182,7 @@ def _parser() -> argparse.ArgumentParser:
     alep = sub.add_parser("ale", help="nonlinear ALE FSI: continuation in eps")
     _add_alpha(alep)
     _add_drive(alep)
-    alep.add_argument("--eps", type=_eps_range, default="0.05:0.3:6",
+    alep.add_argument("--eps", type=_eps_range, default=",".join(map(str, ALE_EPS)),
                       help="elasticity parameter: the march's targets, START:STOP[:NUM] (NUM "
                            "default 8) or a,b,c (default %(default)s)")
     alep.add_argument("--iteration", choices=ITERATIONS, default="newton",
@@ -554,10 +554,9 @@ def _oneway(args) -> None:
         print(f"skfsi: warning: {w.message}", file=sys.stderr)
     bound = {"V2": None, "eps_oneway": None}   # the series level has no second order
     if res.leading is not None:                      # V2 from the second order on it
-        from .second_order import ONEWAY_TOL, oneway_eps_limit, second_order_V2
+        from .second_order import ONEWAY_TOL, oneway_bound
 
-        V2 = second_order_V2(res.leading, res.f)
-        bound = {"V2": V2, "eps_oneway": oneway_eps_limit(V2, ONEWAY_TOL)}
+        bound = dict(zip(("V2", "eps_oneway"), oneway_bound(res.leading, res.f), strict=True))
     if args.json:
         print(json.dumps({**res.summary(), **bound}))
     else:

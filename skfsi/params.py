@@ -24,6 +24,8 @@ SAFE_HALF_LENGTH = 2.5
 #: V within 2e-6 of its converged value at alpha = 0.6, 1-2.3 s per continuation step to
 #: eps = 0.4 (benchmarks/README.md).
 ALE_H = 0.08
+#: Default targets in ``eps`` of an ALE march (``ale(eps=...)``, ``skfsi ale --eps``).
+ALE_EPS = (0.05, 0.1, 0.2)
 #: Numerics version of each level, part of the cache key of every result that level's
 #: numbers enter (:func:`skfsi.geometry.numerics_tag`, with the package version and the mesh
 #: recipe): bump a level's when a change moves its numbers, and what is built on it (the

@@ -88,11 +88,11 @@ from .reflections import field as series_field
 from .results import Result, package_version, velocity_from_factors
 from .spaces import facet_basis
 
-__all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SphereFlow", "cubic",
-           "neutral_alpha", "oneway_eps_limit", "quadratic", "second_order",
-           "SecondOrderTable", "second_order_V2", "second_order_coefficients",
-           "second_order_solid", "second_order_table",
-           "second_order_velocity", "solve_drive", "unit_flows"]
+__all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SecondOrderTable",
+           "SphereFlow", "cubic", "neutral_alpha", "oneway_bound", "oneway_eps_limit",
+           "quadratic", "second_order", "second_order_V2", "second_order_coefficients",
+           "second_order_solid", "second_order_table", "second_order_velocity", "solve_drive",
+           "unit_flows"]
 
 #: Step of the central differences in ``theta`` of the series traction.
 _DTHETA = 1e-4
@@ -530,6 +530,15 @@ def second_order_coefficients(alpha: float, h: float | None = None, L: float | N
         u0_P=pair(lo.x_P), u0_B=pair(lo.x_B), u1_PP=pair(uPP), u1_PB=pair(uPB),
         u1_BB=pair(uBB), seconds=time.perf_counter() - t0, lo=lo, ctx=ctx, drives=tuple(d),
         solid=(uPP, uPB, uBB))
+
+
+def oneway_bound(lo: LeadingOrder, f: float, tol: float | None = None) -> tuple[float, float]:
+    """``(V2, eps_oneway)`` of the leading order ``lo`` at body force ``f`` with the flow:
+    the second-order velocity (one drive solve) and the largest ``eps`` for which the
+    one-way velocity is within ``tol`` (default :data:`ONEWAY_TOL`) of the elastic one
+    (:func:`oneway_eps_limit`)."""
+    V2 = second_order_V2(lo, f)
+    return V2, oneway_eps_limit(V2, ONEWAY_TOL if tol is None else tol)
 
 
 def second_order_V2(lo: LeadingOrder, f: float, poiseuille: float = 1.0) -> float:

@@ -142,6 +142,37 @@ def test_every_flag_has_help_and_a_shared_flag_means_the_same_everywhere():
         assert alpha.type is _alpha_range, name
 
 
+def test_the_command_line_defaults_are_the_python_defaults():
+    """Consistency check: every option of ``skfsi ale``, ``compare``, ``oneway``, ``second``
+    and ``rigid`` that is a parameter of the function it calls has that function's default
+    (``None`` resolved to the mesh it stands for), so the same call gives one answer."""
+    import inspect
+
+    from skfsi import ale, compare, one_way, rigid_sphere, second_order
+    from skfsi.cli import _parser
+    from skfsi.params import ALE_H, MeshParams
+
+    mesh = {"h": MeshParams(0.5).h, "L": MeshParams(0.5).L}
+    subs = next(a for a in _parser()._actions if a.dest == "command").choices
+    cases = {"ale": (ale, {"h": ALE_H, "L": mesh["L"]}), "compare": (compare, {}),
+             "oneway": (one_way, mesh), "second": (second_order, {**mesh, "nu": 0.5}),
+             "rigid": (rigid_sphere, mesh)}
+    checked = 0
+    for name, (fn, resolved) in cases.items():
+        params = inspect.signature(fn).parameters
+        for act in subs[name]._actions:
+            if act.dest not in params or params[act.dest].default is inspect.Parameter.empty:
+                continue
+            py = params[act.dest].default
+            py = resolved.get(act.dest, py) if py is None else py
+            cli = act.type(act.default) if isinstance(act.default, str) and act.type else \
+                act.default
+            assert np.allclose(cli, py) if py is not None and not isinstance(py, str) \
+                else cli == py, (name, act.dest, cli, py)
+            checked += 1
+    assert checked >= 20
+
+
 def test_rigid_reflections_same_keys_as_fem(capsys, tmp_path):
     """Independent route (FEM against the series): the same keys and K to 3e-5; the paper's
     iteration takes its N = 3 and tens of reflections."""
