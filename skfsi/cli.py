@@ -791,7 +791,7 @@ def _fit(args) -> None:
 def _sweep(args) -> None:
     import time
 
-    from .sweep import grid, sweep, write_table
+    from .sweep import PointStop, grid, sweep, write_table
 
     t0 = time.perf_counter()
     tasks = grid(args.level, args.alpha, args.f, args.eps,
@@ -799,7 +799,7 @@ def _sweep(args) -> None:
     rows = sweep(tasks, workers=args.workers, dask=args.dask,
                  progress=not args.quiet and sys.stderr.isatty())
     path = write_table(rows, args.out)
-    failed = sum(r.get("stop") != "ok" for r in rows)
+    failed = sum(r.get("stop") != PointStop.OK for r in rows)
     if not args.quiet:
         print(f"{len(rows)} points ({failed} not ok) in {time.perf_counter() - t0:.1f} s: "
               f"{path}")

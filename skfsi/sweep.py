@@ -4,8 +4,9 @@ Every point ``(alpha, f, eps)`` of the grid is a row: its inputs, the level's ou
 (named as the keys of that level's JSON: ``V0``, ``V``, ``V2``, ... ; ``u0_*`` per unit
 ``eps``, ``u1_*`` per ``eps^2``, ``u_r_front`` and ``u_r_rear`` at the point's ``eps`` at every
 level but the rigid one), the
-seconds it took and ``stop`` (``"ok"``, or why it failed: a failed point is a row, not a
-crash). Points are grouped into tasks by ``alpha`` (one rigid, leading-order or
+seconds it took, ``stop`` (a :class:`PointStop`: ``"ok"``, ``"not reached"`` by the ALE
+march, ``"failed"``: a failed point is a row, not a crash) and ``reason`` (why, in words,
+when not ``"ok"``). Points are grouped into tasks by ``alpha`` (one rigid, leading-order or
 second-order solve serves every ``f`` and ``eps`` there, by superposition); an ALE point is
 a task of its own. Each point is cached on its own (:func:`points_dir`, keyed by
 the level, its parameters and the package version, written atomically), so an interrupted
@@ -26,13 +27,14 @@ import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from enum import StrEnum
 from itertools import product
 from pathlib import Path
 
 from .geometry import cache_dir, numerics_tag, store
 from .params import check_alpha, check_finite
 
-__all__ = ["grid", "points_dir", "run_task", "sweep", "write_table"]
+__all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"]
 
 #: The levels a sweep runs, by the names :func:`skfsi.compare.compare` and
 #: :data:`skfsi.params.NUMERICS` use.
@@ -40,6 +42,14 @@ LEVELS = ("rigid", "one-way", "second-order", "ale")
 #: Names of 0.4 and before, refused with the new one.
 RENAMED = {"oneway": "one-way", "second": "second-order"}
 INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
+
+
+class PointStop(StrEnum):
+    """How a sweep point ended (its row's ``stop``; ``reason`` says why in words)."""
+
+    OK = "ok"
+    NOT_REACHED = "not reached"     #: the ALE march stopped before the point's eps
+    FAILED = "failed"               #: the level raised (bad parameters for it, say)
 
 
 def _key(point: dict) -> str:
@@ -128,12 +138,12 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
              "u_r_rear": float(r.u_r[-1][-1]) if ok else math.nan,
              "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
              "seconds": r.seconds,
-             "stop": "ok" if ok else f"not reached: {r.stop_reason}"}]
+             **({} if ok else {"stop": PointStop.NOT_REACHED, "reason": r.stop_reason})}]
 
 
 def run_task(task: tuple) -> list[dict]:
     """Rows of one task ``(level, alpha, h, points, cache)``: cached ones read, the rest
-    solved (a failure becomes each row's ``stop``) and stored."""
+    solved (a failure becomes each row's ``stop`` and ``reason``) and stored."""
     level, alpha, h, points, root = task
     rows = [_cached(root, p) for p in points]
     todo = [p for p, r in zip(points, rows, strict=True) if r is None]
@@ -141,11 +151,13 @@ def run_task(task: tuple) -> list[dict]:
         try:
             solved = _solve(level, alpha, h, todo)
         except (ValueError, ArithmeticError, RuntimeError) as err:
-            solved = [{"seconds": 0.0, "stop": f"failed: {err}"} for _ in todo]
+            solved = [{"seconds": 0.0, "stop": PointStop.FAILED, "reason": str(err)}
+                      for _ in todo]
         fresh = iter(solved)
         for i, r in enumerate(rows):
             if r is None:
-                row = _jsonable({**points[i], "stop": "ok", **next(fresh)})
+                row = _jsonable({**points[i], "stop": PointStop.OK, "reason": "",
+                                 **next(fresh)})
                 _store(root, row)
                 rows[i] = row
     return rows

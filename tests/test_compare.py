@@ -85,7 +85,7 @@ def test_beyond_every_march_the_second_order_is_the_reference():
     and the error estimates are against the second order."""
     with pytest.warns(SmallStrainWarning):
         r = compare(0.6, eps=5.0, h=H)
-    assert np.isnan(r.level("ale").V) and "not marched" in r.level("ale").note
+    assert np.isnan(r.level("ale").V) and r.level("ale").seconds == 0.0      # no march
     assert r.reference == "second-order"
 
 

@@ -65,7 +65,7 @@ def test_a_failed_point_is_a_row_with_its_reason(tmp_path):
     """Consistency check: a point that fails is a row that says why; the sweep goes on."""
     rows = sw.sweep(sw.grid("one-way", [0.4], [5.0], poiseuille=0.0, h=H, cache=tmp_path),
                     workers=1)
-    assert len(rows) == 1 and rows[0]["stop"].startswith("failed: the one-way level")
+    assert len(rows) == 1 and rows[0]["stop"] == sw.PointStop.FAILED and rows[0]["reason"]
 
 
 def test_bad_grids():
