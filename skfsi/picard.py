@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from .linalg import factorize
-from .solvers import NewtonResult, continuation, min_jacobian, valid_map
+from .solvers import NewtonResult, SolveStop, continuation, min_jacobian, valid_map
 
 __all__ = ["blocks", "picard", "picard_continuation"]
 
@@ -49,7 +49,7 @@ def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 
     y = y0.copy()
     residuals = [float(np.linalg.norm(system.reduced_residual(y, eps, f)))]
     omega, r_prev = omega0, None
-    reason = "max iterations"
+    reason = SolveStop.MAX_ITERATIONS
     it = 0
     try:
         while it < max_iter:
@@ -71,20 +71,20 @@ def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 
             norm = float(np.linalg.norm(system.reduced_residual(y, eps, f)))
             residuals.append(norm)
             if not np.isfinite(norm):
-                reason = "not finite"
+                reason = SolveStop.NOT_FINITE
                 break
             if not valid_map(system, y):
-                reason = "inverted element"
+                reason = SolveStop.INVERTED
                 break
             if norm <= tol:
-                reason = "converged"
+                reason = SolveStop.CONVERGED
                 break
             if norm > 1e4 * residuals[0]:
-                reason = "diverged"
+                reason = SolveStop.DIVERGED
                 break
     except ValueError:
-        reason = "singular block"
-    return NewtonResult(y, reason == "converged", it, residuals, reason,
+        reason = SolveStop.SINGULAR_BLOCK
+    return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
                         min_jacobian(system, y), time.perf_counter() - t0)
 
 

@@ -15,9 +15,22 @@ from .axisym import deformation, det2, radius
 from .linalg import BorderedSolve, factorize
 
 __all__ = ["BranchPoint", "ContinuationResult", "ContinuationStep", "Failure", "FailureKind",
-           "FoldReport", "NewtonResult", "StopKind", "TurningPoint", "arclength_march",
-           "branch_tangent", "continuation", "fold_report", "min_jacobian", "newton", "valid_map",
-           "volume_check"]
+           "FoldReport", "NewtonResult", "SolveStop", "StopKind", "TurningPoint",
+           "arclength_march", "branch_tangent", "continuation", "fold_report", "min_jacobian",
+           "newton", "valid_map", "volume_check"]
+
+
+class SolveStop(StrEnum):
+    """Why one nonlinear solve (Newton or Picard) ended: ``NewtonResult.reason``."""
+
+    CONVERGED = "converged"
+    DIVERGED = "diverged"
+    NOT_FINITE = "not finite"
+    NO_DESCENT = "no descent"             #: no damped step lowered the residual
+    INVERTED = "inverted element"         #: every damped step inverted an element
+    SINGULAR = "singular Jacobian"
+    SINGULAR_BLOCK = "singular block"     #: Picard: a block solve failed
+    MAX_ITERATIONS = "max iterations"
 
 
 @dataclass(frozen=True)
@@ -35,8 +48,7 @@ class NewtonResult:
     residuals
         Residual norm before each step.
     reason
-        ``'converged'``, ``'diverged'``, ``'not finite'``, ``'inverted element'`` or
-        ``'max iterations'``.
+        A :class:`SolveStop`.
     min_J
         Smallest ``J_a = det F2 F_tt`` over the mesh at the last iterate.
     seconds
@@ -50,7 +62,7 @@ class NewtonResult:
     converged: bool
     iterations: int
     residuals: list
-    reason: str
+    reason: SolveStop
     min_J: float
     seconds: float
     det_sign: int = 0
@@ -90,19 +102,19 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
     y = y0.copy()
     R = system.reduced_residual(y, eps, f)
     residuals = [float(np.linalg.norm(R))]
-    reason = "max iterations"
+    reason = SolveStop.MAX_ITERATIONS
     it = 0
     lu = None
     while True:
         norm = residuals[-1]
         if not np.isfinite(norm):
-            reason = "not finite"
+            reason = SolveStop.NOT_FINITE
             break
         if norm <= tol:
-            reason = "converged"
+            reason = SolveStop.CONVERGED
             break
         if norm > divergence * residuals[0]:
-            reason = "diverged"
+            reason = SolveStop.DIVERGED
             break
         if it == max_iter:
             break
@@ -111,7 +123,7 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
             lu = factorize(system.reduced_jacobian(y, eps), symmetric=True)
             step = lu(R)
         except ValueError:
-            reason = "singular Jacobian"
+            reason = SolveStop.SINGULAR
             break
         it += 1
         t = 1.0
@@ -122,23 +134,22 @@ def newton(system, y0: np.ndarray, eps: float, f: float, tol: float = 1e-9,
                 n_trial = float(np.linalg.norm(R_trial))
                 if np.isfinite(n_trial) and n_trial < norm:
                     break
-                reason = "no descent"
+                reason = SolveStop.NO_DESCENT
             else:
-                reason = INVERTED
+                reason = SolveStop.INVERTED
             t /= 2
         else:
             break
         y, R = trial, R_trial
         residuals.append(n_trial)
-        reason = "max iterations"
-    return NewtonResult(y, reason == "converged", it, residuals, reason,
+        reason = SolveStop.MAX_ITERATIONS
+    return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
                         min_jacobian(system, y), time.perf_counter() - t0,
                         lu.det_sign() if sign and lu is not None else 0)
 
 
+#: ``stop_reason`` of a march that reached every target.
 COMPLETED = "reached the last target"
-#: :class:`NewtonResult` ``reason`` of a solve whose every damped step inverted an element.
-INVERTED = "inverted element"
 
 
 class StopKind(StrEnum):
@@ -256,7 +267,7 @@ class ContinuationResult:
     @property
     def completed(self) -> bool:
         """Whether every target converged."""
-        return self.stop_reason == COMPLETED
+        return self.kind == StopKind.COMPLETED
 
 
 #: The :class:`StopKind` values.
@@ -265,7 +276,7 @@ STOP_KINDS = tuple(k.value for k in StopKind)
 
 def _kind(out: ContinuationResult) -> StopKind:
     """The :class:`StopKind` of a finished march."""
-    if out.stop_reason == COMPLETED:
+    if out.kind == StopKind.COMPLETED:
         return StopKind.COMPLETED
     if any(tp.direction < 0 for tp in out.folds):
         return StopKind.FOLD
@@ -368,7 +379,7 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
         crossed = res.det_sign * sign < 0
         refusal = (FailureKind.SIGN_CHANGE if res.converged and crossed else FailureKind.JUMP
                    if res.converged and jump else FailureKind.INVERTED
-                   if res.reason == INVERTED else FailureKind.SOLVER)
+                   if res.reason == SolveStop.INVERTED else FailureKind.SOLVER)
         if res.converged and (jump or crossed):
             res = NewtonResult(res.y, False, res.iterations, res.residuals,
                                "det J changed sign within the step (a fold or a branch "
@@ -401,12 +412,14 @@ def continuation(system, f: float, targets, y_start: np.ndarray, eps_start: floa
                             max_steps=max_arc_steps, progress=progress, watch=watch)
         break
     else:
-        out.stop_reason = COMPLETED
+        out.stop_reason, out.kind = COMPLETED, StopKind.COMPLETED
     solved = {st.eps for st in out.steps}
     out.missed = [fl.eps for fl in out.failures
                   if fl.kind == FailureKind.TARGET and fl.eps not in solved]
     if out.missed:
-        out.stop_reason = ("the path passed every target" if out.stop_reason == COMPLETED
+        passed_all = out.kind == StopKind.COMPLETED
+        out.kind = "" if passed_all else out.kind          # a target missed: not completed
+        out.stop_reason = ("the path passed every target" if passed_all
                            else out.stop_reason) + (
             "; no converged state at the target(s) eps = "
             + ", ".join(f"{e:.5g}" for e in out.missed) + " that it passed")
@@ -847,7 +860,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
             watch.step(eps_k, watched[0], watched[1], along, params=(0.0, watched[2]))
         if eps > out.eps_max_reached:
             if t_new[-1] > 0 and te > 0:        # not across a fold: interpolation holds
-                res = NewtonResult(y, True, it, [], "converged", min_jacobian(system, y),
+                res = NewtonResult(y, True, it, [], SolveStop.CONVERGED, min_jacobian(system, y),
                                    time.perf_counter() - t0)
                 ends = ((eps_k, y_k, ty / te), (eps, y, t_new[:-1] / t_new[-1]))
                 k = report(k, (eps, y), res, lambda t, e=ends: _hermite(*e, t),
@@ -857,7 +870,7 @@ def arclength_march(system, f, targets, k, prev, out: ContinuationResult, report
                                         len(out.folds))
         eps_k, y_k, ty, te, sign_k = eps, y, t_new[:-1], t_new[-1], sign
         if k >= len(targets):
-            out.stop_reason = COMPLETED
+            out.stop_reason, out.kind = COMPLETED, StopKind.COMPLETED
             return
         back = [tp.eps for tp in out.folds if tp.direction < 0]
         if back and out.folds[-1].direction < 0 and eps < (1 - max_back) * back[-1]:

@@ -44,7 +44,7 @@ def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille
     """Consistency check: every target converged, few Newton iterations each, no fold; the stop
     says so."""
     assert list(poiseuille.eps) == EPS
-    assert poiseuille.stop_reason == "reached the last target"
+    assert poiseuille.stop_kind == "completed"
     # the path's own steps end at the first converged state past the last target
     assert 0.08 <= poiseuille.eps_max_reached < 0.08 + 0.1
     assert np.all(poiseuille.newton_iterations <= 4)
@@ -238,7 +238,7 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     0.31), the particle is a bullet and slower than the rigid sphere, and the departures still
     start quadratically."""
     r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], h=0.12, gamma=0.3, penalty=0.0)
-    assert r.stop_reason == "reached the last target" and r.gamma == 0.3
+    assert r.stop_kind == "completed" and r.gamma == 0.3
     assert np.all(np.diff(r.V) < 0) and r.V[-1] < r.V0 - 5e-3
     assert r.u_r[-1, 0] > 0.2 * 0.6 and r.u_r[-1, -1] < -0.15 * 0.6
     sV = np.diff(np.log(r.departure_V[:2])) / np.diff(np.log(r.eps[:2]))

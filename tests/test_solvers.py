@@ -115,7 +115,7 @@ def test_the_pitchfork_is_passed_on_the_branch_the_march_follows(monkeypatch):
     out = ContinuationResult()
     arclength_march(_Pitchfork(), 0.0, [1.5], 0, (0.5, np.array([0.0, 0.4238537990])), out,
                     report, ds0=0.1)
-    assert out.stop_reason == solvers.COMPLETED and not out.folds
+    assert out.kind == solvers.StopKind.COMPLETED and out.completed and not out.folds
     (bp,) = out.branch_points
     assert bp.eps_before < 1 < bp.eps_after and bp.tangent_cosine >= solvers.BRANCH_COSINE
     assert bp.eps_after - bp.eps_before <= solvers.BRANCH_DS   # passed by a short step only
