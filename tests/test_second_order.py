@@ -293,6 +293,7 @@ def test_the_compressible_second_order_does_not_depend_on_the_tube_length():
     assert np.abs(s.u_r - g.u_r).max() < 1e-3 * np.abs(s.u_r).max()
 
 
+@pytest.mark.slow
 def test_mesh_convergence_of_V2():
     """Independent route (an observed order): h = 0.12, 0.08, 0.053: the differences shrink with
     an observed order above 2.5 (measured 3.4 from 0.12, 0.08, 0.05)."""

@@ -42,7 +42,7 @@ def run(quick=False):
     """For each drive and ``alpha``: the converged ``eps`` of the march, ``|V - V0|``,
     ``eps^2 |V2|``, the two shape departures and their fitted slopes (``h = 0.12`` when
     ``quick``, else the default mesh)."""
-    alphas = (0.4, 0.6) if quick else ALPHAS
+    alphas = (0.6,) if quick else ALPHAS
     targets = [0.02, 0.04, 0.08] if quick else list(np.geomspace(0.02, 0.8, 9))
     h = 0.12 if quick else None
     out = {"alpha": list(alphas), "fit_max": FIT_MAX, "paper": PAPER}
