@@ -19,7 +19,6 @@ the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
 
 from __future__ import annotations
 
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -70,8 +69,7 @@ def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -
         return SecondOrder.load(path)
     so = second_order_coefficients(alpha, h=h)
     if use_cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        os.replace(so.save(path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")), path)
+        so.save(path)
     return so
 
 

@@ -164,18 +164,21 @@ class Result:
     def save(self, path: str | Path) -> Path:
         """Write the result's value to ``path`` and return the path written: ``.npz``
         (arrays binary, the rest as JSON in it) or ``.json`` (all of it as text); a path
-        without one of those suffixes gets the class's own."""
+        without one of those suffixes gets the class's own. Written atomically
+        (:func:`skfsi.geometry.store`), so a cache entry is never read half-written."""
+        from .geometry import store  # the cache's atomic writer
+
         path = Path(path)
         if path.suffix not in FORMATS:
             path = path.with_name(path.name + self._SUFFIX)
         head = {"type": f"{type(self).__module__}:{type(self).__qualname__}"}
         if path.suffix == ".json":
             fields = _encode(self._values())
-            path.write_text(json.dumps({**head, "fields": fields}, indent=1))
+            store(path, text=json.dumps({**head, "fields": fields}, indent=1))
         else:
             arrays = {}
             fields = {k: _encode(v, arrays, k) for k, v in self._values().items()}
-            np.savez(path, fields=json.dumps({**head, "fields": fields}), **arrays)
+            store(path, {"fields": json.dumps({**head, "fields": fields}), **arrays})
         return path
 
     @classmethod
