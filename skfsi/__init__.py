@@ -32,7 +32,7 @@ try:
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed
     __version__ = "0+unknown"
 
-from . import plotting, post, reflections
+from . import contour, plotting, post, reflections
 from .ale import AleResult, ale, inflated_particle
 from .compare import CompareResult, compare
 from .fit import FitResult, fit
@@ -69,8 +69,8 @@ __all__ = [
     "StabilityMap", "PhysicalProblem",
     # meshes
     "MeshParams", "TubeMesh", "MeshError", "build_mesh", "clear_cache",
-    # modules of several public functions: the series, post-processing, figures
-    "reflections", "post", "plotting",
+    # modules of several public functions: the series, post-processing, contours, figures
+    "reflections", "post", "contour", "plotting",
     "__version__",
 ]
 

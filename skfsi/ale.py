@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import post
+from .contour import ContourMeasures, surface_measures
 from .coupled import ale_system
 from .elasticity import check_poisson
 from .geometry import build_mesh
@@ -198,7 +199,8 @@ class AleResult(Result):
     def summary(self) -> dict:
         """Every input and scalar of the march (:meth:`skfsi.results.Result.summary`) and
         ``steps``: per converged ``eps`` its ``V``, iterations, seconds, front and rear
-        ``u_r``, folds passed and the surface's largest stretch ratio and where."""
+        ``u_r``, folds passed, the surface's largest stretch ratio and where, and the
+        contour's ``shape`` measures (:meth:`measures`)."""
         n_eps = len(self.eps)
         nf = np.zeros(n_eps, int) if self.folds_before is None else self.folds_before
         ratio = np.full(n_eps, np.nan) if self.stretch_ratio is None else self.stretch_ratio
@@ -207,12 +209,18 @@ class AleResult(Result):
         steps = [{"eps": float(e), "V": float(v), "V0": self.V0, "newton_iterations": int(n),
                   "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1]),
                   "folds_before": int(k), "primary_branch": bool(k == 0),
-                  "stretch_ratio": float(q), "stretch_ratio_theta_deg": float(t)}
-                 for e, v, n, s, ur, k, q, t in zip(self.eps, self.V, self.newton_iterations,
-                                                    self.step_seconds, self.u_r, nf, ratio,
-                                                    where,
-                                                    strict=True)]
+                  "stretch_ratio": float(q), "stretch_ratio_theta_deg": float(t),
+                  "shape": m.as_dict()}
+                 for e, v, n, s, ur, k, q, t, m in zip(self.eps, self.V, self.newton_iterations,
+                                                       self.step_seconds, self.u_r, nf, ratio,
+                                                       where, self.measures(), strict=True)]
         return {**super().summary(), "steps": steps}
+
+    def measures(self) -> list[ContourMeasures]:
+        """The contour's cytometry measures (:mod:`skfsi.contour`) at each converged
+        ``eps``."""
+        return [surface_measures(self.alpha, self.theta, ur, ut)
+                for ur, ut in zip(self.u_r, self.u_theta, strict=True)]
 
     def export(self, path: str | Path) -> list[Path]:
         """Write ``path.csv`` (eps, V, departures, iterations, seconds per step) and, when

@@ -3,7 +3,7 @@
 Observables (each a value and its standard error): the velocity (m/s, or relative to the
 mean flow speed), the radial displacement of the front and of the rear (m), the
 length-to-width ratio ``aspect`` and RT-DC's ``deformation`` ``1 - circularity``
-(:func:`skfsi.post.shape_measures`). Each is a function ``g(eps)`` at the experiment's
+(:func:`skfsi.contour.surface_measures`). Each is a function ``g(eps)`` at the experiment's
 ``(alpha, f)``; its root ``g(eps) = measured`` gives ``eps``, hence ``mu_s = mu_f U_c /
 (eps rho0)``, and ``sigma_eps = sigma / |g'(eps)|``.
 
@@ -25,8 +25,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
+from .contour import surface_measures
 from .geometry import cache_dir, numerics_tag, store
-from .post import outline, shape_measures
 from .predict import coefficients
 from .results import Result, package_version
 from .units import PhysicalProblem
@@ -90,9 +90,9 @@ def _dimensionless(problem: PhysicalProblem, name: str, value: float) -> float:
 
 
 def _measures(alpha, theta, u_r, u_theta, V) -> dict:
-    m = shape_measures(*outline(alpha, theta, u_r, u_theta))
+    m = surface_measures(alpha, theta, u_r, u_theta)
     return {"velocity": V, "relative_velocity": V, "front": u_r[0], "rear": u_r[-1],
-            "aspect": m["aspect"], "deformation": m["deformation"]}
+            "aspect": m.aspect, "deformation": m.deformation_cvx}
 
 
 def _second_model(problem, h):

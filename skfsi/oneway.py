@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from . import post
+from .contour import ContourMeasures, surface_measures
 from .elasticity import SolidOperator, StressField, solid_operator, stress
 from .geometry import build_mesh
 from .params import MeshParams, check_finite
@@ -277,8 +278,16 @@ class OneWayResult(Result):
         return self.eps * self.u0_r_rear
 
     def summary(self) -> dict:
-        """Scalars as a JSON-ready dictionary (with ``u_r_front``, ``u_r_rear`` at ``eps``)."""
-        return {**super().summary(), "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear}
+        """Scalars as a JSON-ready dictionary (with ``u_r_front``, ``u_r_rear`` and the
+        contour's ``shape`` measures, :meth:`measures`, at ``eps``)."""
+        return {**super().summary(), "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear,
+                "shape": self.measures().as_dict()}
+
+    def measures(self, eps: float | None = None) -> ContourMeasures:
+        """The contour's cytometry measures (:mod:`skfsi.contour`) of ``X + eps u0``
+        (default the result's ``eps``)."""
+        eps = self.eps if eps is None else check_eps(eps)
+        return surface_measures(self.alpha, self.theta, eps * self.u0_r, eps * self.u0_theta)
 
     def shape(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Deformed surface ``(z, r)`` at the nodes: ``x + eps u0`` (default the result's eps)."""

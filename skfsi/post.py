@@ -16,7 +16,7 @@ from .spaces import facet_basis
 from .spaces import interface_nodes as spaces_interface_nodes
 
 __all__ = ["SurfaceField", "interface_geometry", "interface_nodes", "interface_projection",
-           "nodal_load", "nodal_load_of", "outline", "shape_measures", "sphere_data",
+           "nodal_load", "nodal_load_of", "sphere_data",
            "stream_function", "surface_traction", "surface_vector"]
 
 
@@ -179,24 +179,3 @@ def stream_function(spaces, velocity: np.ndarray) -> tuple:
     psi = np.zeros(basis.N)
     psi[free] = factorize(A[free][:, free])(b[free])
     return basis, psi
-
-
-def outline(alpha: float, theta, u_r, u_theta) -> tuple[np.ndarray, np.ndarray]:
-    """The meridian ``(z, r)`` of the surface ``X + u`` from the spherical components of the
-    displacement at polar angles ``theta`` (ordered from the front, 0, to the rear, pi)."""
-    c, s = np.cos(theta), np.sin(theta)
-    return (alpha + u_r) * c - u_theta * s, (alpha + u_r) * s + u_theta * c
-
-
-def shape_measures(z, r) -> dict:
-    """What an image of the particle shows, from its meridian ``(z, r)`` (front to rear):
-    ``length`` (axial extent), ``width`` (twice the largest ``r``), ``aspect`` = length /
-    width, and RT-DC's ``deformation`` ``1 - 2 sqrt(pi A) / P`` of the outline in a plane
-    through the axis (area ``A = 2 |int r dz|``, perimeter ``P`` twice the meridian's length;
-    0 for a circle)."""
-    z, r = np.asarray(z, float), np.asarray(r, float)
-    length, width = z.max() - z.min(), 2 * r.max()
-    area = 2 * abs(np.trapezoid(r, z))
-    perimeter = 2 * np.hypot(np.diff(z), np.diff(r)).sum()
-    return {"length": float(length), "width": float(width), "aspect": float(length / width),
-            "deformation": float(1 - 2 * np.sqrt(np.pi * area) / perimeter)}

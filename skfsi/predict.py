@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .ale import ale
+from .contour import surface_measures
 from .geometry import cache_dir, numerics_tag
 from .params import MeshParams, check_alpha
 from .results import Result, package_version
@@ -97,6 +98,10 @@ class PredictResult(Result):
     #: NaN: not reached, or no march made)
     eps_crease: float = float("nan")
     eps_wrinkle: float = float("nan")
+    #: the contour's cytometry measures at the answer (:class:`skfsi.contour.ContourMeasures`
+    #: as a dict, tube radii) and their lengths in µm, areas in µm²
+    #: (:meth:`~skfsi.contour.ContourMeasures.physical`); empty when no level answers
+    shape: dict = field(default_factory=dict)
     h: float | None = None
     tol: float = 1e-3
     version: str = field(default_factory=package_version, kw_only=True)
@@ -188,12 +193,11 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     choice = choose(c, eps, f, p, tol)
     level, reason, est = choice.level, choice.reason, choice.error_estimate
     warning, onsets, h_used = "", {}, c.h
+    u = None
     if level == "rigid":
-        V, front, rear = V0, eps * u0[0, 0], eps * u0[0, -1]
+        V, u = V0, eps * u0
     elif level == "second-order":
-        V = V0 + eps**2 * V2
-        front = eps * u0[0, 0] + eps**2 * u1[0, 0]
-        rear = eps * u0[0, -1] + eps**2 * u1[0, -1]
+        V, u = V0 + eps**2 * V2, eps * u0 + eps**2 * u1
     else:
         V = front = rear = float("nan")
         if choice.strain > REACH_STRAIN:
@@ -205,10 +209,19 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
             onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
             V, front, rear, warning = ale_state(r, eps)
             h_used = r.h
+            if np.isfinite(V):
+                u = np.array([r.u_r[-1], r.u_theta[-1]])
+                theta = r.theta
+    shape = {}
+    if u is not None:
+        if level != "ale":
+            front, rear, theta = u[0, 0], u[0, -1], c.theta
+        m = surface_measures(a, theta, u[0], u[1])
+        shape = {**m.as_dict(), **m.physical(problem.tube_radius)}
     return PredictResult(**onsets, level=level, reason=reason, alpha=a, eps=eps, f=f,
                          poiseuille=p,
                          V0=V0, V2=V2, V=float(V), error_estimate=float(est),
                          velocity_m_per_s=problem.velocity(float(V)),
                          front_m=float(problem.length(front)),
                          rear_m=float(problem.length(rear)), warning=warning,
-                         seconds=time.perf_counter() - t0, h=h_used, tol=tol)
+                         seconds=time.perf_counter() - t0, h=h_used, tol=tol, shape=shape)

@@ -7,8 +7,8 @@ import pytest
 
 from skfsi.ale import ale
 from skfsi.cli import main
+from skfsi.contour import surface_measures
 from skfsi.fit import fit
-from skfsi.post import outline, shape_measures
 from skfsi.units import physical
 
 H = 0.12
@@ -18,8 +18,8 @@ EXPERIMENT = dict(viscosity="1 mPa*s", shear_modulus="1 Pa", centreline_speed="1
 def _observed(alpha, eps):
     """Front displacement (m), aspect and velocity (m/s) of the ALE state at ``eps``."""
     r = ale(alpha, eps=[eps], h=H)
-    m = shape_measures(*outline(alpha, r.theta, r.u_r[-1], r.u_theta[-1]))
-    return {"front": (r.u_r[-1][0] * 50e-6, 1e-9), "aspect": (m["aspect"], 1e-4),
+    m = surface_measures(alpha, r.theta, r.u_r[-1], r.u_theta[-1])
+    return {"front": (r.u_r[-1][0] * 50e-6, 1e-9), "aspect": (m.aspect, 1e-4),
             "velocity": (r.V[-1] * 1e-3, 1e-10)}
 
 

@@ -1,0 +1,140 @@
+"""The particle's outline as an image shows it, and the numbers cytometry reads off it.
+
+The surface ``X + u`` of the axisymmetric particle is a meridian ``(z, r)``, ``r >= 0``,
+from the front (polar angle ``theta = 0``) to the rear (``pi``); an image taken across the
+axis shows the closed contour of that meridian and its mirror ``(z, -r)``. Its measures,
+with ``x`` along the flow (``z``) and ``y`` across it, as real-time deformability
+cytometry (RT-DC, ``dclab``) defines them:
+
+* ``area`` ``A`` and ``perimeter`` ``P`` of the closed contour;
+* ``deformation`` ``1 - 2 sqrt(pi A) / P`` (one minus the circularity; 0 for a circle);
+* ``aspect``: the bounding box's length along the flow over its width across it;
+* ``inertia_ratio`` ``sqrt(mu20 / mu02)``: the central second moments of the enclosed
+  region, ``mu20 = int (x - x_c)^2 dA`` along the flow, ``mu02 = int y^2 dA`` across it;
+* the same of the contour's convex hull (``area_cvx``, ``perimeter_cvx``,
+  ``deformation_cvx``, ``inertia_ratio_cvx``): RT-DC's ``area_um`` and ``deform`` are those
+  of the convex hull. For a convex particle (every shape short of a concave rear) the two
+  sets agree.
+
+A displacement known at the surface nodes is first made a smooth curve
+(:func:`meridian`: cubic splines in ``theta``, ``u_r`` even and ``u_theta`` odd about both
+poles), then sampled on :data:`POINTS` angles, so that the measures are those of the
+surface, not of the polygon through its nodes (a circle's 64-gon has a deformation of 4e-4,
+a tenth of the smallest RT-DC reads; the sampled circle's is 3e-8, and the curve through the
+nodes of the one-way shape at ``alpha = 0.6``, ``eps = 0.1``, ``h = 0.12`` (65 nodes) moves the
+deformation 0.00307 by 1.2e-6 when every second node is left out).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.spatial import ConvexHull
+
+__all__ = ["ContourMeasures", "POINTS", "measures", "meridian", "outline", "surface_measures"]
+
+#: Angles the meridian is sampled on (front to rear, poles included).
+POINTS = 4001
+
+
+def outline(alpha: float, theta, u_r, u_theta) -> tuple[np.ndarray, np.ndarray]:
+    """The meridian ``(z, r)`` of the surface ``X + u`` at the polar angles ``theta`` of the
+    spherical components ``u_r``, ``u_theta`` of the displacement:
+    ``z = (alpha + u_r) cos(theta) - u_theta sin(theta)``,
+    ``r = (alpha + u_r) sin(theta) + u_theta cos(theta)``."""
+    c, s = np.cos(theta), np.sin(theta)
+    return (alpha + u_r) * c - u_theta * s, (alpha + u_r) * s + u_theta * c
+
+
+def meridian(alpha: float, theta, u_r, u_theta, points: int = POINTS):
+    """The meridian of ``X + u`` on ``points`` equally spaced angles from 0 to ``pi``, the
+    displacement's nodal values (``theta`` increasing from 0 to ``pi``) interpolated by
+    cubic splines: ``u_r`` with ``du_r/dtheta = 0`` at the poles (even), ``u_theta`` with
+    ``d2u_theta/dtheta2 = 0`` (odd, and zero there)."""
+    theta = np.asarray(theta, float)
+    if theta.ndim != 1 or theta.size < 4 or np.any(np.diff(theta) <= 0):
+        raise ValueError("theta must be at least four increasing angles from the front")
+    if not (np.isclose(theta[0], 0.0) and np.isclose(theta[-1], np.pi)):
+        raise ValueError("theta must run from the front (0) to the rear (pi)")
+    t = np.linspace(0.0, np.pi, points)
+    ur = CubicSpline(theta, u_r, bc_type="clamped")(t)
+    ut = CubicSpline(theta, u_theta, bc_type="natural")(t)
+    return outline(alpha, t, ur, ut)
+
+
+@dataclass(frozen=True)
+class ContourMeasures:
+    """The measures of one contour (module doc), lengths in tube radii (areas in their
+    squares); :meth:`physical` gives them in micrometres."""
+
+    length: float
+    width: float
+    aspect: float
+    area: float
+    perimeter: float
+    deformation: float
+    inertia_ratio: float
+    area_cvx: float
+    perimeter_cvx: float
+    deformation_cvx: float
+    inertia_ratio_cvx: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def physical(self, tube_radius_m: float) -> dict:
+        """Lengths in µm and areas in µm² for a tube of radius ``tube_radius_m`` (metres):
+        ``length_um``, ``width_um``, ``perimeter_um``, ``area_um2``, ``area_cvx_um2``
+        (RT-DC's ``area_um``), ``perimeter_cvx_um``."""
+        um = tube_radius_m * 1e6
+        return {"length_um": self.length * um, "width_um": self.width * um,
+                "perimeter_um": self.perimeter * um, "area_um2": self.area * um**2,
+                "area_cvx_um2": self.area_cvx * um**2,
+                "perimeter_cvx_um": self.perimeter_cvx * um}
+
+
+def _polygon(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """Area, perimeter and inertia ratio of a closed polygon (Green's theorem: the area
+    ``sum c_i / 2`` with ``c_i = x_i y_{i+1} - x_{i+1} y_i``, the moments
+    ``sum (x_i^2 + x_i x_{i+1} + x_{i+1}^2) c_i / 12`` and likewise in ``y``)."""
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    c = x * y1 - x1 * y
+    A = c.sum() / 2
+    xc, yc = ((x + x1) * c).sum() / (6 * A), ((y + y1) * c).sum() / (6 * A)
+    mu20 = ((x * x + x * x1 + x1 * x1) * c).sum() / 12 - A * xc**2
+    mu02 = ((y * y + y * y1 + y1 * y1) * c).sum() / 12 - A * yc**2
+    return abs(A), float(np.hypot(x1 - x, y1 - y).sum()), float(np.sqrt(mu20 / mu02))
+
+
+def measures(z, r) -> ContourMeasures:
+    """The measures (module doc) of the contour of a meridian ``(z, r)`` given from the
+    front to the rear with both poles on the axis (``r >= 0``): the closed curve is the
+    meridian and its mirror."""
+    z, r = np.asarray(z, float), np.asarray(r, float)
+    if z.shape != r.shape or z.ndim != 1 or z.size < 3:
+        raise ValueError("z and r must be one curve of at least three points")
+    if not np.all(np.isfinite(z)) or not np.all(np.isfinite(r)):
+        raise ValueError("the meridian has non-finite points")
+    x = np.r_[z, z[-2:0:-1]]
+    y = np.r_[r, -r[-2:0:-1]]
+    area, perimeter, inertia = _polygon(x, y)
+    if area <= 0:
+        raise ValueError("the contour encloses no area")
+    hull = ConvexHull(np.column_stack([x, y])).vertices
+    area_c, perimeter_c, inertia_c = _polygon(x[hull], y[hull])
+    length, width = float(z.max() - z.min()), float(2 * r.max())
+    return ContourMeasures(
+        length=length, width=width, aspect=length / width, area=float(area),
+        perimeter=perimeter, deformation=float(1 - 2 * np.sqrt(np.pi * area) / perimeter),
+        inertia_ratio=inertia, area_cvx=float(area_c), perimeter_cvx=perimeter_c,
+        deformation_cvx=float(1 - 2 * np.sqrt(np.pi * area_c) / perimeter_c),
+        inertia_ratio_cvx=inertia_c)
+
+
+def surface_measures(alpha: float, theta, u_r, u_theta,
+                     points: int = POINTS) -> ContourMeasures:
+    """:func:`measures` of the smooth surface through the nodal displacement
+    (:func:`meridian`)."""
+    return measures(*meridian(alpha, theta, u_r, u_theta, points))
