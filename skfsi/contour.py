@@ -33,7 +33,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial import ConvexHull
 
-__all__ = ["ContourMeasures", "POINTS", "measures", "meridian", "outline", "surface_measures"]
+__all__ = ["ContourMeasures", "POINTS", "dense", "measures", "meridian", "outline",
+           "surface_measures"]
 
 #: Angles the meridian is sampled on (front to rear, poles included).
 POINTS = 4001
@@ -48,20 +49,26 @@ def outline(alpha: float, theta, u_r, u_theta) -> tuple[np.ndarray, np.ndarray]:
     return (alpha + u_r) * c - u_theta * s, (alpha + u_r) * s + u_theta * c
 
 
-def meridian(alpha: float, theta, u_r, u_theta, points: int = POINTS):
-    """The meridian of ``X + u`` on ``points`` equally spaced angles from 0 to ``pi``, the
-    displacement's nodal values (``theta`` increasing from 0 to ``pi``) interpolated by
-    cubic splines: ``u_r`` with ``du_r/dtheta = 0`` at the poles (even), ``u_theta`` with
-    ``d2u_theta/dtheta2 = 0`` (odd, and zero there)."""
+def dense(theta, u_r, u_theta, points: int = POINTS):
+    """The displacement's nodal values (``theta`` increasing from 0 to ``pi``) on
+    ``points`` equally spaced angles: ``(angles, u_r, u_theta)`` by cubic splines, ``u_r``
+    with ``du_r/dtheta = 0`` at the poles (even), ``u_theta`` with ``d2u_theta/dtheta2 = 0``
+    (odd, and zero there). Linear in the displacement, so the samples of a sum are the sum
+    of the samples."""
     theta = np.asarray(theta, float)
     if theta.ndim != 1 or theta.size < 4 or np.any(np.diff(theta) <= 0):
         raise ValueError("theta must be at least four increasing angles from the front")
     if not (np.isclose(theta[0], 0.0) and np.isclose(theta[-1], np.pi)):
         raise ValueError("theta must run from the front (0) to the rear (pi)")
     t = np.linspace(0.0, np.pi, points)
-    ur = CubicSpline(theta, u_r, bc_type="clamped")(t)
-    ut = CubicSpline(theta, u_theta, bc_type="natural")(t)
-    return outline(alpha, t, ur, ut)
+    return (t, CubicSpline(theta, u_r, bc_type="clamped")(t),
+            CubicSpline(theta, u_theta, bc_type="natural")(t))
+
+
+def meridian(alpha: float, theta, u_r, u_theta, points: int = POINTS):
+    """The meridian of ``X + u`` on ``points`` equally spaced angles from 0 to ``pi``, the
+    displacement's nodal values interpolated by :func:`dense`."""
+    return outline(alpha, *dense(theta, u_r, u_theta, points))
 
 
 @dataclass(frozen=True)
@@ -105,25 +112,40 @@ def _polygon(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
     xc, yc = ((x + x1) * c).sum() / (6 * A), ((y + y1) * c).sum() / (6 * A)
     mu20 = ((x * x + x * x1 + x1 * x1) * c).sum() / 12 - A * xc**2
     mu02 = ((y * y + y * y1 + y1 * y1) * c).sum() / 12 - A * yc**2
+    if not mu20 / A > 0 < mu02 / A:
+        raise ValueError("the contour intersects itself")
     return abs(A), float(np.hypot(x1 - x, y1 - y).sum()), float(np.sqrt(mu20 / mu02))
+
+
+def _convex(x: np.ndarray, y: np.ndarray) -> bool:
+    """Whether the closed polygon turns one way at every vertex (then it is its own hull)."""
+    dx, dy = np.roll(x, -1) - x, np.roll(y, -1) - y
+    turn = dx * np.roll(dy, -1) - dy * np.roll(dx, -1)
+    return bool(np.all(turn >= 0) or np.all(turn <= 0))
 
 
 def measures(z, r) -> ContourMeasures:
     """The measures (module doc) of the contour of a meridian ``(z, r)`` given from the
-    front to the rear with both poles on the axis (``r >= 0``): the closed curve is the
-    meridian and its mirror."""
+    front to the rear with both poles on the axis (``r > 0`` between them): the closed
+    curve is the meridian and its mirror. A curve that crosses the axis or intersects
+    itself (a second-order shape far beyond its range, say) is a ``ValueError``."""
     z, r = np.asarray(z, float), np.asarray(r, float)
     if z.shape != r.shape or z.ndim != 1 or z.size < 3:
         raise ValueError("z and r must be one curve of at least three points")
     if not np.all(np.isfinite(z)) or not np.all(np.isfinite(r)):
         raise ValueError("the meridian has non-finite points")
+    if np.any(r[1:-1] <= 0):
+        raise ValueError("the meridian crosses the axis: the surface intersects itself")
     x = np.r_[z, z[-2:0:-1]]
     y = np.r_[r, -r[-2:0:-1]]
     area, perimeter, inertia = _polygon(x, y)
     if area <= 0:
         raise ValueError("the contour encloses no area")
-    hull = ConvexHull(np.column_stack([x, y])).vertices
-    area_c, perimeter_c, inertia_c = _polygon(x[hull], y[hull])
+    if _convex(x, y):
+        area_c, perimeter_c, inertia_c = area, perimeter, inertia
+    else:
+        hull = ConvexHull(np.column_stack([x, y])).vertices
+        area_c, perimeter_c, inertia_c = _polygon(x[hull], y[hull])
     length, width = float(z.max() - z.min()), float(2 * r.max())
     return ContourMeasures(
         length=length, width=width, aspect=length / width, area=float(area),

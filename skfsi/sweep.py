@@ -6,11 +6,16 @@ Every point ``(alpha, f, eps)`` of the grid is a row: its inputs, the level's ou
 level but the rigid one), the
 seconds it took, ``stop`` (a :class:`PointStop`: ``"ok"``, ``"not reached"`` by the ALE
 march, ``"failed"``: a failed point is a row, not a crash) and ``reason`` (why, in words,
-when not ``"ok"``). Points are grouped into tasks by ``alpha`` (one rigid, leading-order or
-second-order solve serves every ``f`` and ``eps`` there, by superposition); an ALE point is
-a task of its own. Each point is cached on its own (:func:`points_dir`, keyed by
-the level, its parameters and the package version, written atomically), so an interrupted
-sweep resumes where it stopped and a repeated one costs nothing.
+when not ``"ok"``). Rows with a shape (every level but the rigid one) carry the contour's
+cytometry measures at the point's ``eps`` (:class:`skfsi.contour.ContourMeasures`: ``area``,
+``deformation``, ``aspect``, ``inertia_ratio`` and the convex hull's ``area_cvx``, ...), the
+second order's also its leading-order ``strain`` ``eps max|u0| / alpha``. Points are grouped
+into tasks by ``alpha`` (one rigid, leading-order or second-order solve serves every ``f``
+and ``eps`` there, by superposition) and, for the ALE, by ``(alpha, f)``: one march to all
+the task's ``eps`` (the path does not depend on its targets), each row with the march's
+``eps_max_reached``, crease and wrinkle onsets. Each point is cached on its own
+(:func:`points_dir`, keyed by the level, its parameters and the package version, written
+atomically), so an interrupted sweep resumes where it stopped and a repeated one costs nothing.
 
 Tasks run on a local process pool (``workers``, default the cores), in this process
 (``workers = 1``), or on a running ``dask.distributed`` scheduler (``dask`` = its address
@@ -31,6 +36,9 @@ from enum import StrEnum
 from itertools import product
 from pathlib import Path
 
+import numpy as np
+
+from .contour import ContourMeasures, surface_measures
 from .geometry import cache_dir, numerics_tag, store
 from .params import check_alpha, check_finite
 
@@ -81,6 +89,15 @@ def _jsonable(d: dict) -> dict:
             for k, v in d.items() if isinstance(v, (int, float, str, bool, type(None)))}
 
 
+def _shape(alpha: float, theta, u) -> dict:
+    """The contour's measures of ``X + u``, NaN where the second order, far beyond its
+    range, gives a surface that intersects itself."""
+    try:
+        return surface_measures(alpha, theta, *u).as_dict()
+    except ValueError:
+        return dict.fromkeys(ContourMeasures.__dataclass_fields__, math.nan)
+
+
 def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
     """The level's outputs at ``points`` (all at ``alpha``), each with ``seconds``."""
     t0 = time.perf_counter()
@@ -107,11 +124,13 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
             f, q, e = p["f"], p["poiseuille"], p["eps"]
             u0, u1 = c.u0(f, q), c.u1(f, q)
             V0, V2 = c.V0(f, q), c.V2(f, q)
+            u = e * u0 + e**2 * u1
             out.append({"V0": V0, "V2": V2, "V": V0 + e**2 * V2, "V_predicted": V0 + e**2 * V2,
                         "u0_r_front": u0[0, 0], "u0_r_rear": u0[0, -1],
                         "u1_r_front": u1[0, 0], "u1_r_rear": u1[0, -1],
-                        "u_r_front": e * u0[0, 0] + e**2 * u1[0, 0],
-                        "u_r_rear": e * u0[0, -1] + e**2 * u1[0, -1], "seconds": share})
+                        "u_r_front": u[0, 0], "u_r_rear": u[0, -1],
+                        "strain": e * float(np.hypot(*u0).max()) / alpha,
+                        **_shape(alpha, c.theta, u), "seconds": share})
         return out
     if level == "one-way":
         from .oneway import leading_order, one_way
@@ -125,20 +144,31 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
         for p in points:
             t1 = time.perf_counter()
             s = one_way(alpha, p["f"], p["eps"], lo=lo).summary()
-            out.append({**s, "V": s["V0"] + p["eps"] * s["V1"],
+            out.append({**s, **s.pop("shape"), "V": s["V0"] + p["eps"] * s["V1"],
                         "seconds": share + time.perf_counter() - t1})
         return out
     from .ale import ale
 
-    (p,) = points
-    r = ale(alpha, p["f"], eps=[p["eps"]], h=h, poiseuille=p["poiseuille"])
-    ok = len(r.eps) and math.isclose(r.eps[-1], p["eps"])
-    return [{"V0": r.V0, "V": float(r.V[-1]) if ok else math.nan,
-             "u_r_front": float(r.u_r[-1][0]) if ok else math.nan,
-             "u_r_rear": float(r.u_r[-1][-1]) if ok else math.nan,
-             "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
-             "seconds": r.seconds,
-             **({} if ok else {"stop": PointStop.NOT_REACHED, "reason": r.stop_reason})}]
+    (f,), (q,) = {p["f"] for p in points}, {p["poiseuille"] for p in points}
+    targets = sorted({p["eps"] for p in points})
+    r = ale(alpha, f, eps=targets, h=h, poiseuille=q)
+    states = {e: i for i, e in enumerate(r.eps)}
+    shapes = r.measures()
+    march = {"V0": r.V0, "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
+             "eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
+    share = r.seconds / len(points)
+    out = []
+    for p in points:
+        i = next((j for e, j in states.items() if math.isclose(e, p["eps"])), None)
+        if i is None:
+            out.append({**march, "V": math.nan, "u_r_front": math.nan, "u_r_rear": math.nan,
+                        "seconds": share, "stop": PointStop.NOT_REACHED,
+                        "reason": r.stop_reason})
+            continue
+        out.append({**march, "V": float(r.V[i]), "u_r_front": float(r.u_r[i][0]),
+                    "u_r_rear": float(r.u_r[i][-1]), **shapes[i].as_dict(),
+                    "seconds": share})
+    return out
 
 
 def run_task(task: tuple) -> list[dict]:
@@ -187,8 +217,8 @@ def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
     for a in alphas:
         points = [{"level": level, "alpha": a, "f": f, "eps": e, "poiseuille": poiseuille,
                    "h": h} for f, e in product(fs, eps)]
-        tasks += [(level, a, h, [p], root) for p in points] if level == "ale" else \
-            [(level, a, h, points, root)]
+        tasks += [(level, a, h, [p for p in points if p["f"] == f], root) for f in fs] \
+            if level == "ale" else [(level, a, h, points, root)]
     return tasks
 
 

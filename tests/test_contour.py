@@ -86,9 +86,12 @@ def test_micrometres_through_the_units():
 
 
 def test_bad_curves_are_refused():
-    """Consistency check: a meridian that does not run from pole to pole, or is not
-    finite, is an error, not a number."""
+    """Consistency check: a meridian that does not run from pole to pole, is not finite or
+    crosses the axis is an error, not a number."""
     with pytest.raises(ValueError, match="front"):
         meridian(0.5, np.linspace(0.1, np.pi, 9), np.zeros(9), np.zeros(9))
     with pytest.raises(ValueError, match="non-finite"):
         measures([1, 0, np.nan], [0, 1, 0])
+    t = np.linspace(0, np.pi, 101)
+    with pytest.raises(ValueError, match="crosses the axis"):
+        measures(np.cos(t), np.sin(t) * np.cos(3 * t))
