@@ -5,7 +5,8 @@ the rigid sphere (:func:`rigid_sphere`; the series in :mod:`skfsi.reflections`),
 coupled leading order (:func:`one_way`, :func:`phase_diagram`), the second order
 (:func:`second_order`) and the nonlinear ALE problem (:func:`ale`) -- the questions asked of
 them (:func:`compare`, :func:`predict`, :func:`fit`, :func:`sweep`, :func:`stability_map`,
-with :func:`physical` for dimensional input) and their ``*Result`` types, each with
+with :func:`physical` for dimensional input; deformability cytometry's look-up tables and
+moduli, :func:`lut` and :func:`emodulus`) and their ``*Result`` types, each with
 ``summary()``, ``save(path)`` and ``load(path)``.
 
 Several of these functions share their name with the module that defines them
@@ -25,16 +26,18 @@ from importlib import metadata as _metadata
 #: reaches; 0.3.2: the interface penalty's second-derivative jump and the mesh sliding along
 #: the wall, which move reaches and the velocities at large eps; 0.3.3: the ALE level's
 #: layered mesh, which moves its every number within the old mesh's error; 0.4.0: the cache
-#: keys carry the levels' numerics versions; 0.5.0: one result format and one vocabulary).
+#: keys carry the levels' numerics versions; 0.5.0: one result format and one vocabulary;
+#: 0.6.0: the contour's measures in results and sweep rows, one ALE march per sweep size).
 #: CHANGELOG.md has the rest.
 try:
     __version__ = _metadata.version("skfsi")
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed
     __version__ = "0+unknown"
 
-from . import contour, plotting, post, reflections
+from . import contour, cytometry, plotting, post, reflections
 from .ale import AleResult, ale, inflated_particle
 from .compare import CompareResult, compare
+from .cytometry import LookupTable, ModulusResult, emodulus, lut
 from .fit import FitResult, fit
 from .geometry import MeshError, TubeMesh, build_mesh, clear_cache
 from .oneway import (
@@ -63,14 +66,15 @@ __all__ = [
     "second_order_coefficients", "ale", "inflated_particle",
     # the questions asked of them
     "compare", "predict", "fit", "sweep", "stability_map", "physical", "quantity",
+    "lut", "emodulus",
     # results
     "RigidResult", "SeriesResult", "WallFactors", "OneWayResult", "PhaseDiagram",
     "SecondOrderResult", "AleResult", "CompareResult", "PredictResult", "FitResult",
-    "StabilityMap", "PhysicalProblem",
+    "StabilityMap", "PhysicalProblem", "LookupTable", "ModulusResult",
     # meshes
     "MeshParams", "TubeMesh", "MeshError", "build_mesh", "clear_cache",
     # modules of several public functions: the series, post-processing, contours, figures
-    "reflections", "post", "contour", "plotting",
+    "reflections", "post", "contour", "cytometry", "plotting",
     "__version__",
 ]
 

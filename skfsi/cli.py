@@ -121,6 +121,18 @@ def _add_experiment(p: argparse.ArgumentParser, modulus: bool) -> None:
                        help=what)
 
 
+def _add_channel(p: argparse.ArgumentParser) -> None:
+    """The RT-DC channel of ``lut`` and ``emodulus``, quantities with units (pint)."""
+    p.add_argument("--channel-width", dest="channel_width", metavar="QUANTITY",
+                   default="20um", help="channel width (default %(default)s)")
+    p.add_argument("--flow-rate", dest="flow_rate", metavar="QUANTITY", default="0.04uL/s",
+                   help="volume flow rate (default %(default)s)")
+    p.add_argument("--viscosity", metavar="QUANTITY", default="15mPa*s",
+                   help="medium viscosity (default %(default)s)")
+    p.add_argument("--channel", dest="shape", choices=("square", "tube"), default="square",
+                   help="square (equivalent radius 1.094 x half the width; default) or tube")
+
+
 def _series(args):
     from .reflections import direct, reflections
 
@@ -277,6 +289,7 @@ def _parser() -> argparse.ArgumentParser:
                           metavar="VALUE+-ERROR", help=what)
     _add_mesh(fitp, h=None, L=False)
     _add_json(fitp)
+    _add_quiet(fitp)
     fitp.set_defaults(run=_fit)
 
     sw = sub.add_parser("sweep", help="a table over grids of alpha, f and eps at one level "
@@ -304,6 +317,58 @@ def _parser() -> argparse.ArgumentParser:
                     help="run on this dask.distributed scheduler instead (skfsi[dask])")
     _add_quiet(sw)
     sw.set_defaults(run=_sweep)
+
+    lutp = sub.add_parser(
+        "lut", help="deformability cytometry: a look-up table (area_um, deform) -> Young's "
+                    "modulus in dclab's format",
+        description="A neo-Hookean particle in a Newtonian medium in the equivalent cylinder "
+                    "of a square channel (radius 1.094 x half the width) or a tube: the second "
+                    "order at small strain, the ALE beyond; points the march did not reach or "
+                    "past the crease onset are flagged and left out.")
+    _add_channel(lutp)
+    lutp.add_argument("--alpha", type=_alpha_range, default=None,
+                      help="particle radius / tube radius (the equivalent cylinder's), in "
+                           "(0, 1): a,b,c or START:STOP[:NUM] (default 0.25:0.85:20)")
+    lutp.add_argument("--eps", type=_eps_range, default=None,
+                      help="elasticity parameter eta U_c / (mu R): values as --alpha "
+                           "(default 20 from 0.05 to 1, geometric)")
+    _add_mesh(lutp, h=None, L=False)
+    lutp.add_argument("--quick", action="store_true",
+                      help="a coarse 5 x 6 table on h = 0.16: a first look, and the tests'")
+    lutp.add_argument("--no-accuracy", dest="accuracy", action="store_false",
+                      help="skip the mesh-convergence subset that states the table's accuracy")
+    lutp.add_argument("--out", required=True, metavar="FILE.txt",
+                      help="where the output goes: the table (dclab's LUT text format)")
+    lutp.add_argument("--workers", type=int, default=None,
+                      help="local processes (default: the cores; 1: this process)")
+    lutp.add_argument("--dask", metavar="ADDRESS", default=None,
+                      help="run on this dask.distributed scheduler instead (skfsi[dask])")
+    _add_quiet(lutp)
+    lutp.set_defaults(run=_lut)
+
+    emod = sub.add_parser(
+        "emodulus", help="deformability cytometry: Young's modulus of events from their area "
+                         "and deformation, through a look-up table",
+        description="One event (--area-um, --deform) or a CSV of them (--events, columns "
+                    "area_um and deform); the table is the shipped one unless --table.")
+    _add_channel(emod)
+    emod.add_argument("--area-um", type=float, default=None,
+                      help="the event's convex area in um^2")
+    emod.add_argument("--deform", type=float, default=None,
+                      help="the event's deformation, 1 - circularity")
+    emod.add_argument("--events", metavar="FILE.csv", default=None,
+                      help="a CSV with columns area_um and deform, one event a row")
+    emod.add_argument("--table", metavar="LUT", default=None,
+                      help="a look-up table file (skfsi lut, or one of dclab's); default: the "
+                           "shipped table")
+    emod.add_argument("--scheme", choices=("skfsi", "dclab"), default="skfsi",
+                      help="interpolation: skfsi (log E linear in sqrt(area), log deform; "
+                           "default) or dclab (E linear in area, deform)")
+    emod.add_argument("--out", metavar="FILE.csv", default=None,
+                      help="where the output goes: the events with emodulus_kPa, sigma_kPa "
+                           "(default: printed)")
+    _add_json(emod)
+    emod.set_defaults(run=_emodulus)
 
     cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
     cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
@@ -776,7 +841,7 @@ def _fit(args) -> None:
     problem = _experiment(args, shear_modulus="1 Pa")     # the modulus is what is sought
     obs = {k.removeprefix("obs_"): _measured(k.removeprefix("obs_").replace("_", "-"), v)
            for k, v in vars(args).items() if k.startswith("obs_") and v is not None}
-    res = fit(problem, obs, h=args.h)
+    res = fit(problem, obs, h=args.h, progress=_progress(args))
     if not res.consistent:
         print(f"skfsi: warning: {res.message}", file=sys.stderr)
     if args.json:
@@ -803,6 +868,63 @@ def _sweep(args) -> None:
     if not args.quiet:
         print(f"{len(rows)} points ({failed} not ok) in {time.perf_counter() - t0:.1f} s: "
               f"{path}")
+
+
+def _channel(args):
+    from .cytometry import make_channel
+
+    return make_channel(args.channel_width, args.flow_rate, args.viscosity, shape=args.shape)
+
+
+def _lut(args) -> None:
+    from .cytometry import lut
+
+    t = lut(_channel(args), alphas=args.alpha, eps=args.eps, h=args.h, quick=args.quick,
+            accuracy=args.accuracy, workers=args.workers, dask=args.dask,
+            progress=not args.quiet and sys.stderr.isatty())
+    path = t.write(args.out)
+    if not args.quiet:
+        acc = t.accuracy
+        print(f"{int(t.ok.sum())} table points of {len(t.stop)} ({len(t.stop) - int(t.ok.sum())}"
+              f" flagged: not reached or past the crease onset) in {t.seconds:.1f} s"
+              + (f"; accuracy in E: {acc['max_rel']:.2%} at most, {acc['rms_rel']:.2%} rms "
+                 f"(h {t.h:g} against {acc['h_fine']:.3g})" if acc else "") + f": {path}")
+
+
+def _emodulus(args) -> None:
+    import csv
+
+    import numpy as np
+
+    from .cytometry import emodulus
+
+    if (args.events is None) == (args.area_um is None or args.deform is None):
+        raise ValueError("give one event (--area-um and --deform) or --events FILE.csv")
+    if args.events is not None:
+        with open(args.events, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+        if not rows or not {"area_um", "deform"} <= set(rows[0]):
+            raise ValueError(f"{args.events}: needs the columns area_um and deform")
+        area = np.array([float(r["area_um"]) for r in rows])
+        deform = np.array([float(r["deform"]) for r in rows])
+    else:
+        area, deform = np.array([args.area_um]), np.array([args.deform])
+    res = emodulus(area, deform, _channel(args), args.table, scheme=args.scheme)
+    outside = int((~res.inside).sum())
+    if outside:
+        print(f"skfsi: warning: {outside} of {area.size} events lie outside the table "
+              f"{res.table!r} (emodulus NaN)", file=sys.stderr)
+    if args.out is not None:
+        with open(args.out, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["area_um", "deform", "emodulus_kPa", "sigma_kPa"])
+            w.writerows(zip(area, deform, res.emodulus_kPa, res.sigma_kPa, strict=True))
+        return
+    if args.json:
+        print(json.dumps(res.summary()))
+        return
+    for a, d, e, s in zip(area, deform, res.emodulus_kPa, res.sigma_kPa, strict=True):
+        print(f"area_um {a:.5g}, deform {d:.5g}: E = {e:.5g} +- {s:.2g} kPa")
 
 
 def main(argv: list[str] | None = None) -> int:

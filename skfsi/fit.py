@@ -25,7 +25,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from .contour import surface_measures
+from .contour import dense, measures, outline, surface_measures
 from .geometry import cache_dir, numerics_tag, store
 from .predict import coefficients
 from .results import Result, package_version
@@ -97,13 +97,19 @@ def _measures(alpha, theta, u_r, u_theta, V) -> dict:
 
 def _second_model(problem, h):
     c = coefficients(problem.alpha, h)
-    f, p = problem.f, problem.poiseuille
+    f, p, a = problem.f, problem.poiseuille, problem.alpha
     u0, u1, V0, V2 = c.u0(f, p), c.u1(f, p), c.V0(f, p), c.V2(f, p)
-    eps_max = SECOND_STRAIN * problem.alpha / float(np.hypot(*u0).max())
+    eps_max = SECOND_STRAIN * a / float(np.hypot(*u0).max())
+    t, *d0 = dense(c.theta, *u0)            # the surface's samples, once: linear in u
+    _, *d1 = dense(c.theta, *u1)
+    d0, d1 = np.array(d0), np.array(d1)
 
     def g(eps, name):
         u = eps * u0 + eps**2 * u1
-        return _measures(problem.alpha, c.theta, u[0], u[1], V0 + eps**2 * V2)[name]
+        if name in ("velocity", "relative_velocity", "front", "rear"):
+            return {"front": u[0, 0], "rear": u[0, -1]}.get(name, V0 + eps**2 * V2)
+        m = measures(*outline(a, t, *(eps * d0 + eps**2 * d1)))
+        return {"aspect": m.aspect, "deformation": m.deformation_cvx}[name]
 
     return g, eps_max
 
@@ -113,26 +119,40 @@ def _table_path(alpha: float, f: float, poiseuille: float, h: float):
                           f"{numerics_tag('ale')}.npz")
 
 
-def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None) -> dict:
+def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
+              eps_max: float | None = None, progress=None) -> dict:
     """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
-    ``u_r``, ``u_theta`` (cached beside the meshes by its parameters, the package version,
-    the mesh recipe and the levels' numerics versions: :func:`skfsi.geometry.numerics_tag`)."""
+    ``u_r``, ``u_theta``, ``asked`` (the last target marched to) and ``ended`` (the march
+    stopped before it: the branch's end). ``eps_max``: march only through the first target
+    at or beyond it (default: all of them). Cached beside the meshes by its parameters,
+    the package version, the mesh recipe and the levels' numerics versions
+    (:func:`skfsi.geometry.numerics_tag`); a cached table that reaches ``eps_max``, or
+    ended, serves, otherwise it is marched again to the farther target (the path does not
+    depend on the targets)."""
     from .ale import ale, mesh_params
 
     hh = mesh_params(alpha, h).h
+    targets = np.asarray(TABLE_EPS)
+    if eps_max is not None and eps_max < targets[-1]:
+        targets = targets[: int(np.searchsorted(targets, eps_max)) + 1]
     path = _table_path(alpha, f, poiseuille, hh)
     if path.is_file():
         with np.load(path) as d:
-            return {k: d[k] for k in d.files}
-    r = ale(alpha, f, eps=list(TABLE_EPS), h=hh, poiseuille=poiseuille)
+            table = {k: d[k] for k in d.files}
+        if "asked" in table and (table["asked"] >= targets[-1] or table["ended"]):
+            return table
+    r = ale(alpha, f, eps=list(targets), h=hh, poiseuille=poiseuille, progress=progress)
     table = {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
-             "V0": np.array(r.V0)}
+             "V0": np.array(r.V0), "asked": np.array(targets[-1]),
+             "ended": np.array(not (len(r.eps) and np.isclose(r.eps[-1], targets[-1])))}
     store(path, table)
     return table
 
 
-def _ale_model(problem, h):
-    t = ale_table(problem.alpha, problem.f, problem.poiseuille, h)
+def _ale_model(problem, h, eps_max=None, progress=None):
+    """``g(eps, name)`` from the ALE table (splines through its states), the table's last
+    ``eps`` and whether the branch ends there (nothing beyond to march to)."""
+    t = ale_table(problem.alpha, problem.f, problem.poiseuille, h, eps_max, progress)
     if len(t["eps"]) < 4:
         raise ValueError(f"the ALE table at alpha = {problem.alpha:.4g}, f = {problem.f:.4g} "
                          f"has {len(t['eps'])} states: too few to interpolate")
@@ -142,7 +162,14 @@ def _ale_model(problem, h):
                      float(t["V0"]))
     eps = np.r_[0.0, t["eps"]]
     splines = {k: CubicSpline(eps, [zero[k]] + [r[k] for r in rows]) for k in OBSERVABLES}
-    return (lambda e, name: float(splines[name](e))), float(t["eps"][-1])
+    ended = bool(t["ended"]) or float(t["asked"]) >= TABLE_EPS[-1]
+    return (lambda e, name: float(splines[name](e))), float(t["eps"][-1]), ended
+
+
+#: How far beyond the second order's guess of ``eps`` the ALE table is first marched.
+MARCH_MARGIN = 1.5
+#: How far past its own bound the second order is extrapolated for that guess.
+GUESS_REACH = 8.0
 
 
 #: Points of the scan in which :func:`_root` looks for the first sign change.
@@ -164,14 +191,20 @@ def _root(g, name, target, eps_max):
     return brentq(lambda x: g(x, name) - target, e[i], e[i + 1], xtol=1e-12, rtol=1e-12)
 
 
-def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) -> FitResult:
+def fit(problem: PhysicalProblem, observations: dict, h: float | None = None,
+        progress=None) -> FitResult:
     """``eps`` and the shear modulus from ``observations`` (``name: (value, sigma)`` in SI
-    units, names from :data:`OBSERVABLES`); ``problem``'s own modulus is not used."""
+    units, names from :data:`OBSERVABLES`); ``problem``'s own modulus is not used.
+
+    Beyond the second order's bound the ALE table is marched only as far as the
+    observation needs: :data:`MARCH_MARGIN` times the ``eps`` the second order,
+    extrapolated, gives (the whole table if that finds no root, or the first march does not
+    bracket it). ``progress``: a callable taking the march's lines (as :func:`skfsi.ale`)."""
     t0 = time.perf_counter()
     if not observations:
         raise ValueError(f"give at least one observation: {', '.join(OBSERVABLES)}")
     second = _second_model(problem, h)
-    ale_model = None
+    ale_model = None                    # (g, last eps, ended), extended on demand
     estimates = []
     for name, (value, sigma) in observations.items():
         if name not in OBSERVABLES:
@@ -183,9 +216,16 @@ def fit(problem: PhysicalProblem, observations: dict, h: float | None = None) ->
         g, eps_max = second
         eps, model = _root(g, name, target, eps_max), "second-order"
         if eps is None:
-            ale_model = _ale_model(problem, h) if ale_model is None else ale_model
-            g, eps_max = ale_model
+            guess = _root(g, name, target, GUESS_REACH * eps_max)
+            if ale_model is None:
+                ale_model = _ale_model(problem, h, None if guess is None
+                                       else MARCH_MARGIN * guess, progress)
+            g, eps_max, ended = ale_model
             eps, model = _root(g, name, target, eps_max), "ale"
+            if eps is None and not ended:
+                ale_model = _ale_model(problem, h, None, progress)
+                g, eps_max, ended = ale_model
+                eps = _root(g, name, target, eps_max)
         if eps is None:
             raise ValueError(f"{name} = {value:g}: no eps up to {eps_max:.4g} (the ALE "
                              f"table's end at alpha = {problem.alpha:.4g}) reproduces it; "

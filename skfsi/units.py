@@ -34,7 +34,7 @@ G_EARTH = "9.80665 m/s^2"
 
 #: The dimension each named input must have.
 DIMENSIONS = {
-    "tube radius": "[length]", "particle radius": "[length]",
+    "tube radius": "[length]", "particle radius": "[length]", "channel width": "[length]",
     "viscosity": "[mass] / [length] / [time]", "shear modulus": "[mass] / [length] / [time]**2",
     "Young's modulus": "[mass] / [length] / [time]**2",
     "flow rate": "[length]**3 / [time]", "mean speed": "[length] / [time]",

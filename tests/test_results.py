@@ -50,6 +50,19 @@ def _map():
         h=H, seconds=3.0, meta={"note": "x"})
 
 
+def _table():
+    a, e = np.repeat([0.4, 0.5, 0.6], 3), np.tile([0.1, 0.2, 0.3], 3)
+    return skfsi.LookupTable(
+        channel=skfsi.cytometry.make_channel(), alpha=a, eps=e, level=["ale"] * 9,
+        stop=["ok"] * 8 + ["not reached"], V=0.7 + 0 * a, area=np.pi * a**2,
+        deformation=0.1 * e**2 * (1 + a), accuracy={"max_rel": 0.003}, h=H, seconds=1.0)
+
+
+def _modulus():
+    t = _table()
+    return skfsi.emodulus(t.area_um[:3] * 1.01, t.deform[:3], t.channel, t)
+
+
 BUILDERS = {
     skfsi.RigidResult: lambda: skfsi.rigid_sphere(0.6, f=-3.0, h=H),
     skfsi.SeriesResult: lambda: skfsi.reflections.direct(0.6, f=2.0),
@@ -63,6 +76,8 @@ BUILDERS = {
     skfsi.PredictResult: _predict,
     skfsi.FitResult: _fit,
     skfsi.StabilityMap: _map,
+    skfsi.LookupTable: _table,
+    skfsi.ModulusResult: _modulus,
 }
 
 

@@ -121,6 +121,23 @@ def test_ale_departure_quick():
     assert study.plot(data) is not None
 
 
+def test_rtdc_quick():
+    """Independent route (dclab's LE-2D-FEM-19, Mokbel et al. 2017) on the shipped table:
+    at every size with points of deformation 0.005 to 0.03, ``E_LE / E - 1`` against the
+    deformation is a line through zero within 1 % (measured 0.76 % at most, 18 sizes): the
+    two agree in the small-deformation limit; the slope changes sign across the sizes
+    (measured -2.9 to +4.2; the models part beyond small strain), and the figure draws."""
+    pytest.importorskip("dclab")
+    study = load("rtdc")
+    data = study.run(quick=True)
+    assert len(data["sizes"]) >= 15
+    assert max(abs(r["intercept"]) for r in data["sizes"]) < 0.01
+    slopes = [r["slope"] for r in data["sizes"]]
+    assert min(slopes) < -1 and max(slopes) > 1
+    ax = study.plot(data)
+    assert ax.get_xlabel().startswith("area_um")
+
+
 def test_every_study_is_tested_here():
     """Consistency check: each study of skfsi.studies has a test here."""
     import inspect

@@ -28,6 +28,7 @@ FIGURES = {
     "sphere_modes": "Fig. A.2",
     "verification": "Figs. B.1, B.2",
     "compressibility": "outlook (Murata 1980)",
+    "rtdc": "RT-DC look-up table against dclab's LE-2D-FEM-19",
 }
 
 

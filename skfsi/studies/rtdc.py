@@ -1,0 +1,107 @@
+"""This package's RT-DC look-up table against dclab's LE-2D-FEM-19 (Mokbel et al. 2017).
+
+The usual RT-DC plot: the isoelastic lines (one Young's modulus each) in the plane of the
+convex area ``area_um`` and the deformation, for the standard setting (20 µm channel,
+0.04 µL/s, 15 mPa s). This package's lines (a neo-Hookean particle: the table built at the
+defaults, 8.5 min on 2 cores from a cold cache, or with ``quick`` the one shipped with the
+package, which is that table) are drawn over LE-2D-FEM-19's points (a linear-elastic
+particle, from the table ``dclab`` ships; ``pip install dclab``). For each of this table's
+points, ``dclab``'s ``get_emodulus`` (no pixelation correction, the table's viscosity) gives
+LE-2D-FEM-19's modulus for the same ``(area_um, deform)``; its ratio to this package's is
+the agreement. Per size, ``E_LE / E - 1`` over deformations 0.005 to 0.03 is a straight
+line through zero (the intercepts within 0.8 % at all 18 sizes: the two tables agree in
+the small-deformation limit) whose slope runs from -2.9 at 37 µm² through zero near
+150 µm² to +4.2 at 276 µm² (the two models part in proportion to the deformation; at the
+extreme sizes by 7 to 12 % at deformation 0.03).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from skfsi.cytometry import default_table, lut, make_channel
+
+__all__ = ["plot", "run"]
+
+#: The deformation range of the small-strain check (the issue's 0.005 to 0.03).
+SMALL = (0.005, 0.03)
+
+
+def _dclab_emodulus(area_um, deform):
+    try:
+        from dclab.features.emodulus import get_emodulus
+    except ImportError:
+        raise ValueError("the rtdc study compares with dclab's tables: pip install dclab") \
+            from None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return get_emodulus(deform=np.asarray(deform, float),
+                            area_um=np.asarray(area_um, float), medium=15.0,
+                            channel_width=20.0, flow_rate=0.04, px_um=0, temperature=None,
+                            visc_model=None, lut_data="LE-2D-FEM-19")
+
+
+def run(quick=False):
+    table = default_table() if quick else lut(progress=True)
+    a, d, e = table.scaled(make_channel())
+    le = _dclab_emodulus(a, d)
+    ratio = le / e
+    small = (d >= SMALL[0]) & (d <= SMALL[1]) & np.isfinite(ratio)
+    from dclab.features.emodulus import load_lut
+
+    ref, _ = load_lut("LE-2D-FEM-19")
+    out = {"area_um": a, "deform": d, "emodulus_kPa": e, "eps": table.eps[table.ok],
+           "alpha": table.alpha[table.ok], "le_emodulus_kPa": le, "ratio": ratio,
+           "small": small, "reference": ref[:, :3], "identifier": table.identifier,
+           "small_max_deviation": float(np.max(np.abs(ratio[small] - 1)))}
+    sizes = []
+    for size in np.unique(out["alpha"]):
+        k = small & (out["alpha"] == size)
+        if k.sum() >= 3:
+            slope, intercept = np.polyfit(d[k], ratio[k] - 1, 1)
+            sizes.append({"alpha": float(size), "area_um": float(a[k].mean()),
+                          "intercept": float(intercept), "slope": float(slope),
+                          "max_deviation": float(np.abs(ratio[k] - 1).max())})
+    out["sizes"] = sizes
+    worst = max(abs(r["intercept"]) for r in sizes)
+    print(f"{table.identifier}: {int(small.sum())} points with deform in {SMALL} at "
+          f"{len(sizes)} sizes. LE-2D-FEM-19's modulus over this table's, E_LE / E - 1, "
+          f"against the deformation: a line through zero at every size (intercepts within "
+          f"{worst:.2%}), slopes from {min(r['slope'] for r in sizes):+.2f} to "
+          f"{max(r['slope'] for r in sizes):+.2f}; the largest deviation "
+          f"{out['small_max_deviation']:.1%}")
+    for r in sizes:
+        print(f"  alpha {r['alpha']:.3f} ({r['area_um']:.0f} um^2): intercept "
+              f"{r['intercept']:+.4f}, slope {r['slope']:+.2f}, largest deviation "
+              f"{r['max_deviation']:.3f}")
+    return out
+
+
+def plot(data, ax=None):
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    ref = np.asarray(data["reference"])
+    e = np.asarray(data["emodulus_kPa"])
+    norm = LogNorm(vmin=e.min(), vmax=e.max())
+    ax.scatter(ref[:, 0], ref[:, 1], c=ref[:, 2], norm=norm, s=2, cmap="viridis", alpha=0.35,
+               label="LE-2D-FEM-19 (dclab)")
+    eps = np.asarray(data["eps"])
+    a, d = np.asarray(data["area_um"]), np.asarray(data["deform"])
+    for value in np.unique(eps):
+        k = eps == value
+        if k.sum() > 1:
+            order = np.argsort(a[k])
+            ax.plot(a[k][order], d[k][order], "-", color=plt.cm.viridis(norm(e[k][0])), lw=1.6)
+    ax.plot([], [], "k-", label=f"{data['identifier']} isoelastics")
+    ax.set(xlabel="area_um (µm²)", ylabel="deform", ylim=(0, max(0.05, float(d.max()) * 1.1)),
+           xlim=(0, max(float(a.max()), 300) * 1.02),
+           title="20 µm, 0.04 µL/s, 15 mPa s: E (kPa) by colour")
+    ax.figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax,
+                       label="Young's modulus (kPa)")
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
