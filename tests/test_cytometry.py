@@ -103,9 +103,11 @@ def test_dclab_reads_the_table_and_interpolates_it_as_the_dclab_scheme(second_or
     other = make_channel("30 um", "0.16 uL/s", "5 mPa*s")
     a, d, _ = t.scaled(other)
     a, d = (a[:-1] + a[1:]) / 2, np.sqrt(d[:-1] * d[1:])
-    got = em.get_emodulus(deform=d, area_um=a, medium=5.0, channel_width=30.0,
-                          flow_rate=0.16, px_um=0, temperature=None, visc_model=None,
-                          lut_data=str(path))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")     # dclab warns that half the events are outside
+        got = em.get_emodulus(deform=d, area_um=a, medium=5.0, channel_width=30.0,
+                              flow_rate=0.16, px_um=0, temperature=None, visc_model=None,
+                              lut_data=str(path))
     ours = emodulus(a, d, other, path, scheme="dclab").emodulus_kPa
     assert np.isfinite(got).sum() >= 4
     np.testing.assert_array_equal(np.isfinite(got), np.isfinite(ours))
