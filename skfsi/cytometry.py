@@ -189,6 +189,30 @@ class LookupTable(Result):
         """The table points' Young's modulus in kPa."""
         return self.channel.youngs_modulus(self.eps[self.ok]) / 1e3
 
+    def cells(self) -> np.ndarray | None:
+        """Triangles (rows of indices into the table points) of the grid's cells: each cell
+        between neighbouring sizes and moduli whose four corners are in the table is two
+        triangles, one with three corners one. Their union is the table's support, so that
+        no interpolation bridges a gap the branch left (the end of the march at one size is
+        not a line to the next). ``None`` for a table without its grid (dclab's)."""
+        a, e = self.alpha[self.ok], self.eps[self.ok]
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(e))):
+            return None
+        sizes, moduli = np.unique(np.round(a, 6)), np.unique(np.round(e, 6))
+        index = {(i, j): k for k, (i, j) in enumerate(zip(
+            np.searchsorted(sizes, np.round(a, 6)), np.searchsorted(moduli, np.round(e, 6)),
+            strict=True))}
+        out = []
+        for i in range(sizes.size - 1):
+            for j in range(moduli.size - 1):
+                c = [index.get(x) for x in ((i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1))]
+                have = [k for k in c if k is not None]
+                if len(have) == 4:
+                    out += [[c[0], c[1], c[2]], [c[0], c[2], c[3]]]
+                elif len(have) == 3:
+                    out.append(have)
+        return np.array(out, int).reshape(-1, 3)
+
     def scaled(self, other: Channel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(area_um, deform, emodulus_kPa)`` of the table points in channel ``other``:
         areas times ``(R'/R)^2``, moduli times ``(eta' Q' / R'^3) / (eta Q / R^3)``."""
@@ -419,17 +443,18 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
     ``deform`` in ``channel``, from ``table`` (a :class:`LookupTable`, a table file, or
     ``None``: the table shipped with the package) scaled to the channel.
 
-    Interpolation (``scheme``): ``'skfsi'``, piecewise linear on the Delaunay triangulation
-    of the table points in ``(sqrt(area_um), log deform)``, of ``log E`` (at small strain
+    Interpolation (``scheme``): ``'skfsi'``, piecewise linear on the triangles of the
+    table's grid cells (:meth:`LookupTable.cells`; the Delaunay triangulation for a table
+    without its grid) in ``(sqrt(area_um), log deform)``, of ``log E`` (at small strain
     ``deform`` grows as ``eps^2`` and ``E`` as ``1 / eps``, so ``log E`` is nearly linear in
-    these coordinates); ``'dclab'``, ``dclab``'s own: linear in ``area_um`` and ``deform``,
-    each divided by its largest table value, of ``E``. The uncertainty is the difference
-    from the cubic (Clough-Tocher) interpolant of the same data, and the table's stated
-    accuracy, in quadrature. An event outside the table's support is NaN; with
-    ``check`` a ``ValueError`` is raised when every event is outside.
+    these coordinates), the support the cells themselves; ``'dclab'``, ``dclab``'s own:
+    linear on the Delaunay triangulation in ``area_um`` and ``deform``, each divided by its
+    largest table value, of ``E`` (its support is the points' convex hull, which bridges the
+    gaps where the branch ended). The uncertainty is the difference from the cubic
+    interpolant of the same data on the same triangles, and the table's stated accuracy, in
+    quadrature. An event outside the table's support is NaN; with ``check`` a
+    ``ValueError`` is raised when every event is outside.
     """
-    from scipy.interpolate import CloughTocher2DInterpolator, LinearNDInterpolator
-
     t0 = time.perf_counter()
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
@@ -442,17 +467,17 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
     bad = ~(np.isfinite(a) & np.isfinite(d)) | (a <= 0) | (d <= 0)
     ta, td, te = table.scaled(channel)
     if scheme == "skfsi":
-        pts = np.column_stack([np.sqrt(ta), np.log(td)])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            q = np.column_stack([np.sqrt(np.where(bad, np.nan, a)),
-                                 np.log(np.where(bad, np.nan, d))])
-        values, back = np.log(te), np.exp
+        lin, cubic = _on_cells(table.cells(), np.sqrt(ta), np.log(td), np.log(te),
+                               np.sqrt(np.where(bad, 1.0, a)), np.log(np.where(bad, 1.0, d)))
+        lin, cubic = np.exp(lin), np.exp(cubic)
     else:
+        from scipy.interpolate import CloughTocher2DInterpolator, LinearNDInterpolator
+
         pts = np.column_stack([ta / ta.max(), td / td.max()])
         q = np.column_stack([a / ta.max(), d / td.max()])
-        values, back = te, (lambda x: x)
-    lin = back(LinearNDInterpolator(pts, values)(q))
-    cubic = back(CloughTocher2DInterpolator(pts, values)(q))
+        lin = LinearNDInterpolator(pts, te)(q)
+        cubic = CloughTocher2DInterpolator(pts, te)(q)
+    lin[bad] = np.nan
     rel = table.accuracy.get("max_rel", 0.0) if table.accuracy else 0.0
     sigma = np.hypot(np.abs(lin - cubic), (rel if math.isfinite(rel) else 0.0) * lin)
     inside = np.isfinite(lin)
@@ -465,6 +490,17 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
                          inside=inside, area_um=a, deform=d, channel=channel,
                          table=table.identifier, scheme=scheme,
                          seconds=time.perf_counter() - t0)
+
+
+def _on_cells(triangles, x, y, z, xq, yq) -> tuple[np.ndarray, np.ndarray]:
+    """The linear and cubic interpolants of ``z`` on the triangles (``None``: Delaunay's)
+    at ``(xq, yq)``, NaN outside them (:mod:`matplotlib.tri`)."""
+    import matplotlib.tri as mtri
+
+    tri = mtri.Triangulation(x, y, triangles)
+    lin = mtri.LinearTriInterpolator(tri, z)(xq, yq)
+    cubic = mtri.CubicTriInterpolator(tri, z, kind="geom")(xq, yq)
+    return np.ma.filled(lin, np.nan), np.ma.filled(cubic, np.nan)
 
 
 #: The table shipped with the package (``skfsi lut`` at its defaults).

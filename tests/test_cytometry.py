@@ -226,3 +226,41 @@ def test_the_shipped_table_is_what_the_code_computes(tmp_path):
     np.testing.assert_allclose(t.area_um, shipped.area_um[k], rtol=1e-6)
     levels = [lv for lv, ok in zip(t.level, t.ok, strict=True) if ok]
     assert levels == sorted(levels, key=lambda lv: lv != "second-order") and "ale" in levels
+
+
+def test_dclabs_own_table_through_this_package():
+    """Independent route (dclab's ``get_emodulus`` on its own LE-2D-FEM-19): the same table
+    read by :func:`read_table` and interpolated by :func:`emodulus` with ``scheme='dclab'``
+    gives dclab's moduli to 1e-6 for events in another channel (30 µm, 0.16 µL/s,
+    5 mPa s: the scaling applied to the table, as dclab does for a single viscosity)."""
+    em = pytest.importorskip("dclab.features.emodulus")
+    from dclab.features.emodulus.load import get_lut_path
+
+    path = get_lut_path("LE-2D-FEM-19")
+    rng = np.random.default_rng(0)
+    area, deform = rng.uniform(60, 500, 200), rng.uniform(0.005, 0.08, 200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        theirs = em.get_emodulus(deform=deform, area_um=area, medium=5.0, channel_width=30.0,
+                                 flow_rate=0.16, px_um=0, temperature=None, visc_model=None,
+                                 lut_data="LE-2D-FEM-19")
+    ours = emodulus(area, deform, make_channel("30um", "0.16uL/s", "5mPa*s"), path,
+                    scheme="dclab")
+    assert read_table(path).identifier == "LE-2D-FEM-19"
+    inside = np.isfinite(theirs)
+    assert inside.sum() > 100
+    np.testing.assert_array_equal(ours.inside, inside)
+    np.testing.assert_allclose(ours.emodulus_kPa[inside], theirs[inside], rtol=1e-6)
+
+
+def test_no_bridge_across_the_end_of_the_branch():
+    """Consistency check: an event past where the march ended at its size (120 µm²: the
+    shipped line ends at deformation 0.044) but inside the convex hull of the table's
+    points is outside the table for this package's scheme; dclab's rule, whose support is
+    that hull, gives it a modulus (2.08 kPa)."""
+    t = cytometry.default_table()
+    ch = make_channel()
+    ours = emodulus([120.0], [0.05], ch, t, check=False)
+    theirs = emodulus([120.0], [0.05], ch, t, scheme="dclab")
+    assert not ours.inside[0] and theirs.inside[0]
+    assert emodulus([120.0], [0.02], ch, t).inside[0]
