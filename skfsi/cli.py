@@ -81,6 +81,14 @@ def _add_quiet(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output on stderr")
 
 
+def _add_pool(p: argparse.ArgumentParser) -> None:
+    """Where the points of a table are solved (:func:`skfsi.sweep.sweep`)."""
+    p.add_argument("--workers", type=int, default=None,
+                   help="local processes (default: the cores; 1: this process)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="run on this dask.distributed scheduler instead (skfsi[dask])")
+
+
 def _add_output_options(p: argparse.ArgumentParser, plot: str, save: str) -> None:
     _add_json(p)
     p.add_argument("--plot", metavar="FILE.png", help=plot)
@@ -311,10 +319,7 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", required=True, metavar="FILE.csv",
                     help="where the output goes: the table, CSV, or Parquet for "
                          "FILE.parquet (needs pyarrow)")
-    sw.add_argument("--workers", type=int, default=None,
-                    help="local processes (default: the cores; 1: this process)")
-    sw.add_argument("--dask", metavar="ADDRESS", default=None,
-                    help="run on this dask.distributed scheduler instead (skfsi[dask])")
+    _add_pool(sw)
     _add_quiet(sw)
     sw.set_defaults(run=_sweep)
 
@@ -339,10 +344,7 @@ def _parser() -> argparse.ArgumentParser:
                       help="skip the mesh-convergence subset that states the table's accuracy")
     lutp.add_argument("--out", required=True, metavar="FILE.txt",
                       help="where the output goes: the table (dclab's LUT text format)")
-    lutp.add_argument("--workers", type=int, default=None,
-                      help="local processes (default: the cores; 1: this process)")
-    lutp.add_argument("--dask", metavar="ADDRESS", default=None,
-                      help="run on this dask.distributed scheduler instead (skfsi[dask])")
+    _add_pool(lutp)
     _add_quiet(lutp)
     lutp.set_defaults(run=_lut)
 
