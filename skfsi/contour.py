@@ -74,7 +74,7 @@ def meridian(alpha: float, theta, u_r, u_theta, points: int = POINTS):
 @dataclass(frozen=True)
 class ContourMeasures:
     """The measures of one contour (module doc), lengths in tube radii (areas in their
-    squares); :meth:`physical` gives them in micrometres."""
+    squares); :meth:`physical` gives them in micrometres through :mod:`skfsi.units`."""
 
     length: float
     width: float
@@ -91,15 +91,15 @@ class ContourMeasures:
     def as_dict(self) -> dict:
         return asdict(self)
 
-    def physical(self, tube_radius_m: float) -> dict:
-        """Lengths in µm and areas in µm² for a tube of radius ``tube_radius_m`` (metres):
-        ``length_um``, ``width_um``, ``perimeter_um``, ``area_um2``, ``area_cvx_um2``
-        (RT-DC's ``area_um``), ``perimeter_cvx_um``."""
-        um = tube_radius_m * 1e6
-        return {"length_um": self.length * um, "width_um": self.width * um,
-                "perimeter_um": self.perimeter * um, "area_um2": self.area * um**2,
-                "area_cvx_um2": self.area_cvx * um**2,
-                "perimeter_cvx_um": self.perimeter_cvx * um}
+    def physical(self, problem) -> dict:
+        """Lengths in µm and areas in µm² in the experiment ``problem`` (a
+        :class:`skfsi.units.PhysicalProblem`: its ``length`` and ``area``): ``length_um``,
+        ``width_um``, ``perimeter_um``, ``area_um2``, ``area_cvx_um2`` (RT-DC's ``area_um``),
+        ``perimeter_cvx_um``."""
+        um, um2 = (lambda x: problem.length(x) * 1e6), (lambda x: problem.area(x) * 1e12)
+        return {"length_um": um(self.length), "width_um": um(self.width),
+                "perimeter_um": um(self.perimeter), "area_um2": um2(self.area),
+                "area_cvx_um2": um2(self.area_cvx), "perimeter_cvx_um": um(self.perimeter_cvx)}
 
 
 def _polygon(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:

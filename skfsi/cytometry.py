@@ -13,12 +13,13 @@ modulus ``mu = E / 3``, incompressible) and radius ``a``:
 A look-up table (:func:`lut`) is the contour's ``area_cvx`` and ``deformation_cvx``
 (:mod:`skfsi.contour`; RT-DC's ``area_um`` and ``deform``) over a grid of ``(alpha, eps)``,
 each point from the cheapest adequate level: the second order while the leading-order
-strain ``eps max|u0| / alpha`` is at most :data:`LUT_SECOND_STRAIN`, the nonlinear ALE
-beyond (one march per ``alpha``, :mod:`skfsi.sweep`). A point the march did not reach, or
-past the surface's crease onset (where the smooth state is only metastable), is flagged and
-left out of the table. The model has no scale of its own, so a table serves any channel,
-flow rate and viscosity: areas scale with ``R^2`` and moduli with ``eta Q / R^3``
-(:meth:`LookupTable.scaled`; the same rule as ``dclab``'s ``scale_linear``).
+strain ``eps max|u0| / alpha`` is at most :data:`LUT_SECOND_STRAIN` (about 0.1 % in
+``E``), the nonlinear ALE beyond (one march per ``alpha``, :mod:`skfsi.sweep`). A point the
+march did not reach, or past the surface's crease onset (where the smooth state is only
+metastable), is flagged and left out of the table. The model has no scale of its own, so
+a table serves any channel, flow rate and viscosity: areas scale with ``R^2`` and moduli
+with ``eta Q / R^3`` (:meth:`LookupTable.scaled`; the same rule as ``dclab``'s
+``scale_linear``).
 
 Tables are written in ``dclab``'s text format (:meth:`LookupTable.write`: the metadata block,
 the columns ``area_um [um^2]``, ``deform``, ``emodulus [kPa]``, then the dimensionless
@@ -47,9 +48,11 @@ __all__ = ["Channel", "LookupTable", "ModulusResult", "default_table", "emodulus
 EQUIVALENT_RADIUS = 1.094
 
 #: The second order serves a table point up to this leading-order strain: its deformation
-#: is then within 0.5 % of the ALE's (h = 0.12, flow: -0.41 % at alpha 0.3, eps 0.15,
-#: strain 0.050; -0.17 % and -0.62 % at alpha 0.6, strains 0.037 and 0.073).
-LUT_SECOND_STRAIN = 0.05
+#: is then within 0.2 % of the ALE's, its ``E`` about 0.1 % (h = 0.12, flow: -0.20 % at
+#: alpha 0.3, strain 0.033; -0.17 % at 0.6, strain 0.037; -0.41 % at 0.3, strain 0.050).
+#: Each build measures it again at every size's last second-order point
+#: (:attr:`LookupTable.accuracy` ``second_order_max_rel``: 0.12 % for the shipped table).
+LUT_SECOND_STRAIN = 0.035
 
 #: The default grid: sizes from 23 to 270 µm² in a 20 µm channel, moduli over a factor 20.
 LUT_ALPHA = tuple(np.round(np.linspace(0.25, 0.85, 20), 6))
@@ -148,7 +151,9 @@ class LookupTable(Result):
     accuracy
         The table's own accuracy: ``E`` of points recomputed on a finer mesh, read back
         through this table, against the ``E`` they were computed with (``max_rel``,
-        ``rms_rel``, ``points``, ``h_fine``); empty if not measured.
+        ``rms_rel``, ``points``, ``h_fine``), and the second order's largest error in ``E``
+        against the ALE at the last point it serves (``second_order_max_rel``); empty if
+        not measured. :func:`emodulus` takes the two in quadrature into its uncertainty.
     h, identifier, metadata, seconds
         The mesh, the table's name, ``dclab``'s metadata (for a table read from a file)
         and the wall time of the build.
@@ -302,34 +307,44 @@ def read_table(path: str | Path) -> LookupTable:
                        metadata=meta)
 
 
-def _rows(alphas, eps, h, cache, workers, dask, progress) -> list[dict]:
+def _rows(alphas, eps, h, cache, workers, dask, progress) -> tuple[list[dict], list[float]]:
     """The table's points (module doc): every point at the second order, those above
-    :data:`LUT_SECOND_STRAIN` replaced by the ALE's (one march per ``alpha``)."""
+    :data:`LUT_SECOND_STRAIN` replaced by the ALE's (one march per ``alpha``), and, per
+    size, the second order's error in ``E`` at its last point: the march also goes through
+    it, and ``E ~ deform^(-1/2)`` at one size turns the two deformations into
+    ``|D_second / D_ale - 1| / 2``."""
     from .sweep import grid, sweep
 
     second = sweep(grid("second-order", alphas, (0.0,), eps, h=h, cache=cache),
                    workers=workers, dask=dask, progress=progress)
-    strained = {}
+    strained, last = {}, {}
     for r in second:
-        if r["stop"] == "ok" and r["strain"] > LUT_SECOND_STRAIN:
+        if r["stop"] != "ok":
+            continue
+        if r["strain"] > LUT_SECOND_STRAIN:
             strained.setdefault(r["alpha"], []).append(r["eps"])
+        else:
+            last[r["alpha"]] = max(last.get(r["alpha"], 0.0), r["eps"])
     tasks = [t for a, es in strained.items()
-             for t in grid("ale", [a], (0.0,), es, h=h, cache=cache)]
+             for t in grid("ale", [a], (0.0,), sorted({*es, *([last[a]] if a in last else [])}),
+                           h=h, cache=cache)]
     marched = {(r["alpha"], r["eps"]): r
                for r in sweep(tasks, workers=workers, dask=dask, progress=progress)} \
         if tasks else {}
-    rows = []
+    rows, switch = [], []
     for r in second:
         row = marched.get((r["alpha"], r["eps"]))
-        if row is None:
+        if row is None or r["strain"] <= LUT_SECOND_STRAIN:
             rows.append({**r, "level": "second-order"})
+            if row is not None and row["stop"] == "ok":
+                switch.append(abs(r["deformation_cvx"] / row["deformation_cvx"] - 1) / 2)
             continue
         stop = row["stop"]
         if stop == "ok" and math.isfinite(row.get("eps_crease") or math.nan) \
                 and row["eps"] >= row["eps_crease"]:
             stop = "past crease"
         rows.append({**row, "level": "ale", "stop": stop})
-    return rows
+    return rows, switch
 
 
 def _table(ch, rows, h, seconds=0.0, accuracy=None) -> LookupTable:
@@ -384,16 +399,17 @@ def lut(channel: Channel | None = None, alphas=None, eps=None, h: float | None =
     eps = list(QUICK_EPS if quick else LUT_EPS) if eps is None else list(eps)
     h = (QUICK_H if quick else LUT_H) if h is None else float(h)
     kw = dict(cache=cache, workers=workers, dask=dask, progress=progress)
-    table = _table(ch, _rows(alphas, eps, h, **kw), h)
-    measured = {}
+    rows, switch = _rows(alphas, eps, h, **kw)
+    table = _table(ch, rows, h)
+    measured = {"second_order_max_rel": max(switch)} if switch else {}
     if accuracy:
         subset = _between(alphas, ACCURACY_ALPHA)
-        fine = _table(ch, _rows(subset, eps, h / 1.5, **kw), h / 1.5)
+        fine = _table(ch, _rows(subset, eps, h / 1.5, **kw)[0], h / 1.5)
         ok = fine.ok
         got = emodulus(fine.area_um, fine.deform, ch, table, check=False).emodulus_kPa
         rel = np.abs(got / fine.emodulus_kPa - 1)
         rel = rel[np.isfinite(rel)]
-        measured = {"h_fine": h / 1.5, "alpha": subset, "points": int(rel.size),
+        measured |= {"h_fine": h / 1.5, "alpha": subset, "points": int(rel.size),
                     "of": int(ok.sum()),
                     "max_rel": float(rel.max()) if rel.size else math.nan,
                     "rms_rel": float(np.sqrt(np.mean(rel**2))) if rel.size else math.nan}
@@ -478,8 +494,9 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
         lin = LinearNDInterpolator(pts, te)(q)
         cubic = CloughTocher2DInterpolator(pts, te)(q)
     lin[bad] = np.nan
-    rel = table.accuracy.get("max_rel", 0.0) if table.accuracy else 0.0
-    sigma = np.hypot(np.abs(lin - cubic), (rel if math.isfinite(rel) else 0.0) * lin)
+    rel = float(np.hypot(*(x if math.isfinite(x) else 0.0 for x in (
+        table.accuracy.get("max_rel", 0.0), table.accuracy.get("second_order_max_rel", 0.0)))))
+    sigma = np.hypot(np.abs(lin - cubic), rel * lin)
     inside = np.isfinite(lin)
     if check and not inside.any():
         raise ValueError(

@@ -217,7 +217,7 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
         if level != "ale":
             front, rear, theta = u[0, 0], u[0, -1], c.theta
         m = surface_measures(a, theta, u[0], u[1])
-        shape = {**m.as_dict(), **m.physical(problem.tube_radius)}
+        shape = {**m.as_dict(), **m.physical(problem)}
     return PredictResult(**onsets, level=level, reason=reason, alpha=a, eps=eps, f=f,
                          poiseuille=p,
                          V0=V0, V2=V2, V=float(V), error_estimate=float(est),

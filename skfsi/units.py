@@ -107,6 +107,10 @@ class PhysicalProblem:
         """A dimensionless length (a displacement ``eps u0``, say) in metres."""
         return x * self.tube_radius
 
+    def area(self, a):
+        """A dimensionless area (tube radii squared) in square metres."""
+        return a * self.tube_radius**2
+
     def stress(self, s):
         """A dimensionless stress in Pa."""
         return s * self.viscosity * self.speed_scale / self.tube_radius

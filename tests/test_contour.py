@@ -74,13 +74,13 @@ def test_measures_converge_with_the_contour_and_its_nodes():
 
 
 def test_micrometres_through_the_units():
-    """Consistency check: the physical measures are the dimensionless ones times the tube
-    radius (µm) and its square (µm²), for a 10.94 µm tube."""
+    """Consistency check: the physical measures (through the experiment's units) are the
+    dimensionless ones times the tube radius (µm) and its square (µm²), 10.94 µm here."""
     theta = np.linspace(0, np.pi, 17)
     m = surface_measures(0.5, theta, 0 * theta, 0 * theta)
     p = physical("10.94 um", "5.47 um", "15 mPa*s", youngs_modulus="1 kPa",
                  flow_rate="0.04 uL/s")
-    um = m.physical(p.tube_radius)
+    um = m.physical(p)
     assert um["area_cvx_um2"] == pytest.approx(np.pi * 5.47**2, rel=1e-6)
     assert um["perimeter_um"] == pytest.approx(2 * np.pi * 5.47, rel=1e-6)
 
