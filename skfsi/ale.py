@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import post
-from .contour import ContourMeasures, surface_measures
+from .contour import ContourMeasures, shape_summary, surface_measures
 from .coupled import ale_system
 from .elasticity import check_poisson
 from .geometry import build_mesh
@@ -210,10 +210,10 @@ class AleResult(Result):
                   "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1]),
                   "folds_before": int(k), "primary_branch": bool(k == 0),
                   "stretch_ratio": float(q), "stretch_ratio_theta_deg": float(t),
-                  "shape": m.as_dict()}
-                 for e, v, n, s, ur, k, q, t, m in zip(self.eps, self.V, self.newton_iterations,
-                                                       self.step_seconds, self.u_r, nf, ratio,
-                                                       where, self.measures(), strict=True)]
+                  "shape": shape_summary(self.alpha, self.theta, ur, ut)}
+                 for e, v, n, s, ur, ut, k, q, t in zip(self.eps, self.V, self.newton_iterations,
+                                                        self.step_seconds, self.u_r, self.u_theta,
+                                                        nf, ratio, where, strict=True)]
         return {**super().summary(), "steps": steps}
 
     def measures(self) -> list[ContourMeasures]:

@@ -34,7 +34,7 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial import ConvexHull
 
 __all__ = ["ContourMeasures", "POINTS", "dense", "measures", "meridian", "outline",
-           "surface_measures"]
+           "shape_summary", "surface_measures"]
 
 #: Angles the meridian is sampled on (front to rear, poles included).
 POINTS = 4001
@@ -160,3 +160,13 @@ def surface_measures(alpha: float, theta, u_r, u_theta,
     """:func:`measures` of the smooth surface through the nodal displacement
     (:func:`meridian`)."""
     return measures(*meridian(alpha, theta, u_r, u_theta, points))
+
+
+def shape_summary(alpha: float, theta, u_r, u_theta) -> dict | None:
+    """:func:`surface_measures` as a dictionary for a result's JSON, ``None`` for a surface
+    that intersects itself (a one-way or second-order shape far beyond its range: the
+    level's own small-strain warning says so)."""
+    try:
+        return surface_measures(alpha, theta, u_r, u_theta).as_dict()
+    except ValueError:
+        return None

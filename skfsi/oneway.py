@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from . import post
-from .contour import ContourMeasures, surface_measures
+from .contour import ContourMeasures, outline, shape_summary, surface_measures
 from .elasticity import SolidOperator, StressField, solid_operator, stress
 from .geometry import build_mesh
 from .params import MeshParams, check_finite
@@ -279,23 +279,24 @@ class OneWayResult(Result):
 
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary (with ``u_r_front``, ``u_r_rear`` and the
-        contour's ``shape`` measures, :meth:`measures`, at ``eps``)."""
+        contour's ``shape`` measures, :meth:`measures`, at ``eps``; ``None`` for a surface
+        that intersects itself)."""
         return {**super().summary(), "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear,
-                "shape": self.measures().as_dict()}
+                "shape": shape_summary(self.alpha, self.theta, *self.displacement())}
+
+    def displacement(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``(u_r, u_theta) = eps u0`` at the surface nodes (default the result's ``eps``)."""
+        eps = self.eps if eps is None else check_eps(eps)
+        return eps * self.u0_r, eps * self.u0_theta
 
     def measures(self, eps: float | None = None) -> ContourMeasures:
         """The contour's cytometry measures (:mod:`skfsi.contour`) of ``X + eps u0``
         (default the result's ``eps``)."""
-        eps = self.eps if eps is None else check_eps(eps)
-        return surface_measures(self.alpha, self.theta, eps * self.u0_r, eps * self.u0_theta)
+        return surface_measures(self.alpha, self.theta, *self.displacement(eps))
 
     def shape(self, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Deformed surface ``(z, r)`` at the nodes: ``x + eps u0`` (default the result's eps)."""
-        eps = self.eps if eps is None else check_eps(eps)
-        c, s = np.cos(self.theta), np.sin(self.theta)
-        z = self.alpha * c + eps * (self.u0_r * c - self.u0_theta * s)
-        r = self.alpha * s + eps * (self.u0_r * s + self.u0_theta * c)
-        return z, r
+        return outline(self.alpha, self.theta, *self.displacement(eps))
 
     @classmethod
     def _legacy(cls, path, data, arrays) -> OneWayResult:

@@ -80,7 +80,7 @@ from skfem import LinearForm, asm
 
 from . import post
 from .axisym import radius
-from .contour import ContourMeasures, surface_measures
+from .contour import ContourMeasures, outline, shape_summary, surface_measures
 from .geometry import INTERFACE, SOLID
 from .oneway import LeadingOrder, check_eps, first_order_flow, leading_order
 from .params import check_finite
@@ -648,27 +648,29 @@ class SecondOrderResult(Result):
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary, with ``u0_r`` (per ``eps``) and ``u1_r`` (per
         ``eps^2``) at the front and the rear, ``u_r`` there at ``eps`` and the contour's
-        ``shape`` measures at ``eps`` (:meth:`measures`; ``None`` without an ``eps``)."""
+        ``shape`` measures at ``eps`` (:meth:`measures`; ``None`` without an ``eps`` or for
+        a surface that intersects itself)."""
         return {**super().summary(),
                 "u0_r_front": float(self.u0_r[0]), "u0_r_rear": float(self.u0_r[-1]),
                 "u1_r_front": float(self.u1_r[0]), "u1_r_rear": float(self.u1_r[-1]),
                 "u_r_front": self.u_r_front, "u_r_rear": self.u_r_rear,
-                "shape": None if self.eps is None else self.measures(self.eps).as_dict()}
+                "shape": None if self.eps is None else shape_summary(
+                    self.alpha, self.theta, *self.displacement(self.eps))}
+
+    def displacement(self, eps: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(u_r, u_theta)`` at the surface nodes to second order: ``eps u0 + eps^2 u1``."""
+        eps = check_eps(eps)
+        return (eps * self.u0_r + eps**2 * self.u1_r,
+                eps * self.u0_theta + eps**2 * self.u1_theta)
 
     def measures(self, eps: float) -> ContourMeasures:
         """The contour's cytometry measures (:mod:`skfsi.contour`) of
         ``X + eps u0 + eps^2 u1``."""
-        eps = check_eps(eps)
-        return surface_measures(self.alpha, self.theta, eps * self.u0_r + eps**2 * self.u1_r,
-                                eps * self.u0_theta + eps**2 * self.u1_theta)
+        return surface_measures(self.alpha, self.theta, *self.displacement(eps))
 
     def shape(self, eps: float) -> tuple[np.ndarray, np.ndarray]:
         """Surface ``(z, r)`` at the nodes to second order: ``X + eps u0 + eps^2 u1``."""
-        eps = check_eps(eps)
-        c, s = np.cos(self.theta), np.sin(self.theta)
-        ur = eps * self.u0_r + eps**2 * self.u1_r
-        ut = eps * self.u0_theta + eps**2 * self.u1_theta
-        return self.alpha * c + ur * c - ut * s, self.alpha * s + ur * s + ut * c
+        return outline(self.alpha, self.theta, *self.displacement(eps))
 
 
 #: Velocity tolerance (centre-line speeds) of the reported one-way validity bound.

@@ -95,3 +95,19 @@ def test_bad_curves_are_refused():
     t = np.linspace(0, np.pi, 101)
     with pytest.raises(ValueError, match="crosses the axis"):
         measures(np.cos(t), np.sin(t) * np.cos(3 * t))
+
+
+def test_a_result_far_beyond_its_range_has_no_shape():
+    """Consistency check: the one-way shape at eps = 3 (its small-strain warning on)
+    intersects itself; its JSON says ``shape: null`` instead of failing or giving
+    measures of a tangled curve, and ``measures()`` raises."""
+    import warnings
+
+    from skfsi.oneway import one_way
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = one_way(0.6, 0.0, 3.0, h=0.2)
+    assert r.summary()["shape"] is None
+    with pytest.raises(ValueError, match="intersects itself"):
+        r.measures()
