@@ -94,3 +94,19 @@ def test_cli_sweep_writes_a_tidy_csv(tmp_path, monkeypatch, capsys):
         assert main(parquet) == 2 and "needs pyarrow" in capsys.readouterr().err
     else:
         assert main(parquet) == 0 and (tmp_path / "x.parquet").is_file()
+
+
+def test_an_ale_row_does_not_depend_on_the_other_eps_of_its_march(tmp_path):
+    """Consistency check (the output schedule must not matter): the ALE points of one
+    ``alpha`` share one march; the row at eps 0.2 from a march to 0.05, 0.1, 0.2 equals the
+    row of a march to 0.2 alone: velocity and the contour's deformation to 1e-8 of
+    themselves (measured: identical)."""
+    rows = {}
+    for name, eps in (("all", (0.05, 0.1, 0.2)), ("one", (0.2,))):
+        tasks = sw.grid("ale", [0.5], (0.0,), eps, h=0.25, cache=tmp_path / name)
+        assert len(tasks) == 1
+        rows[name] = sw.sweep(tasks, workers=1)[-1]
+    a, b = rows["all"], rows["one"]
+    assert a["stop"] == b["stop"] == "ok" and a["eps"] == b["eps"] == 0.2
+    assert a["V"] == pytest.approx(b["V"], rel=1e-8)
+    assert a["deformation_cvx"] == pytest.approx(b["deformation_cvx"], rel=1e-8)
