@@ -32,14 +32,14 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from datetime import date
 from pathlib import Path
 
 import numpy as np
 
 from .results import Result, package_version
-from .units import physical, quantity
+from .units import physical, poiseuille_speed, quantity
 
 __all__ = ["Channel", "LookupTable", "ModulusResult", "default_table", "emodulus", "lut",
            "make_channel", "read_table", "EQUIVALENT_RADIUS", "LUT_SECOND_STRAIN"]
@@ -84,8 +84,8 @@ class Channel:
 
     @property
     def speed_scale(self) -> float:
-        """``U_c = 2 Q / (pi R^2)`` (m/s)."""
-        return 2 * self.flow_rate / (math.pi * self.radius**2)
+        """``U_c = 2 Q / (pi R^2)`` (m/s; :func:`skfsi.units.poiseuille_speed`)."""
+        return poiseuille_speed(self.flow_rate, self.radius)
 
     def youngs_modulus(self, eps):
         """``E = 3 eta U_c / (eps R)`` in Pa."""
@@ -413,9 +413,7 @@ def lut(channel: Channel | None = None, alphas=None, eps=None, h: float | None =
                     "of": int(ok.sum()),
                     "max_rel": float(rel.max()) if rel.size else math.nan,
                     "rms_rel": float(np.sqrt(np.mean(rel**2))) if rel.size else math.nan}
-    return LookupTable(**{**{f: getattr(table, f) for f in (
-        "channel", "alpha", "eps", "level", "stop", "V", "area", "deformation", "h")},
-        "accuracy": measured, "seconds": time.perf_counter() - t0})
+    return replace(table, accuracy=measured, seconds=time.perf_counter() - t0)
 
 
 @dataclass(frozen=True, eq=False)

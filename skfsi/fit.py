@@ -89,10 +89,14 @@ def _dimensionless(problem: PhysicalProblem, name: str, value: float) -> float:
     return value
 
 
+def _shape(m) -> dict:
+    """The shape observables of a contour's measures (RT-DC's deformation: the hull's)."""
+    return {"aspect": m.aspect, "deformation": m.deformation_cvx}
+
+
 def _measures(alpha, theta, u_r, u_theta, V) -> dict:
-    m = surface_measures(alpha, theta, u_r, u_theta)
     return {"velocity": V, "relative_velocity": V, "front": u_r[0], "rear": u_r[-1],
-            "aspect": m.aspect, "deformation": m.deformation_cvx}
+            **_shape(surface_measures(alpha, theta, u_r, u_theta))}
 
 
 def _second_model(problem, h):
@@ -108,8 +112,7 @@ def _second_model(problem, h):
         u = eps * u0 + eps**2 * u1
         if name in ("velocity", "relative_velocity", "front", "rear"):
             return {"front": u[0, 0], "rear": u[0, -1]}.get(name, V0 + eps**2 * V2)
-        m = measures(*outline(a, t, *(eps * d0 + eps**2 * d1)))
-        return {"aspect": m.aspect, "deformation": m.deformation_cvx}[name]
+        return _shape(measures(*outline(a, t, *(eps * d0 + eps**2 * d1))))[name]
 
     return g, eps_max
 

@@ -25,7 +25,7 @@ import pint
 
 from .params import check_alpha
 
-__all__ = ["PhysicalProblem", "physical", "quantity"]
+__all__ = ["PhysicalProblem", "physical", "poiseuille_speed", "quantity"]
 
 ureg = pint.get_application_registry()
 
@@ -43,6 +43,12 @@ DIMENSIONS = {
     "density difference": "[mass] / [length]**3", "g": "[length] / [time]**2",
     "force": "[mass] * [length] / [time]**2",
 }
+
+
+def poiseuille_speed(flow_rate: float, tube_radius: float) -> float:
+    """Poiseuille's centre-line speed ``U_c = 2 Q / (pi rho0^2)`` of the flow rate ``Q``
+    (SI units)."""
+    return 2 * flow_rate / (math.pi * tube_radius**2)
 
 
 def quantity(name: str, value) -> pint.Quantity:
@@ -165,6 +171,6 @@ def physical(tube_radius, particle_radius, viscosity, shear_modulus=None,
         return PhysicalProblem(rho0, a0, mu_f, mu_s, abs(b) * rho0**2 / mu_f, 0.0, b)
     (name, value), = drives.items()
     x = _si(name, value)
-    U_c = {"flow rate": 2 * x / (math.pi * rho0**2), "mean speed": 2 * x,
+    U_c = {"flow rate": poiseuille_speed(x, rho0), "mean speed": 2 * x,
            "centre-line speed": x, "pressure gradient": x * rho0**2 / (4 * mu_f)}[name]
     return PhysicalProblem(rho0, a0, mu_f, mu_s, U_c, 1.0, b)
