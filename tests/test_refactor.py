@@ -1,0 +1,76 @@
+"""A refactor moves no number: the results the package computed before its redesign
+(``tests/data/before``, written by ``tests/data/reference_calls.py`` at version 0.6.0) are
+what the same calls give now, bit for bit where the libraries and the machine are the
+ones that wrote them, else to 1e-9 (other builds of numpy, scipy and gmsh round
+differently). Only wall times and the version differ."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent / "data"))
+from reference_calls import HERE, calls, environment  # noqa: E402
+
+#: Fields that are not numbers of the model: wall times, the process's memory, the version.
+TIMING = {"seconds", "step_seconds", "timings", "version", "peak_MB"}
+
+SAME_BUILD = json.loads((HERE / "environment.json").read_text()) == environment()
+RTOL = 0.0 if SAME_BUILD else 1e-9
+
+
+def _plain(value):
+    from skfsi.results import Result, _plain
+
+    if isinstance(value, Result):
+        return {k: _plain(v) for k, v in value._values().items()}
+    return json.loads(json.dumps(value, default=float))
+
+
+def _check(before, after, where: str) -> None:
+    if isinstance(before, dict):
+        keys = set(before) - TIMING
+        assert keys == set(after) - TIMING, f"{where}: keys differ"
+        for k in sorted(keys):
+            _check(before[k], after[k], f"{where}.{k}")
+    elif isinstance(before, list | tuple):
+        assert len(before) == len(after), f"{where}: lengths differ"
+        for i, (b, a) in enumerate(zip(before, after, strict=True)):
+            _check(b, a, f"{where}[{i}]")
+    elif isinstance(before, float) and isinstance(after, float):
+        if math.isnan(before) or math.isnan(after):
+            assert math.isnan(before) and math.isnan(after), f"{where}: {before} != {after}"
+        else:
+            assert after == pytest.approx(before, rel=RTOL, abs=1e-300 if RTOL else 0), \
+                f"{where}: {after!r} != {before!r}"
+    elif isinstance(before, str) and RTOL:
+        # a stop reason quotes numbers: they may round differently in another build
+        assert before.split(" ")[0] == after.split(" ")[0], f"{where}: {after!r} != {before!r}"
+    else:
+        assert before == after, f"{where}: {after!r} != {before!r}"
+
+
+def _saved(name: str, like):
+    if (HERE / f"{name}.json").is_file():
+        return json.loads((HERE / f"{name}.json").read_text())
+    return type(like).load(HERE / f"{name}.npz")
+
+
+CALLS = calls()
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=() if fast else pytest.mark.slow)
+                                  for n, (fast, _) in CALLS.items()])
+def test_the_results_of_before_the_redesign_stay(name, tmp_path, monkeypatch):
+    """Independent route: the numbers computed by the package before its redesign (saved
+    files), against the same call now, from an empty cache (nothing read back)."""
+    monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
+    with np.errstate(all="ignore"):
+        after = CALLS[name][1]()
+    before = _saved(name, after)
+    _check(_plain(before), _plain(after), name)
