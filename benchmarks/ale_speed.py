@@ -27,7 +27,7 @@ from skfsi.params import PENALTY
 
 def one(h, gamma, penalty):
     """One mesh, in this process: print a JSON line."""
-    from skfsi.ale import ale
+    from skfsi.fsi.march import ale
 
     r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), h=h, gamma=gamma,
             penalty=penalty)

@@ -23,8 +23,8 @@ def one(alpha, h, gamma):
     """One march, in this process: print a JSON line."""
     import numpy as np
 
-    from skfsi.ale import ale
-    from skfsi.stability_map import peak_memory_MB
+    from skfsi.fsi.march import ale
+    from skfsi.questions.reach import peak_memory_MB
 
     r = ale(alpha, eps=[2.0], h=h, gamma=gamma)
     back = [fo["eps"] for fo in r.folds if fo["direction"] < 0]

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from skfsi.sweep import grid, sweep
+from skfsi.questions.sweeps import grid, sweep
 
 EXPERIMENT = ["--tube-radius", "50um", "--particle-radius", "30um", "--viscosity", "1mPa*s"]
 

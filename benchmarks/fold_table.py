@@ -1,7 +1,7 @@
 """The user guide's table of first folds at alpha = 0.2, 0.4, 0.6, 0.8: genuine or spurious.
 
 Each row is ``ale(alpha, eps=targets, h=0.12, check_folds=True)``: the first fold of the
-march, the same march on the mesh refined :data:`skfsi.ale.FOLD_REFINE`-fold and with the
+march, the same march on the mesh refined :data:`skfsi.fsi.march.FOLD_REFINE`-fold and with the
 other interface treatment (penalised <-> plain Galerkin), the classification, and the
 physical diagnostics of the state at the fold (the largest ``l3 / l1`` on the surface and
 where, against the crease onset 2.4 and the wrinkle onset 3.4, the smallest principal
@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from skfsi.ale import ale
+from skfsi.fsi.march import ale
 
 ROWS = [(0.2, None, np.linspace(0.2, 2.0, 10)), (0.4, None, np.linspace(0.05, 0.8, 16)),
         (0.6, None, np.linspace(0.05, 0.6, 12)), (0.6, 0.0, np.linspace(0.05, 0.6, 12)),

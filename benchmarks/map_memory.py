@@ -2,7 +2,7 @@
 
 The arclength marches with flow and with ``f*`` at ``alpha = 0.7`` and ``0.9`` and their fold
 checks on the refined mesh (21.8k unknowns at 0.7) were the map's largest processes; this runs
-them as the map does (:func:`skfsi.stability_map.stability_map` on two workers, one task per
+them as the map does (:func:`skfsi.questions.reach.stability_map` on two workers, one task per
 process) and prints each point's reach, stop, refined fold, wall time and peak resident memory
 (``VmHWM`` of the march's and the check's processes; issue 11 asks for under 400 MB).
 
@@ -11,7 +11,7 @@ process) and prints each point's reach, stop, refined fold, wall time and peak r
 
 import time
 
-from skfsi.stability_map import stability_map
+from skfsi.questions.reach import stability_map
 
 
 def main():

@@ -18,7 +18,7 @@ import numpy as np
 
 def main():
     os.environ["SKFSI_MESH_DIR"] = tempfile.mkdtemp(prefix="skfsi-bench-")
-    from skfsi.oneway import leading_order, phase_diagram
+    from skfsi.levels.oneway import leading_order, phase_diagram
 
     alphas = np.linspace(0.1, 0.8, 15)
     t0 = time.perf_counter()

@@ -13,7 +13,7 @@ target that one of the three marches does not reach is printed as such.
 
 import numpy as np
 
-from skfsi.ale import ale
+from skfsi.fsi.march import ale
 from skfsi.params import PENALTY
 
 

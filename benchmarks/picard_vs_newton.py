@@ -13,7 +13,7 @@ import argparse
 
 import numpy as np
 
-from skfsi.ale import ale
+from skfsi.fsi.march import ale
 
 
 def _cell(x) -> str:

@@ -19,9 +19,9 @@ import time
 
 import numpy as np
 
-from skfsi.geometry import build_mesh
+from skfsi.levels.perturbation import neutral_alpha, second_order_coefficients
+from skfsi.mesh.tube import build_mesh
 from skfsi.params import MeshParams
-from skfsi.second_order import neutral_alpha, second_order_coefficients
 
 
 def _timed(alpha, h):
@@ -75,7 +75,7 @@ def main(argv=None):
             print(f"V2(alpha, f = 0) = 0 at alpha = {root:.7f} (h = {h}, "
                   f"{time.perf_counter() - t0:.1f} s)")
     if args.ale:
-        from skfsi.ale import ale
+        from skfsi.fsi.march import ale
 
         eps = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
         for h in args.h:

@@ -29,10 +29,10 @@ def best_of(fn, repeats=3):
 
 
 def run(alpha):
-    from skfsi.geometry import build_mesh
+    from skfsi.levels.rigid import rigid_sphere
+    from skfsi.levels.series import direct, reflections
+    from skfsi.mesh.tube import build_mesh
     from skfsi.params import MeshParams
-    from skfsi.reflections import direct, reflections
-    from skfsi.stokes import rigid_sphere
 
     ref = direct(alpha, N=60)
     rows = {"fem": [], "iteration": [], "direct": []}

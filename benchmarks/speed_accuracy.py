@@ -27,10 +27,10 @@ def _timed(fn):
 
 
 def rigid_points():
-    from skfsi.geometry import build_mesh
+    from skfsi.levels.rigid import rigid_sphere
+    from skfsi.levels.series import direct, reflections
+    from skfsi.mesh.tube import build_mesh
     from skfsi.params import MeshParams
-    from skfsi.reflections import direct, reflections
-    from skfsi.stokes import rigid_sphere
 
     ref = direct(ALPHA, tol=1e-10).V_hat
     out = []
@@ -51,11 +51,11 @@ def rigid_points():
 
 
 def eps_points(h_ref):
-    from skfsi.ale import ale
-    from skfsi.geometry import build_mesh
-    from skfsi.oneway import one_way
+    from skfsi.fsi.march import ale
+    from skfsi.levels.oneway import one_way
+    from skfsi.levels.perturbation import second_order
+    from skfsi.mesh.tube import build_mesh
     from skfsi.params import MeshParams
-    from skfsi.second_order import second_order
 
     hs = (0.16, 0.12, 0.08)
     for h in (*hs, h_ref):

@@ -7,57 +7,58 @@ coupled leading order (:func:`one_way`, :func:`phase_diagram`), the second order
 them (:func:`compare`, :func:`predict`, :func:`fit`, :func:`sweep`, :func:`stability_map`,
 with :func:`physical` for dimensional input; deformability cytometry's look-up tables and
 moduli, :func:`lut` and :func:`emodulus`) and their ``*Result`` types, each with
-``summary()``, ``save(path)`` and ``load(path)``.
+``summary()``, ``report()``, ``save(path)`` and ``load(path)``.
 
-Several of these functions share their name with the module that defines them
-(``skfsi.ale`` is the function :func:`ale`); the modules' other names are imported from the
-module, ``from skfsi.ale import mesh_params``. Each module's ``__all__`` lists its names for
-the package's own use; names outside the namespace above may change between versions.
+The package's folders are its layers (docs/architecture.md): ``mesh``, ``fem``,
+``continuation``, ``levels``, ``fsi`` (the nonlinear level), ``questions``, ``cytometry``,
+``cli`` and ``studies``. Each name below is imported from its home on first use (SPEC 1),
+so ``import skfsi`` loads no finite-element code.
 """
 
+from importlib import import_module as _import_module
 from importlib import metadata as _metadata
 
 #: The installed distribution's version (``pyproject.toml`` is its one source), part of every
-#: cache key with the mesh recipe and the levels' numerics versions
-#: (:func:`skfsi.geometry.numerics_tag`). Bumped when a level's numbers change (0.2.0: the
-#: ALE mesh holds the wall; 0.3.0: the ALE corrector's contraction test and element-validity
-#: check, which move reaches, and the crease and wrinkle onsets in its results; 0.3.1: the
-#: solid's pressure through the cofactor and branch points passed, which move folds and
-#: reaches; 0.3.2: the interface penalty's second-derivative jump and the mesh sliding along
-#: the wall, which move reaches and the velocities at large eps; 0.3.3: the ALE level's
-#: layered mesh, which moves its every number within the old mesh's error; 0.4.0: the cache
-#: keys carry the levels' numerics versions; 0.5.0: one result format and one vocabulary;
-#: 0.6.0: the contour's measures in results and sweep rows, one ALE march per sweep size).
-#: CHANGELOG.md has the rest.
+#: cache key with the mesh recipe and the levels' numerics versions (:mod:`skfsi.cache`).
 try:
     __version__ = _metadata.version("skfsi")
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed
     __version__ = "0+unknown"
 
-from . import contour, cytometry, plotting, post, reflections
-from .ale import AleResult, ale, inflated_particle
-from .compare import CompareResult, compare
-from .cytometry import LookupTable, ModulusResult, emodulus, lut
-from .fit import FitResult, fit
-from .geometry import MeshError, TubeMesh, build_mesh, clear_cache
-from .oneway import (
-    OneWayResult,
-    PhaseDiagram,
-    leading_order,
-    one_way,
-    one_way_series,
-    phase_diagram,
-    phase_diagram_series,
-)
-from .params import MeshParams
-from .predict import PredictResult, predict
-from .reflections import SeriesResult
-from .results import WallFactors
-from .second_order import SecondOrderResult, second_order, second_order_coefficients
-from .stability_map import StabilityMap, stability_map
-from .stokes import RigidResult, free_particle, rigid_sphere
-from .sweep import sweep
-from .units import PhysicalProblem, physical, quantity
+#: Where each public name lives: ``name: module`` (the name is the module's attribute of the
+#: same name), or ``name: (module, None)`` for a module itself.
+_HOMES = {
+    # the levels
+    "rigid_sphere": "skfsi.levels.rigid", "free_particle": "skfsi.levels.rigid",
+    "RigidResult": "skfsi.levels.rigid",
+    "one_way": "skfsi.levels.oneway", "leading_order": "skfsi.levels.oneway",
+    "one_way_series": "skfsi.levels.oneway", "phase_diagram": "skfsi.levels.oneway",
+    "phase_diagram_series": "skfsi.levels.oneway", "OneWayResult": "skfsi.levels.oneway",
+    "PhaseDiagram": "skfsi.levels.oneway",
+    "second_order": "skfsi.levels.perturbation",
+    "second_order_coefficients": "skfsi.levels.perturbation",
+    "SecondOrderResult": "skfsi.levels.perturbation",
+    "SeriesResult": "skfsi.levels.series",
+    "ale": "skfsi.fsi.march", "inflated_particle": "skfsi.fsi.march",
+    "AleResult": "skfsi.fsi.march",
+    # the questions asked of them
+    "compare": "skfsi.questions.comparison", "CompareResult": "skfsi.questions.comparison",
+    "predict": "skfsi.questions.prediction", "PredictResult": "skfsi.questions.prediction",
+    "fit": "skfsi.questions.inverse", "FitResult": "skfsi.questions.inverse",
+    "sweep": "skfsi.questions.sweeps",
+    "stability_map": "skfsi.questions.reach", "StabilityMap": "skfsi.questions.reach",
+    "physical": "skfsi.units", "quantity": "skfsi.units", "PhysicalProblem": "skfsi.units",
+    "lut": "skfsi.cytometry", "emodulus": "skfsi.cytometry", "LookupTable": "skfsi.cytometry",
+    "ModulusResult": "skfsi.cytometry",
+    "WallFactors": "skfsi.results",
+    # meshes
+    "MeshParams": "skfsi.mesh", "TubeMesh": "skfsi.mesh", "MeshError": "skfsi.mesh",
+    "build_mesh": "skfsi.mesh", "clear_cache": "skfsi.mesh.tube",
+    # modules of several public functions: the series, post-processing, contours, figures
+    "reflections": ("skfsi.levels.series", None), "post": ("skfsi.fem.post", None),
+    "contour": ("skfsi.contour", None), "cytometry": ("skfsi.cytometry", None),
+    "plotting": ("skfsi.plotting", None),
+}
 
 __all__ = [
     # the levels
@@ -78,3 +79,17 @@ __all__ = [
     "__version__",
 ]
 
+
+def __getattr__(name: str):
+    """Import a public name from its home on first use (:data:`_HOMES`), and keep it."""
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module 'skfsi' has no attribute {name!r}")
+    value = (_import_module(home[0]) if isinstance(home, tuple)
+             else getattr(_import_module(home), name))
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -27,7 +27,7 @@ ALE_H = 0.08
 #: Default targets in ``eps`` of an ALE march (``ale(eps=...)``, ``skfsi ale --eps``).
 ALE_EPS = (0.05, 0.1, 0.2)
 #: Numerics version of each level, part of the cache key of every result that level's
-#: numbers enter (:func:`skfsi.geometry.numerics_tag`, with the package version and the mesh
+#: numbers enter (:func:`skfsi.mesh.tube.numerics_tag`, with the package version and the mesh
 #: recipe): bump a level's when a change moves its numbers, and what is built on it (the
 #: second order on the one-way level, both and the ALE on the rigid sphere) is recomputed.
 NUMERICS = {"rigid": 1, "one-way": 1, "second-order": 1, "ale": 1}
@@ -37,7 +37,7 @@ NUMERICS_INPUTS = {"rigid": ("rigid",), "one-way": ("rigid", "one-way"),
                    "ale": ("rigid", "one-way", "ale")}
 
 #: Default weight of the ALE level's interface penalty: ``PENALTY eps^2`` relative to the
-#: shear modulus (:func:`skfsi.coupled.interface_penalty`; docs/research.md, "Where the ALE march
+#: shear modulus (:func:`skfsi.fsi.system.interface_penalty`; docs/research.md, "Where the ALE march
 #: stops").
 PENALTY = 5.0
 
@@ -97,11 +97,11 @@ class MeshParams:
     h
         Element size in the near region ``|z| <= alpha + 1`` (the one resolution
         parameter). The sphere surface of a small particle, the sphere-wall gap and the
-        far field derive their sizes from it (see :func:`skfsi.geometry.size_field`).
+        far field derive their sizes from it (see :func:`skfsi.mesh.tube.size_field`).
     L
         Tube half-length: the tube is ``-L <= z <= L``.
     layered
-        The ALE level's mesh (:func:`skfsi.geometry.size_field`): a layer of small elements
+        The ALE level's mesh (:func:`skfsi.mesh.tube.size_field`): a layer of small elements
         on the sphere surface, graded into both sides; the half ``z >= 0`` meshed and
         mirrored, so that the discrete problems keep the fore-aft symmetry of the continuous
         ones; the block ``|z| <= alpha + BLOCK`` meshed as a surface of its own. ``False``

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import post
-from .stability_map import MapStop
+from skfsi.fem import post
+from skfsi.questions.reach import MapStop
 
 __all__ = ["plot_ale", "plot_flows", "plot_phase", "plot_rigid", "plot_second_alpha",
            "plot_second_shape", "plot_series", "plot_shape", "plot_solid_field",
@@ -91,7 +91,7 @@ def plot_series(result, ax=None, zoom: float = 1.6):
     """
     import matplotlib.pyplot as plt
 
-    from .reflections import field
+    from skfsi.levels.series import field
 
     if ax is None:
         _, ax = plt.subplots(figsize=(8, 3.6), layout="constrained")
@@ -246,7 +246,7 @@ def plot_solid_field(lo, f: float, ax, component: str = "sigma_rtheta", vlim=Non
     ax
         The axes to draw on.
     component
-        A :class:`skfsi.elasticity.StressField` component.
+        A :class:`skfsi.levels.elasticity.StressField` component.
     vlim
         The colour scale's symmetric limit (``None``: the field's largest magnitude).
     """

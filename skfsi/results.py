@@ -101,17 +101,37 @@ def _plain(value):
 
 def package_version() -> str:
     """The installed package's version (the default of every result's ``version``)."""
-    from . import __version__
+    from skfsi import __version__
 
     return __version__
 
 
+#: Where the modules of version 0.6 went (the layout of docs/architecture.md): a result saved
+#: by 0.6 names its types by their old modules, and loads by these.
+MOVED = {
+    "skfsi.geometry": "skfsi.mesh.tube", "skfsi.post": "skfsi.fem.post",
+    "skfsi.stokes": "skfsi.levels.rigid", "skfsi.reflections": "skfsi.levels.series",
+    "skfsi.oneway": "skfsi.levels.oneway", "skfsi.second_order": "skfsi.levels.perturbation",
+    "skfsi.elasticity": "skfsi.levels.elasticity", "skfsi.coupled": "skfsi.fsi.system",
+    "skfsi.stability": "skfsi.fsi.onsets", "skfsi.ale": "skfsi.fsi.march",
+    "skfsi.solvers": "skfsi.continuation.engine", "skfsi.compare": "skfsi.questions.comparison",
+    "skfsi.predict": "skfsi.questions.prediction", "skfsi.fit": "skfsi.questions.inverse",
+    "skfsi.sweep": "skfsi.questions.sweeps", "skfsi.stability_map": "skfsi.questions.reach",
+    "skfsi.cytometry": "skfsi.cytometry.tables",
+}
+
+
 def _type(name: str) -> type:
-    """The class ``'module:qualname'`` (of a dataclass or an enum in a saved result)."""
+    """The class ``'module:qualname'`` (of a dataclass or an enum in a saved result; a
+    module of 0.6 through :data:`MOVED`)."""
     module, qualname = name.split(":")
     if module.split(".")[0] != "skfsi":
         raise ValueError(f"a saved result names the type {name!r}, not one of skfsi's")
-    return getattr(importlib.import_module(module), qualname)
+    try:
+        return getattr(importlib.import_module(MOVED.get(module, module)), qualname)
+    except (ImportError, AttributeError):
+        raise ValueError(f"a saved result names the type {name!r}, which this version of "
+                         f"skfsi does not have") from None
 
 
 def same(a, b) -> bool:
@@ -172,8 +192,8 @@ class Result:
         """Write the result's value to ``path`` and return the path written: ``.npz``
         (arrays binary, the rest as JSON in it) or ``.json`` (all of it as text); a path
         without one of those suffixes gets the class's own. Written atomically
-        (:func:`skfsi.geometry.store`), so a cache entry is never read half-written."""
-        from .geometry import store  # the cache's atomic writer
+        (:func:`skfsi.mesh.tube.store`), so a cache entry is never read half-written."""
+        from skfsi.mesh.tube import store  # the cache's atomic writer
 
         path = Path(path)
         if path.suffix not in FORMATS:
@@ -202,7 +222,7 @@ class Result:
             data = json.loads(str(arrays.pop("fields"))) if "fields" in arrays else {}
         if "type" not in data:
             return cls._legacy(path, data, arrays)
-        if data["type"] != f"{cls.__module__}:{cls.__qualname__}":
+        if _type(data["type"]) is not cls:
             raise ValueError(f"{path} holds a {data.get('type')}, not a {cls.__qualname__}")
         return cls._restore({k: _decode(v, arrays) for k, v in data["fields"].items()})
 

@@ -56,7 +56,7 @@ def test_measures_converge_with_the_contour_and_its_nodes():
     than 5e-8 (the sampling's error, second order); through every second node by less than
     2e-6 (measured 1.2e-6, the spline's; the area by 3e-6); the polygon through the nodes
     alone is off by 1e-4 (why the curve is sampled)."""
-    from skfsi.oneway import one_way
+    from skfsi.levels.oneway import one_way
 
     r = one_way(0.6, 0.0, 0.1, h=0.12)
     fine = r.measures()
@@ -103,7 +103,7 @@ def test_a_result_far_beyond_its_range_has_no_shape():
     measures of a tangled curve, and ``measures()`` raises."""
     import warnings
 
-    from skfsi.oneway import one_way
+    from skfsi.levels.oneway import one_way
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

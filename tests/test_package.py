@@ -12,9 +12,9 @@ import skfsi
 import skfsi.studies
 
 ROOT = Path(__file__).resolve().parents[1]
-MODULES = (["skfsi." + m.name for m in pkgutil.iter_modules(skfsi.__path__) if not m.ispkg]
-           + ["skfsi.studies"]
-           + ["skfsi.studies." + m.name for m in pkgutil.iter_modules(skfsi.studies.__path__)])
+#: Every module of the package (``__main__`` aside: running it is the command line).
+MODULES = sorted(m.name for m in pkgutil.walk_packages(skfsi.__path__, "skfsi.")
+                 if not m.name.endswith("__main__"))
 
 
 def test_every_public_name_exists_and_is_documented():

@@ -3,7 +3,7 @@
 import matplotlib
 import numpy as np
 
-from skfsi.oneway import one_way
+from skfsi.levels.oneway import one_way
 from skfsi.plotting import plot_ale, plot_shape
 
 matplotlib.use("Agg")
@@ -61,7 +61,7 @@ def test_the_stability_map_draws_the_onsets_where_the_marches_reached_them(tmp_p
     import math
 
     from skfsi.plotting import plot_stability_map
-    from skfsi.stability_map import MapPoint, StabilityMap
+    from skfsi.questions.reach import MapPoint, StabilityMap
 
     def point(alpha, march, crease=math.nan, wrinkle=math.nan):
         return MapPoint(alpha=alpha, load="poiseuille", march=march, f=0.0, poiseuille=1.0,

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import skfsi
-from skfsi.compare import LevelAnswer
-from skfsi.fit import Estimate
+from skfsi.levels.perturbation import SecondOrder, SecondOrderTable, second_order_table
+from skfsi.questions.comparison import LevelAnswer
+from skfsi.questions.inverse import Estimate
+from skfsi.questions.reach import MapPoint, ScalesRow
 from skfsi.results import Result, same
-from skfsi.second_order import SecondOrder, SecondOrderTable, second_order_table
-from skfsi.stability_map import MapPoint, ScalesRow
 
 H = 0.2
 
@@ -128,7 +128,7 @@ def test_equality_and_file_errors(tmp_path):
     path = a.save(tmp_path / "p")
     assert path.name == "p.npz" and skfsi.PredictResult.load(tmp_path / "p") == a
     assert _map().save(tmp_path / "m").name == "m.json"
-    with pytest.raises(ValueError, match="holds a skfsi.predict:PredictResult"):
+    with pytest.raises(ValueError, match="holds a skfsi.questions.prediction:PredictResult"):
         skfsi.FitResult.load(path)
     np.savez(tmp_path / "other.npz", x=np.zeros(2))
     with pytest.raises(ValueError, match="not written by"):

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from skfsi.cli import main
+from skfsi.cli.app import main
 from skfsi.studies import FIGURES, load
 
 

@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.ale import ale
-from skfsi.reflections import series_solid, unbounded
-from skfsi.second_order import second_order_coefficients
+from skfsi.fsi.march import ale
+from skfsi.levels.perturbation import second_order_coefficients
+from skfsi.levels.series import series_solid, unbounded
 
 __all__ = ["plot", "run"]
 

@@ -4,7 +4,7 @@ Two routes to ``V2`` for the compressible neo-Hookean particle (``kappa = 2 nu /
 nu)``), at ``alpha = 0.2`` (nearly unbounded) and 0.6, with the flow and sedimenting under
 ``f = 10``:
 
-* the second order (:func:`skfsi.second_order.second_order_coefficients` with ``nu``): the
+* the second order (:func:`skfsi.levels.perturbation.second_order_coefficients` with ``nu``): the
   regular perturbation on the undeformed geometry, no ALE;
 * the ALE: the least-squares fit of ``V - V0 = V1 eps + V2 eps^2`` over ``eps = 0.005 ...
   0.02`` (the discrete ``V1``, O(h^3) and 0 in the continuum, is 5e-6 at ``alpha = 0.6``,
@@ -23,8 +23,8 @@ from functools import cache
 import numpy as np
 from scipy.optimize import brentq
 
-from skfsi.ale import ale
-from skfsi.second_order import second_order_coefficients
+from skfsi.fsi.march import ale
+from skfsi.levels.perturbation import second_order_coefficients
 
 __all__ = ["V2_ale", "V2_second", "plot", "run"]
 

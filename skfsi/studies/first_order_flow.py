@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.oneway import leading_order
+from skfsi.levels.oneway import leading_order
 from skfsi.reference import PUBLISHED_ALPHA_06
 
 __all__ = ["gap_velocity", "numbers", "plot", "recirculates", "run"]

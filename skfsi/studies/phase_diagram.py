@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from skfsi.oneway import phase_diagram
+from skfsi.levels.oneway import phase_diagram
 from skfsi.reference import PUBLISHED_ALPHA_06
 from skfsi.results import velocity_from_factors
 

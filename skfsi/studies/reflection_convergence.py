@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.reflections import direct, reflections
+from skfsi.levels.series import direct, reflections
 
 __all__ = ["plot", "run"]
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from skfsi.levels.rigid import rigid_sphere
 from skfsi.params import MeshParams
-from skfsi.stokes import rigid_sphere
 
 __all__ = ["plot", "richardson", "run"]
 

@@ -24,8 +24,8 @@ import warnings
 
 import numpy as np
 
-from skfsi.ale import ale
-from skfsi.cytometry import LUT_EPS, LUT_H, default_table, emodulus, lut, make_channel
+from skfsi.cytometry.tables import LUT_EPS, LUT_H, default_table, emodulus, lut, make_channel
+from skfsi.fsi.march import ale
 
 __all__ = ["linear_law", "plot", "run"]
 

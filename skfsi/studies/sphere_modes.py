@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.reflections import direct
+from skfsi.levels.series import direct
 
 __all__ = ["plot", "run"]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.oneway import leading_order
+from skfsi.levels.oneway import leading_order
 
 __all__ = ["plot", "run"]
 

@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.ale import ale
+from skfsi.fsi.march import ale
+from skfsi.levels.rigid import rigid_sphere
+from skfsi.levels.series import direct, reflections
 from skfsi.reference import lubrication_K, lubrication_V_hat
-from skfsi.reflections import direct, reflections
 from skfsi.results import velocity_from_factors
-from skfsi.stokes import rigid_sphere
 
 __all__ = ["plot", "run"]
 

@@ -2,11 +2,11 @@
 
 Fig. B.1 (the fluid on the ALE map): the particle inflated uniformly, ``d = delta X``, must
 move like the rigid sphere of radius ``alpha (1 + delta)``; its velocity from the ALE-mapped
-Stokes problem (:func:`skfsi.ale.inflated_particle`) against the converged series at that
+Stokes problem (:func:`skfsi.fsi.march.inflated_particle`) against the converged series at that
 radius, over ``delta``. Fig. B.2 (mesh refinement): (a) the compressible neo-Hookean solid
 against a manufactured finite-strain displacement ``u = C (Z R^2, R Z^2)`` (strains to
 14 %; the body force ``B = -Div P`` and the traction ``P N`` of the exact field are the
-loads; the weak form is :func:`skfsi.coupled.solve_solid`'s), L2 error against ``h``;
+loads; the weak form is :func:`skfsi.fsi.system.solve_solid`'s), L2 error against ``h``;
 (b) the inflated particle at ``delta = 0.1`` against ``h``. The paper's average slopes in
 Fig. B.2 are 0.52 (solid) and 0.38 (velocity); P2 elements here give about 3 and 2-3.
 """
@@ -16,13 +16,13 @@ from __future__ import annotations
 import numpy as np
 from skfem import Basis, Functional, LinearForm, asm
 
-from skfsi.ale import inflated_particle
-from skfsi.axisym import radius
-from skfsi.coupled import solve_solid
-from skfsi.geometry import INTERFACE, SOLID, build_mesh
+from skfsi.fem.axisym import radius
+from skfsi.fem.spaces import INTORDER, facet_basis, vector_p2
+from skfsi.fsi.march import inflated_particle
+from skfsi.fsi.system import solve_solid
+from skfsi.levels.series import direct
+from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
 from skfsi.params import MeshParams
-from skfsi.reflections import direct
-from skfsi.spaces import INTORDER, facet_basis, vector_p2
 
 __all__ = ["body_force", "displacement", "error_sq", "load_body", "load_traction", "manufactured",
            "plot", "run", "stress"]

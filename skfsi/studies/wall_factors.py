@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from skfsi.levels.rigid import rigid_sphere
+from skfsi.levels.series import direct
 from skfsi.reference import PUBLISHED_ALPHA_06, haberman_sayre_K, lubrication_K
-from skfsi.reflections import direct
-from skfsi.stokes import rigid_sphere
 
 __all__ = ["plot", "run"]
 

@@ -36,7 +36,7 @@ def _experiment():
 def calls() -> dict:
     """``name: (fast, thunk)``; each thunk returns a result or plain data."""
     import skfsi
-    from skfsi.sweep import grid, sweep
+    from skfsi.questions.sweeps import grid, sweep
 
     return {
         "rigid": (True, lambda: skfsi.rigid_sphere(0.6, f=1.0, h=0.16)),

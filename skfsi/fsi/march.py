@@ -1,0 +1,570 @@
+"""Full nonlinear FSI: continuation in ``eps`` of the ALE problem, results and departures.
+
+The departure of the elastic particle from the leading-order solution is measured against
+the rigid and one-way levels on the same mesh, so that it is not masked by discretisation
+error: ``|V(eps) - V0|`` and the RMS over the surface nodes of ``u(eps) - eps u0``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from enum import StrEnum
+from pathlib import Path
+
+import numpy as np
+
+from skfsi.continuation.engine import continuation, fold_report, min_jacobian, newton
+from skfsi.contour import ContourMeasures, shape_summary, surface_measures
+from skfsi.fem import post
+from skfsi.fem.spaces import solid_spaces
+from skfsi.fsi.onsets import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
+from skfsi.fsi.system import ale_system, check_law
+from skfsi.levels.elasticity import check_poisson
+from skfsi.levels.oneway import check_eps, leading_order
+from skfsi.levels.rigid import rigid_sphere
+from skfsi.mesh.tube import build_mesh
+from skfsi.params import ALE_EPS, ALE_H, PENALTY, MeshParams, check_finite
+from skfsi.results import Result, package_version
+
+__all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds", "inflated_particle",
+           "mesh_params", "parse_eps"]
+
+ITERATIONS = ("newton", "picard")
+
+
+class FoldVerdict(StrEnum):
+    """Whether a fold belongs to the model or to the discretisation
+    (:func:`classify_folds`)."""
+
+    MODEL = "model"                     #: the same fold on the refined mesh and treatment
+    DISCRETISATION = "discretisation"   #: it moves, or vanishes, with the mesh or treatment
+
+
+@dataclass(frozen=True, eq=False)
+class AleResult(Result):
+    """Converged states of a continuation in ``eps``.
+
+    Attributes
+    ----------
+    alpha, f
+        Parameters.
+    eps, V, newton_iterations, step_seconds
+        Per converged target ``eps`` (arrays; ``step_seconds``: the wall time of the steps
+        that led to it).
+    V0
+        Rigid leading-order velocity on the same mesh.
+    theta, u_r, u_theta
+        Surface nodes and the displacement there, one row per converged ``eps``.
+    u0_r, u0_theta
+        The leading-order surface displacement per unit ``eps`` (one-way level).
+    eps_max_reached, stop_reason
+        The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
+    stop_kind
+        The reason as one of :data:`skfsi.continuation.engine.STOP_KINDS`:
+        ``'completed'``, ``'fold'`` (the branch turned back), ``'inverted element'``,
+        ``'solver failure'``, ``'budget'``, ``'branch point'``.
+    V_eps_max
+        The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
+    iteration
+        ``'newton'`` or ``'picard'``.
+    gamma
+        Interfacial tension (0: the paper's model).
+    penalty
+        Weight of the interface penalty (0: plain Galerkin).
+    fold
+        When the march stopped early: where the branch turned
+        (:class:`skfsi.continuation.engine.FoldReport` as a dict) and the smallest continuum
+        short-wave determinant at the last state, ``continuum_min_abs_D`` at ``continuum_theta_deg``
+        (:func:`skfsi.fsi.onsets.interface_symbol`), else ``None``.
+    folds
+        The turning points the arclength phase went round, in path order: ``eps``, ``V``,
+        ``direction`` (-1: the branch turned back, +1: forward again), ``det_sign_changed``,
+        ``theta_deg`` where the singular mode's surface displacement is largest and the
+        mode's ``u_r``, ``u_theta`` at the surface nodes (largest component 1).
+    branch_points
+        The simple branch points the arclength phase passed on its branch, in path order
+        (:class:`skfsi.continuation.engine.BranchPoint` as dicts: ``eps_before``, ``eps_after``, the
+        bracket, and ``tangent_cosine``): ``det J`` changed sign there without a fold.
+    folds_before
+        Per reported ``eps``: how many folds the path passed before it (0: the primary
+        branch from ``eps = 0``; every state is on the branch that starts at ``eps = 0``,
+        reached by following it, never by a jump).
+    stretch_ratio, stretch_ratio_theta
+        Per reported ``eps``: the largest ``l3 / l1`` on the surface
+        (:class:`skfsi.fsi.onsets.SurfaceStretches`) and its reference angle (degrees).
+    max_stretch_ratio
+        The largest ``l3 / l1`` over the states of the primary branch (up to and including
+        the first fold).
+    eps_crease, eps_wrinkle
+        Where ``l3 / l1`` first reaches the crease onset
+        (:data:`skfsi.fsi.onsets.CREASE_RATIO`, 2.4) and Biot's wrinkling onset
+        (:data:`~skfsi.fsi.onsets.WRINKLE_RATIO`, 3.4), located on the primary branch (NaN:
+        not reached before the march ended or the branch turned). Beyond the crease onset
+        the smooth state is metastable (creasing is subcritical); beyond the wrinkle onset
+        it is unstable to short waves.
+    seconds
+        Wall time of the whole march.
+    missed_eps
+        The targets the path passed without a converged state there.
+    targets, arclength, step0, max_iterations
+        The march asked for: its targets in ``eps``, whether it may switch to
+        pseudo-arclength, its first step and its budget of iterations (``None``: the
+        defaults).
+    poiseuille, h, L, nu, law, mesh_model, mesh_nu
+        The remaining inputs: the flow's amplitude, the mesh (:func:`mesh_params`), the
+        particle's Poisson ratio and constitutive law, and the mesh motion.
+    states, system
+        The converged states and the discrete system (not part of the result's value, not
+        saved: :meth:`export` writes the last state's fields).
+    version
+        The package version that computed it.
+    """
+
+    alpha: float
+    f: float
+    eps: np.ndarray
+    V: np.ndarray
+    newton_iterations: np.ndarray
+    step_seconds: np.ndarray
+    V0: float
+    theta: np.ndarray
+    u_r: np.ndarray
+    u_theta: np.ndarray
+    u0_r: np.ndarray
+    u0_theta: np.ndarray
+    eps_max_reached: float
+    stop_reason: str
+    seconds: float
+    V_eps_max: float = np.nan
+    fold: dict | None = None
+    folds: list = field(default_factory=list)
+    folds_before: np.ndarray | None = None
+    branch_points: list = field(default_factory=list)
+    stop_kind: str = ""
+    iteration: str = "newton"
+    gamma: float = 0.0
+    penalty: float = 0.0
+    stretch_ratio: np.ndarray | None = None
+    stretch_ratio_theta: np.ndarray | None = None
+    max_stretch_ratio: float = np.nan
+    eps_crease: float = np.nan
+    eps_wrinkle: float = np.nan
+    poiseuille: float = 1.0
+    h: float | None = None
+    L: float | None = None
+    nu: float = 0.5
+    law: str = "neo-hookean"
+    missed_eps: tuple = ()
+    targets: tuple = ()
+    arclength: bool = True
+    step0: float | None = None
+    max_iterations: int | None = None
+    mesh_model: str = "elastic"
+    mesh_nu: float = 0.1
+    states: list = field(default_factory=list, repr=False, compare=False)
+    system: object = field(default=None, repr=False, compare=False)
+    version: str = field(default_factory=package_version, kw_only=True)
+
+    @property
+    def departure_V(self) -> np.ndarray:
+        """``|V(eps) - V0|``."""
+        return np.abs(self.V - self.V0)
+
+    @property
+    def departure_u(self) -> np.ndarray:
+        """RMS over the surface nodes of ``u(eps) - eps u0``."""
+        du_r = self.u_r - self.eps[:, None] * self.u0_r[None, :]
+        du_t = self.u_theta - self.eps[:, None] * self.u0_theta[None, :]
+        return np.sqrt(np.mean(du_r**2 + du_t**2, axis=1))
+
+    def slopes(self) -> tuple[float, float]:
+        """Log-log slopes of the velocity and displacement departures against ``eps``."""
+        if len(self.eps) < 2:
+            raise ValueError("at least two converged eps are needed for a slope")
+        le = np.log(self.eps)
+        return (float(np.polyfit(le, np.log(self.departure_V), 1)[0]),
+                float(np.polyfit(le, np.log(self.departure_u), 1)[0]))
+
+    def velocity_coefficients(self) -> tuple[float, float]:
+        """``(V1, V2)``: least squares of ``V - V0 = V1 eps + V2 eps^2`` over the converged
+        ``eps`` (small ones: the ``O(eps^3)`` remainder biases ``V2`` by about ``V3`` times
+        the mean ``eps``). ``V1`` vanishes in the model; its discrete value measures the
+        mesh's part in the departure."""
+        if len(self.eps) < 2:
+            raise ValueError("at least two converged eps are needed for V1 and V2")
+        A = np.column_stack([self.eps, self.eps**2])
+        V1, V2 = np.linalg.lstsq(A, self.V - self.V0, rcond=None)[0]
+        return float(V1), float(V2)
+
+    def summary(self) -> dict:
+        """Every input and scalar of the march (:meth:`skfsi.results.Result.summary`) and
+        ``steps``: per converged ``eps`` its ``V``, iterations, seconds, front and rear
+        ``u_r``, folds passed, the surface's largest stretch ratio and where, and the
+        contour's ``shape`` measures (:meth:`measures`)."""
+        n_eps = len(self.eps)
+        nf = np.zeros(n_eps, int) if self.folds_before is None else self.folds_before
+        ratio = np.full(n_eps, np.nan) if self.stretch_ratio is None else self.stretch_ratio
+        where = (np.full(n_eps, np.nan) if self.stretch_ratio_theta is None
+                 else self.stretch_ratio_theta)
+        steps = [{"eps": float(e), "V": float(v), "V0": self.V0, "newton_iterations": int(n),
+                  "seconds": float(s), "u_r_front": float(ur[0]), "u_r_rear": float(ur[-1]),
+                  "folds_before": int(k), "primary_branch": bool(k == 0),
+                  "stretch_ratio": float(q), "stretch_ratio_theta_deg": float(t),
+                  "shape": shape_summary(self.alpha, self.theta, ur, ut)}
+                 for e, v, n, s, ur, ut, k, q, t in zip(self.eps, self.V, self.newton_iterations,
+                                                        self.step_seconds, self.u_r, self.u_theta,
+                                                        nf, ratio, where, strict=True)]
+        return {**super().summary(), "steps": steps}
+
+    def measures(self) -> list[ContourMeasures]:
+        """The contour's cytometry measures (:mod:`skfsi.contour`) at each converged
+        ``eps``."""
+        return [surface_measures(self.alpha, self.theta, ur, ut)
+                for ur, ut in zip(self.u_r, self.u_theta, strict=True)]
+
+    def export(self, path: str | Path) -> list[Path]:
+        """Write ``path.csv`` (eps, V, departures, iterations, seconds per step) and, when
+        the fields are at hand, ``path.vtu`` (mesh and fields of the last state, meshio);
+        :meth:`save` writes the result itself."""
+        path = Path(path)
+        csv = path.with_suffix(".csv")
+        rows = np.column_stack([self.eps, self.V, self.departure_V, self.departure_u,
+                                self.newton_iterations, self.step_seconds])
+        np.savetxt(csv, rows, delimiter=",", header="eps,V,abs(V-V0),rms(u-eps*u0),"
+                   "newton_iterations,seconds", comments="")
+        out = [csv]
+        if self.system is not None and self.states:
+            out.append(self._write_vtu(path.with_suffix(".vtu")))
+        return out
+
+    def _write_vtu(self, path: Path) -> Path:
+        import meshio
+
+        S = self.system
+        x = S.full(self.states[-1])
+        d, v, pf, ps, _, _ = S.split(x)
+        level = S.pressure_level(x)                 # the datum back at the wall point (0, 1)
+        pf, ps = pf - level, ps - level
+        mesh = S.tube.mesh
+        nv = mesh.nvertices
+        disp, vel = (S.nodal(u, np.arange(nv)).T for u in (d, v))
+        pts = np.column_stack([mesh.p[0, :nv], mesh.p[1, :nv], np.zeros(nv)])
+        meshio.write(path, meshio.Mesh(pts, [("triangle", mesh.t.T)], point_data={
+            "displacement": np.column_stack([disp, np.zeros(nv)]),
+            "velocity": np.column_stack([vel, np.zeros(nv)]),
+            "fluid_pressure": pf[:nv], "solid_pressure": ps[:nv]}))
+        return path
+
+
+
+def parse_eps(targets) -> np.ndarray:
+    """Validate an increasing sequence of positive, finite ``eps`` targets."""
+    t = np.atleast_1d(np.asarray(targets, dtype=float))
+    if t.size == 0:
+        raise ValueError("no eps values given")
+    for e in t:
+        check_eps(e)
+    if np.any(t <= 0) or np.any(np.diff(t) <= 0):
+        raise ValueError(f"eps targets must be positive and increasing, got {t.tolist()}")
+    return t
+
+
+def mesh_params(alpha: float, h: float | None = None, L: float | None = None) -> MeshParams:
+    """The ALE level's mesh: the layered one (:class:`skfsi.params.MeshParams`), ``h``
+    :data:`skfsi.params.ALE_H` unless given, ``L`` the standard length unless given."""
+    return MeshParams(alpha, h=ALE_H if h is None else h,
+                      **({} if L is None else {"L": L}), layered=True)
+
+
+#: Keywords of :func:`ale` that were renamed, and what they are now.
+RENAMED = {"solid_nu": "nu (the particle's Poisson ratio, as at every level; the mesh "
+                        "motion's is mesh_nu)",
+           "method": "iteration ('newton' or 'picard'; method names fem or reflections only)"}
+
+
+def _no_removed_keywords(name: str, removed: dict) -> None:
+    """A ``TypeError`` naming the replacement of a renamed keyword (:data:`RENAMED`), or the
+    unknown keyword, so that an old call fails instead of being reinterpreted."""
+    for key in removed:
+        if key in RENAMED:
+            raise TypeError(f"{name}(): the keyword {key!r} is now {RENAMED[key]}")
+        raise TypeError(f"{name}() got an unexpected keyword argument {key!r}")
+
+
+def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
+        L: float | None = None, iteration: str = "newton", mesh_model: str = "elastic",
+        mesh_nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
+        penalty: float = PENALTY, step0: float | None = None,
+        progress=None, check_folds: bool = False, arclength: bool = True,
+        max_iterations: int | None = None, nu: float = 0.5, law: str = "neo-hookean",
+        **removed) -> AleResult:
+    """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
+    limit; returns only converged states.
+
+    Parameters
+    ----------
+    alpha, f
+        Blockage and body force.
+    h, L
+        Element size (default :data:`skfsi.params.ALE_H` = 0.08, as ``skfsi ale``) and
+        tube half-length of the ALE level's mesh, the layered one (:func:`mesh_params`,
+        :class:`skfsi.params.MeshParams` with ``layered=True``: small elements on the
+        sphere surface, where the compressed rear steepens; the rigid and one-way solutions
+        the departures are measured against are computed on the same mesh).
+    eps
+        Increasing targets; the march stops early (``stop_reason``) if Newton fails with
+        the step at its floor or an element inverts, and then ``stop_reason`` also says
+        where the branch turned (:func:`skfsi.continuation.engine.fold_report`).
+    iteration
+        ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned); ``method=``
+        raises a ``TypeError`` naming it (``method`` is the rigid and one-way levels'
+        ``'fem'`` or ``'reflections'``).
+    arclength
+        Newton only: switch to pseudo-arclength when the natural step fails
+        (:func:`skfsi.continuation.engine.continuation`); ``False``: stop there.
+    max_iterations
+        Budget of inner iterations over the path (``stop_kind = 'budget'`` when spent).
+    step0
+        The continuation's first step in ``eps`` (``None``: its default).
+    progress
+        A callable (e.g. ``print``) given a line per step, or ``None``.
+    mesh_model, mesh_nu
+        Mesh-motion equation (``'elastic'`` with Poisson ratio ``mesh_nu``, or
+        ``'harmonic'``).
+    poiseuille
+        Scale of the Poiseuille drive: 1 (default), or 0 for the body force alone in fluid
+        at rest.
+    gamma
+        Interfacial tension in units of viscous stress times tube radius. 0 (default) is
+        the paper's model; a positive ``gamma`` (a capsule or drop interface) changes the
+        answer and also damps the mesh-scale interface mode at which the plain Galerkin
+        march stops (docs/research.md, "Where the ALE march stops").
+    penalty
+        Weight of the interface penalty (:func:`skfsi.fsi.system.interface_penalty`), a
+        discretisation device that vanishes for smooth solutions to high order: it removes
+        the mesh-scale interface mode that folds the plain Galerkin branch near
+        ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
+    nu
+        Poisson ratio of the particle (as at every level; the keyword ``solid_nu`` of
+        version 0.3 is an error): 1/2 (default) the incompressible neo-Hookean solid,
+        below it the compressible one with ``kappa = lambda = 2 nu / (1 - 2 nu)`` (shear
+        moduli; :func:`skfsi.fsi.system.solid_flux`), whose small-strain limit is the one-way
+        level's solid of the same ``nu``. Newton only.
+    law
+        The particle's constitutive law (:data:`skfsi.fsi.system.SOLID_LAWS`): the paper's
+        ``'neo-hookean'`` (default), or ``'linear'``, Hooke's law in the current
+        configuration (incompressible; :func:`skfsi.fsi.system.solid_flux`), the law of the
+        "linear elastic" particles of Eulerian FSI codes (RT-DC's LE-2D-FEM-19 table is one,
+        docs/cytometry.md). Both have the one-way level as their small-strain limit; they part
+        at ``O(eps^2)``.
+    check_folds
+        Re-run the march on a mesh refined by :data:`FOLD_REFINE` and with the other
+        interface treatment (penalty off if on, on if off), and classify each fold
+        (:func:`classify_folds`): ``kind`` is ``'model'`` if it stays within
+        :data:`FOLD_TOL` (relative ``eps``) under both changes, else ``'discretisation'``.
+    """
+    t0 = time.perf_counter()
+    _no_removed_keywords("ale", removed)
+    f = check_finite("f (body force)", f)
+    targets = parse_eps(eps)
+    if targets[0] <= EPS_START:
+        raise ValueError(f"eps targets must exceed the stiff start eps = {EPS_START:g}, "
+                         f"got {targets[0]:g}")
+    if iteration not in ITERATIONS:
+        raise ValueError(f"iteration must be one of {ITERATIONS}, got {iteration!r}")
+    tube = build_mesh(mesh_params(alpha, h, L))
+    poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
+    nu = check_poisson(nu)
+    if nu < 0.5 and iteration != "newton":
+        raise ValueError("a compressible particle (nu < 1/2) needs iteration 'newton'")
+    bulk = None if nu == 0.5 else 2 * nu / (1 - 2 * nu)
+    check_law(law, bulk)                # before the rigid and leading-order solves
+    rig = rigid_sphere(alpha, f=f, tube=tube)
+    lo = leading_order(alpha, rigid=rig, nu=nu)
+    u0 = lo.surface(f, poiseuille)
+    u0_r, u0_t, theta = u0.u_r, u0.u_theta, u0.theta
+    V0 = poiseuille * rig.V_hat + rig.V_tilde
+    del rig, lo, u0                     # the leading-order solution and its factors: not needed
+    system = ale_system(tube, mesh_model=mesh_model, mesh_nu=mesh_nu, poiseuille=poiseuille,
+                        gamma=gamma,
+                        penalty=penalty,
+                        bulk=bulk, law=law)
+    stretches = StretchMonitor(tube)
+
+    def stretch(y):
+        return stretches(system.split(system.full(y))[0])
+
+    watch = dict(monitor=lambda y: stretch(y).max_ratio,
+                 levels={"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO})
+    eps_start = EPS_START
+    start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
+    if not start.converged:
+        raise ValueError(f"Newton failed in the stiff limit (eps = {eps_start:g}): "
+                         f"{start.reason}")
+    if iteration == "picard":
+        from skfsi.fsi.picard import picard_continuation
+
+        cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress,
+                                   max_iterations=max_iterations, **watch)
+    else:
+        cont = continuation(system, f, targets, start.y, eps_start,
+                            **({"step0": step0} if step0 else {}), progress=progress,
+                            arclength=arclength, max_iterations=max_iterations, **watch)
+    stop_reason, fold = cont.stop_reason, None
+    if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
+        # say where the branch turned (two more factorisations, only when it stopped)
+        try:
+            report = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
+            stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
+        except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
+            stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
+        symbol = interface_symbol(system, cont.last.y)
+        fold = {**(fold or {}), "continuum_min_abs_D": symbol.min_abs,
+                "continuum_theta_deg": symbol.theta_min}
+        stop_reason += (f"; the continuum short-wave determinant there is |D| = "
+                        f"{symbol.min_abs:.2f} at theta = {symbol.theta_min:.0f} deg (1 at rest, "
+                        f"0 for a physical interfacial mode; skfsi.fsi.onsets)")
+    solid = solid_spaces(tube)
+    surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
+                                    names=("u_r", "u_theta")) for s in cont.steps]
+    folds = [_turning_point(system, solid, tp, stretch(tp.y)) for tp in cont.folds]
+    ratios = [stretch(st.y) for st in cont.steps]    # every reported state
+    n, m = len(cont.steps), len(theta)
+    if check_folds and folds:
+        again = dict(eps=targets, L=L, iteration=iteration, mesh_model=mesh_model, mesh_nu=mesh_nu,
+                     poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress,
+                     arclength=arclength, max_iterations=max_iterations, nu=nu, law=law)
+        fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
+        other = ale(alpha, f, h=tube.params.h, penalty=0.0 if penalty else PENALTY, **again)
+        folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)
+    return AleResult(
+        alpha=tube.params.alpha, f=f,
+        eps=np.array([s.eps for s in cont.steps]),
+        V=np.array([system.full(s.y)[-2] for s in cont.steps]),
+        newton_iterations=np.array([s.iterations for s in cont.steps], dtype=int),
+        step_seconds=np.array([s.seconds for s in cont.steps]), V0=V0, theta=theta,
+        u_r=np.array([s.u_r for s in surfaces]).reshape(n, m),
+        u_theta=np.array([s.u_theta for s in surfaces]).reshape(n, m),
+        u0_r=u0_r, u0_theta=u0_t, eps_max_reached=cont.eps_max_reached,
+        V_eps_max=system.full(cont.last.y)[-2] if cont.last is not None else np.nan,
+        fold=fold, folds=folds, folds_before=np.array([s.folds_before for s in cont.steps], int),
+        branch_points=[asdict(b) for b in cont.branch_points],
+        stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
+        missed_eps=tuple(float(e) for e in cont.missed),
+        targets=tuple(float(e) for e in targets), arclength=arclength, step0=step0,
+        max_iterations=max_iterations,
+        iteration=iteration, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
+        law=law,
+        mesh_model=mesh_model, mesh_nu=mesh_nu,
+        gamma=system.gamma, penalty=system.penalty,
+        stretch_ratio=np.array([q.max_ratio for q in ratios]),
+        stretch_ratio_theta=np.array([q.theta_max for q in ratios]),
+        max_stretch_ratio=max([g for _, g in cont.monitored]
+                              + [fo["stretch_ratio"] for fo in folds[:1]], default=np.nan),
+        eps_crease=cont.crossings.get("crease", np.nan),
+        eps_wrinkle=cont.crossings.get("wrinkle", np.nan),
+        states=[s.y for s in cont.steps], system=system)
+
+
+#: Where every march starts (Newton from the rigid state); a fixed value, so that the path
+#: does not depend on the targets.
+EPS_START = 1e-4
+
+#: Mesh refinement factor and relative ``eps`` tolerance of :func:`classify_folds`.
+FOLD_REFINE, FOLD_TOL = 1.5, 0.03
+
+
+def classify_folds(coarse: list, fine: list, other: list | None = None,
+                   other_reach: float = 0.0, tol: float = FOLD_TOL) -> list:
+    """Each fold of ``coarse`` with the nearest fold of the same direction on the refined
+    mesh (``refined_eps``, relative ``shift``) and with the other interface treatment
+    (``other_eps``, ``other_shift``; inconclusive, ``None``, when that march stopped before
+    the fold), and ``kind``, a :class:`FoldVerdict`: ``MODEL`` when it moved by less than
+    ``tol`` under both changes, ``DISCRETISATION`` otherwise (a fold that moves with the mesh
+    or with the interface treatment, or vanishes, belongs to the discretisation)."""
+    def nearest(fo, folds):
+        same = [g["eps"] for g in folds if g["direction"] == fo["direction"]]
+        near = min(same, key=lambda e: abs(e - fo["eps"])) if same else None
+        return near, (np.inf if near is None else abs(near - fo["eps"]) / fo["eps"])
+
+    out = []
+    for fo in coarse:
+        near, shift = nearest(fo, fine)
+        far_enough = other is not None and other_reach >= fo["eps"] * (1 - tol)
+        o_near, o_shift = nearest(fo, other) if far_enough else (None, None)
+        kind = (FoldVerdict.MODEL if shift < tol and (o_shift is None or o_shift < tol)
+                else FoldVerdict.DISCRETISATION)
+        out.append({**fo, "refined_eps": near, "shift": None if near is None else shift,
+                    "other_eps": o_near, "other_reached": bool(far_enough),
+                    "other_shift": None if o_near is None else o_shift, "kind": kind})
+    return out
+
+
+def _turning_point(system, solid, tp, stretches) -> dict:
+    """A :class:`skfsi.continuation.engine.TurningPoint` as plain data: ``V`` there, the singular
+    mode's surface displacement (largest component 1) and where it peaks, and the surface
+    stretches there (``stretches``, :class:`skfsi.fsi.onsets.SurfaceStretches`: the largest
+    ``l3 / l1`` and where, past the crease or the wrinkle onset or not)."""
+    mode = post.surface_vector(solid, system.split(system.T @ tp.mode)[0],
+                               names=("u_r", "u_theta"))
+    mag = np.hypot(mode.u_r, mode.u_theta)
+    scale = mag.max() if mag.max() > 0 else 1.0
+    shape = post.surface_vector(solid, system.split(system.full(tp.y))[0])
+    return {"eps": float(tp.eps), "V": float(system.full(tp.y)[-2]),
+            "direction": tp.direction, "det_sign_changed": tp.det_sign_changed,
+            "theta_deg": float(np.degrees(mode.theta[np.argmax(mag)])),
+            "min_J": min_jacobian(system, tp.y),
+            **post.interface_geometry(system.tube.params.alpha, shape),
+            "stretch_ratio": stretches.max_ratio, "stretch_ratio_theta_deg": stretches.theta_max,
+            "creasing": stretches.creasing, "wrinkling": stretches.wrinkling,
+            "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
+
+
+def inflated_particle(alpha: float, delta: float, h: float | None = None,
+                      L: float | None = None, mesh_model: str = "elastic",
+                      mesh_nu: float = 0.1) -> float:
+    """Force-free velocity of the particle inflated uniformly, ``d = delta X`` in the solid
+    (prescribed), the mesh and the Poiseuille flow solved on the ALE map.
+
+    A check of the ALE fluid (the paper's "inflated rigid particle"): the answer must be the
+    rigid-sphere ``V_hat`` at radius ``alpha (1 + delta)``. The mesh and fluid equations
+    are linear once the solid displacement is fixed: two solves.
+
+    Parameters
+    ----------
+    alpha, delta
+        Blockage and the relative inflation.
+    h, L
+        Near-region element size and tube half-length (``None``: the level's defaults,
+        :class:`skfsi.params.MeshParams`).
+    mesh_model, mesh_nu
+        Mesh-motion equation and its Poisson ratio (as :func:`ale`).
+    """
+    from skfsi.fsi.picard import blocks
+    from skfsi.linalg import factorize
+
+    delta = check_finite("delta (inflation)", delta)
+    if not -0.5 < delta < (1 - alpha) / alpha - 0.02:
+        raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
+    S = ale_system(build_mesh(mesh_params(alpha, h, L)), mesh_model=mesh_model,
+                   mesh_nu=mesh_nu)
+    b = blocks(S)
+    y = np.zeros(S.T.shape[1])
+    d_free = S.index["d_free"]
+    solid_d = np.nonzero(np.isin(d_free, np.unique(S.bdS.element_dofs)))[0]
+    y[solid_d] = delta * S.bd.doflocs.T.ravel()[_component_positions(S)][d_free[solid_d]]
+    eps = 1.0   # the solid equations are not solved: their scale does not matter
+    for rows in (b["mesh"], b["fluid"]):
+        R = S.reduced_residual(y, eps, 0.0)
+        y[rows] -= factorize(S.reduced_jacobian(y, eps)[rows][:, rows])(R[rows])
+    return float(S.full(y)[-2])
+
+
+def _component_positions(S) -> np.ndarray:
+    """For each displacement dof, the index into ``doflocs.T.ravel()`` of its coordinate
+    (``Z`` for an axial dof, ``R`` for a radial one)."""
+    n2 = S.n2
+    comp = np.zeros(n2, dtype=int)
+    comp[S.bd.get_dofs(elements=np.arange(S.tube.mesh.t.shape[1])).all("u^2")] = 1
+    return 2 * np.arange(n2) + comp

@@ -1,0 +1,820 @@
+"""Nonlinear ALE fluid-structure problem on the reference mesh: residual and exact Jacobian.
+
+Unknowns (lab frame, reference configuration ``X = (Z, R)``, weight ``R``, no ``2 pi``):
+
+- ``d``: one P2 displacement on the whole mesh, the solid displacement in the solid and
+  the mesh displacement in the fluid (so ``u_a = u_s`` on the interface by construction);
+- ``v, p_f``: fluid velocity and pressure (P2-P1 on the fluid); ``v = V e_z`` on the
+  interface, Poiseuille on inlet and outlet, zero on the wall; ``p_f = 0`` at the wall
+  point ``(0, 1)``;
+- ``p_s``: solid pressure (P1 on the solid);
+- ``V``: particle velocity, with the force balance as its equation;
+- ``lam``: pinning force density, with ``int_s d_z R dX = 0`` as its equation (zero at a
+  solution: a check).
+
+Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
+``r = R + d_r``, ``G = Grad v F2^-1``)::
+
+    fluid momentum  int [J sigma2 F2^-T : Grad w + J sigma_tt w_r / r] R dX
+                    sigma2 = -p_f I + G + G^T,  sigma_tt = -p_f + 2 v_r / r
+    fluid mass      int q J (tr G + v_r / r) R dX                  (= Div(J F^-1 v), Piola)
+    solid momentum  int [P2 : Grad w + P_tt w_r / R] R dX + (lam - f) int w_z R dX
+                    P2 = (F2 - F2^-T) / eps - p_s J F2^-T,
+                    P_tt = (F_tt - 1/F_tt) / eps - p_s det F2
+                    (``law='linear'``: P2 = J sigma F2^-T, P_tt = det F2 sigma_tt, with
+                    sigma = (2 I - F2^-1 - F2^-T) / eps - p_s I, sigma_tt = 2 (1 - 1/F_tt)
+                    / eps - p_s: Hooke's law in the current configuration)
+    solid mass      int q (det F2 F_tt - 1) R dX
+    mesh            int [2 mu e(d) : e(w) + l div d div w] dX   (planar linear elasticity,
+                    Poisson ratio ``mesh_nu``; or the vector Laplacian) on fluid-interior dofs
+
+The solid's pressure acts through the cofactor ``J F^-T``, as the fluid's does (Piola): the
+continuum ``J = 1`` makes it ``-p_s F^-T``, but ``J = 1`` holds only weakly in the discrete
+solid, and with ``-p_s F^-T`` a uniform shift of both pressures (the datum) was not a null
+load (``V`` at ``eps = 0.3``, ``alpha = 0.6``, ``h = 0.12`` moved by 3e-6 when the datum
+moved along the wall by 0.5). With the cofactor the discrete solution does not depend on the
+datum. (The compressible variant keeps ``-p_s F^-T``: there ``p_s`` is ``-(kappa / eps) ln
+J`` and its level is physical.)
+
+Optional interfacial tension ``gamma`` (not in the paper's model; default 0): the surface
+energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0`` its unit
+tangent) adds its first variation to the interface displacement rows. It also damps the
+mesh-scale interface mode at which the plain Galerkin march stops (docs/research.md).
+
+Optional interface penalty ``penalty`` (a discretisation device, default 0 here; ``ale``
+switches it on): ``penalty eps sum_v R_v (h_v^2 |[d_s]_v|^2 + h_v^4 |[d_ss]_v|^2 / 4) / 2``
+over the interior interface vertices, ``[d_s]`` and ``[d_ss]`` the jumps of the first and
+second arclength derivatives of the P2 trace of ``d`` (a continuous interior penalty,
+:func:`interface_penalty`), in units of the viscous stress. Against the elastic energy,
+which carries ``1 / eps``, its weight is ``penalty eps^2``: it vanishes in the stiff limit
+faster than the ``O(eps^2)`` departure from the one-way level, vanishes for smooth ``d``
+as ``h -> 0`` (like ``h^5``), and damps the mesh-scale interface patterns that folded the
+discrete branch at finite ``eps`` (docs/research.md, "Where the ALE march stops").
+
+Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
+(the consistent fluid traction) is added to the solid momentum residual at the coinciding
+displacement dofs — traction continuity. The axis carries ``d . n = 0``; the inlet and the
+outlet carry ``d = 0`` (no data at a point that the mesh motion moves). The wall carries
+``d . n = 0``: the mesh slides along it, so that the fluid elements in the particle-wall gap
+follow the interface's sliding instead of being sheared across the gap (pinned, they were
+crushed at ``alpha = 0.9``). The compressible particle keeps the wall pinned: its pressure
+level is physical, and the datum ``p_f = 0`` at ``(0, 1)`` must stay at that point.
+Force balance: ``sum_{interface, z} R_v = (2/3) alpha^3 f`` (i.e. ``F_z + f (4/3) pi alpha^3 = 0``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, LinearForm, asm
+from skfem.helpers import ddot, sym_grad
+
+from skfsi.fem.axisym import det2, identity_like, inv2, mat, radius, tr, transpose
+from skfsi.fem.spaces import COMPONENTS, INTORDER, facet_basis, interface_nodes, vector_p2
+from skfsi.mesh.tube import (
+    AXIS_FLUID,
+    AXIS_SOLID,
+    FLUID,
+    INLET,
+    INTERFACE,
+    OUTLET,
+    SOLID,
+    WALL,
+    TubeMesh,
+)
+
+__all__ = ["SOLID_LAWS", "AleSystem", "ale_system", "check_law", "fluid_flux",
+           "fluid_flux_derivative", "fluid_state", "interface_penalty", "mesh_stiffness",
+           "solid_flux", "solid_flux_derivative", "solid_state", "solve_solid"]
+
+MESH_MODELS = ("elastic", "harmonic")
+
+#: The particle's constitutive laws (:func:`solid_flux`): the paper's incompressible
+#: neo-Hookean solid, and Hooke's law in the current configuration.
+SOLID_LAWS = ("neo-hookean", "linear")
+
+
+# ----------------------------------------------------------------------------- kernels
+
+def fluid_state(Gd, dr, Gv, vr, p, R):
+    """Pointwise fluid quantities: returns a dict used by the residual and its derivative."""
+    F2 = identity_like(Gd) + Gd
+    Ftt = 1.0 + dr / R
+    Fi = inv2(F2)
+    J = det2(F2) * Ftt
+    r = R + dr
+    G = mat(Gv, Fi)
+    h = vr / r
+    sigma = -p * identity_like(Gd) + G + transpose(G)
+    stt = -p + 2 * h
+    return dict(F2=F2, Ftt=Ftt, Fi=Fi, J=J, r=r, G=G, h=h, sigma=sigma, stt=stt, R=R, Gv=Gv)
+
+
+def fluid_flux(s):
+    """``(A, a_tt, m)``: momentum ``A : Grad w + a_tt w_r``, mass ``m q`` (all times R)."""
+    R = s["R"]
+    A = s["J"] * mat(s["sigma"], transpose(s["Fi"])) * R
+    att = s["J"] * s["stt"] / s["r"] * R
+    m = s["J"] * (tr(s["G"]) + s["h"]) * R
+    return A, att, m
+
+
+def fluid_flux_derivative(s, Gv, Gd_, dr_, Gv_, vr_, p_):
+    """Directional derivative of :func:`fluid_flux` for increments ``(d_, v_, p_)``."""
+    R, J, Fi, r = s["R"], s["J"], s["Fi"], s["r"]
+    dFi = -mat(mat(Fi, Gd_), Fi)
+    dJ = J * (tr(mat(Fi, Gd_)) + (dr_ / R) / s["Ftt"])
+    dG = mat(Gv_, Fi) + mat(Gv, dFi)
+    dh = vr_ / r - s["h"] * dr_ / r
+    dsigma = -p_ * identity_like(Gd_) + dG + transpose(dG)
+    dstt = -p_ + 2 * dh
+    FiT = transpose(Fi)
+    dA = (dJ * mat(s["sigma"], FiT) + J * mat(dsigma, FiT)
+          + J * mat(s["sigma"], transpose(dFi))) * R
+    datt = (dJ * s["stt"] / r + J * dstt / r - J * s["stt"] * dr_ / r**2) * R
+    dm = (dJ * (tr(s["G"]) + s["h"]) + J * (tr(dG) + dh)) * R
+    return dA, datt, dm
+
+
+def check_law(law: str, bulk: float | None = None) -> str:
+    """``law`` if it is one of :data:`SOLID_LAWS` and fits ``bulk`` (the linear law is
+    incompressible: no bulk parameter, Poisson ratio 1/2); a one-line ``ValueError``
+    otherwise."""
+    if law not in SOLID_LAWS:
+        raise ValueError(f"law must be one of {SOLID_LAWS}, got {law!r}")
+    if law == "linear" and bulk is not None:
+        raise ValueError("the linear law is incompressible: nu must be 1/2 (no bulk parameter)")
+    return law
+
+
+def solid_state(Gd, dr, p, R, eps, bulk=None, law="neo-hookean"):
+    """Pointwise solid quantities; ``bulk`` (``kappa``) selects the compressible variant,
+    ``law`` the constitutive law (:data:`SOLID_LAWS`)."""
+    F2 = identity_like(Gd) + Gd
+    Ftt = 1.0 + dr / R
+    Fi = inv2(F2)
+    return dict(F2=F2, Ftt=Ftt, Fi=Fi, FiT=transpose(Fi), det=det2(F2), p=p, R=R, eps=eps,
+                bulk=bulk, law=law)
+
+
+def solid_flux(s):
+    """``(P2 R, P_tt, c R)``: momentum ``P2 : Grad w R + P_tt w_r`` (``w_r / R`` times ``R``)
+    and the pressure equation ``c``: ``det F2 F_tt - 1`` (incompressible) or, with a bulk
+    parameter ``kappa``, ``ln J + eps p / kappa`` — the compressible neo-Hookean solid
+    ``P = (F - F^-T) / eps + (kappa / eps) ln J F^-T`` in mixed form. The incompressible
+    solid's pressure enters through the cofactor, ``-p J F^-T`` (the module docstring).
+
+    ``law = 'linear'``: Hooke's law written in the current configuration, as Eulerian and
+    ALE codes of a linear-elastic particle write it: the Cauchy stress ``sigma = (grad u +
+    grad u^T) / eps - p I`` with ``grad u = I - F^-1`` the displacement gradient in the
+    current coordinates (hoop ``2 u_r / (eps r) - p``), ``P = J sigma F^-T``, and ``J = 1``.
+    Its small-strain limit is the neo-Hookean solid's (both are the leading order's); at
+    finite strain they part."""
+    if s["law"] == "linear":
+        return _linear_flux(s)
+    R, e = s["R"], s["eps"]
+    J = s["det"] * s["Ftt"]
+    g = J if s["bulk"] is None else 1.0
+    P2 = (s["F2"] - s["FiT"]) / e - s["p"] * g * s["FiT"]
+    Ptt = (s["Ftt"] - 1 / s["Ftt"]) / e - s["p"] * g / s["Ftt"]
+    c = J - 1 if s["bulk"] is None else np.log(J) + e * s["p"] / s["bulk"]
+    return P2 * R, Ptt, c * R
+
+
+def _linear_cauchy(s):
+    """Hooke's law in the current configuration (:func:`solid_flux`): the in-plane and hoop
+    Cauchy stresses ``(2 I - F^-1 - F^-T) / eps - p I`` and ``2 (1 - 1/F_tt) / eps - p``."""
+    Fi, e = s["Fi"], s["eps"]
+    eye = identity_like(Fi)
+    return (2 * eye - Fi - s["FiT"]) / e - s["p"] * eye, 2 * (1 - 1 / s["Ftt"]) / e - s["p"]
+
+
+def _linear_flux(s):
+    J = s["det"] * s["Ftt"]
+    sigma, stt = _linear_cauchy(s)
+    return J * mat(sigma, s["FiT"]) * s["R"], s["det"] * stt, (J - 1) * s["R"]
+
+
+def _linear_flux_derivative(s, Gd_, dr_, p_):
+    R, e, Fi, FiT, Ftt, det = s["R"], s["eps"], s["Fi"], s["FiT"], s["Ftt"], s["det"]
+    J = det * Ftt
+    sigma, stt = _linear_cauchy(s)
+    dFi = -mat(mat(Fi, Gd_), Fi)
+    dFtt = dr_ / R
+    ddet = det * tr(mat(Fi, Gd_))
+    dJ = ddet * Ftt + det * dFtt
+    dsigma = -(dFi + transpose(dFi)) / e - p_ * identity_like(Fi)
+    dstt = 2 * dFtt / Ftt**2 / e - p_
+    dP2 = dJ * mat(sigma, FiT) + J * mat(dsigma, FiT) + J * mat(sigma, transpose(dFi))
+    return dP2 * R, ddet * stt + det * dstt, dJ * R
+
+
+def solid_flux_derivative(s, Gd_, dr_, p_):
+    """Directional derivative of :func:`solid_flux` for increments ``(d_, p_)``."""
+    if s["law"] == "linear":
+        return _linear_flux_derivative(s, Gd_, dr_, p_)
+    R, e, FiT, Ftt = s["R"], s["eps"], s["FiT"], s["Ftt"]
+    dFtt = dr_ / R
+    dFiT = -mat(mat(FiT, transpose(Gd_)), FiT)
+    dlogJ = tr(mat(s["Fi"], Gd_)) + dFtt / Ftt
+    if s["bulk"] is None:
+        J = s["det"] * Ftt
+        dP2 = (Gd_ - dFiT) / e - J * (p_ * FiT + s["p"] * (dFiT + dlogJ * FiT))
+        dPtt = (1 + 1 / Ftt**2) * dFtt / e - s["det"] * (p_ + s["p"] * tr(mat(s["Fi"], Gd_)))
+        dc = J * dlogJ
+    else:
+        dP2 = (Gd_ - dFiT) / e - p_ * FiT - s["p"] * dFiT
+        dPtt = (1 + 1 / Ftt**2) * dFtt / e - p_ / Ftt + s["p"] * dFtt / Ftt**2
+        dc = dlogJ + e * p_ / s["bulk"]
+    return dP2 * R, dPtt, dc * R
+
+
+# ------------------------------------------------------------------------------ forms
+#
+# scikit-fem calls a form once per pair of local basis functions; the nonlinear fluxes and
+# their tangents are therefore evaluated once per assembly (at the quadrature points) and
+# the forms below only contract them with the test and trial functions.
+
+def _unit_increments(like2, like):
+    """The five unit increments of a vector field: four gradient entries and ``u_r``."""
+    out = []
+    for k in range(2):
+        for m in range(2):
+            g = np.zeros_like(like2)
+            g[k, m] = 1.0
+            out.append((g, np.zeros_like(like)))
+    out.append((np.zeros_like(like2), np.ones_like(like)))
+    return out
+
+
+def _tangent(fn, like2, like):
+    """Linear map of ``fn(Grad u, u_r)`` as coefficients: ``[(k, m) entries..., u_r]``."""
+    return [fn(g, v) for g, v in _unit_increments(like2, like)]
+
+
+def _flux_terms(fluxes, vector: bool) -> np.ndarray:
+    """The entries of ``fluxes = (A, a_tt, m)`` that pair with a test function's terms
+    (:class:`_Terms`): ``A`` and ``a_tt`` for a vector test function, ``m`` for a scalar."""
+    A, att, m = fluxes[0], fluxes[1], fluxes[2]
+    return np.stack([A[0][0], A[0][1], A[1][0], A[1][1], att]) if vector else m[None]
+
+
+class _Terms:
+    """The shape functions of a cell basis as the terms a flux pairs with, at the
+    quadrature points, precomputed for assembly: for a vector P2 basis ``w`` the four
+    entries of ``Grad w`` and ``w_r`` (``A : Grad w + a_tt w_r``), for a scalar one ``q``.
+
+    ``linear(fluxes)`` is ``int (A : Grad w + a_tt w_r) dX`` (or ``int m q dX``) for every
+    test function; the same as scikit-fem's ``asm`` of that ``LinearForm``, without its
+    per-basis-function loop.
+    """
+
+    def __init__(self, basis: Basis):
+        first = basis.basis[0][0]
+        self.vector = np.ndim(first) == 3
+        per = []
+        for j in range(basis.Nbfun):
+            phi = basis.basis[j][0]
+            G = phi.grad
+            per.append([G[0][0], G[0][1], G[1][0], G[1][1], phi[1]] if self.vector
+                       else [np.asarray(phi)])
+        self.values = np.ascontiguousarray(np.array(per).transpose(2, 1, 0, 3))  # e, term, j, q
+        self.dofs, self.N, self.dx = basis.element_dofs, basis.N, basis.dx
+
+    def linear(self, fluxes) -> np.ndarray:
+        F = _flux_terms(fluxes, self.vector) * self.dx
+        local = np.einsum("beq,ebjq->je", F, self.values)
+        return np.bincount(self.dofs.ravel(), local.ravel(), minlength=self.N)
+
+
+class _Pair:
+    """Assembly of the bilinear forms between a trial and a test :class:`_Terms` (same
+    cells and quadrature), the sparsity pattern computed once.
+
+    ``bilinear(coefs)``, ``coefs[a]`` the fluxes of the ``a``-th trial term (a tangent of
+    :func:`_tangent`, or ``[fluxes]`` per unit scalar trial function), is the matrix of
+    ``int sum_a,b C_ab phi_a psi_b dX`` with ``C_ab`` the flux entry of ``coefs[a]`` that
+    pairs with the test term ``psi_b``; element matrices by one batched product, summed
+    into the CSR pattern by ``bincount``.
+    """
+
+    def __init__(self, trial: _Terms, test: _Terms):
+        if trial.dx.shape != test.dx.shape:
+            raise ValueError("trial and test terms on different cells or quadrature")
+        self.trial, self.test = trial, test
+        rows = np.broadcast_to(test.dofs[:, None, :], (len(test.dofs), len(trial.dofs),
+                                                       test.dofs.shape[1]))
+        cols = np.broadcast_to(trial.dofs[None, :, :], rows.shape)
+        key = (rows.transpose(2, 0, 1).astype(np.int64) * trial.N
+               + cols.transpose(2, 0, 1)).ravel()
+        unique, self.slot = np.unique(key, return_inverse=True)
+        r, c = np.divmod(unique, trial.N)
+        self.indptr = np.searchsorted(r, np.arange(test.N + 1))
+        self.indices, self.nnz = c.astype(np.int32), len(unique)
+
+    def bilinear(self, coefs) -> sp.csr_matrix:
+        C = np.stack([_flux_terms(c, self.test.vector) for c in coefs]) * self.trial.dx
+        B = np.einsum("abeq,eajq->ebqj", C, self.trial.values, optimize=True)
+        ne, nb, nq, nj = B.shape
+        Psi = self.test.values.transpose(0, 2, 1, 3).reshape(ne, -1, nb * nq)
+        K = Psi @ B.reshape(ne, nb * nq, nj)
+        data = np.bincount(self.slot, K.ravel(), minlength=self.nnz)
+        return sp.csr_matrix((data, self.indices, self.indptr),
+                             shape=(self.test.N, self.trial.N))
+
+
+@LinearForm
+def _axial_unit(w, wf):
+    return w[0] * radius(wf)
+
+
+def _surface_stretch(w, d):
+    """Reference tangent ``t0``, current tangent ``x_S = (I + Grad d) t0`` and ``|x_S|``."""
+    t0 = np.array([-w.n[1], w.n[0]])
+    xs = t0 + np.einsum("ij...,j...->i...", d.grad, t0)
+    return t0, xs, np.sqrt(xs[0] ** 2 + xs[1] ** 2)
+
+
+@LinearForm
+def _tension_residual(v, w):
+    """First variation of ``int r |x_S| dS``: ``int v_r |x_S| + r x_S . (Grad v t0) / |x_S|``."""
+    d = w["d"]
+    t0, xs, nx = _surface_stretch(w, d)
+    gv = np.einsum("ij...,j...->i...", v.grad, t0)
+    return v[1] * nx + (w.x[1] + d[1]) * (xs[0] * gv[0] + xs[1] * gv[1]) / nx
+
+
+@BilinearForm
+def _tension_jacobian(u, v, w):
+    d = w["d"]
+    t0, xs, nx = _surface_stretch(w, d)
+    gu = np.einsum("ij...,j...->i...", u.grad, t0)
+    gv = np.einsum("ij...,j...->i...", v.grad, t0)
+    xu, xv = xs[0] * gu[0] + xs[1] * gu[1], xs[0] * gv[0] + xs[1] * gv[1]
+    r = w.x[1] + d[1]
+    return (v[1] * xu + u[1] * xv) / nx + r * ((gu[0] * gv[0] + gu[1] * gv[1]) / nx
+                                                - xu * xv / nx**3)
+
+
+def interface_penalty(tube: TubeMesh, basis: Basis) -> sp.csr_matrix:
+    """Continuous-interior-penalty matrix ``K`` of the interface on the vector-P2 ``basis``.
+
+    ``d . K d = sum_v R_v (h_v^2 |[d_s]_v|^2 + h_v^4 |[d_ss]_v|^2 / 4)`` over the interface
+    vertices ``v`` between two interface facets, ``[g]_v = g(v+) - g(v-)`` the jump between
+    the facet after ``v`` (increasing polar angle) and the facet before it, ``d_s`` and
+    ``d_ss`` the first and second arclength derivatives of the P2 trace of ``d``, ``h_v``
+    the mean chord of the two facets and ``R_v`` the radius of ``v``. A P2 trace whose
+    jumps all vanish is one quadratic in arclength along the whole interface: the penalty
+    sees every mesh-scale pattern, and is ``O(h^5)`` for a smooth field. The factor 1/4 is
+    the largest of those tried (1/4, 1) for which ``V`` at ``eps <= 0.1`` moves by less
+    than 1e-7 (``alpha = 0.9``, ``h = 0.08``: 9e-8; 2.2e-7 with weight 1).
+
+    The first jump alone misses one pattern: midside nodes alternating in sign from facet
+    to facet with the vertices at rest (a bump on each facet, the sign flipping at each
+    vertex) has ``[d_s] = 0`` at every vertex. That pattern is the mode at which the branch
+    of the discrete problem folded at ``alpha = 0.6`` before the second jump was added
+    (docs/research.md, "Where the ALE march stops").
+
+    On a facet ``a -> b`` with midside node ``m``, parametrised by ``xi`` in ``[0, 1]``:
+    ``x_xi(1) = x_a - 4 x_m + 3 x_b``, ``x_xi(0) = -3 x_a + 4 x_m - x_b``, ``x_xixi = 4 (x_a
+    - 2 x_m + x_b)`` (the same for ``d``), ``d_s = d_xi / |x_xi|`` and ``d_ss = d_xixi /
+    |x_xi|^2 - d_xi (x_xi . x_xixi) / |x_xi|^4``.
+    """
+    zd, rd, _ = interface_nodes(basis, tube)        # vertex, midside, vertex, ... front to rear
+    x = basis.doflocs[:, zd]
+    k = np.arange(2, len(zd) - 2, 2)                # the vertices between two facets
+    a, ml, v, mr, b = (x[:, k + i] for i in (-2, -1, 0, 1, 2))
+    tl, tr_ = a - 4 * ml + 3 * v, -3 * v + 4 * mr - b   # dx/dxi at v before and after it
+    cl, cr = 4 * (a - 2 * ml + v), 4 * (v - 2 * mr + b)
+    sl, sr = np.linalg.norm(tl, axis=0), np.linalg.norm(tr_, axis=0)
+    gl, gr = (tl * cl).sum(axis=0) / sl**4, (tr_ * cr).sum(axis=0) / sr**4
+    h = 0.5 * (np.linalg.norm(v - a, axis=0) + np.linalg.norm(b - v, axis=0))
+    # coefficients of (a, ml, v, mr, b) in [d_s] and [d_ss] at v
+    first = [-1 / sl, 4 / sl, -3 / sl - 3 / sr, 4 / sr, -1 / sr]
+    second = [gl - 4 / sl**2, 8 / sl**2 - 4 * gl, 4 / sr**2 - 4 / sl**2 + 3 * gl + 3 * gr,
+              -8 / sr**2 - 4 * gr, 4 / sr**2 + gr]
+    coef = (np.hstack([h * np.array(first), h**2 / 2 * np.array(second)])
+            * np.tile(np.sqrt(v[1]), 2))
+    nodes = k + np.arange(-2, 3)[:, None]
+    rows = np.broadcast_to(np.arange(4 * len(k)), (5, 4 * len(k)))
+    cols = np.hstack([zd[nodes], zd[nodes], rd[nodes], rd[nodes]])   # z rows, then r rows
+    G = sp.csr_matrix((np.tile(coef, 2).ravel(), (rows.ravel(), cols.ravel())),
+                      shape=(4 * len(k), basis.N))
+    return (G.T @ G).tocsr()
+
+
+def _mesh_form(model: str, nu: float):
+    """Planar mesh-motion operator, weighted by the element stiffness ``wf['k']``: linear
+    elasticity (Poisson ratio ``nu``) or the vector Laplacian."""
+    if model == "harmonic":
+        return BilinearForm(lambda u, w, wf: wf["k"] * ddot(u.grad, w.grad))
+    lam = 2 * nu / (1 - 2 * nu)   # with 2 mu = 2 (mu = 1)
+
+    def elastic(u, w, wf):
+        return wf["k"] * (2 * ddot(sym_grad(u), sym_grad(w)) + lam * tr(u.grad) * tr(w.grad))
+
+    return BilinearForm(elastic)
+
+
+def mesh_stiffness(basis, exponent: float) -> np.ndarray:
+    """Element stiffness ``(A_min / A_e)^exponent`` at the quadrature points: small elements
+    (near the particle) are stiff and move almost rigidly, the large ones absorb the strain
+    (Jacobian-based stiffening)."""
+    area = basis.dx.sum(axis=1)
+    k = (area.min() / area) ** exponent
+    return np.repeat(k[:, None], basis.dx.shape[1], axis=1)
+
+
+# ------------------------------------------------------------------------- the system
+
+@dataclass(frozen=True, eq=False)
+class AleSystem:
+    """Spaces, index sets and constant blocks of the ALE problem at one ``alpha``.
+
+    Full vectors are ``x = (d, v, p_f, p_s, V, lam)`` with ``d``, ``v`` on the whole-mesh
+    P2 numbering (``n2`` entries each) and the pressures on the whole-mesh P1 numbering.
+    Reduced vectors ``y`` hold the free unknowns: ``x = T y + g``; reduced residuals are
+    ``Q R(x)`` (the interface rows of the fluid momentum added to the solid's).
+    """
+
+    tube: TubeMesh
+    bd: Basis      # displacement on all elements (its numbering; a one-point quadrature)
+    bdF: Basis     # displacement / velocity on fluid elements
+    bdS: Basis     # displacement on solid elements
+    bpF: Basis
+    bpS: Basis
+    mesh_matrix: sp.csr_matrix   # mesh motion, interface rows removed
+    body: np.ndarray
+    T: sp.csr_matrix
+    Q: sp.csr_matrix
+    g: np.ndarray
+    index: dict = field(repr=False)
+    gamma: float = 0.0
+    bI: object = field(default=None, repr=False)   # interface facets, solid-side traces
+    penalty: float = 0.0
+    penalty_matrix: sp.csr_matrix | None = field(default=None, repr=False)
+    bulk: float | None = None     #: the solid's kappa (compressible); None: incompressible
+    law: str = "neo-hookean"      #: the solid's constitutive law (:data:`SOLID_LAWS`)
+
+    @property
+    def alpha(self) -> float:
+        return self.tube.params.alpha
+
+    @property
+    def n2(self) -> int:
+        return self.bd.N
+
+    @property
+    def n1(self) -> int:
+        return self.bpF.N
+
+    @property
+    def size(self) -> int:
+        return 2 * self.n2 + 2 * self.n1 + 2
+
+    def split(self, x):
+        n2, n1 = self.n2, self.n1
+        return (x[:n2], x[n2:2 * n2], x[2 * n2:2 * n2 + n1], x[2 * n2 + n1:2 * n2 + 2 * n1],
+                x[-2], x[-1])
+
+    @cached_property
+    def _kernels(self) -> tuple[dict, dict]:
+        """The :class:`_Terms` of the four bases and the :class:`_Pair` (trial, test) of
+        each Jacobian block, built on first use."""
+        terms = {"dF": _Terms(self.bdF), "pF": _Terms(self.bpF), "dS": _Terms(self.bdS),
+                 "pS": _Terms(self.bpS)}
+        blocks = (("dF", "dF"), ("pF", "dF"), ("dF", "pF"), ("dS", "dS"), ("pS", "dS"),
+                  ("dS", "pS"), ("pS", "pS"))
+        return terms, {b: _Pair(terms[b[0]], terms[b[1]]) for b in blocks}
+
+    # -- residual and Jacobian of the full (unreduced) system
+    def _states(self, x, eps):
+        d, v, pf, ps, _, _ = self.split(x)
+        dF, vF = self.bdF.interpolate(d), self.bdF.interpolate(v)
+        RF = self.bdF.global_coordinates()[1]
+        fluid = fluid_state(np.asarray(dF.grad), np.asarray(dF[1]), np.asarray(vF.grad),
+                            np.asarray(vF[1]),
+                            np.asarray(self.bpF.interpolate(pf)), np.asarray(RF))
+        dS = self.bdS.interpolate(d)
+        RS = self.bdS.global_coordinates()[1]
+        solid = solid_state(np.asarray(dS.grad), np.asarray(dS[1]),
+                            np.asarray(self.bpS.interpolate(ps)),
+                            np.asarray(RS), eps, self.bulk, self.law)
+        return fluid, solid
+
+    def residual(self, x: np.ndarray, eps: float, f: float) -> np.ndarray:
+        """Full residual ``(R_d, R_v, R_pf, R_ps, R_V, R_lam)``."""
+        fluid, solid = self._states(x, eps)
+        d, _, _, _, _, lam = self.split(x)
+        ff, sf = fluid_flux(fluid), solid_flux(solid)
+        terms = self._kernels[0]
+        Rv, Rpf = terms["dF"].linear(ff), terms["pF"].linear(ff)
+        Rd = terms["dS"].linear(sf) + (lam - f) * self.body + self.mesh_matrix @ d
+        if self.gamma:
+            Rd += self.gamma * asm(_tension_residual, self.bI, d=self.bI.interpolate(d))
+        if self.penalty:
+            Rd += self.penalty * eps * (self.penalty_matrix @ d)
+        Rps = terms["pS"].linear(sf)
+        sz = self.index["v_interface_z"]
+        RV = Rv[sz].sum() - 2.0 / 3.0 * self.alpha**3 * f
+        Rlam = self.body @ d
+        return np.concatenate([Rd, Rv, Rpf, Rps, [RV, Rlam]])
+
+    def jacobian(self, x: np.ndarray, eps: float) -> sp.csr_matrix:
+        """Exact Jacobian of :meth:`residual` (full system)."""
+        fluid, solid = self._states(x, eps)
+        zero2, zero, Gv = np.zeros_like(fluid["F2"]), np.zeros_like(fluid["J"]), fluid["Gv"]
+
+        def fl(Gd_, dr_, Gv_, vr_, p_):
+            return fluid_flux_derivative(fluid, Gv, Gd_, dr_, Gv_, vr_, p_)
+
+        t_d = _tangent(lambda g, v: fl(g, v, zero2, zero, zero), zero2, zero)
+        t_v = _tangent(lambda g, v: fl(zero2, zero, g, v, zero), zero2, zero)
+        t_p = fl(zero2, zero, zero2, zero, np.ones_like(zero))
+        zs2, zs = np.zeros_like(solid["F2"]), np.zeros_like(solid["Ftt"])
+        s_d = _tangent(lambda g, v: solid_flux_derivative(solid, g, v, zs), zs2, zs)
+        s_p = solid_flux_derivative(solid, zs2, zs, np.ones_like(zs))
+        pair = self._kernels[1]
+        Jvd, Jvv = pair["dF", "dF"].bilinear(t_d), pair["dF", "dF"].bilinear(t_v)
+        Jvp = pair["pF", "dF"].bilinear([t_p])
+        Jpd, Jpv = pair["dF", "pF"].bilinear(t_d), pair["dF", "pF"].bilinear(t_v)
+        Jdd, Jdp = pair["dS", "dS"].bilinear(s_d), pair["pS", "dS"].bilinear([s_p])
+        Jsd = pair["dS", "pS"].bilinear(s_d)
+        Jss = None if self.bulk is None else pair["pS", "pS"].bilinear([s_p])
+        Jdd = Jdd + self.mesh_matrix
+        if self.gamma:
+            d = self.split(x)[0]
+            Jdd = Jdd + self.gamma * asm(_tension_jacobian, self.bI, d=self.bI.interpolate(d))
+        if self.penalty:
+            Jdd = Jdd + self.penalty * eps * self.penalty_matrix
+        body = sp.csr_matrix(self.body[:, None])
+        sz = self.index["v_interface_z"]
+        sel = sp.csr_matrix((np.ones(len(sz)), (np.zeros(len(sz), int), sz)),
+                            shape=(1, self.n2))
+        JVd, JVv, JVp = sel @ Jvd, sel @ Jvv, sel @ Jvp
+        zero_V = sp.csr_matrix((self.n2, 1))   # V enters only through T (interface velocity)
+        return sp.bmat([
+            [Jdd, None, None, Jdp, zero_V, body],
+            [Jvd, Jvv, Jvp, None, None, None],
+            [Jpd, Jpv, None, None, None, None],
+            [Jsd, None, None, Jss, None, None],
+            [JVd, JVv, JVp, None, None, None],
+            [body.T, None, None, None, None, None],
+        ], format="csr")
+
+    # -- validity of the mesh map
+    @staticmethod
+    def nodal(u: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """The ``(z, r)`` components of a vector-P2 field ``u`` (whole-mesh numbering) at
+        the P2 nodes ``nodes`` (scalar numbering, any shape): ``u[2 n]``, ``u[2 n + 1]``
+        stacked first (the vertices are the nodes ``0 .. nvertices - 1``)."""
+        return np.stack([u[2 * nodes], u[2 * nodes + 1]])
+
+    @cached_property
+    def _p2_nodes(self) -> tuple[np.ndarray, ...]:
+        """The six P2 nodes of every element (scalar-P2 numbering: the vertices, then the
+        midpoints of edges 01, 12, 02, where the local basis is nodal), the reference
+        gradients of the six local basis functions at them (``grad[node, j, xi]``), the
+        reference positions ``X[comp, element, node]``, ``det(dX/dxi)`` there and each
+        element's orientation (its sign)."""
+        p2 = ElementTriP2()
+        xi = np.array([[0.0, 1.0, 0.0, 0.5, 0.5, 0.0], [0.0, 0.0, 1.0, 0.0, 0.5, 0.5]])
+        grad = np.stack([np.asarray(p2.lbasis(xi, j)[1]) for j in range(6)])   # j, xi, node
+        grad = np.ascontiguousarray(grad.transpose(2, 0, 1))
+        nodes = self.bd.element_dofs[::2].T // 2                            # element, node
+        X = self.bd.doflocs[:, 2 * nodes]                 # comp, element, node
+        ref = _node_jacobian_det(X, grad)
+        orient = np.sign(ref[:, :1])
+        return nodes, grad, X, ref * orient, orient
+
+    def map_margin(self, y) -> float:
+        """A lower bound, over every element, of ``det(dx/dxi)`` of the current map ``x =
+        X + d`` relative to the element's largest reference ``det(dX/dxi)``; positive only
+        if no element is inverted anywhere (not only at the quadrature points).
+
+        The mesh is isoparametric P2 and ``d`` is P2, so ``x(xi) = sum_j x_j phi_j(xi)``
+        and ``dx/dxi`` is linear in ``xi``: ``det(dx/dxi)`` is a quadratic, fixed by its
+        values at the vertices and edge midpoints (from the nodal positions alone). Its
+        Bernstein coefficients are ``f(v_i)`` and ``2 f(m_ij) - (f(v_i) + f(v_j)) / 2``,
+        and their smallest bounds it from below. The current radius ``r = R + d_r``, also
+        quadratic, is bounded the same way and must stay ``>= 0`` (the hoop stretch
+        ``r / R`` positive); a negative bound for it makes the margin negative too.
+        """
+        nodes, grad, X, ref, orient = self._p2_nodes
+        x = X + self.nodal(self.split(self.full(y))[0], nodes)
+        det = _node_jacobian_det(x, grad) * orient
+
+        def bernstein_min(v):
+            edges = ((0, 1, 3), (1, 2, 4), (0, 2, 5))
+            mids = [2 * v[:, m] - 0.5 * (v[:, i] + v[:, j]) for i, j, m in edges]
+            return np.minimum(v[:, :3].min(axis=1), np.min(mids, axis=0))
+
+        margin = float((bernstein_min(det) / ref.max(axis=1)).min())
+        r = x[1]
+        scale = np.abs(r).max()
+        return margin if bernstein_min(r).min() >= -1e-12 * scale else -1.0
+
+    def pressure_level(self, x) -> float:
+        """``p_f`` at the wall point ``(0, 1)`` of the current configuration, linear along
+        the wall between its vertices. The datum ``p_f = 0`` sits on the wall vertex that
+        starts there, which slides with the mesh (the incompressible particle, for which a
+        uniform pressure is a null load); subtracting this from both pressures puts the
+        datum back at ``(0, 1)``, the rigid level's (0 when the wall is pinned)."""
+        d, _, pf, _, _, _ = self.split(x)
+        mesh = self.tube.mesh
+        wall = np.unique(mesh.facets[:, self.tube.facets(WALL)])
+        z = mesh.p[0, wall] + self.nodal(d, wall)[0]
+        order = np.argsort(z)
+        return float(np.interp(0.0, z[order], pf[self.bpF.nodal_dofs[0, wall]][order]))
+
+    # -- reduced system
+    def reduced_residual(self, y, eps, f):
+        return self.Q @ self.residual(self.T @ y + self.g, eps, f)
+
+    def reduced_jacobian(self, y, eps):
+        return (self.Q @ self.jacobian(self.T @ y + self.g, eps) @ self.T).tocsc()
+
+    def full(self, y):
+        return self.T @ y + self.g
+
+
+def _node_jacobian_det(x: np.ndarray, grad: np.ndarray) -> np.ndarray:
+    """``det(dx/dxi)`` at the six P2 nodes of each element from its nodal positions
+    ``x[comp, element, node]`` and the reference gradients ``grad[node, j, xi]``."""
+    return det2(np.einsum("cej,qjk->ckeq", x, grad))
+
+
+def _vec_dofs(basis, tube, names, component=None):
+    facets = [tube.facets(n) for n in names]
+    dofs = basis.get_dofs(facets)
+    return dofs.all() if component is None else dofs.all(COMPONENTS[component])
+
+
+def ale_system(tube: TubeMesh, mesh_model: str = "elastic", mesh_nu: float = 0.1,
+               stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0,
+               penalty: float = 0.0, bulk: float | None = None,
+               law: str = "neo-hookean") -> AleSystem:
+    """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
+
+    ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
+    inflow (0: fluid at rest far away, the body force alone drives the particle); ``gamma``
+    is the interfacial tension (viscous stress times tube radius; 0 in the paper's model);
+    ``penalty`` the weight of :func:`interface_penalty` (times ``eps``, in units of the
+    viscous stress; relative to the shear modulus ``penalty eps^2``); ``bulk`` the
+    compressible solid's ``kappa`` (:func:`solid_flux`; ``None``: incompressible);
+    ``law`` the solid's constitutive law (:data:`SOLID_LAWS`; ``'linear'`` incompressible).
+    """
+    check_law(law, bulk)
+    if mesh_model not in MESH_MODELS:
+        raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
+    if not (np.isfinite(mesh_nu) and -1 < mesh_nu < 0.5):
+        raise ValueError(f"mesh Poisson ratio mesh_nu must lie in (-1, 0.5), got {mesh_nu!r}")
+    if not np.isfinite(stiffening):
+        raise ValueError(f"mesh stiffening exponent must be finite, got {stiffening!r}")
+    if not (np.isfinite(gamma) and gamma >= 0):
+        raise ValueError(f"interfacial tension gamma must be finite and >= 0, got {gamma!r}")
+    if not (np.isfinite(penalty) and penalty >= 0):
+        raise ValueError(f"interface penalty must be finite and >= 0, got {penalty!r}")
+    if bulk is not None and not (np.isfinite(bulk) and bulk > 0):
+        raise ValueError(f"solid bulk parameter kappa must be positive, got {bulk!r}")
+    mesh = tube.mesh
+    fl, so = tube.elements(FLUID), tube.elements(SOLID)
+    bd = Basis(mesh, vector_p2(), intorder=0)   # numbering only: one point per element
+    bdF = Basis(mesh, vector_p2(), elements=fl, intorder=INTORDER)
+    bdS = Basis(mesh, vector_p2(), elements=so, intorder=INTORDER)
+    bpF = bdF.with_element(ElementTriP1())
+    bpS = bdS.with_element(ElementTriP1())
+    n2, n1 = bd.N, bpF.N
+    size = 2 * n2 + 2 * n1 + 2
+    off = {"d": 0, "v": n2, "pf": 2 * n2, "ps": 2 * n2 + n1, "V": size - 2, "lam": size - 1}
+
+    # displacement: normal component fixed on the axis; inlet and outlet pinned (both
+    # components), so that the Poiseuille data given there at the reference radius are the
+    # data at the current radius and the flux does not depend on L; the wall's normal
+    # component fixed, its tangential one free (the incompressible particle: a uniform
+    # pressure shift is a null load, so the datum may move with the mesh). The compressible
+    # particle's wall is pinned, so that the wall point (0, 1) where p_f = 0 stays there
+    # (the datum is the rigid level's) in a mesh without a kink: with the wall sliding and
+    # that one point held, the mesh kinked there and the pressure at the kink, the datum,
+    # was off the smooth field by O(eps) (0.22 eps at alpha = 0.6 under f = 10), which
+    # squeezes a compressible particle (V2 off by 33 % at nu = 0.4; docs/compressible.md)
+    d_fixed = np.unique(np.concatenate([
+        _vec_dofs(bd, tube, (AXIS_FLUID, AXIS_SOLID), "r"),
+        _vec_dofs(bd, tube, (INLET, OUTLET)),
+        _vec_dofs(bd, tube, (WALL,), None if bulk is not None else "r")]))
+    d_free = np.setdiff1d(np.arange(n2), d_fixed)
+    d_interface = _vec_dofs(bd, tube, (INTERFACE,))
+    # velocity: Dirichlet on inlet, outlet, wall, interface; v_r = 0 on the axis
+    v_fluid = np.unique(bdF.element_dofs)
+    v_fixed = np.unique(np.concatenate([
+        _vec_dofs(bd, tube, (INLET, OUTLET, WALL, INTERFACE)),
+        _vec_dofs(bd, tube, (AXIS_FLUID,), "r")]))
+    v_free = np.setdiff1d(v_fluid, v_fixed)
+    v_iz = _vec_dofs(bd, tube, (INTERFACE,), "z")
+    v_ir = _vec_dofs(bd, tube, (INTERFACE,), "r")
+    pf_all = np.unique(bpF.element_dofs)
+    pf_free = pf_all[pf_all != bpF.nodal_dofs[0, tube.pressure_pin_node]]
+    ps_all = np.unique(bpS.element_dofs)
+
+    cols = [off["d"] + d_free, off["v"] + v_free, off["pf"] + pf_free, off["ps"] + ps_all]
+    ncols = sum(len(c) for c in cols) + 2
+    rows, cidx, vals = [], [], []
+    k = 0
+    for c in cols:
+        rows.append(c)
+        cidx.append(np.arange(k, k + len(c)))
+        vals.append(np.ones(len(c)))
+        k += len(c)
+    rows += [off["v"] + v_iz, [off["V"]], [off["lam"]]]
+    cidx += [np.full(len(v_iz), k), [k], [k + 1]]
+    vals += [np.ones(len(v_iz)), [1.0], [1.0]]
+    T = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cidx))),
+                      shape=(size, ncols))
+    # Q: reduced rows = free d rows (+ fluid momentum rows at interface nodes), free v rows,
+    # free p_f rows, p_s rows, V row, lam row
+    qr, qc = [], []
+    k = 0
+    for c in cols:
+        qr.append(np.arange(k, k + len(c)))
+        qc.append(c)
+        k += len(c)
+    pos = {int(dof): i for i, dof in enumerate(d_free)}
+    inter = [dof for dof in d_interface if int(dof) in pos]
+    qr.append(np.array([pos[int(dof)] for dof in inter]))
+    qc.append(off["v"] + np.array(inter))
+    qr += [[k], [k + 1]]
+    qc += [[off["V"]], [off["lam"]]]
+    Q = sp.csr_matrix((np.ones(sum(len(r) for r in qr)), (np.concatenate(qr),
+                       np.concatenate(qc))), shape=(ncols, size))
+    g = np.zeros(size)
+    for name in (INLET, OUTLET):
+        dz = _vec_dofs(bd, tube, (name,), "z")
+        g[off["v"] + dz] = poiseuille * (1.0 - bd.doflocs[1, dz] ** 2)
+    g[off["v"] + v_ir] = 0.0
+    # the mesh-motion rows at the interface are dropped: those dofs carry the solid equation
+    keep = np.ones(n2)
+    keep[d_interface] = 0.0
+    mesh_matrix = (sp.diags(keep) @ asm(_mesh_form(mesh_model, mesh_nu), bdF,
+                                         k=mesh_stiffness(bdF, stiffening))).tocsr()
+    body = asm(_axial_unit, bdS)
+    index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
+                 pf_free=pf_free, ps=ps_all, offsets=off)
+    bI = facet_basis(tube, INTERFACE, so) if gamma else None
+    return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index,
+                     float(gamma), bI, float(penalty),
+                     interface_penalty(tube, bd) if penalty else None,
+                     None if bulk is None else float(bulk), law)
+
+
+def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,
+                tol: float = 1e-10, max_iter: int = 20):
+    """Newton for the solid alone under a fixed load vector (``int B . w R + int T . w R``
+    on the solid's P2 dofs), translation pinned by zero mean axial displacement.
+
+    The finite-strain counterpart of :func:`skfsi.levels.elasticity.solid_operator` (used by the
+    manufactured-solution test of the compressible option). Returns ``(d, p_s, lam,
+    iterations)``.
+    """
+    from skfsi.linalg import factorize
+
+    so = tube.elements(SOLID)
+    bdS = Basis(tube.mesh, vector_p2(), elements=so, intorder=INTORDER)
+    bpS = bdS.with_element(ElementTriP1())
+    body = asm(_axial_unit, bdS)
+    fixed = _vec_dofs(bdS, tube, (AXIS_SOLID,), "r")
+    d_free = np.setdiff1d(np.unique(bdS.element_dofs), fixed)
+    p_all = np.unique(bpS.element_dofs)
+    n2 = bdS.N
+    d, p, lam = np.zeros(n2), np.zeros(bpS.N), 0.0
+    RS = np.asarray(bdS.global_coordinates()[1])
+    tdS, tpS = _Terms(bdS), _Terms(bpS)
+    pairs = [_Pair(tdS, tdS), _Pair(tpS, tdS), _Pair(tdS, tpS), _Pair(tpS, tpS)]
+    for it in range(max_iter + 1):
+        dS = bdS.interpolate(d)
+        st = solid_state(np.asarray(dS.grad), np.asarray(dS[1]), np.asarray(bpS.interpolate(p)),
+                         RS, eps, bulk)
+        fl = solid_flux(st)
+        Rd = tdS.linear(fl) + lam * body - load
+        Rp = tpS.linear(fl)
+        R = np.concatenate([Rd[d_free], Rp[p_all], [body @ d]])
+        if np.linalg.norm(R) <= tol:
+            return d, p, lam, it
+        if it == max_iter:
+            break
+        z2, z = np.zeros_like(st["F2"]), np.zeros_like(st["Ftt"])
+        s_d = _tangent(lambda g, v, st=st, z=z: solid_flux_derivative(st, g, v, z), z2, z)
+        s_p = solid_flux_derivative(st, z2, z, np.ones_like(z))
+        Jdd = pairs[0].bilinear(s_d)[d_free][:, d_free]
+        Jdp = pairs[1].bilinear([s_p])[d_free][:, p_all]
+        Jpd = pairs[2].bilinear(s_d)[p_all][:, d_free]
+        Jpp = pairs[3].bilinear([s_p])[p_all][:, p_all]
+        b = sp.csr_matrix(body[d_free][:, None])
+        A = sp.bmat([[Jdd, Jdp, b], [Jpd, Jpp, None], [b.T, None, None]], format="csc")
+        step = factorize(A)(R)
+        d[d_free] -= step[: len(d_free)]
+        p[p_all] -= step[len(d_free): len(d_free) + len(p_all)]
+        lam -= step[-1]
+    raise ValueError(f"solid Newton did not converge in {max_iter} iterations")

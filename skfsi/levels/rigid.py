@@ -1,0 +1,271 @@
+"""Leading-order fluid problem: Stokes flow past a rigid sphere on the tube axis.
+
+Weak form (lab frame, Taylor-Hood P2-P1 on the fluid region, weight ``r``): find
+``(v, p)`` with the Dirichlet data below such that for all test functions ``(w, q)``
+vanishing where ``v`` is prescribed
+
+::
+
+    int 2 e(v) : e(w) r dA - int p div w r dA = 0,
+    - int q div v r dA = 0.
+
+Dirichlet data: ``v = (1 - r^2) e_z`` on inlet and outlet (or zero), ``v = 0`` on the
+wall, ``v = V e_z`` on the sphere, ``v_r = 0`` on the axis; the pressure is pinned,
+``p = 0`` at the wall point ``(z, r) = (0, 1)``.
+
+The drag is the reaction: with ``R(v, p)`` the residual vector of the momentum equation
+(test functions unrestricted on the sphere), the force of the fluid on the particle is
+``F_z = -2 pi sum_{i in sphere, z} R_i`` (the fluid's outward normal points into the
+particle). By linearity ``F_z = 6 pi alpha (D - V K)``: one factorisation serves the two
+unit problems, the sphere held fixed in Poiseuille flow (``D``) and the sphere translating
+at unit speed through fluid at rest (``K``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import asm
+
+from skfsi.fem import forms
+from skfsi.fem.axisym import TWO_PI
+from skfsi.fem.spaces import MixedSpaces, fluid_spaces
+from skfsi.linalg import factorize
+from skfsi.mesh.tube import AXIS_FLUID, INLET, INTERFACE, OUTLET, WALL, TubeMesh, build_mesh
+from skfsi.params import MeshParams, check_finite
+from skfsi.results import WallFactors, velocity_from_factors
+
+__all__ = ["RigidResult", "StokesOperator", "free_particle", "poiseuille_data", "rigid_sphere",
+           "stokes_operator", "translation_data"]
+
+
+@dataclass(frozen=True, eq=False)
+class StokesOperator:
+    """The assembled Stokes matrix on the fluid spaces, with a cached factorisation.
+
+    ``matrix`` acts on stacked ``(v, p)`` vectors of length ``spaces.N``; its rows at
+    velocity dofs are the momentum residual ``int sigma : grad w r`` and at pressure dofs
+    the mass residual.
+    """
+
+    spaces: MixedSpaces
+    matrix: sp.csr_matrix
+    solver: str = "superlu"
+    _lu: dict = field(default_factory=dict, repr=False)
+
+    def residual(self, x: np.ndarray) -> np.ndarray:
+        """Residual ``matrix @ x`` (there is no body force in the fluid)."""
+        return self.matrix @ x
+
+    def drag(self, x: np.ndarray) -> float:
+        """Axial force ``F_z`` of the fluid on the particle, by the reaction method."""
+        sz = self.spaces.velocity_dofs(INTERFACE, "z")
+        return -TWO_PI * float(self.residual(x)[sz].sum())
+
+    def solve(self, data: list[np.ndarray]) -> list[np.ndarray]:
+        """Solve once per Dirichlet data vector; the factorisation is made once and kept.
+
+        Each ``data`` vector gives the values at the prescribed dofs (inlet, outlet, wall,
+        sphere, the radial velocity on the axis and the pressure pin); the rest of it is
+        ignored.
+        """
+        if "free" not in self._lu:
+            D = _dirichlet(self.spaces)
+            free = np.setdiff1d(self.spaces.active, D)
+            self._lu.update(D=D, free=free,
+                            solve=factorize(self.matrix[free][:, free], self.solver),
+                            coupling=self.matrix[free])
+        D, free = self._lu["D"], self._lu["free"]
+        G = np.zeros((self.spaces.N, len(data)))
+        G[D] = np.column_stack(data)[D]
+        X = G.copy()
+        X[free] = self._lu["solve"](-(self._lu["coupling"] @ G)).reshape(len(free), -1)
+        return [X[:, k] for k in range(X.shape[1])]
+
+
+def stokes_operator(spaces: MixedSpaces, solver: str = "superlu") -> StokesOperator:
+    """Assemble ``[[A, B^T], [B, 0]]`` with ``A`` from :func:`forms.viscous`, ``B`` from
+    :func:`forms.divergence`."""
+    A = asm(forms.viscous, spaces.u)
+    B = asm(forms.divergence, spaces.u, spaces.p)
+    return StokesOperator(spaces, sp.bmat([[A, B.T], [B, None]], format="csr"), solver)
+
+
+def _dirichlet(spaces: MixedSpaces, sphere_z: bool = True) -> np.ndarray:
+    """Stacked indices of the prescribed dofs (the sphere's axial dofs optional)."""
+    parts = [spaces.velocity_dofs(name) for name in (INLET, OUTLET, WALL)]
+    parts.append(spaces.velocity_dofs(AXIS_FLUID, "r"))
+    parts.append(spaces.velocity_dofs(INTERFACE, "r"))
+    if sphere_z:
+        parts.append(spaces.velocity_dofs(INTERFACE, "z"))
+    parts.append([spaces.pressure_pin])
+    return np.unique(np.concatenate(parts))
+
+
+def poiseuille_data(spaces: MixedSpaces) -> np.ndarray:
+    """Stacked vector with ``v = (1 - r^2) e_z`` at the inlet and outlet dofs, zero elsewhere."""
+    x = np.zeros(spaces.N)
+    for name in (INLET, OUTLET):
+        dofs = spaces.velocity_dofs(name, "z")
+        x[dofs] = 1.0 - spaces.u.doflocs[1, dofs] ** 2
+    return x
+
+
+def translation_data(spaces: MixedSpaces) -> np.ndarray:
+    """Stacked vector with ``v = e_z`` at the sphere's axial dofs, zero elsewhere."""
+    x = np.zeros(spaces.N)
+    x[spaces.velocity_dofs(INTERFACE, "z")] = 1.0
+    return x
+
+
+@dataclass(frozen=True, eq=False)
+class RigidResult(WallFactors):
+    """Rigid sphere in the tube by finite elements: the scalars of :class:`WallFactors`
+    plus the two unit flows.
+
+    Attributes
+    ----------
+    mesh, timings
+        Mesh parameters and the time split (mesh, assembly, solve).
+    operator
+        The Stokes operator (spaces, matrix, factorisation).
+    x_poiseuille, x_translate
+        Stacked ``(v, p)`` lab-frame solutions for the sphere held fixed in Poiseuille
+        flow and for the sphere translating at unit speed through fluid at rest.
+    """
+
+    mesh: MeshParams | None = None
+    timings: dict = field(default_factory=dict)
+    operator: StokesOperator | None = field(default=None, repr=False, compare=False)
+    x_poiseuille: np.ndarray | None = field(default=None, repr=False)
+    x_translate: np.ndarray | None = field(default=None, repr=False)
+
+    METHOD = "fem"
+
+    @property
+    def spaces(self) -> MixedSpaces:
+        return self.operator.spaces
+
+    def state(self, V: float | None = None) -> np.ndarray:
+        """Lab-frame ``(v, p)``: the sphere moving at ``V`` (default ``V0``) in Poiseuille flow."""
+        V = self.V0 if V is None else V
+        return self.x_poiseuille + V * self.x_translate
+
+    def velocity(self, frame: str = "lab", V: float | None = None) -> np.ndarray:
+        """Velocity dof vector in the ``'lab'`` or ``'particle'`` frame (zero outside the fluid)."""
+        V = self.V0 if V is None else V
+        v = self.spaces.split(self.state(V))[0].copy()
+        if frame == "particle":
+            v[self.spaces.component_dofs("z")] -= V
+        elif frame != "lab":
+            raise ValueError(f"frame must be 'lab' or 'particle', got {frame!r}")
+        return v
+
+    def pressure(self, V: float | None = None) -> np.ndarray:
+        """Pressure dof vector (the same in both frames; zero at the wall point ``(0, 1)``)."""
+        return self.spaces.split(self.state(V))[1]
+
+    def drag(self, V: float | None = None) -> float:
+        """Axial fluid force on the sphere moving at ``V``; at ``V0`` it balances the body
+        force, ``-f (4/3) pi alpha^3``."""
+        return self.operator.drag(self.state(V))
+
+    def summary(self) -> dict:
+        """Scalars as a JSON-ready dictionary, with the mesh size and time split."""
+        return {**super().summary(), "h": self.mesh.h, "L": self.mesh.L}
+
+    @classmethod
+    def _restore(cls, values: dict) -> RigidResult:
+        """The operator rebuilt on the saved mesh parameters (or read from the mesh cache)."""
+        spaces = fluid_spaces(build_mesh(values["mesh"]))
+        if spaces.N != len(values["x_poiseuille"]):
+            raise ValueError("the rebuilt mesh does not match the saved fields")
+        return cls(**values, operator=stokes_operator(spaces))
+
+
+def rigid_sphere(alpha: float, f: float = 0.0, h: float | None = None, L: float | None = None,
+                 solver: str = "superlu", tube: TubeMesh | None = None,
+                 verbose: bool = False) -> RigidResult:
+    """Solve the rigid-sphere problem and return the wall-correction factors and velocity.
+
+    Parameters
+    ----------
+    alpha
+        Sphere radius over tube radius, in (0, 1).
+    f
+        Axial body-force density on the particle.
+    h, L
+        Near-region element size and tube half-length (defaults of :class:`MeshParams`).
+    solver
+        ``'superlu'`` (SciPy, default) or ``'pardiso'`` (pypardiso).
+    tube
+        A mesh to reuse instead of building one from ``alpha, h, L``.
+    verbose
+        Print the mesh and solver timings.
+    """
+    t0 = time.perf_counter()
+    f = check_finite("f (body force)", f)
+    if tube is None:
+        kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
+        tube = build_mesh(MeshParams(alpha, **kw), verbose=verbose)
+    alpha = tube.params.alpha
+    t1 = time.perf_counter()
+    spaces = fluid_spaces(tube)
+    op = stokes_operator(spaces, solver)
+    t2 = time.perf_counter()
+    xp, xt = op.solve([poiseuille_data(spaces), translation_data(spaces)])
+    D = op.drag(xp) / (6.0 * np.pi * alpha)
+    K = -op.drag(xt) / (6.0 * np.pi * alpha)
+    t3 = time.perf_counter()
+    if not (np.isfinite(D) and np.isfinite(K) and K > 0):
+        raise ValueError(f"rigid-sphere solve failed at alpha={alpha}: D={D}, K={K}")
+    V_hat, V_tilde = velocity_from_factors(D, K, alpha, f)
+    timings = {"mesh": t1 - t0, "assembly": t2 - t1, "solve": t3 - t2}
+    return RigidResult(alpha=alpha, f=f, D=D, K=K, V_hat=V_hat, V_tilde=V_tilde,
+                       V0=V_hat + V_tilde, ndofs=len(spaces.active) - len(_dirichlet(spaces)),
+                       seconds=t3 - t0, mesh=tube.params, timings=timings, operator=op,
+                       x_poiseuille=xp, x_translate=xt)
+
+
+def free_particle(op: StokesOperator, f: float = 0.0) -> tuple[float, np.ndarray]:
+    """Solve for the force-free velocity ``V`` in one system, ``V`` an extra unknown.
+
+    The sphere's axial velocity dofs all equal ``V``: ``v = v_free + V e_S`` with ``e_S``
+    one at those dofs. Testing the momentum equation with ``e_S`` gives the force balance
+
+    ::
+
+        sum_{i in sphere, z} R_i(v, p) = (2/3) alpha^3 f    (i.e. F_z + f (4/3) pi alpha^3 = 0),
+
+    appended as the last row. The system stays symmetric. Returns ``V`` and the lab-frame
+    ``(v, p)``.
+
+    Parameters
+    ----------
+    op
+        The assembled rigid-sphere operator (:class:`StokesOperator`) of a mesh.
+    f
+        Axial body-force density on the particle.
+    """
+    spaces = op.spaces
+    alpha = spaces.tube.params.alpha
+    D = _dirichlet(spaces, sphere_z=False)
+    sz = spaces.velocity_dofs(INTERFACE, "z")
+    free = np.setdiff1d(spaces.active, np.union1d(D, sz))
+    K = op.matrix
+    e = np.zeros(spaces.N)
+    e[sz] = 1.0
+    Ke = K @ e
+    g = poiseuille_data(spaces)
+    Kg = K @ g
+    A = sp.bmat([[K[free][:, free], Ke[free][:, None]],
+                 [Ke[free][None, :], np.array([[e @ Ke]])]], format="csc")
+    rhs = np.concatenate([-Kg[free], [-(e @ Kg) + 2.0 / 3.0 * alpha**3 * f]])
+    y = factorize(A, op.solver)(rhs)
+    V = float(y[-1])
+    x = g + V * e
+    x[free] = y[:-1]
+    return V, x

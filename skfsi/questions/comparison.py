@@ -1,0 +1,252 @@
+"""Every level on one question: the velocity and the shape at one ``(alpha, f, eps)``.
+
+:func:`compare` answers the same question at each level of the hierarchy that applies —
+
+* ``rigid``: the rigid sphere by finite elements, ``V = V0 = poiseuille V_hat + V_tilde``
+  (no displacement);
+* ``series``: the method of reflections (no finite elements): ``V0`` and the one-way shape
+  ``eps u0`` (``V1 = 0`` by construction);
+* ``one-way``: the leading-order solid by finite elements, ``V = V0 + eps V1`` (``V1`` solved
+  with the flow, about 1e-7; without it ``V1 = 0`` by the fore-aft symmetry), shape
+  ``eps u0``;
+* ``second-order``: ``V = V0 + eps^2 V2``, shape ``eps u0 + eps^2 u1``
+  (:func:`skfsi.questions.prediction.coefficients`, cached);
+* ``ale``: the nonlinear march to ``eps`` (:func:`skfsi.fsi.march.ale`), where the leading-order
+  strain is within :data:`skfsi.questions.prediction.REACH_STRAIN`;
+
+and reports per level ``V``, the radial displacement of the front (``theta = 0``) and the
+rear (``theta = pi``) at that ``eps``, the wall time and an error estimate of ``V``
+(relative): its difference from the most accurate level run — the ALE where its march
+reached ``eps``, else the second order — and for that level its own: the ALE's change of
+``V`` on a mesh 1.5 times coarser, the second order's next-term estimate
+(:data:`skfsi.questions.prediction.NEXT_TERM`). Which level ``tol`` calls for is
+:func:`skfsi.questions.prediction.choose`'s (the rule
+:func:`skfsi.questions.prediction.predict` follows).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from skfsi.fsi.march import ale, mesh_params
+from skfsi.levels.oneway import check_eps, leading_order, one_way
+from skfsi.levels.rigid import rigid_sphere
+from skfsi.levels.series import direct, series_solid
+from skfsi.params import check_alpha, check_finite
+from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose, coefficients
+from skfsi.questions.prediction import ale_state as _ale_state
+from skfsi.results import Result, package_version, velocity_from_factors
+
+__all__ = ["LEVELS", "CompareResult", "LevelAnswer", "compare"]
+
+#: The levels, cheapest first.
+LEVELS = ("rigid", "series", "one-way", "second-order", "ale")
+
+#: The mesh of the ALE's own error estimate, relative to its mesh.
+COARSER = 1.5
+
+
+
+@dataclass(frozen=True)
+class LevelAnswer:
+    """One level's answer: ``V``, ``u_r`` at the front and the rear at the given ``eps``, the
+    wall time (s), the relative error estimate of ``V`` (module doc) and a note (what the
+    level leaves out, or why it has no answer)."""
+
+    level: str
+    V: float
+    u_r_front: float
+    u_r_rear: float
+    seconds: float
+    error_estimate: float = float("nan")
+    note: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class CompareResult(Result):
+    """:func:`compare`'s table: one :class:`LevelAnswer` per level run and the level the
+    tolerance calls for.
+
+    Attributes
+    ----------
+    alpha, f, poiseuille, eps
+        The question: blockage, body force, drive scale (0: no flow) and stiffness ratio.
+    tol
+        The relative tolerance on ``V`` that picks ``chosen``.
+    h
+        The mesh asked for (``None``: each level's default).
+    levels
+        One :class:`LevelAnswer` per level run, cheapest first.
+    chosen, reason
+        The level the tolerance calls for (:func:`skfsi.predict`'s rule), and why.
+    reference
+        The level the others' errors are measured against (the most accurate run: the
+        ALE when it reached ``eps``).
+    warning
+        Non-empty when the chosen level's ``V`` differs from the reference's by more than
+        ``tol``.
+    """
+
+    alpha: float
+    f: float
+    poiseuille: float
+    eps: float
+    tol: float
+    h: float | None
+    levels: tuple[LevelAnswer, ...]
+    chosen: str
+    reason: str
+    reference: str                  #: the level the others' error estimates are against
+    seconds: float
+    #: set when the chosen level's difference from the reference exceeds ``tol`` (the rule
+    #: chose on an estimate the reference contradicts)
+    warning: str = ""
+    version: str = field(default_factory=package_version, kw_only=True)
+
+    def level(self, name: str) -> LevelAnswer:
+        """The answer of level ``name`` (``KeyError`` if it was not run)."""
+        for row in self.levels:
+            if row.level == name:
+                return row
+        raise KeyError(f"level {name!r} was not run (levels: {[r.level for r in self.levels]})")
+
+    def summary(self) -> dict:
+        """Plain data (the JSON of ``skfsi compare --json``): the inputs and ``levels``, a
+        list of dicts with ``level``, ``V``, ``u_r_front``, ``u_r_rear``, ``seconds``,
+        ``error_estimate`` and ``note``."""
+        out = asdict(self)
+        out["levels"] = [asdict(r) for r in self.levels]
+        return out
+
+    def table(self) -> str:
+        """The answers as a text table, the chosen level marked ``*``."""
+        lines = [f"alpha = {self.alpha:g}, f = {self.f:g}, poiseuille = {self.poiseuille:g}, "
+                 f"eps = {self.eps:g}",
+                 f"{'level':14s} {'V':>12s} {'u_r front':>11s} {'u_r rear':>11s} "
+                 f"{'error est.':>10s} {'seconds':>8s}"]
+        for r in self.levels:
+            mark = "*" if r.level == self.chosen else " "
+            lines.append(f"{mark}{r.level:13s} {r.V:12.8f} {r.u_r_front:11.3e} "
+                         f"{r.u_r_rear:11.3e} {r.error_estimate:10.1e} {r.seconds:8.2f}"
+                         + (f"  {r.note}" if r.note else ""))
+        lines.append(f"* tol {self.tol:g}: {self.reason}")
+        lines.append(f"error estimates: relative, against {self.reference}")
+        return "\n".join(lines + ([f"warning: {self.warning}"] if self.warning else []))
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
+def _rigid(alpha, f, p, h):
+    """The rigid level's answer, and its solve (the one-way level is built on it)."""
+    r, s = _timed(lambda: rigid_sphere(alpha, f=f, h=h))
+    return LevelAnswer("rigid", p * r.V_hat + r.V_tilde, 0.0, 0.0, s), r
+
+
+def _series(alpha, f, p, eps):
+    """The series' ``V0`` and ``eps u0``, each drive (the flow, the body force) linear."""
+    def run():
+        fluid = direct(alpha)
+        solid = series_solid(fluid)
+        (fP, rP), (fPB, rPB) = solid.front_rear(0.0), solid.front_rear(1.0)
+        V_hat, V_tilde = velocity_from_factors(fluid.D, fluid.K, alpha, f)
+        return p * V_hat + V_tilde, (p * fP + f * (fPB - fP), p * rP + f * (rPB - rP))
+    (V, (front, rear)), s = _timed(run)
+    return LevelAnswer("series", V, eps * front, eps * rear, s, note="V1 = 0 by construction")
+
+
+def _one_way(alpha, f, p, eps, rigid):
+    """The one-way level on the rigid level's solve ``rigid`` (its seconds: the solid and
+    the first-order flow only)."""
+    lo, s = _timed(lambda: leading_order(alpha, rigid=rigid))
+    if p == 1.0:
+        r, s1 = _timed(lambda: one_way(alpha, f, eps, lo=lo))
+        return LevelAnswer("one-way", r.V0 + eps * r.V1, r.u_r_front, r.u_r_rear, s + s1)
+    u0 = lo.surface(f, p).u_r
+    V_hat, V_tilde = velocity_from_factors(rigid.D, rigid.K, alpha, f)
+    return LevelAnswer("one-way", p * V_hat + V_tilde, eps * u0[0], eps * u0[-1], s,
+                       note="V1 = 0 by symmetry (solved only with the flow)")
+
+
+def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 0.2,
+            tol: float = 1e-3, h: float | None = None, progress=None) -> CompareResult:
+    """Every level's ``V`` and front and rear ``u_r`` at ``(alpha, f, eps)`` (module doc).
+
+    Parameters
+    ----------
+    alpha, f, eps
+        Particle radius over tube radius, body force, elasticity parameter.
+    poiseuille
+        Scale of the Poiseuille flow (1: the paper's drive; 0: the body force alone).
+    tol
+        Relative error allowed in ``V``: picks the level marked ``chosen``.
+    h
+        Element size of every finite-element level (default: each level's own).
+    progress
+        ``callable(str)`` told when each level is done (and the ALE's steps).
+    """
+    t0 = time.perf_counter()
+    alpha = check_alpha(alpha)
+    f = check_finite("f (body force)", f)
+    p = check_finite("poiseuille (drive scale)", poiseuille)
+    if p == 0 and f == 0:
+        raise ValueError("nothing drives the particle: give a flow (poiseuille) or a body "
+                         "force f")
+    eps = check_eps(eps)
+    if eps == 0:
+        raise ValueError("eps must be positive (at eps = 0 every level is the rigid sphere)")
+    tol = check_tol(tol)
+    say = progress or (lambda _msg: None)
+    rows = []
+
+    def done(row):
+        rows.append(row)
+        say(f"{row.level}: V = {row.V:.8f} ({row.seconds:.1f} s)")
+
+    row, rigid = _rigid(alpha, f, p, h)
+    done(row)
+    done(_series(alpha, f, p, eps))
+    done(_one_way(alpha, f, p, eps, rigid))
+    c, s = _timed(lambda: coefficients(alpha, h))
+    V0, V2, u0, u1 = c.V0(f, p), c.V2(f, p), c.u0(f, p), c.u1(f, p)
+    u = eps * u0[0] + eps**2 * u1[0]
+    done(LevelAnswer("second-order", V0 + eps**2 * V2, u[0], u[-1], s))
+    choice = choose(c, eps, f, p, tol)
+    reference, ref_error = "second-order", choice.next_term
+    if choice.strain > REACH_STRAIN:
+        nan = float("nan")
+        rows.append(LevelAnswer("ale", nan, nan, nan, 0.0, note=(
+            f"not marched: the leading-order strain {choice.strain:.2f} exceeds "
+            f"{REACH_STRAIN:g}, past every march of the stability map")))
+    else:
+        h_ale = mesh_params(alpha, h).h
+        (r, coarse), s = _timed(lambda: [ale(alpha, f, eps=[eps], h=hh, poiseuille=p,
+                                             progress=progress)
+                                         for hh in (h_ale, COARSER * h_ale)])
+        V, front, rear, warning = _ale_state(r, eps)
+        V_coarse = _ale_state(coarse, eps)[0]
+        row = LevelAnswer("ale", V, front, rear, s, abs(V - V_coarse) / abs(V), warning)
+        if np.isfinite(V):
+            reference = "ale"
+        done(row)
+    ref = next(r for r in rows if r.level == reference)
+    scale = abs(ref.V) if ref.V else 1.0
+    rows = [r if r.level == "ale" else
+            LevelAnswer(**{**asdict(r), "error_estimate": (
+                ref_error if r.level == reference else abs(r.V - ref.V) / scale)})
+            for r in rows]
+    chosen = choice.level
+    err = next(r.error_estimate for r in rows if r.level == chosen)
+    warning = (f"the {chosen} level's V differs from the {reference}'s by {err:.1e} (relative), "
+               f"more than tol {tol:g}" if chosen != reference and err > tol else "")
+    return CompareResult(alpha=alpha, f=f, poiseuille=p, eps=eps, tol=tol, warning=warning,
+                         h=h, levels=tuple(rows), chosen=chosen,
+                         reason=choice.reason, reference=reference,
+                         seconds=time.perf_counter() - t0)
+

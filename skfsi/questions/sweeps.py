@@ -1,0 +1,304 @@
+"""Parameter sweeps: one tidy table over grids of ``alpha``, ``f`` and ``eps`` at one level.
+
+Every point ``(alpha, f, eps)`` of the grid is a row: its inputs, the level's outputs
+(named as the keys of that level's JSON: ``V0``, ``V``, ``V2``, ... ; ``u0_*`` per unit
+``eps``, ``u1_*`` per ``eps^2``, ``u_r_front`` and ``u_r_rear`` at the point's ``eps`` at every
+level but the rigid one), the
+seconds it took, ``stop`` (a :class:`PointStop`: ``"ok"``, ``"not reached"`` by the ALE
+march, ``"failed"``: a failed point is a row, not a crash) and ``reason`` (why, in words,
+when not ``"ok"``). Rows with a shape (every level but the rigid one) carry the contour's
+cytometry measures at the point's ``eps`` (:class:`skfsi.contour.ContourMeasures`: ``area``,
+``deformation``, ``aspect``, ``inertia_ratio`` and the convex hull's ``area_cvx``, ...), the
+second order's also its leading-order ``strain`` ``eps max|u0| / alpha``. Points are grouped
+into tasks by ``alpha`` (one rigid, leading-order or second-order solve serves every ``f``
+and ``eps`` there, by superposition) and, for the ALE, by ``(alpha, f)``: one march to all
+the task's ``eps`` (the path does not depend on its targets), each row with the march's
+``eps_max_reached``, crease and wrinkle onsets. Each point is cached on its own
+(:func:`points_dir`, keyed by the level, its parameters and the package version, written
+atomically), so an interrupted sweep resumes where it stopped and a repeated one costs nothing.
+
+Tasks run on a local process pool (``workers``, default the cores), in this process
+(``workers = 1``), or on a running ``dask.distributed`` scheduler (``dask`` = its address
+or a ``Client``; ``pip install 'skfsi[dask]'``).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from enum import StrEnum
+from itertools import product
+from pathlib import Path
+
+import numpy as np
+
+from skfsi.contour import ContourMeasures, surface_measures
+from skfsi.mesh.tube import cache_dir, numerics_tag, store
+from skfsi.params import check_alpha, check_finite
+
+__all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"]
+
+#: The levels a sweep runs, by the names :func:`skfsi.questions.comparison.compare` and
+#: :data:`skfsi.params.NUMERICS` use.
+LEVELS = ("rigid", "one-way", "second-order", "ale")
+#: Names of 0.4 and before, refused with the new one.
+RENAMED = {"oneway": "one-way", "second": "second-order"}
+INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
+
+
+class PointStop(StrEnum):
+    """How a sweep point ended (its row's ``stop``; ``reason`` says why in words)."""
+
+    OK = "ok"
+    NOT_REACHED = "not reached"     #: the ALE march stopped before the point's eps
+    FAILED = "failed"               #: the level raised (bad parameters for it, say)
+
+
+def _key(point: dict) -> str:
+    tag = numerics_tag(point["level"])
+    spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": tag}, sort_keys=True)
+    return hashlib.sha1(spec.encode()).hexdigest()[:16]
+
+
+def points_dir() -> Path:
+    """Default folder of the point cache: ``points`` in the mesh cache folder."""
+    return cache_dir() / "points"
+
+
+def _cache_path(root: str, point: dict) -> Path:
+    return Path(root) / point["level"] / f"{_key(point)}.json"
+
+
+def _cached(root: str, point: dict) -> dict | None:
+    path = _cache_path(root, point)
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _store(root: str, row: dict) -> None:
+    store(_cache_path(root, row), text=json.dumps(row))
+
+
+def _jsonable(d: dict) -> dict:
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in d.items() if isinstance(v, (int, float, str, bool, type(None)))}
+
+
+def _shape(alpha: float, theta, u) -> dict:
+    """The contour's measures of ``X + u``, NaN where the second order, far beyond its
+    range, gives a surface that intersects itself."""
+    try:
+        return surface_measures(alpha, theta, *u).as_dict()
+    except ValueError:
+        return dict.fromkeys(ContourMeasures.__dataclass_fields__, math.nan)
+
+
+def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
+    """The level's outputs at ``points`` (all at ``alpha``), each with ``seconds``."""
+    t0 = time.perf_counter()
+    if level == "rigid":
+        from skfsi.levels.rigid import rigid_sphere
+        from skfsi.results import velocity_from_factors
+
+        r = rigid_sphere(alpha, h=h)
+        share = (time.perf_counter() - t0) / len(points)
+        out = []
+        for p in points:
+            V_hat, V_tilde = velocity_from_factors(r.D, r.K, alpha, p["f"])
+            V0 = p["poiseuille"] * V_hat + V_tilde
+            out.append({"D": r.D, "K": r.K, "V_hat": V_hat, "V_tilde": V_tilde, "V0": V0,
+                        "V": V0, "ndofs": r.ndofs, "seconds": share})
+        return out
+    if level == "second-order":
+        from skfsi.questions.prediction import coefficients
+
+        c = coefficients(alpha, h)
+        share = (time.perf_counter() - t0) / len(points)
+        out = []
+        for p in points:
+            f, q, e = p["f"], p["poiseuille"], p["eps"]
+            u0, u1 = c.u0(f, q), c.u1(f, q)
+            V0, V2 = c.V0(f, q), c.V2(f, q)
+            u = e * u0 + e**2 * u1
+            out.append({"V0": V0, "V2": V2, "V": V0 + e**2 * V2, "V_predicted": V0 + e**2 * V2,
+                        "u0_r_front": u0[0, 0], "u0_r_rear": u0[0, -1],
+                        "u1_r_front": u1[0, 0], "u1_r_rear": u1[0, -1],
+                        "u_r_front": u[0, 0], "u_r_rear": u[0, -1],
+                        "strain": e * float(np.hypot(*u0).max()) / alpha,
+                        **_shape(alpha, c.theta, u), "seconds": share})
+        return out
+    if level == "one-way":
+        from skfsi.levels.oneway import leading_order, one_way
+
+        if any(p["poiseuille"] != 1 for p in points):
+            raise ValueError("the one-way level solves with the flow; for the body force alone "
+                             "use --level second-order")
+        lo = leading_order(alpha, h=h)
+        share = (time.perf_counter() - t0) / len(points)
+        out = []
+        for p in points:
+            t1 = time.perf_counter()
+            s = one_way(alpha, p["f"], p["eps"], lo=lo).summary()
+            out.append({**s, **s.pop("shape"), "V": s["V0"] + p["eps"] * s["V1"],
+                        "seconds": share + time.perf_counter() - t1})
+        return out
+    from skfsi.fsi.march import ale
+
+    (f,), (q,) = {p["f"] for p in points}, {p["poiseuille"] for p in points}
+    targets = sorted({p["eps"] for p in points})
+    r = ale(alpha, f, eps=targets, h=h, poiseuille=q)
+    states = {e: i for i, e in enumerate(r.eps)}
+    shapes = r.measures()
+    march = {"V0": r.V0, "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
+             "eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
+    share = r.seconds / len(points)
+    out = []
+    for p in points:
+        i = next((j for e, j in states.items() if math.isclose(e, p["eps"])), None)
+        if i is None:
+            out.append({**march, "V": math.nan, "u_r_front": math.nan, "u_r_rear": math.nan,
+                        "seconds": share, "stop": PointStop.NOT_REACHED,
+                        "reason": r.stop_reason})
+            continue
+        out.append({**march, "V": float(r.V[i]), "u_r_front": float(r.u_r[i][0]),
+                    "u_r_rear": float(r.u_r[i][-1]), **shapes[i].as_dict(),
+                    "seconds": share})
+    return out
+
+
+def run_task(task: tuple) -> list[dict]:
+    """Rows of one task ``(level, alpha, h, points, cache)``: cached ones read, the rest
+    solved (a failure becomes each row's ``stop`` and ``reason``) and stored."""
+    level, alpha, h, points, root = task
+    rows = [_cached(root, p) for p in points]
+    todo = [p for p, r in zip(points, rows, strict=True) if r is None]
+    if todo:
+        try:
+            solved = _solve(level, alpha, h, todo)
+        except (ValueError, ArithmeticError, RuntimeError) as err:
+            solved = [{"seconds": 0.0, "stop": PointStop.FAILED, "reason": str(err)}
+                      for _ in todo]
+        fresh = iter(solved)
+        for i, r in enumerate(rows):
+            if r is None:
+                row = _jsonable({**points[i], "stop": PointStop.OK, "reason": "",
+                                 **next(fresh)})
+                _store(root, row)
+                rows[i] = row
+    return rows
+
+
+def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
+         h: float | None = None, cache: str | Path | None = None) -> list[tuple]:
+    """The tasks of a sweep (module doc), in the order of the table's rows; ``cache``: the
+    folder of the point cache (default :func:`points_dir`)."""
+    root = str(points_dir() if cache is None else cache)
+    if level in RENAMED:
+        raise ValueError(f"level {level!r} is now {RENAMED[level]!r}")
+    if level not in LEVELS:
+        raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
+    if poiseuille not in (0.0, 1.0):
+        raise ValueError(f"poiseuille must be 1 (flow) or 0 (no flow), got {poiseuille!r}")
+    alphas = [check_alpha(a) for a in alphas]
+    fs = [check_finite("f (body force)", f) for f in fs]
+    eps = [check_finite("eps", e) for e in eps]
+    if not (alphas and fs and eps):
+        raise ValueError("empty grid: give at least one alpha, f and eps")
+    if any(e <= 0 for e in eps):
+        raise ValueError("eps must be positive")
+    if poiseuille == 0 and 0.0 in fs:
+        raise ValueError("no drive: without Poiseuille flow every f must be nonzero")
+    tasks = []
+    for a in alphas:
+        points = [{"level": level, "alpha": a, "f": f, "eps": e, "poiseuille": poiseuille,
+                   "h": h} for f, e in product(fs, eps)]
+        tasks += [(level, a, h, [p for p in points if p["f"] == f], root) for f in fs] \
+            if level == "ale" else [(level, a, h, points, root)]
+    return tasks
+
+
+def sweep(tasks: list[tuple], workers: int | None = None, dask=None,
+          progress: bool = False) -> list[dict]:
+    """Run the tasks of :func:`grid` and return the rows in grid order.
+
+    Parameters
+    ----------
+    tasks
+        The tasks of :func:`grid` (one per size and drive; a task's points share a march).
+    workers
+        Processes of the pool (``None``: the cores; 1 runs the tasks in this process).
+    dask
+        A ``distributed.Client`` or a scheduler address to run the tasks on instead of the
+        pool (``pip install 'skfsi[dask]'``), or ``None``.
+    progress
+        Show a progress bar (tqdm, on stderr) counting the points.
+    """
+    n_points = sum(len(t[3]) for t in tasks)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_points, unit="point", file=sys.stderr)
+    results: dict[int, list] = {}
+
+    def done(i, rows):
+        results[i] = rows
+        if bar is not None:
+            bar.update(len(rows))
+
+    workers = (os.cpu_count() or 1) if workers is None else max(1, int(workers))
+    if dask is not None:
+        client = _client(dask)
+        futures = client.map(run_task, tasks, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        from distributed import as_completed as dask_completed
+
+        for fut in dask_completed(futures):
+            done(index[fut.key], fut.result())
+    elif workers == 1 or len(tasks) == 1:
+        for i, t in enumerate(tasks):
+            done(i, run_task(t))
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+            futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
+            for fut in as_completed(futures):
+                done(futures[fut], fut.result())
+    if bar is not None:
+        bar.close()
+    return [row for i in range(len(tasks)) for row in results[i]]
+
+
+def _client(dask):
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ValueError("--dask needs dask.distributed: pip install 'skfsi[dask]'") from None
+    return dask if isinstance(dask, Client) else Client(dask)
+
+
+def write_table(rows: list[dict], path: str | Path) -> Path:
+    """CSV (default), or Parquet for a ``.parquet`` path (needs ``pyarrow``); the columns:
+    the inputs first, then every output key in order of appearance."""
+    path = Path(path)
+    columns = list(INPUTS)
+    for r in rows:
+        columns += [k for k in r if k not in columns]
+    if path.suffix == ".parquet":
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise ValueError("a .parquet table needs pyarrow: pip install pyarrow") from None
+        pq.write_table(pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows]),
+                       path)
+        return path
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=columns)
+        w.writeheader()
+        w.writerows(rows)
+    return path
