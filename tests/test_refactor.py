@@ -20,6 +20,9 @@ from reference_calls import HERE, calls, environment  # noqa: E402
 #: Fields that are not numbers of the model: wall times, the process's memory, the version.
 TIMING = {"seconds", "step_seconds", "timings", "version", "peak_MB"}
 
+#: Messages reworded since (no number in them moved): ``old: new`` fragments.
+REWORDED = {"; skfsi.stability)": ")"}
+
 SAME_BUILD = json.loads((HERE / "environment.json").read_text()) == environment()
 RTOL = 0.0 if SAME_BUILD else 1e-9
 
@@ -48,6 +51,10 @@ def _check(before, after, where: str) -> None:
         else:
             assert after == pytest.approx(before, rel=RTOL, abs=1e-300 if RTOL else 0), \
                 f"{where}: {after!r} != {before!r}"
+    elif isinstance(before, str) and any(old in before for old in REWORDED):
+        for old, new in REWORDED.items():
+            before = before.replace(old, new)
+        _check(before, after, where)
     elif isinstance(before, str) and RTOL:
         # a stop reason quotes numbers: they may round differently in another build
         assert before.split(" ")[0] == after.split(" ")[0], f"{where}: {after!r} != {before!r}"

@@ -14,11 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from skfsi.continuation.engine import continuation, fold_report, min_jacobian, newton
+from skfsi.continuation import MarchOptions, Monitor, march, newton
 from skfsi.contour import ContourMeasures, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.spaces import solid_spaces
 from skfsi.fsi.onsets import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
+from skfsi.fsi.problem import AleProblem
 from skfsi.fsi.system import ale_system, check_law
 from skfsi.levels.elasticity import check_poisson
 from skfsi.levels.oneway import check_eps, leading_order
@@ -61,7 +62,7 @@ class AleResult(Result):
     eps_max_reached, stop_reason
         The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
     stop_kind
-        The reason as one of :data:`skfsi.continuation.engine.STOP_KINDS`:
+        The reason as one of :data:`skfsi.continuation.STOP_KINDS`:
         ``'completed'``, ``'fold'`` (the branch turned back), ``'inverted element'``,
         ``'solver failure'``, ``'budget'``, ``'branch point'``.
     V_eps_max
@@ -74,7 +75,7 @@ class AleResult(Result):
         Weight of the interface penalty (0: plain Galerkin).
     fold
         When the march stopped early: where the branch turned
-        (:class:`skfsi.continuation.engine.FoldReport` as a dict) and the smallest continuum
+        (:class:`skfsi.fsi.problem.FoldReport` as a dict) and the smallest continuum
         short-wave determinant at the last state, ``continuum_min_abs_D`` at ``continuum_theta_deg``
         (:func:`skfsi.fsi.onsets.interface_symbol`), else ``None``.
     folds
@@ -84,7 +85,7 @@ class AleResult(Result):
         mode's ``u_r``, ``u_theta`` at the surface nodes (largest component 1).
     branch_points
         The simple branch points the arclength phase passed on its branch, in path order
-        (:class:`skfsi.continuation.engine.BranchPoint` as dicts: ``eps_before``, ``eps_after``, the
+        (:class:`skfsi.continuation.BranchPoint` as dicts: ``eps_before``, ``eps_after``, the
         bracket, and ``tangent_cosine``): ``det J`` changed sign there without a fold.
     folds_before
         Per reported ``eps``: how many folds the path passed before it (0: the primary
@@ -315,14 +316,14 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
     eps
         Increasing targets; the march stops early (``stop_reason``) if Newton fails with
         the step at its floor or an element inverts, and then ``stop_reason`` also says
-        where the branch turned (:func:`skfsi.continuation.engine.fold_report`).
+        where the branch turned (:meth:`skfsi.fsi.problem.AleProblem.fold_report`).
     iteration
         ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned); ``method=``
         raises a ``TypeError`` naming it (``method`` is the rigid and one-way levels'
         ``'fem'`` or ``'reflections'``).
     arclength
         Newton only: switch to pseudo-arclength when the natural step fails
-        (:func:`skfsi.continuation.engine.continuation`); ``False``: stop there.
+        (:func:`skfsi.continuation.march`); ``False``: stop there.
     max_iterations
         Budget of inner iterations over the path (``stop_kind = 'budget'`` when spent).
     step0
@@ -395,27 +396,29 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
     def stretch(y):
         return stretches(system.split(system.full(y))[0])
 
-    watch = dict(monitor=lambda y: stretch(y).max_ratio,
-                 levels={"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO})
+    watch = Monitor(lambda y: stretch(y).max_ratio,
+                    {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO})
     eps_start = EPS_START
-    start = newton(system, np.zeros(system.T.shape[1]), eps_start, f)
+    problem = AleProblem(system, f)
+    start = newton(problem, np.zeros(system.T.shape[1]), eps_start)
     if not start.converged:
         raise ValueError(f"Newton failed in the stiff limit (eps = {eps_start:g}): "
                          f"{start.reason}")
     if iteration == "picard":
-        from skfsi.fsi.picard import picard_continuation
+        from skfsi.fsi.picard import picard_march
 
-        cont = picard_continuation(system, f, targets, start.y, eps_start, progress=progress,
-                                   max_iterations=max_iterations, **watch)
+        cont = picard_march(problem, targets, (eps_start, start.y), max_iterations, watch,
+                            progress)
     else:
-        cont = continuation(system, f, targets, start.y, eps_start,
-                            **({"step0": step0} if step0 else {}), progress=progress,
-                            arclength=arclength, max_iterations=max_iterations, **watch)
+        options = MarchOptions(**({"step0": step0} if step0 else {}),
+                               max_iterations=max_iterations,
+                               **({} if arclength else {"arclength": None}))
+        cont = march(problem, targets, (eps_start, start.y), options, watch, progress)
     stop_reason, fold = cont.stop_reason, None
     if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
         # say where the branch turned (two more factorisations, only when it stopped)
         try:
-            report = fold_report(system, f, (eps_start, start.y), (cont.last.eps, cont.last.y))
+            report = problem.fold_report((eps_start, start.y), (cont.last.eps, cont.last.y))
             stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
         except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
             stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
@@ -424,11 +427,11 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
                 "continuum_theta_deg": symbol.theta_min}
         stop_reason += (f"; the continuum short-wave determinant there is |D| = "
                         f"{symbol.min_abs:.2f} at theta = {symbol.theta_min:.0f} deg (1 at rest, "
-                        f"0 for a physical interfacial mode; skfsi.fsi.onsets)")
+                        f"0 for a physical interfacial mode)")
     solid = solid_spaces(tube)
     surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
-    folds = [_turning_point(system, solid, tp, stretch(tp.y)) for tp in cont.folds]
+    folds = [_turning_point(problem, solid, tp, stretch(tp.y)) for tp in cont.folds]
     ratios = [stretch(st.y) for st in cont.steps]    # every reported state
     n, m = len(cont.steps), len(theta)
     if check_folds and folds:
@@ -501,11 +504,12 @@ def classify_folds(coarse: list, fine: list, other: list | None = None,
     return out
 
 
-def _turning_point(system, solid, tp, stretches) -> dict:
-    """A :class:`skfsi.continuation.engine.TurningPoint` as plain data: ``V`` there, the singular
+def _turning_point(problem, solid, tp, stretches) -> dict:
+    """A :class:`skfsi.continuation.TurningPoint` as plain data: ``V`` there, the singular
     mode's surface displacement (largest component 1) and where it peaks, and the surface
     stretches there (``stretches``, :class:`skfsi.fsi.onsets.SurfaceStretches`: the largest
     ``l3 / l1`` and where, past the crease or the wrinkle onset or not)."""
+    system = problem.system
     mode = post.surface_vector(solid, system.split(system.T @ tp.mode)[0],
                                names=("u_r", "u_theta"))
     mag = np.hypot(mode.u_r, mode.u_theta)
@@ -514,7 +518,7 @@ def _turning_point(system, solid, tp, stretches) -> dict:
     return {"eps": float(tp.eps), "V": float(system.full(tp.y)[-2]),
             "direction": tp.direction, "det_sign_changed": tp.det_sign_changed,
             "theta_deg": float(np.degrees(mode.theta[np.argmax(mag)])),
-            "min_J": min_jacobian(system, tp.y),
+            "min_J": problem.min_jacobian(tp.y),
             **post.interface_geometry(system.tube.params.alpha, shape),
             "stretch_ratio": stretches.max_ratio, "stretch_ratio_theta_deg": stretches.theta_max,
             "creasing": stretches.creasing, "wrinkling": stretches.wrinkling,

@@ -9,19 +9,51 @@ One Picard iteration, in the reduced unknowns of :class:`skfsi.fsi.system.AleSys
 3. mesh: the fluid-interior displacement from the mesh-motion equation (linear).
 
 It stops when the full residual is below ``tol``; its result has the fields of
-:class:`skfsi.continuation.engine.NewtonResult` (``iterations`` counts Picard iterations).
+:class:`skfsi.continuation.NewtonResult` (``iterations`` counts Picard iterations).
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from skfsi.continuation.engine import NewtonResult, SolveStop, continuation, min_jacobian, valid_map
+from skfsi.continuation import MarchOptions, NewtonResult, SolveStop, march
 from skfsi.linalg import factorize
 
-__all__ = ["blocks", "picard", "picard_continuation"]
+__all__ = ["PicardOptions", "blocks", "picard", "picard_march"]
+
+
+@dataclass(frozen=True)
+class PicardOptions:
+    """The partitioned iteration (:func:`picard`), an inner solver of the march
+    (:class:`skfsi.continuation.MarchOptions`).
+
+    Attributes
+    ----------
+    tol
+        Converged when the full residual's norm is at most ``tol``.
+    max_iter
+        Largest number of Picard iterations.
+    solid_iterations
+        Newton iterations on the solid block per Picard iteration.
+    omega0
+        The first relaxation factor (Aitken's updates it).
+    """
+
+    tol: float = 1e-9
+    max_iter: int = 60
+    solid_iterations: int = 4
+    omega0: float = 0.5
+
+    #: The solver's name in stop reasons.
+    name: ClassVar[str] = "Picard"
+
+    def solve(self, problem, y0, eps: float, sign: bool = False) -> NewtonResult:
+        """:func:`picard` with these options (``sign``: Picard has no Jacobian's sign)."""
+        return picard(problem, y0, eps, self)
 
 
 def blocks(system) -> dict:
@@ -35,29 +67,38 @@ def blocks(system) -> dict:
     return {"fluid": fluid, "solid": solid, "mesh": np.nonzero(~is_solid)[0]}
 
 
-def _block_solve(system, y, eps, f, rows):
-    R = system.reduced_residual(y, eps, f)
-    J = system.reduced_jacobian(y, eps)
+def _block_solve(problem, y, eps, rows):
+    R = problem.residual(y, eps)
+    J = problem.jacobian(y, eps)
     return factorize(J[rows][:, rows])(R[rows])
 
 
-def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 60,
-           solid_iterations: int = 4, omega0: float = 0.5) -> NewtonResult:
-    """Block Gauss-Seidel with Aitken relaxation of the solid displacement."""
+def picard(problem, y0, eps: float, options: PicardOptions = PicardOptions()) -> NewtonResult:
+    """Block Gauss-Seidel with Aitken relaxation of the solid displacement.
+
+    Parameters
+    ----------
+    problem
+        The :class:`skfsi.fsi.problem.AleProblem`.
+    y0, eps
+        The first iterate and the parameter.
+    options
+        :class:`PicardOptions`.
+    """
     t0 = time.perf_counter()
-    b = blocks(system)
+    b = blocks(problem.system)
     y = y0.copy()
-    residuals = [float(np.linalg.norm(system.reduced_residual(y, eps, f)))]
-    omega, r_prev = omega0, None
+    residuals = [problem.norm(problem.residual(y, eps))]
+    omega, r_prev = options.omega0, None
     reason = SolveStop.MAX_ITERATIONS
     it = 0
     try:
-        while it < max_iter:
+        while it < options.max_iter:
             it += 1
-            y[b["fluid"]] -= _block_solve(system, y, eps, f, b["fluid"])
+            y[b["fluid"]] -= _block_solve(problem, y, eps, b["fluid"])
             s_old = y[b["solid"]].copy()
-            for _ in range(solid_iterations):
-                step = _block_solve(system, y, eps, f, b["solid"])
+            for _ in range(options.solid_iterations):
+                step = _block_solve(problem, y, eps, b["solid"])
                 y[b["solid"]] -= step
                 if np.abs(step).max() < 1e-12:
                     break
@@ -67,16 +108,16 @@ def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 
                 omega = float(np.clip(-omega * (r_prev @ dr) / (dr @ dr), 0.05, 1.0))
             y[b["solid"]] = s_old + omega * r
             r_prev = r
-            y[b["mesh"]] -= _block_solve(system, y, eps, f, b["mesh"])
-            norm = float(np.linalg.norm(system.reduced_residual(y, eps, f)))
+            y[b["mesh"]] -= _block_solve(problem, y, eps, b["mesh"])
+            norm = problem.norm(problem.residual(y, eps))
             residuals.append(norm)
             if not np.isfinite(norm):
                 reason = SolveStop.NOT_FINITE
                 break
-            if not valid_map(system, y):
+            if not problem.admissible(y):
                 reason = SolveStop.INVERTED
                 break
-            if norm <= tol:
+            if norm <= options.tol:
                 reason = SolveStop.CONVERGED
                 break
             if norm > 1e4 * residuals[0]:
@@ -85,11 +126,25 @@ def picard(system, y0, eps: float, f: float, tol: float = 1e-9, max_iter: int = 
     except ValueError:
         reason = SolveStop.SINGULAR_BLOCK
     return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
-                        min_jacobian(system, y), time.perf_counter() - t0)
+                        time.perf_counter() - t0)
 
 
-def picard_continuation(system, f, targets, y_start, eps_start, progress=None, **kw):
-    """:func:`skfsi.continuation.engine.continuation` with :func:`picard` as the inner solver
-    (its step grows when Picard needs few iterations)."""
-    return continuation(system, f, targets, y_start, eps_start, progress=progress,
-                        solver=picard, easy=15, newton_kw={}, **kw)
+def picard_march(problem, targets, start, max_iterations: int | None = None, monitor=None,
+                 progress=None):
+    """:func:`skfsi.continuation.march` with :func:`picard` as the inner solver (its step
+    grows when Picard needs at most 15 iterations; no arclength phase).
+
+    Parameters
+    ----------
+    problem
+        The :class:`skfsi.fsi.problem.AleProblem`.
+    targets, start
+        As :func:`skfsi.continuation.march`.
+    max_iterations
+        The budget of Picard iterations over the path (``None``: none).
+    monitor, progress
+        As :func:`skfsi.continuation.march`.
+    """
+    options = MarchOptions(easy=15, solver=PicardOptions(), arclength=None,
+                           max_iterations=max_iterations)
+    return march(problem, targets, start, options, monitor, progress)

@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from skfsi.continuation.engine import StopKind
+from skfsi.continuation import StopKind
 from skfsi.fsi.march import FOLD_REFINE, FoldVerdict, ale, classify_folds
 from skfsi.levels.oneway import SMALL_STRAIN_LIMIT, leading_order
 from skfsi.levels.perturbation import second_order_coefficients

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from skfsi.cli.app import main
-from skfsi.continuation.engine import newton
+from skfsi.continuation import NewtonOptions, newton
 from skfsi.fsi.march import AleResult, FoldVerdict, ale, parse_eps
+from skfsi.fsi.problem import AleProblem
 from skfsi.params import PENALTY
 
 EPS = [0.01, 0.02, 0.04, 0.08]
@@ -209,14 +210,15 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
     """Consistency check: no converged target: an empty result with the reason, the last
     converged state's velocity, and outputs that still save, reload and print."""
     ale_module = importlib.import_module("skfsi.fsi.march")  # skfsi.ale is the function
-    from skfsi.continuation.engine import ContinuationResult, ContinuationStep
+    from skfsi.continuation import ContinuationResult, ContinuationStep
 
-    def stalled(system, f, targets, y_start, eps_start, **kw):
+    def stalled(problem, targets, start, *args, **kw):
+        eps_start, y_start = start
         return ContinuationResult(eps_max_reached=eps_start,
                                   stop_reason="step below 0.001 after Newton failure",
                                   last=ContinuationStep(eps_start, y_start, 2, 0.1))
 
-    monkeypatch.setattr(ale_module, "continuation", stalled)
+    monkeypatch.setattr(ale_module, "march", stalled)
     r = ale(0.6, eps=[0.3], h=0.12)
     assert r.eps.size == 0 and r.u_r.shape == (0, r.theta.size)
     assert r.V_eps_max == pytest.approx(r.V0, abs=1e-6)   # the stiff state
@@ -334,7 +336,7 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     for eps in 0.3 + 5e-4 * np.arange(1, 41):
         e1, y1 = path[-1]
         guess = y1 + (y1 - path[-2][1]) if len(path) > 1 else y1
-        res = newton(r.system, guess, eps, 0.0, max_iter=10)
+        res = newton(AleProblem(r.system, 0.0), guess, eps, NewtonOptions(max_iter=10))
         if not res.converged:
             break
         path.append((eps, res.y))
@@ -410,18 +412,17 @@ def test_fold_classification_by_refinement():
 def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
     """Consistency check: a target whose own solve fails is not silently dropped: the march does
     not call itself completed and names the target."""
-    import skfsi.continuation.engine as solvers
+    from skfsi.continuation import NewtonResult, options
 
-    real = solvers.newton
+    real = options.NewtonOptions.solve
 
-    def failing_at_015(system, y0, eps, f, **kw):
-        res = real(system, y0, eps, f, **kw)
+    def failing_at_015(self, problem, y0, eps, sign=False):
+        res = real(self, problem, y0, eps, sign)
         if abs(eps - 0.15) < 1e-12:
-            return solvers.NewtonResult(y0, False, 1, res.residuals[:1], "no descent",
-                                        res.min_J, res.seconds)
+            return NewtonResult(y0, False, 1, res.residuals[:1], "no descent", res.seconds)
         return res
 
-    monkeypatch.setattr(solvers, "newton", failing_at_015)
+    monkeypatch.setattr(options.NewtonOptions, "solve", failing_at_015)
     r = ale(0.6, eps=[0.1, 0.15, 0.2], h=0.12)
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
     assert r.missed_eps == (0.15,)

@@ -94,7 +94,8 @@ def test_branch_tangent_is_the_derivative_of_the_solution(system, penalty):
     """Independent route (a central difference of two solves): ``dy/deps`` from ``J t =
     -dR/deps`` against a central difference of two solves, with and without the interface
     penalty (whose ``eps`` factor ``dR/deps`` must see)."""
-    from skfsi.continuation.engine import branch_tangent
+    from skfsi.continuation import branch_tangent
+    from skfsi.fsi.problem import AleProblem
 
     if penalty:
         system = ale_system(system.tube, penalty=penalty)
@@ -102,7 +103,7 @@ def test_branch_tangent_is_the_derivative_of_the_solution(system, penalty):
     y0, _ = _newton(system, eps, 0.0)
     yp, _ = _newton(system, eps + de, 0.0, y=y0.copy())
     ym, _ = _newton(system, eps - de, 0.0, y=y0.copy())
-    t = branch_tangent(system, y0, eps, 0.0)
+    t = branch_tangent(AleProblem(system, 0.0), y0, eps)
     fd = (yp - ym) / (2 * de)
     assert np.linalg.norm(t - fd) < 1e-5 * np.linalg.norm(t)
     assert (system.T @ t)[-2] < 0    # V falls as the particle softens
@@ -250,8 +251,8 @@ def test_an_inversion_between_the_quadrature_points_is_caught(system, t, inverte
     map's margin (Bernstein bound) is negative exactly then."""
     from skfem import Basis
 
-    from skfsi.continuation.engine import _reduce, min_jacobian, valid_map
     from skfsi.fem.spaces import vector_p2
+    from skfsi.fsi.problem import AleProblem
 
     S = system
     mesh = S.tube.mesh
@@ -263,7 +264,8 @@ def test_an_inversion_between_the_quadrature_points_is_caught(system, t, inverte
     a, b = mesh.p[:, mesh.facets[:, k]].T
     x = S.g.copy()
     x[S.bd.facet_dofs[:, k]] = (t - 0.5) * (b - a)
-    y = _reduce(S, x)
+    P = AleProblem(S, 0.0)
+    y = P.reduce(x)
     assert np.allclose(S.split(S.full(y))[0][S.bd.facet_dofs[:, k]], (t - 0.5) * (b - a))
     n = 24                                                    # a lattice, vertices included
     xi = np.array([(i / n, j / n) for i in range(n + 1) for j in range(n + 1 - i)]).T
@@ -272,8 +274,8 @@ def test_an_inversion_between_the_quadrature_points_is_caught(system, t, inverte
     G = np.asarray(lat.interpolate(S.split(S.full(y))[0]).grad)
     det = (1 + G[0, 0]) * (1 + G[1, 1]) - G[0, 1] * G[1, 0]
     assert (det.min() < 0) == inverted
-    assert min_jacobian(S, y) > 0                       # the quadrature points miss it
-    assert valid_map(S, y) == (not inverted) and (S.map_margin(y) < 0) == inverted
+    assert P.min_jacobian(y) > 0                        # the quadrature points miss it
+    assert P.admissible(y) == (not inverted) and (S.map_margin(y) < 0) == inverted
 
 
 def test_the_mesh_slides_along_the_wall_unless_the_particle_is_compressible():

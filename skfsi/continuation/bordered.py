@@ -1,0 +1,148 @@
+"""Solves of the bordered system of pseudo-arclength continuation: ``R(y, eps) = 0`` with one
+linear constraint ``c . y + d eps = value``, by damped Newton (the corrector) or on another
+state's factors (a chord solve, which builds none)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skfsi.linalg import BorderedSolve
+
+__all__ = ["CHORD_ITER", "CHORD_RATE", "bordered", "chord_solve", "corrector", "damped",
+           "unit_tangent"]
+
+#: Largest number of iterations of :func:`chord_solve`, and the factor by which each must
+#: reduce the merit (else it gives up: the factors are too far from the state's). On the ALE
+#: a solve on the factors at the end of its step reduces the merit by 0.5 to 0.2 an
+#: iteration.
+CHORD_ITER, CHORD_RATE = 25, 0.9
+
+
+def unit_tangent(t: np.ndarray, zeta: float) -> np.ndarray:
+    """``t = (t_y, t_eps)`` scaled to unit length in the arclength norm
+    ``zeta |t_y|^2 + t_eps^2``."""
+    return t / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2)
+
+
+def bordered(problem, y, eps, ty, te, zeta, R=None) -> BorderedSolve:
+    """The factorised matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength
+    Newton step at ``(y, eps)`` (``R``: the residual there, if known)."""
+    return BorderedSolve(problem.jacobian(y, eps), problem.eps_derivative(y, eps, R),
+                         zeta * ty, te)
+
+
+def damped(problem, y, eps, dz, constraint, merit):
+    """The update ``dz`` of ``(y, eps)`` halved, up to six times, until the state stays
+    admissible and the merit ``|(R, N)|`` (``N = constraint(y, eps)``) falls below
+    ``merit``. Returns ``((y, eps, R, N, merit) there, False)``, or ``(None, inverted)`` if
+    no halving did (``inverted``: none was admissible)."""
+    inverted = True
+    for _ in range(7):
+        y_t, eps_t = y + dz[:-1], eps + dz[-1]
+        if problem.admissible(y_t):
+            inverted = False
+            R_t = problem.residual(y_t, eps_t)
+            N_t = constraint(y_t, eps_t)
+            m_t = float(np.hypot(problem.norm(R_t), N_t))
+            if m_t < merit:
+                return (y_t, eps_t, R_t, N_t, m_t), False
+        dz = dz / 2
+    return None, inverted
+
+
+def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contraction):
+    """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
+    the predictor ``start + ds t`` (``chord``: a list that may hold factors for a first
+    chord iteration; they are taken out of it, so that they go when used), damped so that
+    the merit ``|(R, N)|`` falls, abandoned when Deuflhard's contraction ``theta = |J^-1
+    (R, N)(z_new)| / |dz|`` (the simplified Newton correction on the same factors against
+    the step) exceeds ``contraction`` in a Newton iteration (Newton's rate at a singular
+    point is 1/2; a chord iteration, on another state's factors, is not judged). Returns
+    ``(converged, y, eps, iterations, merits, inverted, factors)``
+    (``inverted``: the last iteration failed only by leaving the admissible states;
+    ``factors``: ``None`` unless converged, else the :func:`bordered` matrix of the last
+    iteration that built one, at the state one update before the returned one, or, if none
+    did (the predictor or the chord iteration converged), at the returned state)."""
+    (eps_k, y_k), (ty, te) = start, tangent
+    y, eps = y_k + ds * ty, eps_k + ds * te
+
+    def constraint(y, eps):
+        return zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
+
+    converged, it, norms, inverted, last = False, 0, [], False, None
+    while it <= max_iter:
+        R = problem.residual(y, eps)
+        N = constraint(y, eps)
+        norms.append(float(np.hypot(problem.norm(R), N)))
+        if problem.norm(R) <= tol and abs(N) <= tol:
+            converged = True
+            break
+        if it == max_iter or not np.all(np.isfinite(R)):
+            break
+        try:
+            chord_step = bool(chord)
+            if chord_step:
+                M = chord.pop().rebordered(zeta * ty, te)
+            else:
+                last = None               # the previous factors go before the next are built
+                M = last = bordered(problem, y, eps, ty, te, zeta, R)
+            dz = M(-np.concatenate([R, [N]]))
+        except ValueError:
+            last = None
+            break
+        it += 1
+        full = np.linalg.norm(dz)
+        accepted, inverted = damped(problem, y, eps, dz, constraint, norms[-1])
+        if accepted is None:
+            M = None
+            break
+        y, eps, R_t, N_t, merit = accepted
+        if merit > tol and not chord_step:    # a chord step's factors are a guess
+            # Deuflhard's contraction: the simplified Newton correction on the same factors
+            # against the undamped step, a ratio in the unknowns (affine invariant); the
+            # residual's ratio mixes rows of unlike scale and refused converging steps
+            theta = np.linalg.norm(M(-np.concatenate([R_t, [N_t]]))) / full
+            if theta > contraction:
+                norms.append(merit)
+                M = None
+                break
+        M = None
+    if not converged:
+        last = None
+    elif last is None:
+        try:
+            last = bordered(problem, y, eps, ty, te, zeta, R)
+        except ValueError:
+            converged = False
+    return converged, y, eps, it, norms, inverted, last
+
+
+def chord_solve(problem, y, eps, M, c, d, value, tol):
+    """Simplified Newton on ``R(y, eps) = 0``, ``c . y + d eps = value`` from ``(y, eps)``,
+    every iteration on the factors of :class:`~skfsi.linalg.BorderedSolve` ``M`` (a nearby
+    state's, rebordered with ``(c, d)``; unchecked solves) and none built, so that a side
+    solve of the march (a target, a level crossing) costs no factorisation and leaves the
+    march's own factors, and with them its path, as they were. ``c = 0``, ``d = 1``: the
+    solve at fixed ``eps = value``. Damped as the corrector is (:func:`damped`); abandoned
+    when an iteration does not reduce the merit by :data:`CHORD_RATE` or after
+    :data:`CHORD_ITER`. Returns ``(converged, y, eps, iterations, merits)``."""
+    B = M.rebordered(c, d)
+
+    def constraint(y, eps):
+        return c @ y + d * eps - value
+
+    R, N = problem.residual(y, eps), constraint(y, eps)
+    merits = [float(np.hypot(problem.norm(R), N))]
+    for it in range(CHORD_ITER + 1):
+        if problem.norm(R) <= tol and abs(N) <= tol:
+            return True, y, eps, it, merits
+        if (it == CHORD_ITER or not np.isfinite(merits[-1])
+                or (it and merits[-1] > CHORD_RATE * merits[-2])):
+            break
+        accepted, _ = damped(problem, y, eps, B.raw(-np.concatenate([R, [N]])),
+                             constraint, merits[-1])
+        if accepted is None:
+            break
+        y, eps, R, N, merit = accepted
+        merits.append(merit)
+    return False, y, eps, it, merits

@@ -1,0 +1,134 @@
+"""A scalar followed along a march, and where it first reaches given levels.
+
+The ALE march follows the surface's largest stretch ratio and locates where it reaches the
+crease and wrinkle onsets (:mod:`skfsi.fsi.onsets`); the engine sees only a function of
+the state and its levels (:class:`Monitor`).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+__all__ = ["LEVEL_SOLVES", "LEVEL_TOL", "MONITOR_SOLVES", "MONITOR_STEP", "Monitor", "Watch",
+           "sampled"]
+
+#: Relative accuracy in the monitored value at which a level's crossing is taken as found,
+#: and the largest number of solves spent locating it.
+LEVEL_TOL, LEVEL_SOLVES = 1e-6, 8
+
+#: Largest change of the monitor between the path states compared when a level is within
+#: reach of a step (within the step's change of the monitor plus this of its ends), and the
+#: most side solves a step may take to get there. A monitor that rises, falls back and rises
+#: again within one step (the ALE's stretch ratio next to the branch's end does) is seen only
+#: by sampling the step; compared at the steps' ends alone, its first crossing would move
+#: with the steps.
+MONITOR_STEP, MONITOR_SOLVES = 0.05, 20
+
+
+@dataclass(frozen=True)
+class Monitor:
+    """A scalar of the state evaluated at every path state of the primary branch (up to
+    the first fold), and the levels whose first upward crossing the march locates.
+
+    Attributes
+    ----------
+    function
+        ``y -> float``.
+    levels
+        ``{name: level}``.
+    """
+
+    function: Callable
+    levels: dict = field(default_factory=dict)
+
+
+def _locate_level(solve_at, a, b, ga, gb, level, monitor):
+    """Where ``monitor`` reaches ``level`` between the path parameters ``a`` (value ``ga <
+    level``) and ``b`` (``gb >= level``): regula falsi (Illinois) on ``g(x) - level`` with
+    ``solve_at(x) -> (eps, y)`` (the state on the path at parameter ``x``, ``None`` if its
+    solve fails), to :data:`LEVEL_TOL`. Returns the crossing's ``eps``, or ``None`` if a
+    solve failed or the solves ran out."""
+    side = 0
+    for _ in range(LEVEL_SOLVES):
+        x = (a * (gb - level) - b * (ga - level)) / (gb - ga)
+        state = solve_at(x)
+        if state is None:
+            return None
+        e, y = state
+        g = monitor(y)
+        if abs(g - level) <= LEVEL_TOL * abs(level):
+            return e
+        if g < level:
+            a, ga = x, g
+            gb = (gb - level) / 2 + level if side < 0 else gb
+            side = -1
+        else:
+            b, gb = x, g
+            ga = (ga - level) / 2 + level if side > 0 else ga
+            side = 1
+    return None
+
+
+class Watch:
+    """The monitor of one march: its value at each path state (``out.monitored``) and the
+    first crossing of each level (``out.crossings``)."""
+
+    def __init__(self, monitor: Monitor | None, out, eps, y):
+        self.monitor = None if monitor is None else monitor.function
+        self.levels, self.out = dict(monitor.levels if monitor else {}), out
+        if self.monitor is not None:
+            self.last = float(self.monitor(y))
+            out.monitored.append((float(eps), self.last))
+
+    def step(self, eps_from, eps_to, y, solve_at, params=None):
+        """A path step from ``eps_from`` to the converged ``(eps_to, y)``; ``solve_at(x)``
+        gives the state at the path parameter ``x`` (``params = (x_from, x_to)``; default:
+        ``eps`` itself)."""
+        if self.monitor is None:
+            return
+        g = float(self.monitor(y))
+        a, b = params or (eps_from, eps_to)
+        open_levels = [lv for name, lv in self.levels.items() if name not in self.out.crossings]
+        reach = abs(g - self.last) + MONITOR_STEP
+        near = [lv for lv in open_levels
+                if min(self.last, g) - reach < lv <= max(self.last, g) + reach]
+        ends = [(a, eps_from, self.last), (b, eps_to, g)]
+        points = sampled(solve_at, self.monitor, *ends, near) if near else ends
+        for name, level in self.levels.items():
+            if name in self.out.crossings:
+                continue
+            for (x0, e0, g0), (x1, e1, g1) in itertools.pairwise(points):
+                if g0 < level <= g1:
+                    e = _locate_level(solve_at, x0, x1, g0, g1, level, self.monitor)
+                    if e is None:  # a side solve failed: linear in g between the two states
+                        e = e0 + (e1 - e0) * (level - g0) / (g1 - g0)
+                    self.out.crossings[name] = float(e)
+                    break
+        self.last = g
+        self.out.monitored += [(float(e), gp) for _, e, gp in points[1:]]
+
+
+def sampled(solve_at, monitor, start, end, levels):
+    """The path between ``start`` and ``end`` (each ``(x, eps, monitor)``, ``x`` the path
+    parameter) sampled at side solves, in path order: an interval is halved until the
+    monitor changes by at most :data:`MONITOR_STEP` across it and its parent's midpoint was
+    within :data:`MONITOR_STEP` of the mean of the parent's ends (a crest inside a step
+    whose ends are close is seen), until an interval crosses each of ``levels`` upwards or
+    :data:`MONITOR_SOLVES` solves are spent (an interval whose midpoint's solve fails is
+    kept whole). Returns the points in path order."""
+    points, smooth, solves, k, found = [start, end], [False], 0, 0, set()
+    while k < len(points) - 1 and solves < MONITOR_SOLVES and len(found) < len(levels):
+        (x0, _, g0), (x1, _, g1) = points[k], points[k + 1]
+        if not (smooth[k] and abs(g1 - g0) <= MONITOR_STEP):
+            solves += 1
+            state = solve_at((x0 + x1) / 2)
+            if state is not None:
+                gm = float(monitor(state[1]))
+                points.insert(k + 1, ((x0 + x1) / 2, state[0], gm))
+                smooth[k:k + 1] = [abs(gm - (g0 + g1) / 2) <= MONITOR_STEP] * 2
+                continue
+        found.update(lv for lv in levels if g0 < lv <= g1)
+        k += 1
+    return points

@@ -1,0 +1,146 @@
+"""One nonlinear solve of a :class:`~skfsi.continuation.protocol.Problem` at fixed ``eps``:
+damped Newton with failure detection, and the branch tangent."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from skfsi.continuation.options import NewtonOptions
+from skfsi.linalg import factorize
+
+__all__ = ["NewtonResult", "SolveStop", "branch_tangent", "newton"]
+
+
+class SolveStop(StrEnum):
+    """Why one nonlinear solve (Newton or Picard) ended: ``NewtonResult.reason``."""
+
+    CONVERGED = "converged"
+    DIVERGED = "diverged"
+    NOT_FINITE = "not finite"
+    NO_DESCENT = "no descent"             #: no damped step lowered the residual
+    INVERTED = "inverted element"         #: every damped step left the admissible states
+    SINGULAR = "singular Jacobian"
+    SINGULAR_BLOCK = "singular block"     #: Picard: a block solve failed
+    MAX_ITERATIONS = "max iterations"
+
+
+@dataclass(frozen=True)
+class NewtonResult:
+    """Outcome of one nonlinear solve.
+
+    Attributes
+    ----------
+    y
+        Last iterate (the solution when ``converged``).
+    converged
+        Whether the residual fell below the tolerance.
+    iterations
+        Jacobian solves performed.
+    residuals
+        Residual norm before each step.
+    reason
+        A :class:`SolveStop`.
+    seconds
+        Wall time of the solve.
+    det_sign
+        Sign of ``det J`` from the last factorisation (at the iterate before the last;
+        0 if not asked for, none was made or the solver has no Jacobian).
+    """
+
+    y: np.ndarray
+    converged: bool
+    iterations: int
+    residuals: list
+    reason: SolveStop
+    seconds: float
+    det_sign: int = 0
+
+
+def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonOptions(),
+           sign: bool = False) -> NewtonResult:
+    """Damped Newton on ``R(y, eps) = 0`` with the problem's Jacobian.
+
+    Each full step ``J dy = R`` is halved (up to ``options.max_halvings`` times) until the
+    state stays admissible (:meth:`Problem.admissible`) and the residual does not increase.
+    Stops on ``norm(R) <= tol`` (converged), a residual ``divergence`` times the first one,
+    a non-finite residual, no acceptable step (``'inverted element'`` or ``'no descent'``),
+    or ``max_iter`` steps. ``sign``: also return the sign of ``det J`` (``det_sign``, from
+    the last factors). Never raises for a failed solve: the caller reads ``reason``.
+
+    Parameters
+    ----------
+    problem
+        A :class:`~skfsi.continuation.protocol.Problem`.
+    y0, eps
+        The first iterate and the parameter.
+    options
+        :class:`~skfsi.continuation.options.NewtonOptions`.
+    sign
+        Return the sign of ``det J`` too.
+    """
+    t0 = time.perf_counter()
+    y = y0.copy()
+    R = problem.residual(y, eps)
+    residuals = [problem.norm(R)]
+    reason = SolveStop.MAX_ITERATIONS
+    it = 0
+    lu = None
+    while True:
+        norm = residuals[-1]
+        if not np.isfinite(norm):
+            reason = SolveStop.NOT_FINITE
+            break
+        if norm <= options.tol:
+            reason = SolveStop.CONVERGED
+            break
+        if norm > options.divergence * residuals[0]:
+            reason = SolveStop.DIVERGED
+            break
+        if it == options.max_iter:
+            break
+        try:
+            lu = None                     # the previous factors go before the next are built
+            lu = factorize(problem.jacobian(y, eps), symmetric=True)
+            step = lu(R)
+        except ValueError:
+            reason = SolveStop.SINGULAR
+            break
+        it += 1
+        t = 1.0
+        for _ in range(options.max_halvings + 1):
+            trial = y - t * step
+            if problem.admissible(trial):
+                R_trial = problem.residual(trial, eps)
+                n_trial = problem.norm(R_trial)
+                if np.isfinite(n_trial) and n_trial < norm:
+                    break
+                reason = SolveStop.NO_DESCENT
+            else:
+                reason = SolveStop.INVERTED
+            t /= 2
+        else:
+            break
+        y, R = trial, R_trial
+        residuals.append(n_trial)
+        reason = SolveStop.MAX_ITERATIONS
+    return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
+                        time.perf_counter() - t0,
+                        lu.det_sign() if sign and lu is not None else 0)
+
+
+def branch_tangent(problem, y: np.ndarray, eps: float) -> np.ndarray:
+    """Tangent ``dy/deps`` of the solution branch at a converged state: ``J t = -dR/deps``.
+
+    Parameters
+    ----------
+    problem
+        A :class:`~skfsi.continuation.protocol.Problem`.
+    y, eps
+        The converged state.
+    """
+    lu = factorize(problem.jacobian(y, eps), symmetric=True)
+    return -lu(problem.eps_derivative(y, eps))

@@ -1,0 +1,145 @@
+"""The options of the inner solves and of the march, as frozen dataclasses validated once:
+each default lives here, beside the engine that uses it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+__all__ = ["ArclengthOptions", "MarchOptions", "NewtonOptions"]
+
+
+def _positive(owner, *names) -> None:
+    for name in names:
+        value = getattr(owner, name)
+        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{type(owner).__name__}.{name} must be a positive number, "
+                             f"got {value!r}")
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Damped Newton (:func:`skfsi.continuation.newton`).
+
+    Attributes
+    ----------
+    tol
+        Converged when ``norm(R) <= tol``.
+    max_iter
+        Largest number of Jacobian solves.
+    divergence
+        Diverged when the residual exceeds this times the first one.
+    max_halvings
+        Halvings of a step that inverts the state or raises the residual.
+    """
+
+    tol: float = 1e-9
+    max_iter: int = 15
+    divergence: float = 1e4
+    max_halvings: int = 6
+
+    #: The solver's name in stop reasons.
+    name: ClassVar[str] = "Newton"
+
+    def __post_init__(self):
+        _positive(self, "tol", "max_iter", "divergence")
+        if self.max_halvings < 0:
+            raise ValueError(f"NewtonOptions.max_halvings must be >= 0, got {self.max_halvings}")
+
+    def solve(self, problem, y0, eps: float, sign: bool = False):
+        """:func:`skfsi.continuation.newton` with these options."""
+        from skfsi.continuation.nonlinear import newton
+
+        return newton(problem, y0, eps, self, sign=sign)
+
+
+@dataclass(frozen=True)
+class ArclengthOptions:
+    """The pseudo-arclength phase of a march (:mod:`skfsi.continuation.arclength`).
+
+    Attributes
+    ----------
+    ds_min, ds_max
+        Smallest and largest arclength step.
+    grow, easy
+        The step grows by ``grow`` after a corrector of at most ``easy`` iterations.
+    max_folds, max_steps
+        The march stops after this many folds or steps.
+    max_back
+        ... or when the branch has turned back and fallen this far (relative) below the
+        fold without turning forward again.
+    tol, max_iter
+        The corrector's tolerance and largest number of iterations.
+    contraction
+        A corrector whose contraction exceeds this in a Newton iteration is abandoned
+        (Newton's rate at a singular point is 1/2).
+    """
+
+    ds_min: float = 1e-4
+    ds_max: float = 0.02
+    grow: float = 1.5
+    easy: int = 3
+    max_folds: int = 4
+    max_steps: int = 80
+    max_back: float = 0.05
+    tol: float = 1e-9
+    max_iter: int = 8
+    contraction: float = 0.5
+
+    def __post_init__(self):
+        _positive(self, "ds_min", "ds_max", "grow", "easy", "max_folds", "max_steps",
+                  "max_back", "tol", "max_iter", "contraction")
+        if self.ds_min > self.ds_max:
+            raise ValueError(f"ArclengthOptions: ds_min {self.ds_min} exceeds ds_max "
+                             f"{self.ds_max}")
+
+
+@dataclass(frozen=True)
+class MarchOptions:
+    """A march in ``eps`` (:func:`skfsi.continuation.march`): natural-parameter steps,
+    then pseudo-arclength where those fail.
+
+    Attributes
+    ----------
+    step0, step_min, step_max
+        First, smallest and largest natural step in ``eps``.
+    grow, easy
+        The step grows by ``grow`` after a solve of at most ``easy`` iterations.
+    patience
+        Failures in a row after which the march switches to arclength.
+    max_correction
+        A converged state further than this times the predictor's step from the
+        prediction is refused (the step may have landed on another branch).
+    max_iterations
+        Budget of inner iterations over the path (``None``: none).
+    solver
+        The inner solver of the natural steps and the side solves: options with a
+        ``solve(problem, y0, eps, sign)`` method and a ``name``
+        (:class:`NewtonOptions`, or :class:`skfsi.fsi.picard.PicardOptions`).
+    arclength
+        The arclength phase (Newton only), or ``None``: stop where natural steps fail.
+    """
+
+    step0: float = 0.02
+    step_min: float = 1e-3
+    step_max: float = 0.1
+    grow: float = 1.5
+    easy: int = 3
+    patience: int = 2
+    max_correction: float = 0.3
+    max_iterations: int | None = None
+    solver: object = field(default_factory=lambda: NewtonOptions(max_iter=8))
+    arclength: ArclengthOptions | None = field(default_factory=ArclengthOptions)
+
+    def __post_init__(self):
+        _positive(self, "step0", "step_min", "step_max", "grow", "easy", "patience",
+                  "max_correction")
+        if self.step_min > self.step_max:
+            raise ValueError(f"MarchOptions: step_min {self.step_min} exceeds step_max "
+                             f"{self.step_max}")
+        if self.max_iterations is not None:
+            _positive(self, "max_iterations")
+        if not callable(getattr(self.solver, "solve", None)):
+            raise ValueError(f"MarchOptions.solver must have a solve method, got "
+                             f"{self.solver!r}")

@@ -1,0 +1,106 @@
+"""The running state of one march: the problem, its targets, the record being built, and the
+report of the targets a path step passes (each solved on its own from an interpolant of the
+step, a side solve that does not change the path)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from skfsi.continuation.bordered import chord_solve
+from skfsi.continuation.monitor import Watch
+from skfsi.continuation.nonlinear import NewtonResult, SolveStop
+from skfsi.continuation.records import ContinuationResult, ContinuationStep, Failure, FailureKind
+
+__all__ = ["Path", "hermite", "lagrange"]
+
+
+def lagrange(points, t):
+    """The polynomial through the states ``points = [(eps_i, y_i), ...]`` at ``eps = t``."""
+    out = 0.0
+    for i, (ei, yi) in enumerate(points):
+        w = np.prod([(t - ej) / (ei - ej) for j, (ej, _) in enumerate(points) if j != i])
+        out = out + w * yi
+    return out
+
+
+def hermite(a, b, t):
+    """The cubic through ``a = (eps_a, y_a, dy/deps)`` and ``b`` (same) at ``eps = t``."""
+    (e0, y0, m0), (e1, y1, m1) = a, b
+    h, s = e1 - e0, (t - e0) / (e1 - e0)
+    return ((1 + 2 * s) * (1 - s) ** 2 * y0 + s * (1 - s) ** 2 * h * m0
+            + s**2 * (3 - 2 * s) * y1 - s**2 * (1 - s) * h * m1)
+
+
+class Path:
+    """One march's state: ``problem``, the sorted ``targets`` and ``k``, the first not yet
+    reported, the inner ``solver`` of its side solves, the record ``out``
+    (:class:`~skfsi.continuation.records.ContinuationResult`), its monitor's ``watch`` and
+    ``progress`` (a callable given a line per attempt, or ``None``)."""
+
+    def __init__(self, problem, targets, start, solver, monitor=None, progress=None):
+        self.problem, self.solver, self.progress = problem, solver, progress
+        self.targets = sorted(float(t) for t in targets)
+        self.k = 0
+        self.out = ContinuationResult()
+        self.watch = Watch(monitor, self.out, *start)
+
+    @property
+    def done(self) -> bool:
+        """Whether every target has been reported."""
+        return self.k >= len(self.targets)
+
+    def say(self, line: str) -> None:
+        if self.progress is not None:
+            self.progress(line)
+
+    def solved_at(self, eps, guess):
+        """``(eps, y)`` of a side solve at ``eps`` from ``guess``, or ``None`` if it fails."""
+        res = self.solver.solve(self.problem, guess, eps)
+        return (eps, res.y) if res.converged else None
+
+    def report(self, b, res, guess, folds_before=0, factors=None) -> None:
+        """Report the targets from ``k`` on that the path step ending at ``b = (eps, y)``
+        (its solve ``res``) passed, each solved from ``guess(eps)`` (an interpolant of the
+        step): on the step's ``factors`` (:func:`chord_solve`) if given, else (or if that
+        fails) by the inner solver."""
+        targets, out = self.targets, self.out
+        while self.k < len(targets) and targets[self.k] <= b[0] + 1e-12:
+            t = targets[self.k]
+            side = None
+            if np.isclose(t, b[0], rtol=0, atol=1e-12):
+                side = res
+            elif factors is not None:
+                t0 = time.perf_counter()
+                ok, y_t, _, it_t, merits = chord_solve(self.problem, guess(t), t, factors,
+                                                       np.zeros(len(b[1])), 1.0, t,
+                                                       self.solver.tol)
+                if ok:
+                    side = NewtonResult(y_t, True, it_t, merits, SolveStop.CONVERGED,
+                                        time.perf_counter() - t0)
+            if side is None:
+                side = self.solver.solve(self.problem, guess(t), t)
+            if side.converged:
+                out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
+                                                  folds_before))
+            else:
+                out.failures.append(Failure(t, FailureKind.TARGET, f"target: {side.reason}"))
+            self.k += 1
+
+    def finish(self) -> ContinuationResult:
+        """The record of the finished march: the targets it passed without a converged
+        state named, its :class:`~skfsi.continuation.records.StopKind` set."""
+        out = self.out
+        solved = {st.eps for st in out.steps}
+        out.missed = [fl.eps for fl in out.failures
+                      if fl.kind == FailureKind.TARGET and fl.eps not in solved]
+        if out.missed:
+            passed_all = out.completed
+            out.kind = "" if passed_all else out.kind          # a target missed: not completed
+            out.stop_reason = ("the path passed every target" if passed_all
+                               else out.stop_reason) + (
+                "; no converged state at the target(s) eps = "
+                + ", ".join(f"{e:.5g}" for e in out.missed) + " that it passed")
+        out.classify()
+        return out

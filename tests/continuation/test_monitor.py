@@ -1,0 +1,66 @@
+"""A monitored scalar's level crossings along a march (:mod:`skfsi.continuation.monitor`)."""
+
+import numpy as np
+import pytest
+from toys import Parabola
+
+from skfsi.continuation import MarchOptions, Monitor, march
+from skfsi.continuation import monitor as mon
+
+Y0 = np.sqrt(0.5)
+
+
+@pytest.mark.parametrize("step0", [0.02, 0.03])
+def test_a_monitored_level_is_located_on_the_path_whatever_the_steps(step0):
+    """Independent route: on the parabola's branch ``y_0 = sqrt(1 - eps)`` the monitor
+    ``1 - y_0`` reaches 0.5, 0.9 and 0.995 at ``eps = 1 - (1 - level)^2`` = 0.75, 0.99 and
+    0.999975 (the last two in the arclength phase, the last next to the fold), to 1e-6
+    whatever the first step. Past the fold (``y_0 < 0``) it exceeds 1, but only the primary
+    branch is followed: the level 1.1 is not reported."""
+    levels = {"half": 0.5, "most": 0.9, "near": 0.995, "beyond": 1.1}
+    out = march(Parabola(), [2.0], (0.5, np.array([Y0, Y0])), MarchOptions(step0=step0),
+                Monitor(lambda y: 1 - y[0], levels))
+    assert out.folds and out.folds[0].eps == pytest.approx(1.0, abs=1e-8)
+    assert out.stop_reason.count("turned back") == 1
+    assert set(out.crossings) == {"half", "most", "near"}
+    for name, eps in out.crossings.items():
+        assert eps == pytest.approx(1 - (1 - levels[name]) ** 2, abs=1e-6)
+    eps = [e for e, _ in out.monitored]
+    assert eps == sorted(eps) and eps[-1] == out.folds[0].eps
+
+
+def _wavy(y):
+    """A monitor that rises along the parabola's branch with a wave on it (``eps = 1 -
+    y_0^2`` there): it first reaches 0.8 on a crest, 0.005 below its top, then falls back."""
+    eps = 1 - y[0] ** 2
+    return eps + 0.08 * np.sin(2 * np.pi * eps / 0.1)
+
+
+@pytest.mark.parametrize("step0", [0.01, 0.03, 0.06])
+def test_a_level_a_wavy_monitor_reaches_first_is_found_whatever_the_steps(monkeypatch, step0):
+    """Independent route: the first root of ``_wavy - 0.8`` along the branch, bracketed on
+    a grid of 1e-5 in ``eps`` and refined by ``brentq``, is where the march locates the
+    crossing, to 1e-6, whatever the first step (the path is sampled where a level is within
+    reach of a step, :func:`skfsi.continuation.monitor.sampled`); compared at the steps'
+    ends only, every one of these first steps misses the crest and reports the crossing at
+    0.8."""
+    from scipy.optimize import brentq
+
+    def g(e):
+        return _wavy(np.array([np.sqrt(1 - e)])) - 0.8
+
+    grid = np.arange(0.5, 0.99, 1e-5)
+    k = int(np.argmax(np.array([g(e) for e in grid]) >= 0))
+    first = brentq(g, grid[k - 1], grid[k], xtol=1e-12)
+
+    def crossing():
+        out = march(Parabola(), [0.98], (0.5, np.array([Y0, Y0])), MarchOptions(step0=step0),
+                    Monitor(_wavy, {"level": 0.8}))
+        eps = [e for e, _ in out.monitored]
+        assert eps == sorted(eps)       # the sampled states are in the monitor's record
+        return out.crossings["level"]
+
+    assert first == pytest.approx(0.7217, abs=1e-4)
+    assert crossing() == pytest.approx(first, abs=1e-6)
+    monkeypatch.setattr(mon, "sampled", lambda solve_at, monitor, *ends: ends[:2])
+    assert crossing() == pytest.approx(0.8, abs=1e-6)

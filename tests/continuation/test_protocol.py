@@ -1,0 +1,36 @@
+"""The engine is generic: it asks a problem for the protocol's methods and nothing else."""
+
+import ast
+from pathlib import Path
+
+import skfsi.continuation
+
+ENGINE = Path(skfsi.continuation.__file__).parent
+
+
+def test_the_engine_imports_nothing_of_the_model():
+    """Consistency check: the modules of :mod:`skfsi.continuation` import numpy, scipy, the
+    sparse solvers (:mod:`skfsi.linalg`) and each other only: no mesh, finite elements or
+    ALE system."""
+    imported = set()
+    for path in ENGINE.glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                imported.add(node.module or "")
+            elif isinstance(node, ast.Import):
+                imported.update(a.name for a in node.names)
+    ours = {m for m in imported if m.startswith("skfsi")}
+    assert ours <= {"skfsi.linalg"} | {f"skfsi.continuation.{p.stem}" for p in ENGINE.glob("*.py")}
+    assert {m.split(".")[0] for m in imported - ours} <= {
+        "__future__", "numpy", "scipy", "time", "math", "itertools", "dataclasses", "enum",
+        "typing", "collections"}
+
+
+def test_the_toy_problems_are_problems():
+    """Consistency check: the test problems satisfy the protocol (the ALE's too)."""
+    from toys import Bratu, Parabola, Pitchfork
+
+    from skfsi.fsi.problem import AleProblem
+
+    for p in (Parabola(), Pitchfork(), Bratu(4), AleProblem(None, 0.0)):
+        assert isinstance(p, skfsi.continuation.Problem)
