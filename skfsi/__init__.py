@@ -53,7 +53,7 @@ _HOMES = {
     "WallFactors": "skfsi.results",
     # meshes
     "MeshParams": "skfsi.mesh", "TubeMesh": "skfsi.mesh", "MeshError": "skfsi.mesh",
-    "build_mesh": "skfsi.mesh", "clear_cache": "skfsi.mesh.tube",
+    "build_mesh": "skfsi.mesh", "clear_cache": "skfsi.cache",
     # modules of several public functions: the series, post-processing, contours, figures
     "reflections": ("skfsi.levels.series", None), "post": ("skfsi.fem.post", None),
     "contour": ("skfsi.contour", None), "cytometry": ("skfsi.cytometry", None),

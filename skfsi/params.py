@@ -26,16 +26,6 @@ SAFE_HALF_LENGTH = 2.5
 ALE_H = 0.08
 #: Default targets in ``eps`` of an ALE march (``ale(eps=...)``, ``skfsi ale --eps``).
 ALE_EPS = (0.05, 0.1, 0.2)
-#: Numerics version of each level, part of the cache key of every result that level's
-#: numbers enter (:func:`skfsi.mesh.tube.numerics_tag`, with the package version and the mesh
-#: recipe): bump a level's when a change moves its numbers, and what is built on it (the
-#: second order on the one-way level, both and the ALE on the rigid sphere) is recomputed.
-NUMERICS = {"rigid": 1, "one-way": 1, "second-order": 1, "ale": 1}
-#: The levels whose numbers enter each level's.
-NUMERICS_INPUTS = {"rigid": ("rigid",), "one-way": ("rigid", "one-way"),
-                   "second-order": ("rigid", "one-way", "second-order"),
-                   "ale": ("rigid", "one-way", "ale")}
-
 #: Default weight of the ALE level's interface penalty: ``PENALTY eps^2`` relative to the
 #: shear modulus (:func:`skfsi.fsi.system.interface_penalty`; docs/research.md, "Where the ALE march
 #: stops").

@@ -192,8 +192,8 @@ class Result:
         """Write the result's value to ``path`` and return the path written: ``.npz``
         (arrays binary, the rest as JSON in it) or ``.json`` (all of it as text); a path
         without one of those suffixes gets the class's own. Written atomically
-        (:func:`skfsi.mesh.tube.store`), so a cache entry is never read half-written."""
-        from skfsi.mesh.tube import store  # the cache's atomic writer
+        (:func:`skfsi.cache.store`), so a cache entry is never read half-written."""
+        from skfsi.cache import store
 
         path = Path(path)
         if path.suffix not in FORMATS:
@@ -217,7 +217,7 @@ class Result:
         if path.suffix == ".json":
             data, arrays = json.loads(path.read_text()), None
         else:
-            with np.load(path) as npz:
+            with path.open("rb") as fh, np.load(fh) as npz:
                 arrays = {k: npz[k] for k in npz.files}
             data = json.loads(str(arrays.pop("fields"))) if "fields" in arrays else {}
         if "type" not in data:

@@ -11,6 +11,7 @@ import json
 import sys
 
 from skfsi import __version__
+from skfsi.cache import ENV, KINDS, cache_dir, entries
 from skfsi.fsi.march import ITERATIONS
 from skfsi.fsi.system import SOLID_LAWS
 from skfsi.linalg import SOLVERS
@@ -260,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="processes (default: the number of cores)")
     _add_quiet(smap)
     _add_output_options(smap, "draw the map", "FILE (writes FILE.json and FILE.csv)")
-    smap.set_defaults(run=_stability_map)
+    smap.set_defaults(run=_stability_map, resumes="map-points")
 
     study = sub.add_parser("study", help="reproduce a result of the paper: run a study, "
                                          "write its figure (PNG, PDF) and data (JSON)")
@@ -326,7 +327,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "FILE.parquet (needs pyarrow)")
     _add_pool(sw)
     _add_quiet(sw)
-    sw.set_defaults(run=_sweep)
+    sw.set_defaults(run=_sweep, resumes="points")
 
     lutp = sub.add_parser(
         "lut", help="deformability cytometry: a look-up table (area_um, deform) -> Young's "
@@ -351,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="where the output goes: the table (dclab's LUT text format)")
     _add_pool(lutp)
     _add_quiet(lutp)
-    lutp.set_defaults(run=_lut)
+    lutp.set_defaults(run=_lut, resumes="points")
 
     emod = sub.add_parser(
         "emodulus", help="deformability cytometry: Young's modulus of events from their area "
@@ -377,8 +378,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_json(emod)
     emod.set_defaults(run=_emodulus)
 
-    cache = sub.add_parser("cache", help="where the mesh cache is, its size; --clear empties it")
-    cache.add_argument("--clear", action="store_true", help="delete the cached meshes")
+    cache = sub.add_parser("cache", help="the cache: its folder and its entries by kind, with "
+                                         "their sizes; --clear empties it or one kind")
+    cache.add_argument("--clear", nargs="?", const="all", default=None, metavar="KIND",
+                       choices=("all", *KINDS),
+                       help="delete every entry, or those of one kind: " + ", ".join(KINDS))
     cache.set_defaults(run=_cache)
     return parser
 
@@ -776,15 +780,19 @@ def _compare(args):
 
 
 def _cache(args):
-    from skfsi.mesh.tube import cache_dir, cached_files, cached_meshes, clear_cache
+    from skfsi.cache import cache_dir, clear_cache, entries
 
-    files = cached_files()
-    size = sum(p.stat().st_size for p in files) / 1e6
-    n_mesh = len(cached_meshes())
-    print(f"cache: {cache_dir()} ({n_mesh} meshes and {len(files) - n_mesh} other results, "
-          f"{size:.1f} MB; $SKFSI_MESH_DIR overrides it)")
+    found = entries()
+    total = sum(p.stat().st_size for ps in found.values() for p in ps) / 1e6
+    print(f"cache: {cache_dir()} ({total:.1f} MB; ${ENV} overrides it)")
+    for kind, paths in found.items():
+        if paths or kind != "other":
+            size = sum(p.stat().st_size for p in paths) / 1e6
+            print(f"  {kind:13s} {len(paths):6d} entries {size:9.2f} MB"
+                  + (f"  {KINDS[kind]}" if kind in KINDS else ""))
     if args.clear:
-        print(f"removed {clear_cache()} files")
+        n = clear_cache(None if args.clear == "all" else args.clear)
+        print(f"removed {n} files" + ("" if args.clear == "all" else f" ({args.clear})"))
 
 
 def _experiment(args, **modulus):
@@ -935,15 +943,37 @@ def _emodulus(args) -> None:
         print(f"area_um {a:.5g}, deform {d:.5g}: E = {e:.5g} +- {s:.2g} kPa")
 
 
+def _warn(message, category, filename, lineno, file=None, line=None):
+    """A warning as one line on stderr (``skfsi: warning: ...``)."""
+    print(f"skfsi: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``skfsi`` console script; returns the exit status."""
+    """Entry point of the ``skfsi`` console script; returns the exit status.
+
+    Parameters
+    ----------
+    argv
+        The arguments (``None``: the process's).
+    """
+    import warnings
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    kind = getattr(args, "resumes", None)       # the cache kind of a resumable command
+    before = len(entries()[kind]) if kind else 0
     try:
-        status = args.run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _warn
+            status = args.run(args)
     except (ValueError, OSError) as err:
         print(f"skfsi: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        kept = (f": {len(entries()[kind]) - before} points finished are kept in the cache "
+                f"({cache_dir()}); the same command resumes from them" if kind else "")
+        print(f"skfsi: interrupted{kept}", file=sys.stderr)
+        return 130
     return status or 0
 
 

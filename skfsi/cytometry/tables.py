@@ -253,7 +253,7 @@ class LookupTable(Result):
 
     def write(self, path: str | Path) -> Path:
         """The table in ``dclab``'s LUT text format (module doc); returns the path."""
-        from skfsi.mesh.tube import store
+        from skfsi.cache import store
 
         ok = self.ok
         meta = {"authors": "skfsi", "date": date.today().isoformat(),
@@ -584,9 +584,10 @@ def default_table() -> LookupTable:
     defaults into the user cache on first use."""
     if DEFAULT_TABLE.is_file():
         return read_table(DEFAULT_TABLE)
-    from skfsi.mesh.tube import cache_dir
+    from skfsi.cache import cached, entry
 
-    path = cache_dir() / f"lut_skfsi-NH-2D-FEM_{package_version()}.txt"
-    if not path.is_file():
-        lut(progress=True).write(path)
-    return read_table(path)
+    path = entry("tables", f"lut_skfsi-NH-2D-FEM_{package_version()}.txt")
+    table = cached(path, read_table)
+    if table is None:                   # the file's digits, as every later call reads them
+        table = read_table(lut(progress=True).write(path))
+    return table

@@ -79,6 +79,7 @@ import numpy as np
 from scipy.optimize import brentq
 from skfem import LinearForm, asm
 
+from skfsi.cache import entry, get_or_compute, numerics_tag
 from skfsi.contour import ContourMeasures, outline, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.axisym import radius
@@ -87,11 +88,12 @@ from skfsi.levels.oneway import LeadingOrder, check_eps, first_order_flow, leadi
 from skfsi.levels.series import SeriesResult, direct, surface_traction
 from skfsi.levels.series import field as series_field
 from skfsi.mesh.tube import INTERFACE, SOLID
-from skfsi.params import check_finite
+from skfsi.params import MeshParams, check_alpha, check_finite
 from skfsi.results import Result, package_version, velocity_from_factors
 
 __all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SecondOrderTable",
-           "SphereFlow", "cubic", "neutral_alpha", "oneway_bound", "oneway_eps_limit",
+           "SphereFlow", "coefficients", "cubic", "neutral_alpha", "oneway_bound",
+           "oneway_eps_limit",
            "quadratic", "second_order", "second_order_V2", "second_order_coefficients",
            "second_order_solid", "second_order_table", "second_order_velocity", "solve_drive",
            "unit_flows"]
@@ -419,7 +421,7 @@ class SecondOrder(Result):
         The leading order, the transfer context, the four :class:`DriveSolution` and the
         stacked solid ``(u1, p1)`` coefficients (``PP``, ``PB``, ``BB``) behind the numbers:
         not part of the result's value, absent after :meth:`load` (e.g. from the cache of
-        :func:`skfsi.questions.prediction.coefficients`).
+        :func:`coefficients`).
     """
 
     alpha: float
@@ -546,6 +548,33 @@ def second_order_coefficients(alpha: float, h: float | None = None, L: float | N
         u0_P=pair(lo.x_P), u0_B=pair(lo.x_B), u1_PP=pair(uPP), u1_PB=pair(uPB),
         u1_BB=pair(uBB), seconds=time.perf_counter() - t0, lo=lo, ctx=ctx, drives=tuple(d),
         solid=(uPP, uPB, uBB))
+
+
+def _path(alpha: float, h: float):
+    return entry("second-order", f"a{alpha:.6g}_h{h:.6g}_{numerics_tag('second-order')}.npz")
+
+
+def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> SecondOrder:
+    """The second order at ``(alpha, h)`` (:class:`SecondOrder`, its numbers only) from the
+    cache (:func:`skfsi.cache.get_or_compute`, kind ``second-order``, keyed by ``alpha``,
+    ``h`` and the numerics tag of the level), else solved
+    (:func:`second_order_coefficients`) and stored.
+
+    Parameters
+    ----------
+    alpha
+        Blockage, in ``(0, 1)``.
+    h
+        Near-region element size (``None``: the level's default,
+        :class:`skfsi.params.MeshParams`).
+    use_cache
+        ``False``: solve, neither read nor write the cache.
+    """
+    alpha = check_alpha(alpha)
+    h = MeshParams(alpha).h if h is None else MeshParams(alpha, h=h).h
+    return get_or_compute(_path(alpha, h), lambda: second_order_coefficients(alpha, h=h),
+                          SecondOrder.load,
+                          lambda where, so: so.save(where), use_cache=use_cache)
 
 
 def oneway_bound(lo: LeadingOrder, f: float, tol: float | None = None) -> tuple[float, float]:

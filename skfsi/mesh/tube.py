@@ -21,19 +21,20 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import platformdirs
 from skfem import MeshTri1, MeshTri2
 
-from skfsi.params import NUMERICS, NUMERICS_INPUTS, MeshParams
+from skfsi.cache import NUMERICS, entry, get_or_compute, store
+from skfsi.params import MeshParams
 
-__all__ = ["MeshError", "TubeMesh", "build_mesh", "cache_dir", "cache_key", "cached_files",
-           "cached_meshes", "clear_cache", "numerics_tag", "size_field", "store"]
+__all__ = ["MeshError", "TubeMesh", "build_mesh", "cache_key", "size_field"]
 
 FLUID = "fluid"
 SOLID = "solid"
@@ -45,9 +46,6 @@ OUTLET = "outlet"
 INTERFACE = "interface"
 BOUNDARY_NAMES = (AXIS_FLUID, AXIS_SOLID, WALL, INLET, OUTLET, INTERFACE)
 SUBDOMAIN_NAMES = (FLUID, SOLID)
-
-#: Bumped whenever the meshing recipe changes, so that stale cache files are not reused.
-RECIPE_VERSION = 5
 
 #: Half-width beyond the particle of the uniformly fine near region (tube radii).
 NEAR = 0.4
@@ -152,60 +150,13 @@ def size_field(z, r, p: MeshParams):
     return p.h / H_REF * min(s_near, s_sphere, s_gap, H_MAX)
 
 
-def cache_dir() -> Path:
-    """Folder of the mesh cache: ``$SKFSI_MESH_DIR`` if set, else ``meshes`` in the
-    platform's user cache folder (``platformdirs.user_cache_path('skfsi')``:
-    ``~/.cache/skfsi/meshes`` on Linux, ``~/Library/Caches/skfsi/meshes`` on macOS) —
-    never the working folder."""
-    if "SKFSI_MESH_DIR" in os.environ:
-        return Path(os.environ["SKFSI_MESH_DIR"])
-    return platformdirs.user_cache_path("skfsi") / "meshes"
-
-
-def cached_meshes() -> list[Path]:
-    """The mesh files in :func:`cache_dir`."""
-    folder = cache_dir()
-    return sorted(folder.glob("tube_*.npz")) if folder.is_dir() else []
-
-
-def cached_files() -> list[Path]:
-    """Everything in :func:`cache_dir`: meshes, and what the levels keep beside them
-    (second-order coefficients, ALE tables, sweep points)."""
-    folder = cache_dir()
-    return sorted(p for p in folder.rglob("*") if p.is_file()) if folder.is_dir() else []
-
-
-def clear_cache() -> int:
-    """Delete everything cached (it is rebuilt on demand); returns how many files."""
-    files = cached_files()
-    for path in files:
-        path.unlink()
-    for d in sorted((p for p in cache_dir().rglob("*") if p.is_dir()), reverse=True):
-        d.rmdir()
-    return len(files)
-
-
 def cache_key(p: MeshParams) -> str:
     """File stem identifying a mesh by its parameters and the meshing recipe."""
-    spec = {"alpha": p.alpha, "h": p.h, "L": p.L, "recipe": RECIPE_VERSION}
+    spec = {"alpha": p.alpha, "h": p.h, "L": p.L, "recipe": NUMERICS["mesh"]}
     if p.layered:
         spec["layered"] = True
     digest = hashlib.sha1(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:10]
     return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}{'_layered' if p.layered else ''}_{digest}"
-
-
-def numerics_tag(level: str) -> str:
-    """Tag of every result of ``level`` cached beside the meshes (ALE tables, second-order
-    coefficients, sweep points): the package version, :data:`RECIPE_VERSION` and the
-    numerics versions of the levels its numbers come from
-    (:data:`skfsi.params.NUMERICS_INPUTS`), so that a change of any never reuses an entry
-    computed before it."""
-    from skfsi import __version__
-
-    if level not in NUMERICS_INPUTS:
-        raise ValueError(f"level must be one of {tuple(NUMERICS_INPUTS)}, got {level!r}")
-    levels = "_".join(f"{k}{NUMERICS[k]}" for k in NUMERICS_INPUTS[level])
-    return f"v{__version__}_r{RECIPE_VERSION}_{levels}"
 
 
 def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> TubeMesh:
@@ -216,7 +167,8 @@ def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> 
     p
         Geometry and resolution.
     use_cache
-        Read and write ``cache_dir() / (cache_key(p) + '.npz')``.
+        Read and write the cache's entry ``meshes/`` :func:`cache_key` ``.npz``
+        (:func:`skfsi.cache.get_or_compute`: an entry that cannot be read is rebuilt).
     verbose
         Print a line when a new mesh is generated.
 
@@ -225,23 +177,24 @@ def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> 
     MeshError
         If gmsh fails or the mesh lacks a named region or has inverted elements.
     """
-    path = cache_dir() / f"{cache_key(p)}.npz"
-    if use_cache and path.exists():
-        try:
-            return TubeMesh(p, _load(path), cached=True)
-        except (OSError, KeyError, ValueError):
-            pass  # unreadable cache file: regenerate it below
-    t0 = time.perf_counter()
-    lin, boundaries, subdomains = _generate(p)
-    mesh = _curve(lin, boundaries, subdomains, p.alpha)
-    _check(mesh, p)
-    seconds = time.perf_counter() - t0
-    if verbose:
-        print(f"meshed alpha={p.alpha:g} h={p.h:g} L={p.L:g}: "
-              f"{mesh.t.shape[1]} triangles in {seconds:.2f} s")
-    if use_cache:
-        _save(path, mesh)
-    return TubeMesh(p, mesh, seconds=seconds)
+    made = {}
+
+    def generate() -> MeshTri2:
+        t0 = time.perf_counter()
+        lin, boundaries, subdomains = _generate(p)
+        mesh = _curve(lin, boundaries, subdomains, p.alpha)
+        _check(mesh, p)
+        made["seconds"] = time.perf_counter() - t0
+        if verbose:
+            print(f"meshed alpha={p.alpha:g} h={p.h:g} L={p.L:g}: "
+                  f"{mesh.t.shape[1]} triangles in {made['seconds']:.2f} s")
+        return mesh
+
+    mesh = get_or_compute(entry("meshes", f"{cache_key(p)}.npz"), generate, _load, _save,
+                          use_cache=use_cache)
+    if "seconds" in made:
+        return TubeMesh(p, mesh, seconds=made["seconds"])
+    return TubeMesh(p, mesh, cached=True)
 
 
 def _whole_tube(geo, p: MeshParams):
@@ -316,6 +269,25 @@ def _mirror(points: np.ndarray, tri: dict, edges: dict):
     return points, tri, {**whole, OUTLET: edges[OUTLET], INLET: image[edges[OUTLET]]}
 
 
+@contextmanager
+def _deferred_interrupt():
+    """A Ctrl-C while gmsh meshes is raised when it has finished: inside gmsh's callbacks a
+    ``KeyboardInterrupt`` cannot be raised (it would print a traceback and be lost)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.getsignal(signal.SIGINT)
+    ignored = previous == signal.SIG_IGN
+    signal.signal(signal.SIGINT, lambda signum, frame: ignored or caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 def _generate(p: MeshParams):
     """Triangulate with gmsh; return a linear mesh and the named facet/element sets."""
     import gmsh
@@ -348,7 +320,8 @@ def _generate(p: MeshParams):
                 return 1.0
 
         gmsh.model.mesh.setSizeCallback(size)
-        gmsh.model.mesh.generate(2)
+        with _deferred_interrupt():
+            gmsh.model.mesh.generate(2)
         if failures:
             raise failures[0]
 
@@ -425,23 +398,8 @@ def _check(mesh: MeshTri2, p: MeshParams) -> None:
         raise MeshError(f"mesh for {p} has degenerate or inverted curved elements")
 
 
-def store(path: Path, arrays: dict | None = None, text: str | None = None) -> Path:
-    """Write a cache file atomically (a temporary file in the same folder, then renamed):
-    ``arrays`` as ``.npz`` or ``text``. A reader never sees half a file, and processes
-    writing the same entry at once leave one whole copy."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with tmp.open("wb" if arrays is not None else "w") as fh:
-        if arrays is not None:
-            np.savez(fh, **arrays)
-        else:
-            fh.write(text)
-    os.replace(tmp, path)
-    return path
-
-
 def _save(path: Path, mesh: MeshTri2) -> None:
-    """Write the mesh as ``.npz`` (:func:`store`)."""
+    """Write the mesh as ``.npz`` (:func:`skfsi.cache.store`)."""
     arrays = {"doflocs": mesh.doflocs, "t": mesh.t}
     arrays.update({f"b_{k}": v for k, v in mesh.boundaries.items()})
     arrays.update({f"s_{k}": v for k, v in mesh.subdomains.items()})
@@ -449,7 +407,7 @@ def _save(path: Path, mesh: MeshTri2) -> None:
 
 
 def _load(path: Path) -> MeshTri2:
-    with np.load(path) as data:
+    with path.open("rb") as fh, np.load(fh) as data:
         boundaries = {k: data[f"b_{k}"] for k in BOUNDARY_NAMES}
         subdomains = {k: data[f"s_{k}"] for k in SUBDOMAIN_NAMES}
         return MeshTri2(data["doflocs"], data["t"], _boundaries=boundaries,

@@ -10,7 +10,7 @@
   with the flow, about 1e-7; without it ``V1 = 0`` by the fore-aft symmetry), shape
   ``eps u0``;
 * ``second-order``: ``V = V0 + eps^2 V2``, shape ``eps u0 + eps^2 u1``
-  (:func:`skfsi.questions.prediction.coefficients`, cached);
+  (:func:`skfsi.levels.perturbation.coefficients`, cached);
 * ``ale``: the nonlinear march to ``eps`` (:func:`skfsi.fsi.march.ale`), where the leading-order
   strain is within :data:`skfsi.questions.prediction.REACH_STRAIN`;
 
@@ -33,10 +33,11 @@ import numpy as np
 
 from skfsi.fsi.march import ale, mesh_params
 from skfsi.levels.oneway import check_eps, leading_order, one_way
+from skfsi.levels.perturbation import coefficients
 from skfsi.levels.rigid import rigid_sphere
 from skfsi.levels.series import direct, series_solid
 from skfsi.params import check_alpha, check_finite
-from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose, coefficients
+from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose
 from skfsi.questions.prediction import ale_state as _ale_state
 from skfsi.results import Result, package_version, velocity_from_factors
 

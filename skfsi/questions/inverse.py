@@ -25,9 +25,9 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
+from skfsi.cache import entry, get_or_compute, numerics_tag, store
 from skfsi.contour import dense, measures, outline, surface_measures
-from skfsi.mesh.tube import cache_dir, numerics_tag, store
-from skfsi.questions.prediction import coefficients
+from skfsi.levels.perturbation import coefficients
 from skfsi.results import Result, package_version
 from skfsi.units import PhysicalProblem
 
@@ -133,8 +133,18 @@ def _second_model(problem, h):
 
 
 def _table_path(alpha: float, f: float, poiseuille: float, h: float):
-    return cache_dir() / (f"ale_table_a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{h:.6g}_"
-                          f"{numerics_tag('ale')}.npz")
+    return entry("ale-tables", f"a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{h:.6g}_"
+                               f"{numerics_tag('ale')}.npz")
+
+
+#: The arrays of an ALE table.
+TABLE_KEYS = ("eps", "V", "theta", "u_r", "u_theta", "V0", "asked", "ended")
+
+
+def _read_table(path) -> dict:
+    with path.open("rb") as fh, np.load(fh) as d:
+        table = {k: d[k] for k in TABLE_KEYS}
+    return table
 
 
 def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
@@ -142,29 +152,38 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
     """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
     ``u_r``, ``u_theta``, ``asked`` (the last target marched to) and ``ended`` (the march
     stopped before it: the branch's end). ``eps_max``: march only through the first target
-    at or beyond it (default: all of them). Cached beside the meshes by its parameters,
-    the package version, the mesh recipe and the levels' numerics versions
-    (:func:`skfsi.mesh.tube.numerics_tag`); a cached table that reaches ``eps_max``, or
-    ended, serves, otherwise it is marched again to the farther target (the path does not
-    depend on the targets)."""
+    at or beyond it (default: all of them). Cached (:func:`skfsi.cache.get_or_compute`,
+    kind ``ale-tables``) by its parameters and the numerics tag of the ALE level; a cached
+    table that reaches ``eps_max``, or ended, serves, otherwise it is marched again to the
+    farther target (the path does not depend on the targets).
+
+    Parameters
+    ----------
+    alpha, f, poiseuille
+        The size and the drive.
+    h
+        The ALE mesh's element size (``None``: the level's default).
+    eps_max
+        March only as far as this (``None``: the whole of :data:`TABLE_EPS`).
+    progress
+        A callable given the march's lines, or ``None``.
+    """
     from skfsi.fsi.march import ale, mesh_params
 
     hh = mesh_params(alpha, h).h
     targets = np.asarray(TABLE_EPS)
     if eps_max is not None and eps_max < targets[-1]:
         targets = targets[: int(np.searchsorted(targets, eps_max)) + 1]
-    path = _table_path(alpha, f, poiseuille, hh)
-    if path.is_file():
-        with np.load(path) as d:
-            table = {k: d[k] for k in d.files}
-        if "asked" in table and (table["asked"] >= targets[-1] or table["ended"]):
-            return table
-    r = ale(alpha, f, eps=list(targets), h=hh, poiseuille=poiseuille, progress=progress)
-    table = {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
-             "V0": np.array(r.V0), "asked": np.array(targets[-1]),
-             "ended": np.array(not (len(r.eps) and np.isclose(r.eps[-1], targets[-1])))}
-    store(path, table)
-    return table
+
+    def march() -> dict:
+        r = ale(alpha, f, eps=list(targets), h=hh, poiseuille=poiseuille, progress=progress)
+        return {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
+                "V0": np.array(r.V0), "asked": np.array(targets[-1]),
+                "ended": np.array(not (len(r.eps) and np.isclose(r.eps[-1], targets[-1])))}
+
+    return get_or_compute(_table_path(alpha, f, poiseuille, hh), march, _read_table,
+                          lambda path, table: store(path, table),
+                          accept=lambda t: bool(t["asked"] >= targets[-1] or t["ended"]))
 
 
 def _ale_model(problem, h, eps_max=None, progress=None):

@@ -21,20 +21,16 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from skfsi.contour import surface_measures
 from skfsi.fsi.march import ale
-from skfsi.levels.perturbation import SecondOrder, second_order_coefficients
-from skfsi.mesh.tube import cache_dir, numerics_tag
-from skfsi.params import MeshParams, check_alpha
+from skfsi.levels.perturbation import SecondOrder, coefficients
 from skfsi.results import Result, package_version
 from skfsi.units import PhysicalProblem
 
-__all__ = ["Choice", "PredictResult", "ale_state", "check_tol", "choose",
-           "coefficients", "predict"]
+__all__ = ["Choice", "PredictResult", "ale_state", "check_tol", "choose", "predict"]
 
 LEVELS = ("rigid", "second-order", "ale")
 
@@ -50,28 +46,6 @@ NEXT_TERM = "s eps^2 |V2|"
 #: bound 0.25 (``docs/stability_map.csv``, arclength rows: alpha = 0.9 with flow, past its
 #: wrinkle onset; under the body force alone at most 2.25 times, at 0.7).
 REACH_STRAIN = 4.5 * 0.25
-
-
-def _path(alpha: float, h: float) -> Path:
-    tag = numerics_tag("second-order")
-    return cache_dir() / f"second_order_a{alpha:.6g}_h{h:.6g}_{tag}.npz"
-
-
-def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -> SecondOrder:
-    """The second order at ``(alpha, h)`` (:class:`skfsi.levels.perturbation.SecondOrder`, its
-    numbers only) from the cache (beside the meshes, keyed by ``alpha``, ``h``, the package
-    version, the mesh recipe and the numerics versions of the rigid, one-way and
-    second-order levels; written atomically), else solved
-    (:func:`skfsi.levels.perturbation.second_order_coefficients`) and stored."""
-    alpha = check_alpha(alpha)
-    h = MeshParams(alpha).h if h is None else MeshParams(alpha, h=h).h
-    path = _path(alpha, h)
-    if use_cache and path.is_file():
-        return SecondOrder.load(path)
-    so = second_order_coefficients(alpha, h=h)
-    if use_cache:
-        so.save(path)
-    return so
 
 
 @dataclass(frozen=True, eq=False)

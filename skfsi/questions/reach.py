@@ -29,21 +29,24 @@ Points are independent: :func:`stability_map` runs them in a process pool.
 from __future__ import annotations
 
 import csv
+import json
 import os
 import sys
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import asdict, dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
 
+from skfsi.cache import digest, entry, get_or_compute, numerics_tag, store
 from skfsi.continuation import StopKind
 from skfsi.fsi.march import FOLD_REFINE, FoldVerdict, ale, classify_folds
 from skfsi.levels.oneway import SMALL_STRAIN_LIMIT, leading_order
 from skfsi.levels.perturbation import second_order_coefficients
 from skfsi.levels.series import direct
+from skfsi.parallel import process_pool
 from skfsi.params import MAP_H, MAP_LOADS, MAP_MARCHES, check_alpha
 from skfsi.results import Result, package_version
 
@@ -227,39 +230,86 @@ def _march_kw(alpha: float, load: str, march: str, h: float) -> tuple[float, dic
     return f, kw
 
 
+def _entry(alpha, load, march, h, checked: bool):
+    spec = {"alpha": float(alpha), "load": load, "march": march, "h": float(h),
+            "checked": checked, "version": numerics_tag("ale")}
+    return entry("map-points", f"{digest(spec)}.json")
+
+
+def _read_point(path) -> MapPoint:
+    values = json.loads(path.read_text())
+    return MapPoint(**{**values, "stop": MapStop(values["stop"])})
+
+
+def _write_point(path, point: MapPoint) -> None:
+    store(path, text=json.dumps(asdict(point)))
+
+
 def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
                 check: bool = True) -> MapPoint:
     """One point: the march of ``march`` at ``(alpha, load)`` to :data:`EPS_END`, and for
-    a fold of the arclength march (``check``) :func:`check_fold`."""
-    t0 = time.perf_counter()
-    f, kw = _march_kw(alpha, load, march, h)
-    r = ale(alpha, f, **kw)
-    back = [fo for fo in r.folds if fo["direction"] < 0]
-    point = MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
-                     poiseuille=float(kw["poiseuille"]), eps_reached=float(r.eps_max_reached),
-                     V=float(r.V_eps_max), stop=_stop(r, march),
-                     fold_eps=float(back[0]["eps"]) if back else np.nan,
-                     seconds=time.perf_counter() - t0, reason=r.stop_reason,
-                     max_stretch_ratio=float(r.max_stretch_ratio),
-                     eps_crease=float(r.eps_crease), eps_wrinkle=float(r.eps_wrinkle))
+    a fold of the arclength march (``check``) :func:`check_fold`. Cached (kind
+    ``map-points``), so that an interrupted map resumes from the points it finished.
+
+    Parameters
+    ----------
+    alpha, load, march
+        The size, the load case (:data:`LOADS`) and the march (:data:`MARCHES`).
+    h
+        The mesh.
+    check
+        Re-check a fold on the refined mesh.
+    """
+    def run() -> MapPoint:
+        t0 = time.perf_counter()
+        f, kw = _march_kw(alpha, load, march, h)
+        r = ale(alpha, f, **kw)
+        back = [fo for fo in r.folds if fo["direction"] < 0]
+        return MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
+                        poiseuille=float(kw["poiseuille"]),
+                        eps_reached=float(r.eps_max_reached), V=float(r.V_eps_max),
+                        stop=_stop(r, march),
+                        fold_eps=float(back[0]["eps"]) if back else np.nan,
+                        seconds=time.perf_counter() - t0, reason=r.stop_reason,
+                        max_stretch_ratio=float(r.max_stretch_ratio),
+                        eps_crease=float(r.eps_crease), eps_wrinkle=float(r.eps_wrinkle))
+
+    point = get_or_compute(_entry(alpha, load, march, h, False), run, _read_point,
+                           _write_point)
     return check_fold(point, h) if check else point
 
 
 def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
     """A point that stopped at an unchecked fold, with the same march on the mesh refined
     :data:`FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within the tolerance of
-    :func:`skfsi.fsi.march.classify_folds`, ``spurious fold`` otherwise (other points unchanged).
-    The map runs it as a task of its own, in a fresh process."""
+    :func:`skfsi.fsi.march.classify_folds`, ``spurious fold`` otherwise (other points
+    unchanged). The map runs it as a task of its own, in a fresh process; cached as the
+    march is.
+
+    Parameters
+    ----------
+    point
+        The point of an arclength march.
+    h
+        Its mesh (the check's is ``h / FOLD_REFINE``).
+    """
     if point.stop != MapStop.UNCHECKED_FOLD:
         return point
-    t0 = time.perf_counter()
-    _, kw = _march_kw(point.alpha, point.load, point.march, h)
-    fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
-    c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
-    verdict = MapStop.GENUINE_FOLD if c["kind"] == FoldVerdict.MODEL else MapStop.SPURIOUS_FOLD
-    return replace(point, stop=verdict,
-                   refined_fold_eps=np.nan if c["refined_eps"] is None else c["refined_eps"],
-                   seconds=point.seconds + time.perf_counter() - t0)
+
+    def run() -> MapPoint:
+        t0 = time.perf_counter()
+        _, kw = _march_kw(point.alpha, point.load, point.march, h)
+        fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
+        c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
+        verdict = (MapStop.GENUINE_FOLD if c["kind"] == FoldVerdict.MODEL
+                   else MapStop.SPURIOUS_FOLD)
+        return replace(point, stop=verdict,
+                       refined_fold_eps=np.nan if c["refined_eps"] is None
+                       else c["refined_eps"],
+                       seconds=point.seconds + time.perf_counter() - t0)
+
+    return get_or_compute(_entry(point.alpha, point.load, point.march, h, True), run,
+                          _read_point, _write_point)
 
 
 def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
@@ -393,7 +443,7 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
         # one task per process: each march's memory is returned when it ends (a long-lived
         # worker's heap only grows; measured 555 MB after many tasks, 320 MB per task), and
         # a fold check starts from a clean process (the coarse march left 70 MB behind)
-        with ProcessPoolExecutor(max_workers=workers, max_tasks_per_child=1) as pool:
+        with process_pool(workers, max_tasks_per_child=1) as pool:
             pending = {pool.submit(_run, t, True) for t in order}
             n = 0
             while pending:

@@ -25,21 +25,21 @@ or a ``Client``; ``pip install 'skfsi[dask]'``).
 from __future__ import annotations
 
 import csv
-import hashlib
 import json
 import math
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from enum import StrEnum
 from itertools import product
 from pathlib import Path
 
 import numpy as np
 
+from skfsi.cache import cached, digest, entry, numerics_tag, store
 from skfsi.contour import ContourMeasures, surface_measures
-from skfsi.mesh.tube import cache_dir, numerics_tag, store
+from skfsi.parallel import process_pool
 from skfsi.params import check_alpha, check_finite
 
 __all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"]
@@ -61,27 +61,31 @@ class PointStop(StrEnum):
 
 
 def _key(point: dict) -> str:
-    tag = numerics_tag(point["level"])
-    spec = json.dumps({**{k: point[k] for k in INPUTS}, "version": tag}, sort_keys=True)
-    return hashlib.sha1(spec.encode()).hexdigest()[:16]
+    return digest({**{k: point[k] for k in INPUTS}, "version": numerics_tag(point["level"])})
 
 
 def points_dir() -> Path:
-    """Default folder of the point cache: ``points`` in the mesh cache folder."""
-    return cache_dir() / "points"
+    """Default folder of the point cache: the cache's ``points`` (:mod:`skfsi.cache`)."""
+    return entry("points", "")
 
 
 def _cache_path(root: str, point: dict) -> Path:
     return Path(root) / point["level"] / f"{_key(point)}.json"
 
 
-def _cached(root: str, point: dict) -> dict | None:
-    path = _cache_path(root, point)
-    return json.loads(path.read_text()) if path.is_file() else None
+def _read_row(point: dict):
+    """The reader of ``point``'s cache entry: a row of the same inputs, else an error."""
+    def read(path: Path) -> dict:
+        row = json.loads(path.read_text())
+        if not isinstance(row, dict) or "stop" not in row or any(
+                row.get(k) != point[k] for k in INPUTS):
+            raise ValueError("not a sweep row of this point")
+        return row
+    return read
 
 
-def _store(root: str, row: dict) -> None:
-    store(_cache_path(root, row), text=json.dumps(row))
+def _write_row(path: Path, row: dict) -> None:
+    store(path, text=json.dumps(row))
 
 
 def _jsonable(d: dict) -> dict:
@@ -115,7 +119,7 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
                         "V": V0, "ndofs": r.ndofs, "seconds": share})
         return out
     if level == "second-order":
-        from skfsi.questions.prediction import coefficients
+        from skfsi.levels.perturbation import coefficients
 
         c = coefficients(alpha, h)
         share = (time.perf_counter() - t0) / len(points)
@@ -173,9 +177,10 @@ def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
 
 def run_task(task: tuple) -> list[dict]:
     """Rows of one task ``(level, alpha, h, points, cache)``: cached ones read, the rest
-    solved (a failure becomes each row's ``stop`` and ``reason``) and stored."""
+    solved (a failure becomes each row's ``stop`` and ``reason``) and stored; an entry that
+    cannot be read is solved again (:func:`skfsi.cache.cached`)."""
     level, alpha, h, points, root = task
-    rows = [_cached(root, p) for p in points]
+    rows = [cached(_cache_path(root, p), _read_row(p)) for p in points]
     todo = [p for p, r in zip(points, rows, strict=True) if r is None]
     if todo:
         try:
@@ -188,7 +193,7 @@ def run_task(task: tuple) -> list[dict]:
             if r is None:
                 row = _jsonable({**points[i], "stop": PointStop.OK, "reason": "",
                                  **next(fresh)})
-                _store(root, row)
+                _write_row(_cache_path(root, row), row)
                 rows[i] = row
     return rows
 
@@ -252,24 +257,26 @@ def sweep(tasks: list[tuple], workers: int | None = None, dask=None,
             bar.update(len(rows))
 
     workers = (os.cpu_count() or 1) if workers is None else max(1, int(workers))
-    if dask is not None:
-        client = _client(dask)
-        futures = client.map(run_task, tasks, pure=False)
-        index = {f.key: i for i, f in enumerate(futures)}
-        from distributed import as_completed as dask_completed
+    try:
+        if dask is not None:
+            client = _client(dask)
+            futures = client.map(run_task, tasks, pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            from distributed import as_completed as dask_completed
 
-        for fut in dask_completed(futures):
-            done(index[fut.key], fut.result())
-    elif workers == 1 or len(tasks) == 1:
-        for i, t in enumerate(tasks):
-            done(i, run_task(t))
-    else:
-        with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
-            futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
-            for fut in as_completed(futures):
-                done(futures[fut], fut.result())
-    if bar is not None:
-        bar.close()
+            for fut in dask_completed(futures):
+                done(index[fut.key], fut.result())
+        elif workers == 1 or len(tasks) == 1:
+            for i, t in enumerate(tasks):
+                done(i, run_task(t))
+        else:
+            with process_pool(min(workers, len(tasks))) as pool:
+                futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
+                for fut in as_completed(futures):
+                    done(futures[fut], fut.result())
+    finally:
+        if bar is not None:
+            bar.close()
     return [row for i in range(len(tasks)) for row in results[i]]
 
 

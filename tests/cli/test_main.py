@@ -224,9 +224,10 @@ def test_oneway_and_phase_from_the_series(capsys):
 
 def test_the_mesh_cache_lives_outside_the_working_folder(tmp_path, monkeypatch, capsys):
     """Consistency check: meshes go to the per-user cache (here ``$SKFSI_MESH_DIR``), never into
-    the folder a command runs in; ``skfsi cache`` says where and how big, ``--clear`` empties
-    it."""
-    from skfsi.mesh.tube import build_mesh, cache_dir
+    the folder a command runs in; ``skfsi cache`` says where and how big, by kind,
+    ``--clear KIND`` empties one kind, ``--clear`` all of it."""
+    from skfsi.cache import cache_dir
+    from skfsi.mesh.tube import build_mesh
     from skfsi.params import MeshParams
 
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path / "cache"))
@@ -237,8 +238,13 @@ def test_the_mesh_cache_lives_outside_the_working_folder(tmp_path, monkeypatch, 
     point.write_text("{}")
     assert [p.name for p in tmp_path.iterdir()] == ["cache"]
     assert main(["cache"]) == 0
-    assert f"{cache_dir()} (1 meshes and 1 other results" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert str(cache_dir()) in out
+    assert " meshes             1 entries" in out and " points             1 entries" in out
+    assert main(["cache", "--clear", "points"]) == 0
+    assert "removed 1 files (points)" in capsys.readouterr().out
+    assert [p.name for p in cache_dir().iterdir()] == ["meshes"]
     assert main(["cache", "--clear"]) == 0
-    assert "removed 2 files" in capsys.readouterr().out and not list(cache_dir().iterdir())
+    assert "removed 1 files" in capsys.readouterr().out and not cache_dir().exists()
     monkeypatch.delenv("SKFSI_MESH_DIR")
     assert cache_dir().parts[-2:] == ("skfsi", "meshes") and tmp_path not in cache_dir().parents

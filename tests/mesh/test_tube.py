@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from skfsi.cache import cache_dir
 from skfsi.mesh import tube as geometry
 from skfsi.mesh.tube import (
     BOUNDARY_NAMES,
@@ -14,7 +15,6 @@ from skfsi.mesh.tube import (
     SOLID,
     MeshError,
     build_mesh,
-    cache_dir,
     cache_key,
 )
 from skfsi.params import MeshParams
@@ -145,49 +145,46 @@ def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
     are not found after it (they were keyed by the version alone: a new recipe reused
     tables of the old mesh)."""
     import skfsi
-    from skfsi.mesh import tube as geometry
+    from skfsi import cache
+    from skfsi.levels import perturbation
 
-    fit, predict, sweep = (importlib.import_module(f"skfsi.questions.{m}")
-                           for m in ("inverse", "prediction", "sweeps"))
+    fit, sweep = (importlib.import_module(f"skfsi.questions.{m}") for m in ("inverse", "sweeps"))
 
     point = dict(level="ale", alpha=0.6, f=0.0, eps=0.2, poiseuille=1.0, h=0.12)
 
     def keys():
-        return (fit._table_path(0.6, 0.0, 1.0, 0.12), predict._path(0.6, 0.12),
+        return (fit._table_path(0.6, 0.0, 1.0, 0.12), perturbation._path(0.6, 0.12),
                 sweep._key(point))
 
     before = keys()
     assert keys() == before
-    monkeypatch.setattr(geometry, "RECIPE_VERSION", geometry.RECIPE_VERSION + 1)
+    monkeypatch.setitem(cache.NUMERICS, "mesh", cache.NUMERICS["mesh"] + 1)
     after_recipe = keys()
     monkeypatch.setattr(skfsi, "__version__", skfsi.__version__ + ".dev0")
     after_version = keys()
     for a, b, c in zip(before, after_recipe, after_version, strict=True):
         assert len({a, b, c}) == 3
-    from skfsi import params
-
     for level, moved in (("rigid", (True, True, True)), ("one-way", (True, True, True)),
                          ("second-order", (False, True, False)),
                          ("ale", (True, False, True))):
         now = keys()
-        monkeypatch.setitem(params.NUMERICS, level, params.NUMERICS[level] + 1)
+        monkeypatch.setitem(cache.NUMERICS, level, cache.NUMERICS[level] + 1)
         assert tuple(a != b for a, b in zip(now, keys(), strict=True)) == moved, level
 
 
 def test_a_levels_numerics_version_invalidates_its_cached_entries(tmp_path, monkeypatch):
     """Consistency check: a second-order entry stored, then the level's numerics version bumped:
     the entry is not read (its key moved), and solving again stores it under the new key."""
-    from skfsi import params
-
-    predict = importlib.import_module("skfsi.questions.prediction")
+    from skfsi import cache
+    from skfsi.levels import perturbation as so
 
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
-    first = predict.coefficients(0.3, 0.2)
-    assert predict._path(0.3, 0.2).is_file()
-    monkeypatch.setitem(params.NUMERICS, "second-order", params.NUMERICS["second-order"] + 1)
-    assert not predict._path(0.3, 0.2).is_file()
-    again = predict.coefficients(0.3, 0.2)
-    assert predict._path(0.3, 0.2).is_file() and again.V_hat == first.V_hat
+    first = so.coefficients(0.3, 0.2)
+    assert so._path(0.3, 0.2).is_file()
+    monkeypatch.setitem(cache.NUMERICS, "second-order", cache.NUMERICS["second-order"] + 1)
+    assert not so._path(0.3, 0.2).is_file()
+    again = so.coefficients(0.3, 0.2)
+    assert so._path(0.3, 0.2).is_file() and again.V_hat == first.V_hat
 
 
 def test_mesh_cache_is_reused(tmp_path, monkeypatch):
@@ -195,7 +192,7 @@ def test_mesh_cache_is_reused(tmp_path, monkeypatch):
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     p = MeshParams(0.3, h=0.1)
     first = build_mesh(p)
-    assert not first.cached and (cache_dir() / f"{cache_key(p)}.npz").exists()
+    assert not first.cached and (cache_dir() / "meshes" / f"{cache_key(p)}.npz").exists()
     second = build_mesh(p)
     assert second.cached
     np.testing.assert_array_equal(first.mesh.doflocs, second.mesh.doflocs)

@@ -9,7 +9,8 @@ import pytest
 
 from skfsi.cli.app import main
 from skfsi.fsi.march import ale
-from skfsi.questions.prediction import _path, coefficients, predict
+from skfsi.levels.perturbation import _path, coefficients
+from skfsi.questions.prediction import predict
 from skfsi.units import physical
 
 H = 0.12
@@ -86,7 +87,7 @@ def test_coefficients_are_cached_and_reloaded(tmp_path, monkeypatch):
     equal."""
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     a = coefficients(0.5, 0.15)
-    assert _path(0.5, 0.15).is_file() and _path(0.5, 0.15).parent == tmp_path
+    assert _path(0.5, 0.15).is_file() and _path(0.5, 0.15).parent == tmp_path / "second-order"
     b = coefficients(0.5, 0.15)
     assert b.V2(3.0, 0.5) == a.V2(3.0, 0.5) and np.array_equal(b.u1(3.0, 0.5), a.u1(3.0, 0.5))
 
