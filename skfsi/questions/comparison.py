@@ -31,15 +31,12 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from skfsi.fsi.march import ale, mesh_params
-from skfsi.levels.oneway import check_eps, leading_order, one_way
-from skfsi.levels.perturbation import coefficients
-from skfsi.levels.rigid import rigid_sphere
-from skfsi.levels.series import direct, series_solid
+from skfsi.fsi.march import mesh_params
+from skfsi.levels.oneway import check_eps
 from skfsi.params import check_alpha, check_finite
 from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose
-from skfsi.questions.prediction import ale_state as _ale_state
-from skfsi.results import Result, package_version, velocity_from_factors
+from skfsi.registry import Point, answer
+from skfsi.results import Result, package_version
 
 __all__ = ["LEVELS", "CompareResult", "LevelAnswer", "compare"]
 
@@ -138,41 +135,9 @@ class CompareResult(Result):
         return "\n".join(lines + ([f"warning: {self.warning}"] if self.warning else []))
 
 
-def _timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return out, time.perf_counter() - t0
-
-
-def _rigid(alpha, f, p, h):
-    """The rigid level's answer, and its solve (the one-way level is built on it)."""
-    r, s = _timed(lambda: rigid_sphere(alpha, f=f, h=h))
-    return LevelAnswer("rigid", p * r.V_hat + r.V_tilde, 0.0, 0.0, s), r
-
-
-def _series(alpha, f, p, eps):
-    """The series' ``V0`` and ``eps u0``, each drive (the flow, the body force) linear."""
-    def run():
-        fluid = direct(alpha)
-        solid = series_solid(fluid)
-        (fP, rP), (fPB, rPB) = solid.front_rear(0.0), solid.front_rear(1.0)
-        V_hat, V_tilde = velocity_from_factors(fluid.D, fluid.K, alpha, f)
-        return p * V_hat + V_tilde, (p * fP + f * (fPB - fP), p * rP + f * (rPB - rP))
-    (V, (front, rear)), s = _timed(run)
-    return LevelAnswer("series", V, eps * front, eps * rear, s, note="V1 = 0 by construction")
-
-
-def _one_way(alpha, f, p, eps, rigid):
-    """The one-way level on the rigid level's solve ``rigid`` (its seconds: the solid and
-    the first-order flow only)."""
-    lo, s = _timed(lambda: leading_order(alpha, rigid=rigid))
-    if p == 1.0:
-        r, s1 = _timed(lambda: one_way(alpha, f, eps, lo=lo))
-        return LevelAnswer("one-way", r.V0 + eps * r.V1, r.u_r_front, r.u_r_rear, s + s1)
-    u0 = lo.surface(f, p).u_r
-    V_hat, V_tilde = velocity_from_factors(rigid.D, rigid.K, alpha, f)
-    return LevelAnswer("one-way", p * V_hat + V_tilde, eps * u0[0], eps * u0[-1], s,
-                       note="V1 = 0 by symmetry (solved only with the flow)")
+def _row(state, seconds=None, error=float("nan")) -> LevelAnswer:
+    return LevelAnswer(state.level, state.V, state.u_r_front, state.u_r_rear,
+                       state.seconds if seconds is None else seconds, error, state.note)
 
 
 def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 0.2,
@@ -210,15 +175,11 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
         rows.append(row)
         say(f"{row.level}: V = {row.V:.8f} ({row.seconds:.1f} s)")
 
-    row, rigid = _rigid(alpha, f, p, h)
-    done(row)
-    done(_series(alpha, f, p, eps))
-    done(_one_way(alpha, f, p, eps, rigid))
-    c, s = _timed(lambda: coefficients(alpha, h))
-    V0, V2, u0, u1 = c.V0(f, p), c.V2(f, p), c.u0(f, p), c.u1(f, p)
-    u = eps * u0[0] + eps**2 * u1[0]
-    done(LevelAnswer("second-order", V0 + eps**2 * V2, u[0], u[-1], s))
-    choice = choose(c, eps, f, p, tol)
+    point, context = Point(f, p, eps), {"progress": progress}
+    for name in ("rigid", "series", "one-way", "second-order"):
+        (state,) = answer(name, alpha, [point], h, context)
+        done(_row(state))
+    choice = choose(context["second-order"], eps, f, p, tol)
     reference, ref_error = "second-order", choice.next_term
     if choice.strain > REACH_STRAIN:
         nan = float("nan")
@@ -227,15 +188,12 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
             f"{REACH_STRAIN:g}, past every march of the stability map")))
     else:
         h_ale = mesh_params(alpha, h).h
-        (r, coarse), s = _timed(lambda: [ale(alpha, f, eps=[eps], h=hh, poiseuille=p,
-                                             progress=progress)
-                                         for hh in (h_ale, COARSER * h_ale)])
-        V, front, rear, warning = _ale_state(r, eps)
-        V_coarse = _ale_state(coarse, eps)[0]
-        row = LevelAnswer("ale", V, front, rear, s, abs(V - V_coarse) / abs(V), warning)
-        if np.isfinite(V):
+        t1 = time.perf_counter()
+        (state,), (coarse,) = (answer("ale", alpha, [point], hh, context)
+                               for hh in (h_ale, COARSER * h_ale))
+        done(_row(state, time.perf_counter() - t1, abs(state.V - coarse.V) / abs(state.V)))
+        if np.isfinite(state.V):
             reference = "ale"
-        done(row)
     ref = next(r for r in rows if r.level == reference)
     scale = abs(ref.V) if ref.V else 1.0
     rows = [r if r.level == "ale" else

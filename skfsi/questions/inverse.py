@@ -28,6 +28,7 @@ from scipy.optimize import brentq
 from skfsi.cache import entry, get_or_compute, numerics_tag, store
 from skfsi.contour import dense, measures, outline, surface_measures
 from skfsi.levels.perturbation import coefficients
+from skfsi.registry import Point, answer
 from skfsi.results import Result, package_version
 from skfsi.units import PhysicalProblem
 
@@ -168,7 +169,7 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
     progress
         A callable given the march's lines, or ``None``.
     """
-    from skfsi.fsi.march import ale, mesh_params
+    from skfsi.fsi.march import mesh_params
 
     hh = mesh_params(alpha, h).h
     targets = np.asarray(TABLE_EPS)
@@ -176,7 +177,9 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
         targets = targets[: int(np.searchsorted(targets, eps_max)) + 1]
 
     def march() -> dict:
-        r = ale(alpha, f, eps=list(targets), h=hh, poiseuille=poiseuille, progress=progress)
+        context = {"progress": progress}
+        answer("ale", alpha, [Point(f, poiseuille, e) for e in targets], hh, context)
+        r = context["ale"]
         return {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
                 "V0": np.array(r.V0), "asked": np.array(targets[-1]),
                 "ended": np.array(not (len(r.eps) and np.isclose(r.eps[-1], targets[-1])))}

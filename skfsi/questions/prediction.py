@@ -20,17 +20,17 @@ the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from skfsi.contour import surface_measures
-from skfsi.fsi.march import ale
-from skfsi.levels.perturbation import SecondOrder, coefficients
+from skfsi.levels.perturbation import SecondOrder
+from skfsi.registry import Point, answer
 from skfsi.results import Result, package_version
 from skfsi.units import PhysicalProblem
 
-__all__ = ["Choice", "PredictResult", "ale_state", "check_tol", "choose", "predict"]
+__all__ = ["Choice", "PredictResult", "check_tol", "choose", "predict"]
 
 LEVELS = ("rigid", "second-order", "ale")
 
@@ -155,27 +155,6 @@ def choose(c: SecondOrder, eps: float, f: float, p: float, tol: float) -> Choice
                   f"{tol:g}: the nonlinear ALE march")
 
 
-def ale_state(r, eps: float) -> tuple[float, float, float, str]:
-    """``V`` and the front and rear ``u_r`` of the ALE march ``r`` at ``eps`` (NaN if it did
-    not reach it), and a warning: the march stopped before ``eps``, or ``eps`` is past the
-    crease or the wrinkle onset of the surface (empty if neither)."""
-    if not (len(r.eps) and np.isclose(r.eps[-1], eps)):
-        nan = float("nan")
-        return nan, nan, nan, (f"eps = {eps:.4g} is beyond what the ALE continuation reaches "
-                               f"here ({r.eps_max_reached:.4g}, {r.stop_kind}; see skfsi "
-                               f"stability-map): no level answers this request")
-    warning = ""
-    past = [(name, e) for name, e in (("wrinkle", r.eps_wrinkle), ("crease", r.eps_crease))
-            if e <= eps]
-    if past:
-        name, e = past[0]
-        warning = (f"eps = {eps:.4g} is past the {name} onset of the surface (l3/l1 reaches "
-                   f"{'3.4' if name == 'wrinkle' else '2.4'} at eps = {e:.4g}): the smooth "
-                   "state is " + ("unstable to short waves" if name == "wrinkle" else
-                                  "metastable, a crease may form"))
-    return float(r.V[-1]), float(r.u_r[-1][0]), float(r.u_r[-1][-1]), warning
-
-
 def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
             progress=None) -> PredictResult:
     """The particle velocity and front/rear displacement of ``problem`` (module doc).
@@ -194,36 +173,34 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     t0 = time.perf_counter()
     a, eps, f, p = problem.alpha, problem.eps, problem.f, problem.poiseuille
     check_tol(tol)                      # before the solve; choose() uses it
-    c = coefficients(a, h)
-    V0, V2 = c.V0(f, p), c.V2(f, p)
-    u0, u1 = c.u0(f, p), c.u1(f, p)
+    point, context = Point(f, p, eps), {"progress": progress}
+    (second,) = answer("second-order", a, [point], h, context)
+    c = context["second-order"]
+    V0, V2 = second.values["V0"], second.values["V2"]
     choice = choose(c, eps, f, p, tol)
     level, reason, est = choice.level, choice.reason, choice.error_estimate
     warning, onsets, h_used = "", {}, c.h
-    u = None
-    if level == "rigid":
-        V, u = V0, eps * u0
+    state = None
+    if level == "rigid":                # the second order's leading terms: V0, eps u0
+        u0 = eps * c.u0(f, p)
+        state = replace(second, V=V0, u_r_front=u0[0, 0], u_r_rear=u0[0, -1], u_r=u0[0],
+                        u_theta=u0[1])
     elif level == "second-order":
-        V, u = V0 + eps**2 * V2, eps * u0 + eps**2 * u1
+        state = second
+    elif choice.strain > REACH_STRAIN:
+        warning = (f"the leading-order strain eps max|u0| / alpha = {choice.strain:.2f} "
+                   f"exceeds {REACH_STRAIN:g}, beyond every ALE march of the stability "
+                   f"map: no level answers this request (not marched)")
     else:
-        V = front = rear = float("nan")
-        if choice.strain > REACH_STRAIN:
-            warning = (f"the leading-order strain eps max|u0| / alpha = {choice.strain:.2f} "
-                       f"exceeds {REACH_STRAIN:g}, beyond every ALE march of the stability "
-                       f"map: no level answers this request (not marched)")
-        else:
-            r = ale(a, f, eps=[eps], h=h, poiseuille=p, progress=progress)
-            onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
-            V, front, rear, warning = ale_state(r, eps)
-            h_used = r.h
-            if np.isfinite(V):
-                u = np.array([r.u_r[-1], r.u_theta[-1]])
-                theta = r.theta
+        (state,) = answer("ale", a, [point], h, context)
+        r = context["ale"]
+        onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
+        warning, h_used = state.note, r.h
+    nan = float("nan")
+    V, front, rear = (state.V, state.u_r_front, state.u_r_rear) if state else (nan, nan, nan)
     shape = {}
-    if u is not None:
-        if level != "ale":
-            front, rear, theta = u[0, 0], u[0, -1], c.theta
-        m = surface_measures(a, theta, u[0], u[1])
+    if state is not None and np.isfinite(V):
+        m = surface_measures(a, state.theta, state.u_r, state.u_theta)
         shape = {**m.as_dict(), **m.physical(problem)}
     return PredictResult(**onsets, level=level, reason=reason, alpha=a, eps=eps, f=f,
                          poiseuille=p,

@@ -29,18 +29,15 @@ import json
 import math
 import os
 import sys
-import time
 from concurrent.futures import as_completed
 from enum import StrEnum
 from itertools import product
 from pathlib import Path
 
-import numpy as np
-
 from skfsi.cache import cached, digest, entry, numerics_tag, store
-from skfsi.contour import ContourMeasures, surface_measures
 from skfsi.parallel import process_pool
 from skfsi.params import check_alpha, check_finite
+from skfsi.registry import Point, answer, get
 
 __all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"]
 
@@ -61,7 +58,8 @@ class PointStop(StrEnum):
 
 
 def _key(point: dict) -> str:
-    return digest({**{k: point[k] for k in INPUTS}, "version": numerics_tag(point["level"])})
+    return digest({**{k: point[k] for k in INPUTS},
+                   "version": numerics_tag(get(point["level"]).numerics)})
 
 
 def points_dir() -> Path:
@@ -93,86 +91,13 @@ def _jsonable(d: dict) -> dict:
             for k, v in d.items() if isinstance(v, (int, float, str, bool, type(None)))}
 
 
-def _shape(alpha: float, theta, u) -> dict:
-    """The contour's measures of ``X + u``, NaN where the second order, far beyond its
-    range, gives a surface that intersects itself."""
-    try:
-        return surface_measures(alpha, theta, *u).as_dict()
-    except ValueError:
-        return dict.fromkeys(ContourMeasures.__dataclass_fields__, math.nan)
-
-
 def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
-    """The level's outputs at ``points`` (all at ``alpha``), each with ``seconds``."""
-    t0 = time.perf_counter()
-    if level == "rigid":
-        from skfsi.levels.rigid import rigid_sphere
-        from skfsi.results import velocity_from_factors
-
-        r = rigid_sphere(alpha, h=h)
-        share = (time.perf_counter() - t0) / len(points)
-        out = []
-        for p in points:
-            V_hat, V_tilde = velocity_from_factors(r.D, r.K, alpha, p["f"])
-            V0 = p["poiseuille"] * V_hat + V_tilde
-            out.append({"D": r.D, "K": r.K, "V_hat": V_hat, "V_tilde": V_tilde, "V0": V0,
-                        "V": V0, "ndofs": r.ndofs, "seconds": share})
-        return out
-    if level == "second-order":
-        from skfsi.levels.perturbation import coefficients
-
-        c = coefficients(alpha, h)
-        share = (time.perf_counter() - t0) / len(points)
-        out = []
-        for p in points:
-            f, q, e = p["f"], p["poiseuille"], p["eps"]
-            u0, u1 = c.u0(f, q), c.u1(f, q)
-            V0, V2 = c.V0(f, q), c.V2(f, q)
-            u = e * u0 + e**2 * u1
-            out.append({"V0": V0, "V2": V2, "V": V0 + e**2 * V2, "V_predicted": V0 + e**2 * V2,
-                        "u0_r_front": u0[0, 0], "u0_r_rear": u0[0, -1],
-                        "u1_r_front": u1[0, 0], "u1_r_rear": u1[0, -1],
-                        "u_r_front": u[0, 0], "u_r_rear": u[0, -1],
-                        "strain": e * float(np.hypot(*u0).max()) / alpha,
-                        **_shape(alpha, c.theta, u), "seconds": share})
-        return out
-    if level == "one-way":
-        from skfsi.levels.oneway import leading_order, one_way
-
-        if any(p["poiseuille"] != 1 for p in points):
-            raise ValueError("the one-way level solves with the flow; for the body force alone "
-                             "use --level second-order")
-        lo = leading_order(alpha, h=h)
-        share = (time.perf_counter() - t0) / len(points)
-        out = []
-        for p in points:
-            t1 = time.perf_counter()
-            s = one_way(alpha, p["f"], p["eps"], lo=lo).summary()
-            out.append({**s, **s.pop("shape"), "V": s["V0"] + p["eps"] * s["V1"],
-                        "seconds": share + time.perf_counter() - t1})
-        return out
-    from skfsi.fsi.march import ale
-
-    (f,), (q,) = {p["f"] for p in points}, {p["poiseuille"] for p in points}
-    targets = sorted({p["eps"] for p in points})
-    r = ale(alpha, f, eps=targets, h=h, poiseuille=q)
-    states = {e: i for i, e in enumerate(r.eps)}
-    shapes = r.measures()
-    march = {"V0": r.V0, "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
-             "eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
-    share = r.seconds / len(points)
-    out = []
-    for p in points:
-        i = next((j for e, j in states.items() if math.isclose(e, p["eps"])), None)
-        if i is None:
-            out.append({**march, "V": math.nan, "u_r_front": math.nan, "u_r_rear": math.nan,
-                        "seconds": share, "stop": PointStop.NOT_REACHED,
-                        "reason": r.stop_reason})
-            continue
-        out.append({**march, "V": float(r.V[i]), "u_r_front": float(r.u_r[i][0]),
-                    "u_r_rear": float(r.u_r[i][-1]), **shapes[i].as_dict(),
-                    "seconds": share})
-    return out
+    """The level's outputs at ``points`` (all at ``alpha``), each with ``seconds``: its
+    :class:`skfsi.registry.LevelState`'s values (:func:`skfsi.registry.answer`)."""
+    states = answer(level, alpha, [Point(p["f"], p["poiseuille"], p["eps"]) for p in points], h)
+    return [{**s.values, "seconds": s.seconds,
+             **({} if s.stop == "ok" else {"stop": PointStop(s.stop), "reason": s.reason})}
+            for s in states]
 
 
 def run_task(task: tuple) -> list[dict]:
@@ -223,7 +148,7 @@ def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
         points = [{"level": level, "alpha": a, "f": f, "eps": e, "poiseuille": poiseuille,
                    "h": h} for f, e in product(fs, eps)]
         tasks += [(level, a, h, [p for p in points if p["f"] == f], root) for f in fs] \
-            if level == "ale" else [(level, a, h, points, root)]
+            if get(level).per_drive else [(level, a, h, points, root)]
     return tasks
 
 

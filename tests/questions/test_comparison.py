@@ -8,8 +8,9 @@ import pytest
 from skfsi.cli.app import main
 from skfsi.fsi.march import ale
 from skfsi.levels.oneway import SmallStrainWarning
+from skfsi.levels.perturbation import coefficients
 from skfsi.questions.comparison import LEVELS, compare
-from skfsi.questions.prediction import choose, coefficients
+from skfsi.questions.prediction import choose
 
 H = 0.12
 

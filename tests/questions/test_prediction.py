@@ -51,7 +51,7 @@ def test_a_request_past_the_crease_onset_is_answered_with_a_warning(monkeypatch)
     """Consistency check of the validity range: an ALE answer at an ``eps`` past the march's
     crease onset says so (a march that put the onset at 0.1, before the request at 0.15),
     and carries the onsets; below the onset no warning."""
-    pm = importlib.import_module("skfsi.questions.prediction")     # skfsi.predict is the function
+    pm = importlib.import_module("skfsi.fsi.march")     # the ALE level's march
 
     real = pm.ale
     onset = {}

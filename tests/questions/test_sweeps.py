@@ -62,10 +62,27 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, monkeypatch)
 
 
 def test_a_failed_point_is_a_row_with_its_reason(tmp_path):
-    """Consistency check: a point that fails is a row that says why; the sweep goes on."""
-    rows = sw.sweep(sw.grid("one-way", [0.4], [5.0], poiseuille=0.0, h=H, cache=tmp_path),
+    """Consistency check: a point that fails (a mesh too fine to make) is a row that says
+    why; the sweep goes on."""
+    rows = sw.sweep(sw.grid("one-way", [0.4], [5.0], poiseuille=0.0, h=1e-3, cache=tmp_path),
                     workers=1)
-    assert len(rows) == 1 and rows[0]["stop"] == sw.PointStop.FAILED and rows[0]["reason"]
+    assert len(rows) == 1 and rows[0]["stop"] == sw.PointStop.FAILED
+    assert "h (mesh size)" in rows[0]["reason"]
+
+
+def test_the_one_way_level_without_flow_is_the_second_orders_leading_term(tmp_path):
+    """Independent route (the second order's ``V0`` and ``u0`` on the same mesh): the one-way
+    level sedimenting without flow (``V1 = 0`` by symmetry) gives ``V = V0`` and the shape
+    ``eps u0`` of the second order's leading order."""
+    def rows(level):
+        return sw.sweep(sw.grid(level, [0.4], [5.0], [0.1], poiseuille=0.0, h=H,
+                                cache=tmp_path), workers=1)[0]
+
+    one, second = rows("one-way"), rows("second-order")
+    assert one["stop"] == "ok" and one["V1"] == 0.0
+    assert one["V"] == pytest.approx(second["V0"], rel=1e-12)
+    assert one["u_r_front"] == pytest.approx(0.1 * second["u0_r_front"], rel=1e-9)
+    assert one["u_r_rear"] == pytest.approx(0.1 * second["u0_r_rear"], rel=1e-9)
 
 
 def test_bad_grids():
