@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-from skfsi.params import PENALTY
+from skfsi.fsi.options import PENALTY
 
 
 def one(h, gamma, penalty):

@@ -14,7 +14,7 @@ target that one of the three marches does not reach is printed as such.
 import numpy as np
 
 from skfsi.fsi.march import ale
-from skfsi.params import PENALTY
+from skfsi.fsi.options import PENALTY
 
 
 def _departure(r, i, e):

@@ -24,8 +24,8 @@ H_REFERENCE = 0.016
 
 def _level(alpha, h, solver, queue):
     from skfsi.levels.rigid import rigid_sphere
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     tube = build_mesh(MeshParams(alpha, h=h), use_cache=False)
     r = rigid_sphere(alpha, tube=tube, solver=solver)

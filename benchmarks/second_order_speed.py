@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from skfsi.levels.perturbation import neutral_alpha, second_order_coefficients
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
-from skfsi.params import MeshParams
 
 
 def _timed(alpha, h):

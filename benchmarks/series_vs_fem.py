@@ -31,8 +31,8 @@ def best_of(fn, repeats=3):
 def run(alpha):
     from skfsi.levels.rigid import rigid_sphere
     from skfsi.levels.series import direct, reflections
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     ref = direct(alpha, N=60)
     rows = {"fem": [], "iteration": [], "direct": []}

@@ -29,8 +29,8 @@ def _timed(fn):
 def rigid_points():
     from skfsi.levels.rigid import rigid_sphere
     from skfsi.levels.series import direct, reflections
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     ref = direct(ALPHA, tol=1e-10).V_hat
     out = []
@@ -54,8 +54,8 @@ def eps_points(h_ref):
     from skfsi.fsi.march import ale
     from skfsi.levels.oneway import one_way
     from skfsi.levels.perturbation import second_order
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     hs = (0.16, 0.12, 0.08)
     for h in (*hs, h_ref):

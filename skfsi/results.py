@@ -109,7 +109,8 @@ def package_version() -> str:
 #: Where the modules of version 0.6 went (the layout of docs/architecture.md): a result saved
 #: by 0.6 names its types by their old modules, and loads by these.
 MOVED = {
-    "skfsi.geometry": "skfsi.mesh.tube", "skfsi.post": "skfsi.fem.post",
+    "skfsi.geometry": "skfsi.mesh.tube", "skfsi.params": "skfsi.mesh.params",
+    "skfsi.post": "skfsi.fem.post",
     "skfsi.stokes": "skfsi.levels.rigid", "skfsi.reflections": "skfsi.levels.series",
     "skfsi.oneway": "skfsi.levels.oneway", "skfsi.second_order": "skfsi.levels.perturbation",
     "skfsi.elasticity": "skfsi.levels.elasticity", "skfsi.coupled": "skfsi.fsi.system",
@@ -154,7 +155,8 @@ def same(a, b) -> bool:
 
 
 class Result:
-    """What every ``*Result`` dataclass can do: ``summary``, ``save``, ``load``, ``==``.
+    """What every ``*Result`` dataclass can do: ``summary``, ``report``, ``save``, ``load``,
+    ``==``.
 
     A subclass is a frozen dataclass with ``eq=False`` and a ``version`` field; ``_SUFFIX``
     is the format :meth:`save` uses for a path without one of :data:`FORMATS`, and
@@ -187,6 +189,12 @@ class Result:
         skip = {f.name for f in dataclasses.fields(self) if not f.metadata.get("summary", True)}
         return {k: _plain(v) for k, v in self._values().items()
                 if k not in skip and not _holds_array(v)}
+
+    def report(self) -> str:
+        """The result for a person to read (what ``skfsi COMMAND`` prints): here its
+        :meth:`summary`, a ``name = value`` line each; the result types override it with
+        their tables."""
+        return "\n".join(f"{k} = {v}" for k, v in self.summary().items())
 
     def save(self, path: str | Path) -> Path:
         """Write the result's value to ``path`` and return the path written: ``.npz``

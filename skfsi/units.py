@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import pint
 
-from skfsi.params import check_alpha
+from skfsi.checks import check_alpha
 
 __all__ = ["PhysicalProblem", "physical", "poiseuille_speed", "quantity", "registry"]
 

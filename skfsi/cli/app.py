@@ -12,10 +12,12 @@ import sys
 
 from skfsi import __version__
 from skfsi.cache import ENV, KINDS, cache_dir, entries
-from skfsi.fsi.march import ITERATIONS
-from skfsi.fsi.system import SOLID_LAWS
+from skfsi.fsi.options import ALE_EPS, ALE_H, ITERATIONS, PENALTY, SOLID_LAWS
 from skfsi.linalg import SOLVERS
-from skfsi.params import ALE_EPS, ALE_H, MAP_H, MAP_LOADS, MAP_MARCHES, PENALTY, MeshParams
+from skfsi.mesh.params import MeshParams
+from skfsi.questions.reach import LOADS as MAP_LOADS
+from skfsi.questions.reach import MAP_H
+from skfsi.questions.reach import MARCHES as MAP_MARCHES
 from skfsi.questions.sweeps import LEVELS
 
 __all__ = ["build_parser", "main"]

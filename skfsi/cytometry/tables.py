@@ -218,6 +218,15 @@ class LookupTable(Result):
         """The table points' Young's modulus in kPa."""
         return self.channel.youngs_modulus(self.eps[self.ok]) / 1e3
 
+    def report(self) -> str:
+        """How many points the table has and how many were flagged, its build time and
+        its stated accuracy."""
+        acc, n_ok = self.accuracy, int(self.ok.sum())
+        return (f"{n_ok} table points of {len(self.stop)} ({len(self.stop) - n_ok} flagged: not "
+                f"reached or past the crease onset) in {self.seconds:.1f} s"
+                + (f"; accuracy in E: {acc['max_rel']:.2%} at most, {acc['rms_rel']:.2%} rms "
+                   f"(h {self.h:g} against {acc['h_fine']:.3g})" if "h_fine" in acc else ""))
+
     def cells(self) -> np.ndarray | None:
         """Triangles (rows of indices into the table points) of the grid's cells: each cell
         between neighbouring sizes and moduli whose four corners are in the table is two
@@ -481,6 +490,12 @@ class ModulusResult(Result):
     scheme: str
     seconds: float = 0.0
     version: str = field(default_factory=package_version, kw_only=True)
+
+    def report(self) -> str:
+        """Per event its area, deformation and modulus with its uncertainty."""
+        return "\n".join(f"area_um {a:.5g}, deform {d:.5g}: E = {e:.5g} +- {s:.2g} kPa"
+                         for a, d, e, s in zip(self.area_um, self.deform, self.emodulus_kPa,
+                                               self.sigma_kPa, strict=True))
 
     def summary(self) -> dict:
         """The inputs and, per event, ``area_um``, ``deform``, ``emodulus_kPa`` (``None``

@@ -14,24 +14,31 @@ from pathlib import Path
 
 import numpy as np
 
+from skfsi.checks import check_finite
 from skfsi.continuation import MarchOptions, Monitor, march, newton
 from skfsi.contour import ContourMeasures, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.spaces import solid_spaces
-from skfsi.fsi.onsets import CREASE_RATIO, WRINKLE_RATIO, StretchMonitor, interface_symbol
+from skfsi.fsi.onsets import (
+    CREASE_RATIO,
+    WRINKLE_RATIO,
+    StretchMonitor,
+    interface_symbol,
+    onset_words,
+)
+from skfsi.fsi.options import ALE_EPS, ALE_H, EPS_START, ITERATIONS, PENALTY
 from skfsi.fsi.problem import AleProblem
 from skfsi.fsi.system import ale_system, check_law
 from skfsi.levels.elasticity import check_poisson
 from skfsi.levels.oneway import check_eps, leading_order
 from skfsi.levels.rigid import rigid_sphere
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
-from skfsi.params import ALE_EPS, ALE_H, PENALTY, MeshParams, check_finite
 from skfsi.results import Result, package_version
 
 __all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds", "inflated_particle",
            "mesh_params", "parse_eps"]
 
-ITERATIONS = ("newton", "picard")
 
 
 class FoldVerdict(StrEnum):
@@ -218,6 +225,45 @@ class AleResult(Result):
                                                         nf, ratio, where, strict=True)]
         return {**super().summary(), "steps": steps}
 
+    def report(self) -> str:
+        """The march as a table: per converged ``eps`` its ``V``, ``V - V0``, front and rear
+        ``u_r``, iterations and seconds (``*``: beyond a fold pair), the departures' slopes,
+        the folds and branch points passed, the surface's onsets and why the march
+        ended."""
+        lines = [f"alpha = {self.alpha:g}   f = {self.f:g}   rigid V0 = {self.V0:.8f}   "
+                 f"({self.iteration})",
+                 f"{'eps':>8} {'V':>12} {'V - V0':>11} {'u_r front':>10} {'u_r rear':>10} "
+                 f"{'Newton':>6} {'s':>6}"]
+        nf = np.zeros(len(self.eps), int) if self.folds_before is None else self.folds_before
+        for e, v, n, s, ur, k in zip(self.eps, self.V, self.newton_iterations,
+                                     self.step_seconds, self.u_r, nf, strict=True):
+            lines.append(f"{e:8.4f} {v:12.8f} {v - self.V0:11.2e} {ur[0]:10.5f} {ur[-1]:10.5f} "
+                         f"{n:6d} {s:6.2f}{' *' if k else ''}")
+        if len(self.eps) >= 2:
+            sV, su = self.slopes()
+            lines.append(f"log-log slopes of the departures: V {sV:.2f}, surface {su:.2f}")
+        for fo in self.folds:
+            lines += _fold_lines(fo)
+        for b in self.branch_points:
+            lines.append(f"branch point passed: det J changes sign between eps = "
+                         f"{b['eps_before']:.5g} and {b['eps_after']:.5g} without a fold (the "
+                         f"tangent turns by "
+                         f"{np.degrees(np.arccos(min(b['tangent_cosine'], 1.0))):.1f} deg); the "
+                         f"march stays on its branch, which another crosses there")
+        if self.folds_before is not None and self.folds_before.any():
+            lines.append("rows marked * lie beyond a fold pair: on the branch that starts at "
+                         "eps = 0, not on its primary part")
+        lines.append(f"surface: largest l3/l1 on the path {self.max_stretch_ratio:.3f} "
+                     f"({onset_words(self.max_stretch_ratio)}); crease onset (2.4) "
+                     + (f"at eps = {self.eps_crease:.5g}" if np.isfinite(self.eps_crease)
+                        else "not reached")
+                     + "; wrinkle onset (3.4) "
+                     + (f"at eps = {self.eps_wrinkle:.5g}" if np.isfinite(self.eps_wrinkle)
+                        else "not reached"))
+        lines.append(f"largest eps reached: {self.eps_max_reached:.5g} ({self.stop_reason}); "
+                     f"total {self.seconds:.1f} s")
+        return "\n".join(lines)
+
     def measures(self) -> list[ContourMeasures]:
         """The contour's cytometry measures (:mod:`skfsi.contour`) at each converged
         ``eps``."""
@@ -259,6 +305,30 @@ class AleResult(Result):
 
 
 
+def _fold_lines(fo: dict) -> list[str]:
+    """A fold of :attr:`AleResult.folds` in words (and its verdict, when checked)."""
+    turn = "turns back" if fo["direction"] < 0 else "turns forward again"
+    lines = [f"fold: the branch {turn} at eps = {fo['eps']:.5g} (V = {fo['V']:.8f}); "
+             f"det J {'changes' if fo['det_sign_changed'] else 'keeps'} its sign; the "
+             f"singular mode is largest at theta = {fo['theta_deg']:.0f} deg; largest "
+             f"l3/l1 {fo['stretch_ratio']:.2f} at {fo['stretch_ratio_theta_deg']:.0f} deg "
+             f"({onset_words(fo['stretch_ratio'])}), smallest surface stretch "
+             f"{fo['min_stretch']:.3f}, curvature up to {fo['max_curvature']:.2f} / alpha, "
+             f"min J {fo['min_J']:.3f}"]
+    if "kind" in fo:
+        mesh = ("absent on the refined mesh" if fo["refined_eps"] is None else
+                f"at {fo['refined_eps']:.5g} on the refined mesh "
+                f"({100 * fo['shift']:.1f} % away)")
+        other = ("the other interface treatment stops before it"
+                 if not fo["other_reached"] else
+                 "absent with the other interface treatment"
+                 if fo["other_eps"] is None else
+                 f"at {fo['other_eps']:.5g} with the other interface treatment "
+                 f"({100 * fo['other_shift']:.1f} % away)")
+        lines.append(f"      {mesh}, {other}: a property of the {fo['kind']}")
+    return lines
+
+
 def parse_eps(targets) -> np.ndarray:
     """Validate an increasing sequence of positive, finite ``eps`` targets."""
     t = np.atleast_1d(np.asarray(targets, dtype=float))
@@ -272,8 +342,8 @@ def parse_eps(targets) -> np.ndarray:
 
 
 def mesh_params(alpha: float, h: float | None = None, L: float | None = None) -> MeshParams:
-    """The ALE level's mesh: the layered one (:class:`skfsi.params.MeshParams`), ``h``
-    :data:`skfsi.params.ALE_H` unless given, ``L`` the standard length unless given."""
+    """The ALE level's mesh: the layered one (:class:`skfsi.mesh.params.MeshParams`), ``h``
+    :data:`skfsi.fsi.options.ALE_H` unless given, ``L`` the standard length unless given."""
     return MeshParams(alpha, h=ALE_H if h is None else h,
                       **({} if L is None else {"L": L}), layered=True)
 
@@ -308,9 +378,9 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
     alpha, f
         Blockage and body force.
     h, L
-        Element size (default :data:`skfsi.params.ALE_H` = 0.08, as ``skfsi ale``) and
+        Element size (default :data:`skfsi.fsi.options.ALE_H` = 0.08, as ``skfsi ale``) and
         tube half-length of the ALE level's mesh, the layered one (:func:`mesh_params`,
-        :class:`skfsi.params.MeshParams` with ``layered=True``: small elements on the
+        :class:`skfsi.mesh.params.MeshParams` with ``layered=True``: small elements on the
         sphere surface, where the compressed rear steepens; the rigid and one-way solutions
         the departures are measured against are computed on the same mesh).
     eps
@@ -353,7 +423,7 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
         moduli; :func:`skfsi.fsi.system.solid_flux`), whose small-strain limit is the one-way
         level's solid of the same ``nu``. Newton only.
     law
-        The particle's constitutive law (:data:`skfsi.fsi.system.SOLID_LAWS`): the paper's
+        The particle's constitutive law (:data:`skfsi.fsi.options.SOLID_LAWS`): the paper's
         ``'neo-hookean'`` (default), or ``'linear'``, Hooke's law in the current
         configuration (incompressible; :func:`skfsi.fsi.system.solid_flux`), the law of the
         "linear elastic" particles of Eulerian FSI codes (RT-DC's LE-2D-FEM-19 table is one,
@@ -470,9 +540,6 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
         states=[s.y for s in cont.steps], system=system)
 
 
-#: Where every march starts (Newton from the rigid state); a fixed value, so that the path
-#: does not depend on the targets.
-EPS_START = 1e-4
 
 #: Mesh refinement factor and relative ``eps`` tolerance of :func:`classify_folds`.
 FOLD_REFINE, FOLD_TOL = 1.5, 0.03
@@ -541,7 +608,7 @@ def inflated_particle(alpha: float, delta: float, h: float | None = None,
         Blockage and the relative inflation.
     h, L
         Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.params.MeshParams`).
+        :class:`skfsi.mesh.params.MeshParams`).
     mesh_model, mesh_nu
         Mesh-motion equation and its Poisson ratio (as :func:`ale`).
     """

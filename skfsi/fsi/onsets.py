@@ -20,7 +20,7 @@ from skfsi.fem.spaces import facet_basis
 from skfsi.mesh.tube import INTERFACE, SOLID
 
 __all__ = ["InterfaceSymbol", "StretchMonitor", "SurfaceStretches", "interface_symbol",
-           "lopatinskii", "stretch_ratio", "surface_stretches"]
+           "lopatinskii", "onset_words", "stretch_ratio", "surface_stretches"]
 
 
 def lopatinskii(Bxx, Bxy, Byy):
@@ -171,3 +171,18 @@ def surface_stretches(tube, d: np.ndarray) -> SurfaceStretches:
     """The principal stretches of the interface of ``tube`` displaced by the whole-mesh P2
     displacement ``d`` (:class:`SurfaceStretches`)."""
     return StretchMonitor(tube)(d)
+
+
+def onset_words(ratio: float) -> str:
+    """Where a surface stretch ratio ``l3 / l1`` stands against the onsets, in words.
+
+    Parameters
+    ----------
+    ratio
+        The largest ``l3 / l1`` on the surface.
+    """
+    if ratio >= WRINKLE_RATIO:
+        return "past the wrinkle onset: the smooth state is unstable to short waves"
+    if ratio >= CREASE_RATIO:
+        return "past the crease onset: the smooth state is metastable"
+    return "below the crease onset"

@@ -74,6 +74,7 @@ from skfem.helpers import ddot, sym_grad
 
 from skfsi.fem.axisym import det2, identity_like, inv2, mat, radius, tr, transpose
 from skfsi.fem.spaces import COMPONENTS, INTORDER, facet_basis, interface_nodes, vector_p2
+from skfsi.fsi.options import MESH_MODELS, SOLID_LAWS
 from skfsi.mesh.tube import (
     AXIS_FLUID,
     AXIS_SOLID,
@@ -86,15 +87,10 @@ from skfsi.mesh.tube import (
     TubeMesh,
 )
 
-__all__ = ["SOLID_LAWS", "AleSystem", "ale_system", "check_law", "fluid_flux",
+__all__ = ["AleSystem", "ale_system", "check_law", "fluid_flux",
            "fluid_flux_derivative", "fluid_state", "interface_penalty", "mesh_stiffness",
            "solid_flux", "solid_flux_derivative", "solid_state", "solve_solid"]
 
-MESH_MODELS = ("elastic", "harmonic")
-
-#: The particle's constitutive laws (:func:`solid_flux`): the paper's incompressible
-#: neo-Hookean solid, and Hooke's law in the current configuration.
-SOLID_LAWS = ("neo-hookean", "linear")
 
 
 # ----------------------------------------------------------------------------- kernels

@@ -22,13 +22,14 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from skfsi.checks import check_finite
 from skfsi.contour import ContourMeasures, outline, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.spaces import solid_spaces
 from skfsi.levels.elasticity import SolidOperator, StressField, solid_operator, stress
 from skfsi.levels.rigid import RigidResult, rigid_sphere
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
-from skfsi.params import MeshParams, check_finite
 from skfsi.results import Result, package_version, velocity_from_factors
 
 __all__ = ["FirstOrderFlow", "LeadingOrder", "OneWayResult", "PhaseDiagram", "SmallStrainWarning",
@@ -199,7 +200,7 @@ def leading_order(alpha: float, h: float | None = None, L: float | None = None,
         Blockage, in ``(0, 1)``.
     h, L
         Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.params.MeshParams`).
+        :class:`skfsi.mesh.params.MeshParams`).
     solver
         ``'superlu'`` (default) or ``'pardiso'``.
     rigid
@@ -291,6 +292,23 @@ class OneWayResult(Result):
         """``eps u0_r`` at the rear (``theta = pi``)."""
         return self.eps * self.u0_r_rear
 
+    def report(self) -> str:
+        """``V0``, ``V1``, the surface displacement, the solid's shear stress range, the
+        critical body force and the check of the load balance."""
+        zmin, zmax = self.sigma_rtheta_min_at, self.sigma_rtheta_max_at
+        v1 = ("0 (the series has no odd modes)" if self.method == "reflections"
+              else f"{self.V1:.2e} (theory: 0)")
+        return (f"alpha = {self.alpha:g}   f = {self.f:g}   eps = {self.eps:g}   "
+                f"({self.method})\n"
+                f"V0 = {self.V0:.8f}   V1 = {v1}\n"
+                f"surface displacement per unit eps: front u0_r = {self.u0_r_front:+.6f}, "
+                f"rear u0_r = {self.u0_r_rear:+.6f}\n"
+                f"sigma_rtheta in the particle: min {self.sigma_rtheta_min:.5f} at (z, r) = "
+                f"({zmin[0]:.3f}, {zmin[1]:.3f}), max {self.sigma_rtheta_max:.5f} at "
+                f"({zmax[0]:.3f}, {zmax[1]:.3f})\n"
+                f"critical body force f*(alpha) = {self.f_critical:.4f}\n"
+                f"load imbalance {self.imbalance:.1e}; time {self.seconds:.2f} s")
+
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary (with ``u_r_front``, ``u_r_rear`` and the
         contour's ``shape`` measures, :meth:`measures`, at ``eps``; ``None`` for a surface
@@ -356,7 +374,7 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
         ``eps u0``).
     h, L
         Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.params.MeshParams`).
+        :class:`skfsi.mesh.params.MeshParams`).
     solver
         ``'superlu'`` (default) or ``'pardiso'``.
     lo
@@ -428,6 +446,13 @@ class PhaseDiagram(Result):
     version: str = field(default_factory=package_version, kw_only=True)
 
     _SUFFIX = ".json"
+
+    def report(self) -> str:
+        """``f*`` and ``V0(f*)`` per ``alpha``, as a table."""
+        lines = [f"{'alpha':>8} {'f*':>12} {'V0(f*)':>10}"]
+        lines += [f"{a:8.4f} {fc:12.4f} {v:10.5f}"
+                  for a, fc, v in zip(self.alpha, self.f_critical, self.V0_critical, strict=True)]
+        return "\n".join(lines + [f"{len(self.alpha)} values of alpha in {self.seconds:.1f} s"])
 
     def u0_r_front(self, i: int, f: float) -> float:
         """Front displacement per unit ``eps``, ``u0_r(alpha_i, 0)``, at body force ``f``."""

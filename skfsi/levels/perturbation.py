@@ -80,6 +80,7 @@ from scipy.optimize import brentq
 from skfem import LinearForm, asm
 
 from skfsi.cache import entry, get_or_compute, numerics_tag
+from skfsi.checks import check_alpha, check_finite
 from skfsi.contour import ContourMeasures, outline, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.axisym import radius
@@ -87,8 +88,8 @@ from skfsi.fem.spaces import facet_basis
 from skfsi.levels.oneway import LeadingOrder, check_eps, first_order_flow, leading_order
 from skfsi.levels.series import SeriesResult, direct, surface_traction
 from skfsi.levels.series import field as series_field
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import INTERFACE, SOLID
-from skfsi.params import MeshParams, check_alpha, check_finite
 from skfsi.results import Result, package_version, velocity_from_factors
 
 __all__ = ["DriveSolution", "SecondOrder", "SecondOrderResult", "SecondOrderTable",
@@ -513,7 +514,7 @@ def second_order_coefficients(alpha: float, h: float | None = None, L: float | N
         Blockage, in ``(0, 1)``.
     h, L
         Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.params.MeshParams`).
+        :class:`skfsi.mesh.params.MeshParams`).
     lo
         The leading order of the same mesh to reuse (:func:`skfsi.leading_order`).
     series
@@ -566,7 +567,7 @@ def coefficients(alpha: float, h: float | None = None, use_cache: bool = True) -
         Blockage, in ``(0, 1)``.
     h
         Near-region element size (``None``: the level's default,
-        :class:`skfsi.params.MeshParams`).
+        :class:`skfsi.mesh.params.MeshParams`).
     use_cache
         ``False``: solve, neither read nor write the cache.
     """
@@ -691,6 +692,28 @@ class SecondOrderResult(Result):
         return None if self.eps is None else float(
             self.eps * self.u0_r[-1] + self.eps**2 * self.u1_r[-1])
 
+    def report(self) -> str:
+        """``V0``, ``V1``, ``V2`` and its cubic in ``f``, the ``O(eps^2)`` surface, the range
+        of the one-way level and, at ``eps``, the prediction."""
+        c = self.V2_coefficients
+        lines = [f"alpha = {self.alpha:g}   f = {self.f:g}   "
+                 f"{'Poiseuille flow' if self.poiseuille else 'no Poiseuille flow'}   "
+                 f"{'' if self.nu == 0.5 else f'nu = {self.nu:g}   '}"
+                 f"(h = {self.h:g}, L = {self.L:g})",
+                 f"V0 = {self.V0:.8f}   V1 = {self.V1:.2e} (theory: 0)   V2 = {self.V2:.6e}",
+                 f"V2(f) = {c[0]:.6e} {c[1]:+.6e} f {c[2]:+.6e} f^2 {c[3]:+.6e} f^3 "
+                 f"(with flow; without: {c[3]:.6e} f^3)",
+                 f"second-order surface displacement per eps^2: front u1_r = "
+                 f"{self.u1_r[0]:+.6f}, rear u1_r = {self.u1_r[-1]:+.6f}   (leading order per "
+                 f"eps: {self.u0_r[0]:+.6f}, {self.u0_r[-1]:+.6f})",
+                 f"the rigid/one-way velocity is within {ONEWAY_TOL:g} (centre-line speeds) of "
+                 f"the elastic one for eps < {self.eps_oneway:.4g}"]
+        if self.eps is not None:
+            lines.append(f"at eps = {self.eps:g}: V = V0 + eps^2 V2 = {self.V_predicted:.8f}, "
+                         f"front {self.u_r_front:+.5f}, rear {self.u_r_rear:+.5f}")
+        lines.append(f"solid load imbalance {self.imbalance:.1e}; time {self.seconds:.2f} s")
+        return "\n".join(lines)
+
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary, with ``u0_r`` (per ``eps``) and ``u1_r`` (per
         ``eps^2``) at the front and the rear, ``u_r`` there at ``eps`` and the contour's
@@ -745,7 +768,7 @@ def second_order(alpha: float, f: float = 0.0, poiseuille: float = 1.0,
         from ``so``'s is refused.
     h, L
         Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.params.MeshParams`).
+        :class:`skfsi.mesh.params.MeshParams`).
     """
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
@@ -797,6 +820,14 @@ class SecondOrderTable(Result):
     L: float
     seconds: float
     version: str = field(default_factory=package_version, kw_only=True)
+
+    def report(self) -> str:
+        """``V0`` and ``V2`` per ``alpha`` (with the flow, and for the unit body force alone),
+        as a table."""
+        lines = [f"{'alpha':>8} {'V0':>12} {'V2':>13} {'V2 (f=0)':>13} {'V2 (no flow, f=1)':>18}"]
+        lines += [f"{r['alpha']:8.4f} {r['V0']:12.8f} {r['V2']:13.6e} {r['V2_flow']:13.6e} "
+                  f"{r['V2_body_unit']:18.6e}" for r in self.rows()]
+        return "\n".join(lines)
 
     def rows(self) -> list[dict]:
         """One dict per ``alpha`` (``alpha``, ``V0``, ``V2``, ``V2_flow``, ``V2_body_unit``,

@@ -30,12 +30,13 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import asm
 
+from skfsi.checks import check_finite
 from skfsi.fem import forms
 from skfsi.fem.axisym import TWO_PI
 from skfsi.fem.spaces import MixedSpaces, fluid_spaces
 from skfsi.linalg import factorize
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import AXIS_FLUID, INLET, INTERFACE, OUTLET, WALL, TubeMesh, build_mesh
-from skfsi.params import MeshParams, check_finite
 from skfsi.results import WallFactors, velocity_from_factors
 
 __all__ = ["RigidResult", "StokesOperator", "free_particle", "poiseuille_data", "rigid_sphere",
@@ -172,6 +173,18 @@ class RigidResult(WallFactors):
         """Axial fluid force on the sphere moving at ``V``; at ``V0`` it balances the body
         force, ``-f (4/3) pi alpha^3``."""
         return self.operator.drag(self.state(V))
+
+    def report(self) -> str:
+        """The wall factors, the velocities, the mesh and the timings."""
+        t = self.timings
+        return (f"alpha = {self.alpha:g}   f = {self.f:g}\n"
+                f"D     = {self.D:.8f}\nK     = {self.K:.8f}\n"
+                f"V_hat = {self.V_hat:.8f}   (D/K, force-free in Poiseuille flow)\n"
+                f"V_til = {self.V_tilde:.8f}   (2 alpha^2 f / 9K, sedimentation)\n"
+                f"V0    = {self.V0:.8f}\n"
+                f"mesh h = {self.mesh.h:g}, L = {self.mesh.L:g}, {self.ndofs} unknowns\n"
+                f"time  = {self.seconds:.2f} s (mesh {t['mesh']:.2f}, assembly "
+                f"{t['assembly']:.2f}, solve {t['solve']:.2f})")
 
     def summary(self) -> dict:
         """Scalars as a JSON-ready dictionary, with the mesh size and time split."""

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy.special import eval_legendre, gammaln, ive, kve
 
-from skfsi.params import check_alpha, check_finite, check_positive
+from skfsi.checks import check_alpha, check_finite, check_positive
 from skfsi.results import WallFactors, velocity_from_factors
 
 __all__ = ["SeriesField", "SeriesResult", "SeriesSolid", "SeriesSystem", "TruncationWarning",
@@ -285,6 +285,15 @@ class SeriesResult(WallFactors):
     def _restore(cls, values: dict) -> SeriesResult:
         """The truncated system rebuilt (cheap: no finite elements)."""
         return cls(**values, system=build_system(values["alpha"], values["N"]))
+
+    def report(self) -> str:
+        """The wall factors and velocities to twelve digits, the modes and the error
+        estimate."""
+        return (f"alpha = {self.alpha:g}   f = {self.f:g}   (series, {self.algorithm})\n"
+                f"D     = {self.D:.12f}\nK     = {self.K:.12f}\nV_hat = {self.V_hat:.12f}\n"
+                f"V_til = {self.V_tilde:.12f}\nV0    = {self.V0:.12f}\n"
+                f"modes n <= {2 * self.N}, {self.reflections} reflections, estimated error "
+                f"{self.error_estimate:.1e}\ntime  = {self.seconds:.3f} s")
 
 
 def _result(system, sP, sT, f, algorithm, reflections, err, t0, history):

@@ -32,7 +32,7 @@ import numpy as np
 from skfem import MeshTri1, MeshTri2
 
 from skfsi.cache import NUMERICS, entry, get_or_compute, store
-from skfsi.params import MeshParams
+from skfsi.mesh.params import MeshParams
 
 __all__ = ["MeshError", "TubeMesh", "build_mesh", "cache_key", "size_field"]
 
@@ -69,7 +69,7 @@ ALPHA_REF = 0.8
 LAYER, LAYER_GRADE_FLUID, LAYER_GRADE_SOLID = 0.25, 0.15, 0.25
 #: Half-width beyond the particle of the layered mesh's near block, meshed as a surface of
 #: its own so that its triangulation does not depend on ``L`` (less than
-#: :data:`skfsi.params.MIN_CLEARANCE`). Measured before the mirror (one gmsh surface of the
+#: :data:`skfsi.mesh.params.MIN_CLEARANCE`). Measured before the mirror (one gmsh surface of the
 #: whole tube): with the block to ``alpha + NEAR`` the ALE ``V(0.2)`` at ``alpha = 0.6``,
 #: ``h = 0.08`` moved by 1.2e-7 between ``L = 3`` and 6, with it to ``alpha + 0.7`` by 1.6e-9
 #: (to ``alpha + 0.9``: 2.1e-8).

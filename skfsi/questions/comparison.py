@@ -31,9 +31,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from skfsi.checks import check_alpha, check_finite
 from skfsi.fsi.march import mesh_params
 from skfsi.levels.oneway import check_eps
-from skfsi.params import check_alpha, check_finite
 from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose
 from skfsi.registry import Point, answer
 from skfsi.results import Result, package_version
@@ -119,7 +119,7 @@ class CompareResult(Result):
         out["levels"] = [asdict(r) for r in self.levels]
         return out
 
-    def table(self) -> str:
+    def report(self) -> str:
         """The answers as a text table, the chosen level marked ``*``."""
         lines = [f"alpha = {self.alpha:g}, f = {self.f:g}, poiseuille = {self.poiseuille:g}, "
                  f"eps = {self.eps:g}",

@@ -92,6 +92,14 @@ class FitResult(Result):
     seconds: float = 0.0
     version: str = field(default_factory=package_version, kw_only=True)
 
+    def report(self) -> str:
+        """``eps`` from each observation and the modulus from all of them."""
+        lines = [f"{e.observable}: eps = {e.eps:.5g} +- {e.eps_sigma:.2g} ({e.model})"
+                 for e in self.estimates]
+        return "\n".join(lines + [
+            f"eps = {self.eps:.5g} +- {self.eps_sigma:.2g}: shear modulus "
+            f"{self.shear_modulus_Pa:.5g} +- {self.shear_modulus_sigma_Pa:.2g} Pa"])
+
 
 def _dimensionless(problem: PhysicalProblem, name: str, value: float) -> float:
     if name == "velocity":

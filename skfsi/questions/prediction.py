@@ -102,6 +102,18 @@ class PredictResult(Result):
     version: str = field(default_factory=package_version, kw_only=True)
 
 
+    def report(self) -> str:
+        """The level used and why, the velocity in both unit systems and the front and
+        rear displacement in micrometres."""
+        return "\n".join([
+            f"alpha = {self.alpha:.4g}, eps = {self.eps:.4g}, f = {self.f:.4g}"
+            + ("" if self.poiseuille else " (no flow: velocities on the sedimentation scale)"),
+            f"level: {self.level} ({self.reason})",
+            f"V = {self.V:.6g} (V0 = {self.V0:.6g}, V2 = {self.V2:.4g}): "
+            f"{self.velocity_m_per_s * 1e3:.6g} mm/s",
+            f"front and rear move out by {self.front_m * 1e6:.4g} um and "
+            f"{self.rear_m * 1e6:.4g} um (radially)"])
+
 def _scale(c: SecondOrder, p: float, f: float, V0: float) -> float:
     """``|V0|``, or the drive's own speed when the particle is nearly pinned."""
     drive = abs(c.V0(0.0, p)) if p else abs(c.V0(f, 0.0))

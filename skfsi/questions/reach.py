@@ -41,13 +41,9 @@ from pathlib import Path
 import numpy as np
 
 from skfsi.cache import digest, entry, get_or_compute, numerics_tag, store
+from skfsi.checks import check_alpha
 from skfsi.continuation import StopKind
-from skfsi.fsi.march import FOLD_REFINE, FoldVerdict, ale, classify_folds
-from skfsi.levels.oneway import SMALL_STRAIN_LIMIT, leading_order
-from skfsi.levels.perturbation import second_order_coefficients
-from skfsi.levels.series import direct
 from skfsi.parallel import process_pool
-from skfsi.params import MAP_H, MAP_LOADS, MAP_MARCHES, check_alpha
 from skfsi.results import Result, package_version
 
 __all__ = ["MapPoint", "MapStop", "ScalesRow", "StabilityMap", "check_fold", "load_case",
@@ -56,7 +52,12 @@ __all__ = ["MapPoint", "MapStop", "ScalesRow", "StabilityMap", "check_fold", "lo
 #: Load cases: Poiseuille flow alone, the body force :data:`F_BODY` alone in fluid at
 #: rest (the paper's sedimentation case, Fig. 6), and Poiseuille flow with the critical
 #: force ``f*(alpha)`` at which the front does not move at leading order.
-LOADS, MARCHES = MAP_LOADS, MAP_MARCHES
+LOADS = ("poiseuille", "body", "critical")
+#: The marches: Newton with pseudo-arclength, natural-parameter Newton, Picard.
+MARCHES = ("arclength", "natural", "picard")
+#: The marches' default element size: coarser than the ALE level's, every point being a
+#: full march (and a fold's check one more on a mesh refined 1.5-fold).
+MAP_H = 0.12
 F_BODY = 10.0
 
 #: Stop reasons of a point.
@@ -152,6 +153,18 @@ class StabilityMap(Result):
 
     _SUFFIX = ".json"
 
+    def report(self) -> str:
+        """Per point the ``eps`` reached, the scales and the stop, as a table."""
+        lines = [f"{'alpha':>6} {'load':>10} {'march':>9} {'eps reached':>11} "
+                 f"{'eps 1%':>8} {'small strain':>12}  stop"]
+        for r in self.table():
+            lines.append(f"{r['alpha']:6.3f} {r['load']:>10} {r['march']:>9} "
+                         f"{r['eps_reached']:11.4f} {r.get('eps_1pct', np.nan):8.4f} "
+                         f"{r.get('eps_small_strain', np.nan):12.4f}  {r['stop']}")
+        lines.append(f"{len(self.points)} marches in {self.seconds:.0f} s on {self.workers} "
+                     f"processes (h = {self.h:g})")
+        return "\n".join(lines)
+
     def table(self) -> list[dict]:
         """One row per point, its scales joined on ``(alpha, load)``."""
         sc = {(s.alpha, s.load): asdict(s) for s in self.scales}
@@ -192,6 +205,8 @@ def load_case(alpha: float, load: str, h: float, f_critical: float | None = None
     if load == "body":
         return 0.0, F_BODY
     if f_critical is None:
+        from skfsi.levels.oneway import leading_order
+
         f_critical = leading_order(alpha, h=h).f_critical
     return 1.0, float(f_critical)
 
@@ -261,6 +276,8 @@ def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
         Re-check a fold on the refined mesh.
     """
     def run() -> MapPoint:
+        from skfsi.fsi.march import ale
+
         t0 = time.perf_counter()
         f, kw = _march_kw(alpha, load, march, h)
         r = ale(alpha, f, **kw)
@@ -281,22 +298,24 @@ def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
 
 def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
     """A point that stopped at an unchecked fold, with the same march on the mesh refined
-    :data:`FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within the tolerance of
-    :func:`skfsi.fsi.march.classify_folds`, ``spurious fold`` otherwise (other points
-    unchanged). The map runs it as a task of its own, in a fresh process; cached as the
-    march is.
+    :data:`skfsi.fsi.march.FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within
+    the tolerance of :func:`skfsi.fsi.march.classify_folds`, ``spurious fold`` otherwise
+    (other points unchanged). The map runs it as a task of its own, in a fresh process;
+    cached as the march is.
 
     Parameters
     ----------
     point
         The point of an arclength march.
     h
-        Its mesh (the check's is ``h / FOLD_REFINE``).
+        Its mesh (the check's is ``h / skfsi.fsi.march.FOLD_REFINE``).
     """
     if point.stop != MapStop.UNCHECKED_FOLD:
         return point
 
     def run() -> MapPoint:
+        from skfsi.fsi.march import FOLD_REFINE, FoldVerdict, ale, classify_folds
+
         t0 = time.perf_counter()
         _, kw = _march_kw(point.alpha, point.load, point.march, h)
         fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
@@ -315,6 +334,10 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
 def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
     """The asymptotic scales of every load case at ``alpha`` (module doc): one second-order
     solve (four drives), the leading-order shapes and two series solves."""
+    from skfsi.levels.oneway import SMALL_STRAIN_LIMIT
+    from skfsi.levels.perturbation import second_order_coefficients
+    from skfsi.levels.series import direct
+
     so = second_order_coefficients(alpha, h=h)
     lo = so.lo
     exact = direct(alpha).V_hat
@@ -396,7 +419,7 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
     alphas
         The blockages.
     loads, marches
-        Subsets of :data:`skfsi.params.MAP_LOADS` and :data:`skfsi.params.MAP_MARCHES`.
+        Subsets of :data:`LOADS` and :data:`MARCHES`.
     h
         Element size of the marches' meshes.
     check

@@ -35,14 +35,14 @@ from itertools import product
 from pathlib import Path
 
 from skfsi.cache import cached, digest, entry, numerics_tag, store
+from skfsi.checks import check_alpha, check_finite
 from skfsi.parallel import process_pool
-from skfsi.params import check_alpha, check_finite
 from skfsi.registry import Point, answer, get
 
 __all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"]
 
 #: The levels a sweep runs, by the names :func:`skfsi.questions.comparison.compare` and
-#: :data:`skfsi.params.NUMERICS` use.
+#: :data:`skfsi.cache.NUMERICS` use.
 LEVELS = ("rigid", "one-way", "second-order", "ale")
 #: Names of 0.4 and before, refused with the new one.
 RENAMED = {"oneway": "one-way", "second": "second-order"}

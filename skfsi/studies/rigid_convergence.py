@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from skfsi.levels.rigid import rigid_sphere
-from skfsi.params import MeshParams
+from skfsi.mesh.params import MeshParams
 
 __all__ = ["plot", "richardson", "run"]
 

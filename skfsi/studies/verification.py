@@ -21,8 +21,8 @@ from skfsi.fem.spaces import INTORDER, facet_basis, vector_p2
 from skfsi.fsi.march import inflated_particle
 from skfsi.fsi.system import solve_solid
 from skfsi.levels.series import direct
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
-from skfsi.params import MeshParams
 
 __all__ = ["body_force", "displacement", "error_sq", "load_body", "load_traction", "manufactured",
            "plot", "run", "stress"]

@@ -150,7 +150,8 @@ def test_the_command_line_defaults_are_the_python_defaults():
 
     from skfsi import ale, compare, one_way, rigid_sphere, second_order
     from skfsi.cli.app import build_parser
-    from skfsi.params import ALE_H, MeshParams
+    from skfsi.fsi.options import ALE_H
+    from skfsi.mesh.params import MeshParams
 
     mesh = {"h": MeshParams(0.5).h, "L": MeshParams(0.5).L}
     subs = next(a for a in build_parser()._actions if a.dest == "command").choices
@@ -227,8 +228,8 @@ def test_the_mesh_cache_lives_outside_the_working_folder(tmp_path, monkeypatch, 
     the folder a command runs in; ``skfsi cache`` says where and how big, by kind,
     ``--clear KIND`` empties one kind, ``--clear`` all of it."""
     from skfsi.cache import cache_dir
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path / "cache"))
     monkeypatch.chdir(tmp_path)

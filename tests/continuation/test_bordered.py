@@ -14,8 +14,8 @@ def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alon
     same object at the same stage afterwards (the march that lent them goes on as before)."""
     from skfsi.fsi.problem import AleProblem
     from skfsi.fsi.system import ale_system
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     P = AleProblem(ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=0.5), 0.0)
     y0 = np.zeros(P.system.T.shape[1])

@@ -7,8 +7,8 @@ from skfem import Basis, ElementTriP1, Functional, MeshTri, MeshTri2, asm, conde
 
 from skfsi.fem import axisym, forms
 from skfsi.fem.spaces import INTORDER, vector_p2
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import FLUID, SOLID, build_mesh
-from skfsi.params import MeshParams
 
 
 @pytest.fixture(scope="module")

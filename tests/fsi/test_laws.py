@@ -7,8 +7,8 @@ from skfem import asm
 
 from skfsi.fem.spaces import facet_basis
 from skfsi.fsi.system import solve_solid
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
-from skfsi.params import MeshParams
 from skfsi.studies.verification import EPS, A, load_traction, manufactured
 
 

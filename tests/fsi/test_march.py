@@ -9,8 +9,8 @@ import pytest
 from skfsi.cli.app import main
 from skfsi.continuation import NewtonOptions, newton
 from skfsi.fsi.march import AleResult, FoldVerdict, ale, parse_eps
+from skfsi.fsi.options import PENALTY
 from skfsi.fsi.problem import AleProblem
-from skfsi.params import PENALTY
 
 EPS = [0.01, 0.02, 0.04, 0.08]
 

@@ -68,8 +68,8 @@ def test_surface_stretches_of_a_uniform_deformation(lam_z, lam_r):
 
     from skfsi.fem.spaces import vector_p2
     from skfsi.fsi.onsets import surface_stretches
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
-    from skfsi.params import MeshParams
 
     tube = build_mesh(MeshParams(0.6, h=0.12))
     basis = Basis(tube.mesh, vector_p2())

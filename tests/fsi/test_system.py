@@ -6,8 +6,8 @@ import pytest
 from skfsi.fsi.system import ale_system
 from skfsi.levels.rigid import rigid_sphere
 from skfsi.linalg import factorize
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
-from skfsi.params import MeshParams
 
 
 @pytest.fixture(scope="module")
@@ -312,7 +312,7 @@ def test_taylor_remainder_of_the_linear_law(linear_system, eps, f):
 
 
 def test_the_two_laws_share_their_small_strain_limit(system, linear_system):
-    """Consistency check of the two constitutive laws (:data:`skfsi.fsi.system.SOLID_LAWS`):
+    """Consistency check of the two constitutive laws (:data:`skfsi.fsi.options.SOLID_LAWS`):
     in the stiff limit their states agree to ``O(eps^2)`` (both linearise to the leading
     order's solid): their displacements differ by ``O(eps^2)``, so the gap relative to
     the ``O(eps)`` displacement falls 10-fold when ``eps`` does (measured 0.8 eps)."""

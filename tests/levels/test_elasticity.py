@@ -7,8 +7,8 @@ from skfem import Functional, LinearForm, asm
 from skfsi.fem.axisym import radius
 from skfsi.fem.spaces import facet_basis, solid_spaces
 from skfsi.levels.elasticity import axial_unit, solid_operator, stress
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
-from skfsi.params import MeshParams
 
 ALPHA = 0.6
 

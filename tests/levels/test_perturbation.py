@@ -433,8 +433,8 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
     from skfsi.levels.elasticity import solid_operator
     from skfsi.levels.oneway import solid_spaces
     from skfsi.levels.perturbation import _volume_constraint, _volume_load
+    from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
-    from skfsi.params import MeshParams
 
     @LinearForm
     def traction(v, w):

@@ -5,7 +5,7 @@ import pytest
 
 from skfsi import reference
 from skfsi.levels.rigid import RigidResult, free_particle, rigid_sphere
-from skfsi.params import MeshParams
+from skfsi.mesh.params import MeshParams
 
 
 @pytest.fixture(scope="module")

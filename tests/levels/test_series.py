@@ -31,7 +31,7 @@ def test_module_has_no_finite_element_dependency():
         elif isinstance(node, ast.Import):
             imported.update(a.name for a in node.names)
     assert imported <= {"__future__", "math", "time", "warnings", "dataclasses", "numpy",
-                        "scipy.special", "skfsi.params", "skfsi.results"}, imported
+                        "scipy.special", "skfsi.checks", "skfsi.results"}, imported
 
 
 def test_wall_data_reproduces_the_sphere_modes():

@@ -8,6 +8,7 @@ import pytest
 
 from skfsi.cache import cache_dir
 from skfsi.mesh import tube as geometry
+from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import (
     BOUNDARY_NAMES,
     FLUID,
@@ -17,7 +18,6 @@ from skfsi.mesh.tube import (
     build_mesh,
     cache_key,
 )
-from skfsi.params import MeshParams
 
 
 @pytest.fixture(scope="module")

@@ -102,6 +102,6 @@ def test_bad_input_is_a_one_line_error(capsys, args, message):
 
 def test_the_table(flow):
     """Consistency check: the text table has a row per level and marks the chosen one."""
-    text = flow.table()
+    text = flow.report()
     assert f"*{flow.chosen}" in text
     assert len(text.splitlines()) >= 2 + len(LEVELS)

@@ -1,0 +1,66 @@
+"""The parameters of the meridian mesh, as a frozen dataclass validated on construction.
+
+Lengths are in tube radii (docs/model.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from skfsi.checks import canonical, check_alpha, check_positive
+
+__all__ = ["MIN_CLEARANCE", "SAFE_HALF_LENGTH", "MeshParams"]
+
+#: Smallest tube half-length allowed beyond the particle (tube radii). The disturbance of the
+#: Poiseuille profile decays like ``exp(-4.47 |z|)``; a tube ending closer than this to the
+#: particle changes the drag at the per-cent level.
+MIN_CLEARANCE = 1.0
+
+#: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
+SAFE_HALF_LENGTH = 2.5
+
+
+@dataclass(frozen=True)
+class MeshParams:
+    """Geometry and resolution of the meridian mesh.
+
+    Parameters
+    ----------
+    alpha
+        Particle radius over tube radius, ``0 < alpha < 1``.
+    h
+        Element size in the near region ``|z| <= alpha + 1`` (the one resolution
+        parameter). The sphere surface of a small particle, the sphere-wall gap and the
+        far field derive their sizes from it (see :func:`skfsi.mesh.tube.size_field`).
+    L
+        Tube half-length: the tube is ``-L <= z <= L``.
+    layered
+        The ALE level's mesh (:func:`skfsi.mesh.tube.size_field`): a layer of small elements
+        on the sphere surface, graded into both sides; the half ``z >= 0`` meshed and
+        mirrored, so that the discrete problems keep the fore-aft symmetry of the continuous
+        ones; the block ``|z| <= alpha + BLOCK`` meshed as a surface of its own. ``False``
+        (the other levels): the surface elements half the near-field size, one surface.
+    """
+
+    alpha: float
+    h: float = 0.05
+    L: float = 3.0
+    layered: bool = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "alpha", check_alpha(self.alpha))
+        h = canonical(check_positive("h (mesh size)", self.h))
+        if h > 0.5:
+            raise ValueError(f"h (mesh size) must be at most 0.5 tube radii, got {self.h!r}")
+        if h < 2e-3:
+            raise ValueError(f"h (mesh size) below 2e-3 would need millions of elements, got {h!r}")
+        object.__setattr__(self, "h", h)
+        L = canonical(check_positive("L (tube half-length)", self.L))
+        if L < self.alpha + MIN_CLEARANCE:
+            raise ValueError(
+                f"tube too short: L = {L:g} must be at least alpha + {MIN_CLEARANCE:g} = "
+                f"{self.alpha + MIN_CLEARANCE:g} for the far-field Poiseuille condition to hold"
+            )
+        object.__setattr__(self, "L", L)
+        if not isinstance(self.layered, bool):
+            raise ValueError(f"layered must be True or False, got {self.layered!r}")
