@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -133,3 +134,24 @@ def test_equality_and_file_errors(tmp_path):
     np.savez(tmp_path / "other.npz", x=np.zeros(2))
     with pytest.raises(ValueError, match="not written by"):
         skfsi.PredictResult.load(tmp_path / "other.npz")
+
+
+def test_every_result_renders_itself():
+    """Consistency check: each result type's ``report()`` (what the command line prints) is
+    text naming its numbers, for results saved by the package (``tests/data/before``)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent / "data"))
+    from reference_calls import HERE
+
+    types = {"rigid": skfsi.RigidResult, "series": skfsi.SeriesResult,
+             "one_way": skfsi.OneWayResult, "phase": skfsi.PhaseDiagram,
+             "second_order": skfsi.SecondOrderResult, "ale": skfsi.AleResult,
+             "compare": skfsi.CompareResult, "predict": skfsi.PredictResult,
+             "fit": skfsi.FitResult, "lut": skfsi.LookupTable, "map_point": skfsi.StabilityMap}
+    for name, cls in types.items():
+        r = cls.load(HERE / f"{name}.npz")
+        text = r.report()
+        assert isinstance(text, str) and len(text.strip()) > 40, name
+    ale = skfsi.AleResult.load(HERE / "ale.npz")
+    assert f"{ale.V[-1]:12.8f}" in ale.report()

@@ -107,10 +107,10 @@ def test_phase_malformed_range(value):
 
 def test_one_range_grammar_for_every_option():
     """Consistency check: ``START:STOP[:NUM]`` (NUM default 8) or ``a,b,c`` means the same
-    for alpha, eps, f (one parser, :func:`skfsi.cli.app._values`)."""
-    from skfsi.cli.app import _alpha_range, _eps_range, _values
+    for alpha, eps, f (one parser, :func:`skfsi.cli.options.parse_values`)."""
+    from skfsi.cli.options import alpha_range, eps_range, parse_values
 
-    for parse in (_alpha_range, _eps_range, _values):
+    for parse in (alpha_range, eps_range, parse_values):
         np.testing.assert_allclose(parse("0.1:0.8"), np.linspace(0.1, 0.8, 8))
         np.testing.assert_allclose(parse("0.1:0.8:3"), [0.1, 0.45, 0.8])
         np.testing.assert_allclose(parse("0.2,0.3"), [0.2, 0.3])
@@ -122,7 +122,8 @@ def test_every_flag_has_help_and_a_shared_flag_means_the_same_everywhere():
     ``--nu``, ``--json``, ``--quiet``, ``--out``) keep one destination and one meaning (their
     help opens with the same words) in every subcommand that has them; ``--alpha`` takes a
     range wherever the subcommand makes a table over it."""
-    from skfsi.cli.app import _alpha_range, build_parser
+    from skfsi.cli import build_parser
+    from skfsi.cli.options import alpha_range
 
     subs = next(a for a in build_parser()._actions if a.dest == "command").choices
     shared = {}
@@ -139,7 +140,7 @@ def test_every_flag_has_help_and_a_shared_flag_means_the_same_everywhere():
         assert len(meanings) == 1, (flag, meanings)
     for name in ("phase", "second", "stability-map", "sweep"):
         alpha = next(a for a in subs[name]._actions if a.dest == "alpha")
-        assert alpha.type is _alpha_range, name
+        assert alpha.type is alpha_range, name
 
 
 def test_the_command_line_defaults_are_the_python_defaults():
