@@ -22,15 +22,15 @@ import sys
 
 import numpy as np
 
-from skfsi.fsi.options import PENALTY
+from skfsi.fsi.options import PENALTY, AleMesh, AleSolid
 
 
 def one(h, gamma, penalty):
     """One mesh, in this process: print a JSON line."""
-    from skfsi.fsi.march import ale
+    from skfsi.fsi.level import ale
 
-    r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), h=h, gamma=gamma,
-            penalty=penalty)
+    r = ale(0.6, eps=np.round(np.arange(0.05, 1.001, 0.05), 10), mesh=AleMesh(h=h, penalty=penalty),
+            solid=AleSolid(gamma=gamma))
     print(json.dumps(dict(h=h, unknowns=r.system.T.shape[1], eps=r.eps.tolist(),
                           V=r.V.tolist(), iterations=r.newton_iterations.tolist(),
                           seconds=r.step_seconds.tolist(), total=r.seconds,

@@ -18,15 +18,17 @@ import math
 import subprocess
 import sys
 
+from skfsi.fsi.options import AleMesh, AleSolid
+
 
 def one(alpha, h, gamma):
     """One march, in this process: print a JSON line."""
     import numpy as np
 
-    from skfsi.fsi.march import ale
+    from skfsi.fsi.level import ale
     from skfsi.questions.reach import peak_memory_MB
 
-    r = ale(alpha, eps=[2.0], h=h, gamma=gamma)
+    r = ale(alpha, eps=[2.0], mesh=AleMesh(h=h), solid=AleSolid(gamma=gamma))
     back = [fo["eps"] for fo in r.folds if fo["direction"] < 0]
     print(json.dumps(dict(alpha=alpha, h=h, gamma=gamma, unknowns=r.system.T.shape[1],
                           eps_crease=r.eps_crease, eps_wrinkle=r.eps_wrinkle,

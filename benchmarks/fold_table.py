@@ -1,7 +1,7 @@
 """The user guide's table of first folds at alpha = 0.2, 0.4, 0.6, 0.8: genuine or spurious.
 
 Each row is ``ale(alpha, eps=targets, h=0.12, check_folds=True)``: the first fold of the
-march, the same march on the mesh refined :data:`skfsi.fsi.march.FOLD_REFINE`-fold and with the
+march, the same march on the mesh refined :data:`skfsi.fsi.level.FOLD_REFINE`-fold and with the
 other interface treatment (penalised <-> plain Galerkin), the classification, and the
 physical diagnostics of the state at the fold (the largest ``l3 / l1`` on the surface and
 where, against the crease onset 2.4 and the wrinkle onset 3.4, the smallest principal
@@ -14,7 +14,8 @@ import time
 
 import numpy as np
 
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMarch, AleMesh
 
 ROWS = [(0.2, None, np.linspace(0.2, 2.0, 10)), (0.4, None, np.linspace(0.05, 0.8, 16)),
         (0.6, None, np.linspace(0.05, 0.6, 12)), (0.6, 0.0, np.linspace(0.05, 0.6, 12)),
@@ -33,7 +34,7 @@ def main():
     for alpha, penalty, targets in ROWS:
         t0 = time.perf_counter()
         kw = {} if penalty is None else {"penalty": penalty}
-        r = ale(alpha, eps=targets, h=0.12, check_folds=True, **kw)
+        r = ale(alpha, eps=targets, mesh=AleMesh(h=0.12), march=AleMarch(check_folds=True), **kw)
         name = "penalised" if penalty is None else "plain"
         if not r.folds:
             print(f"{alpha:5.1f} {name:>9}     none: {r.stop_kind} at {r.eps_max_reached:.4f} "

@@ -13,8 +13,8 @@ target that one of the three marches does not reach is printed as such.
 
 import numpy as np
 
-from skfsi.fsi.march import ale
-from skfsi.fsi.options import PENALTY
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import PENALTY, AleMesh
 
 
 def _departure(r, i, e):
@@ -29,8 +29,8 @@ def main():
     print(f"{'alpha':>5} {'eps':>5} {'dV':>9} {'d shape':>9} {'dep. err plain':>15} "
           f"{'dep. err penalised':>19}")
     for a, eps in ((0.6, [0.01, 0.2, 0.25]), (0.4, [0.01, 0.2, 0.4])):
-        ref = ale(a, eps=eps, h=0.05, penalty=0.0)
-        runs = {c: ale(a, eps=eps, h=0.12, penalty=c) for c in (0.0, PENALTY)}
+        ref = ale(a, eps=eps, mesh=AleMesh(h=0.05, penalty=0.0))
+        runs = {c: ale(a, eps=eps, mesh=AleMesh(h=0.12, penalty=c)) for c in (0.0, PENALTY)}
         for i, e in enumerate(eps):
             if min(len(r.eps) for r in (ref, *runs.values())) <= i:
                 print(f"{a:5.1f} {e:5.2f}  not reached (plain h = 0.05: "

@@ -13,7 +13,8 @@ import argparse
 
 import numpy as np
 
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMarch, AleMesh
 
 
 def _cell(x) -> str:
@@ -26,7 +27,8 @@ def main():
     ap.add_argument("--stop", type=float, default=0.6, help="last target")
     args = ap.parse_args()
     targets = np.round(np.arange(0.05, args.stop + 1e-9, 0.05), 10)
-    runs = {m: ale(0.6, eps=targets, h=args.h, iteration=m) for m in ("newton", "picard")}
+    runs = {m: ale(0.6, eps=targets, mesh=AleMesh(h=args.h),
+                   march=AleMarch(iteration=m)) for m in ("newton", "picard")}
     by_eps = {m: {float(e): (V, n, s) for e, V, n, s in zip(r.eps, r.V, r.newton_iterations,
                                                              r.step_seconds, strict=True)}
               for m, r in runs.items()}

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.perturbation import neutral_alpha, second_order_coefficients
 from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
@@ -75,12 +76,12 @@ def main(argv=None):
             print(f"V2(alpha, f = 0) = 0 at alpha = {root:.7f} (h = {h}, "
                   f"{time.perf_counter() - t0:.1f} s)")
     if args.ale:
-        from skfsi.fsi.march import ale
+        from skfsi.fsi.level import ale
 
         eps = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
         for h in args.h:
             t0 = time.perf_counter()
-            r = ale(a, eps=eps, h=h, penalty=0.0)
+            r = ale(a, eps=eps, mesh=AleMesh(h=h, penalty=0.0))
             A = np.column_stack([np.ones_like(eps), eps**2, eps**3, eps**4])
             V2a = np.linalg.lstsq(A, r.V, rcond=None)[0][1]
             print(f"ALE route h = {h}: V2 = {V2a:.8e}, rel. err {abs(V2a / V_ref - 1):.1e} "

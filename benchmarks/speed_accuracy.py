@@ -17,6 +17,8 @@ import argparse
 import json
 import time
 
+from skfsi.fsi.options import AleMesh
+
 ALPHA, EPS = 0.6, 0.2
 
 
@@ -51,7 +53,7 @@ def rigid_points():
 
 
 def eps_points(h_ref):
-    from skfsi.fsi.march import ale
+    from skfsi.fsi.level import ale
     from skfsi.levels.oneway import one_way
     from skfsi.levels.perturbation import second_order
     from skfsi.mesh.params import MeshParams
@@ -60,10 +62,10 @@ def eps_points(h_ref):
     hs = (0.16, 0.12, 0.08)
     for h in (*hs, h_ref):
         build_mesh(MeshParams(ALPHA, h=h))
-    ref = ale(ALPHA, eps=[EPS], h=h_ref).V[0]
+    ref = ale(ALPHA, eps=[EPS], mesh=AleMesh(h=h_ref)).V[0]
     out = []
     for h in hs:
-        r, s = _timed(lambda h=h: ale(ALPHA, eps=[EPS], h=h))
+        r, s = _timed(lambda h=h: ale(ALPHA, eps=[EPS], mesh=AleMesh(h=h)))
         out.append(dict(method="ALE", knob=f"h = {h}", seconds=s, error=abs(r.V[0] / ref - 1)))
     for h in (0.12, 0.08):
         r, s = _timed(lambda h=h: second_order(ALPHA, eps=EPS, h=h))

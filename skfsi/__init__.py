@@ -39,8 +39,9 @@ _HOMES = {
     "second_order_coefficients": "skfsi.levels.perturbation",
     "SecondOrderResult": "skfsi.levels.perturbation",
     "SeriesResult": "skfsi.levels.series",
-    "ale": "skfsi.fsi.march", "inflated_particle": "skfsi.fsi.march",
-    "AleResult": "skfsi.fsi.march",
+    "ale": "skfsi.fsi.level", "inflated_particle": "skfsi.fsi.level",
+    "AleResult": "skfsi.fsi.level", "AleSolid": "skfsi.fsi.options",
+    "AleMesh": "skfsi.fsi.options", "AleMarch": "skfsi.fsi.options",
     # the questions asked of them
     "compare": "skfsi.questions.comparison", "CompareResult": "skfsi.questions.comparison",
     "predict": "skfsi.questions.prediction", "PredictResult": "skfsi.questions.prediction",
@@ -65,6 +66,8 @@ __all__ = [
     "rigid_sphere", "free_particle", "one_way", "leading_order",
     "one_way_series", "phase_diagram", "phase_diagram_series", "second_order",
     "second_order_coefficients", "ale", "inflated_particle",
+    # the ALE level's options
+    "AleSolid", "AleMesh", "AleMarch",
     # the questions asked of them
     "compare", "predict", "fit", "sweep", "stability_map", "physical", "quantity",
     "lut", "emodulus",

@@ -304,14 +304,15 @@ def onset_warning(r, eps: float) -> str:
 
 
 def _ale(alpha, points, h, context):
-    from skfsi.fsi.march import ale
+    from skfsi.fsi.level import ale
+    from skfsi.fsi.options import AleMesh
 
     drives = {(p.f, p.poiseuille) for p in points}
     if len(drives) != 1:
         raise ValueError("the ALE level marches one drive (f, poiseuille) at a time")
     ((f, q),) = drives
     targets = sorted({p.eps for p in points})
-    r = context["ale"] = ale(alpha, f, eps=targets, h=h, poiseuille=q,
+    r = context["ale"] = ale(alpha, f, eps=targets, poiseuille=q, mesh=AleMesh.of(h),
                              progress=context.get("progress"))
     states = {e: i for i, e in enumerate(r.eps)}
     shapes = r.measures()

@@ -114,7 +114,7 @@ MOVED = {
     "skfsi.stokes": "skfsi.levels.rigid", "skfsi.reflections": "skfsi.levels.series",
     "skfsi.oneway": "skfsi.levels.oneway", "skfsi.second_order": "skfsi.levels.perturbation",
     "skfsi.elasticity": "skfsi.levels.elasticity", "skfsi.coupled": "skfsi.fsi.system",
-    "skfsi.stability": "skfsi.fsi.onsets", "skfsi.ale": "skfsi.fsi.march",
+    "skfsi.stability": "skfsi.fsi.onsets", "skfsi.ale": "skfsi.fsi.level",
     "skfsi.solvers": "skfsi.continuation", "skfsi.compare": "skfsi.questions.comparison",
     "skfsi.predict": "skfsi.questions.prediction", "skfsi.fit": "skfsi.questions.inverse",
     "skfsi.sweep": "skfsi.questions.sweeps", "skfsi.stability_map": "skfsi.questions.reach",

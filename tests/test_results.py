@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import skfsi
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.perturbation import SecondOrder, SecondOrderTable, second_order_table
 from skfsi.questions.comparison import LevelAnswer
 from skfsi.questions.inverse import Estimate
@@ -72,7 +73,7 @@ BUILDERS = {
     skfsi.SecondOrderResult: lambda: skfsi.second_order(0.6, f=-3.0, eps=0.1, h=H),
     SecondOrderTable: lambda: second_order_table([0.4, 0.6], f=-3.0, h=H),
     SecondOrder: lambda: skfsi.second_order_coefficients(0.6, h=H),
-    skfsi.AleResult: lambda: skfsi.ale(0.6, eps=[0.05], h=H),
+    skfsi.AleResult: lambda: skfsi.ale(0.6, eps=[0.05], mesh=AleMesh(h=H)),
     skfsi.CompareResult: _compare,
     skfsi.PredictResult: _predict,
     skfsi.FitResult: _fit,

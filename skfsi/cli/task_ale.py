@@ -43,12 +43,13 @@ def add_parser(sub):
 
 def run(args) -> None:
     """The nonlinear march; with ``--save`` its CSV and VTU too."""
-    from skfsi.fsi.march import ale
+    from skfsi.fsi.level import ale
+    from skfsi.fsi.options import AleMarch, AleMesh, AleSolid
 
-    res = ale(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L, iteration=args.iteration,
-              mesh_model=args.mesh_model, mesh_nu=args.mesh_nu, nu=args.nu, law=args.law,
-              gamma=args.gamma, penalty=args.penalty, poiseuille=0.0 if args.no_flow else 1.0,
-              progress=opt.progress(args), check_folds=args.check_folds)
+    res = ale(args.alpha, args.f, args.eps, 0.0 if args.no_flow else 1.0,
+              AleSolid(args.nu, args.law, args.gamma),
+              AleMesh(args.h, args.L, args.penalty, args.mesh_model, args.mesh_nu),
+              AleMarch(args.iteration, check_folds=args.check_folds), opt.progress(args))
     opt.emit(args, res)
     opt.figure(args, "plot_ale", res)
     if args.save:

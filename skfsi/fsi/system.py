@@ -74,7 +74,7 @@ from skfem.helpers import ddot, sym_grad
 
 from skfsi.fem.axisym import det2, identity_like, inv2, mat, radius, tr, transpose
 from skfsi.fem.spaces import COMPONENTS, INTORDER, facet_basis, interface_nodes, vector_p2
-from skfsi.fsi.options import MESH_MODELS, SOLID_LAWS
+from skfsi.fsi.options import SOLID_LAWS, AleMesh, AleSolid
 from skfsi.mesh.tube import (
     AXIS_FLUID,
     AXIS_SOLID,
@@ -649,33 +649,33 @@ def _vec_dofs(basis, tube, names, component=None):
     return dofs.all() if component is None else dofs.all(COMPONENTS[component])
 
 
-def ale_system(tube: TubeMesh, mesh_model: str = "elastic", mesh_nu: float = 0.1,
-               stiffening: float = 0.0, poiseuille: float = 1.0, gamma: float = 0.0,
-               penalty: float = 0.0, bulk: float | None = None,
-               law: str = "neo-hookean") -> AleSystem:
+def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleSolid(),
+               poiseuille: float = 1.0, stiffening: float = 0.0) -> AleSystem:
     """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
 
-    ``stiffening`` is the exponent of :func:`mesh_stiffness`; ``poiseuille`` scales the
-    inflow (0: fluid at rest far away, the body force alone drives the particle); ``gamma``
-    is the interfacial tension (viscous stress times tube radius; 0 in the paper's model);
-    ``penalty`` the weight of :func:`interface_penalty` (times ``eps``, in units of the
-    viscous stress; relative to the shear modulus ``penalty eps^2``); ``bulk`` the
-    compressible solid's ``kappa`` (:func:`solid_flux`; ``None``: incompressible);
-    ``law`` the solid's constitutive law (:data:`SOLID_LAWS`; ``'linear'`` incompressible).
+    Parameters
+    ----------
+    tube
+        The layered mesh.
+    mesh
+        The discretisation (:class:`~skfsi.fsi.options.AleMesh`: the mesh motion, and the
+        weight of :func:`interface_penalty`, times ``eps`` in units of the viscous stress,
+        ``penalty eps^2`` relative to the shear modulus; its ``h`` and ``L`` are the
+        tube's).
+    solid
+        The particle (:class:`~skfsi.fsi.options.AleSolid`: its law, compressibility and
+        interfacial tension, in viscous stress times tube radius).
+    poiseuille
+        Scale of the inflow (0: fluid at rest far away, the body force alone drives the
+        particle).
+    stiffening
+        The exponent of :func:`mesh_stiffness`.
     """
+    mesh_model, mesh_nu, penalty = mesh.mesh_model, mesh.mesh_nu, mesh.penalty
+    gamma, law, bulk = solid.gamma, solid.law, solid.bulk
     check_law(law, bulk)
-    if mesh_model not in MESH_MODELS:
-        raise ValueError(f"mesh_model must be one of {MESH_MODELS}, got {mesh_model!r}")
-    if not (np.isfinite(mesh_nu) and -1 < mesh_nu < 0.5):
-        raise ValueError(f"mesh Poisson ratio mesh_nu must lie in (-1, 0.5), got {mesh_nu!r}")
     if not np.isfinite(stiffening):
         raise ValueError(f"mesh stiffening exponent must be finite, got {stiffening!r}")
-    if not (np.isfinite(gamma) and gamma >= 0):
-        raise ValueError(f"interfacial tension gamma must be finite and >= 0, got {gamma!r}")
-    if not (np.isfinite(penalty) and penalty >= 0):
-        raise ValueError(f"interface penalty must be finite and >= 0, got {penalty!r}")
-    if bulk is not None and not (np.isfinite(bulk) and bulk > 0):
-        raise ValueError(f"solid bulk parameter kappa must be positive, got {bulk!r}")
     mesh = tube.mesh
     fl, so = tube.elements(FLUID), tube.elements(SOLID)
     bd = Basis(mesh, vector_p2(), intorder=0)   # numbering only: one point per element

@@ -46,7 +46,7 @@ The solid, reference configuration, ``F = I + eps A + eps^2 B`` with ``A = grad 
 
 A compressible particle (Poisson ratio ``nu < 1/2``) is the ALE's compressible neo-Hookean
 solid, the same ``P`` with ``ln J + eps p_s / kappa = 0``, ``kappa = lambda = 2 nu / (1 -
-2 nu)`` (:func:`skfsi.fsi.march.ale`): ``ln J = eps tr A + eps^2 (tr B - tr(A A) / 2) + ...``, so
+2 nu)`` (:func:`skfsi.fsi.level.ale`): ``ln J = eps tr A + eps^2 (tr B - tr(A A) / 2) + ...``, so
 ``div u0 = -p0 / kappa`` at first order (the linear solid of :mod:`skfsi.levels.elasticity`) and::
 
     ln J + eps p_s / kappa = 0:  div u1 + p1 / kappa = (1/2) tr(A A).

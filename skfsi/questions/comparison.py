@@ -11,7 +11,7 @@
   ``eps u0``;
 * ``second-order``: ``V = V0 + eps^2 V2``, shape ``eps u0 + eps^2 u1``
   (:func:`skfsi.levels.perturbation.coefficients`, cached);
-* ``ale``: the nonlinear march to ``eps`` (:func:`skfsi.fsi.march.ale`), where the leading-order
+* ``ale``: the nonlinear march to ``eps`` (:func:`skfsi.fsi.level.ale`), where the leading-order
   strain is within :data:`skfsi.questions.prediction.REACH_STRAIN`;
 
 and reports per level ``V``, the radial displacement of the front (``theta = 0``) and the
@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from skfsi.checks import check_alpha, check_finite
-from skfsi.fsi.march import mesh_params
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.oneway import check_eps
 from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose
 from skfsi.registry import Point, answer
@@ -187,7 +187,7 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
             f"not marched: the leading-order strain {choice.strain:.2f} exceeds "
             f"{REACH_STRAIN:g}, past every march of the stability map")))
     else:
-        h_ale = mesh_params(alpha, h).h
+        h_ale = AleMesh.of(h).params(alpha).h
         t1 = time.perf_counter()
         (state,), (coarse,) = (answer("ale", alpha, [point], hh, context)
                                for hh in (h_ale, COARSER * h_ale))

@@ -177,9 +177,9 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
     progress
         A callable given the march's lines, or ``None``.
     """
-    from skfsi.fsi.march import mesh_params
+    from skfsi.fsi.options import AleMesh
 
-    hh = mesh_params(alpha, h).h
+    hh = AleMesh.of(h).params(alpha).h
     targets = np.asarray(TABLE_EPS)
     if eps_max is not None and eps_max < targets[-1]:
         targets = targets[: int(np.searchsorted(targets, eps_max)) + 1]

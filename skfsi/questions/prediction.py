@@ -89,7 +89,7 @@ class PredictResult(Result):
     rear_m: float                   #: and of the rear (theta = pi)
     warning: str = ""
     seconds: float = 0.0
-    #: the ALE march's crease and wrinkle onsets (:attr:`skfsi.fsi.march.AleResult.eps_crease`;
+    #: the ALE march's crease and wrinkle onsets (:attr:`skfsi.fsi.level.AleResult.eps_crease`;
     #: NaN: not reached, or no march made)
     eps_crease: float = float("nan")
     eps_wrinkle: float = float("nan")
@@ -207,7 +207,7 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
         (state,) = answer("ale", a, [point], h, context)
         r = context["ale"]
         onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
-        warning, h_used = state.note, r.h
+        warning, h_used = state.note, r.mesh.h
     nan = float("nan")
     V, front, rear = (state.V, state.u_r_front, state.u_r_rear) if state else (nan, nan, nan)
     shape = {}

@@ -6,9 +6,9 @@ natural-parameter Newton (``'natural'``) and the partitioned Picard iteration
 (``'picard'``, within an iteration budget) — and each point records the largest converged
 ``eps`` and the stop reason (:data:`STOP_REASONS`), and where the surface reached the
 crease and wrinkle onsets on the way (``eps_crease``, ``eps_wrinkle``). A fold found by
-the arclength march is re-checked on a mesh refined by :data:`skfsi.fsi.march.FOLD_REFINE` and
-called ``'genuine fold'`` if its ``eps`` moves by less than :data:`skfsi.fsi.march.FOLD_TOL`
-(relative), else ``'spurious fold'`` (:func:`skfsi.fsi.march.classify_folds`); a march that ends
+the arclength march is re-checked on a mesh refined by :data:`skfsi.fsi.level.FOLD_REFINE` and
+called ``'genuine fold'`` if its ``eps`` moves by less than :data:`skfsi.fsi.level.FOLD_TOL`
+(relative), else ``'spurious fold'`` (:func:`skfsi.fsi.level.classify_folds`); a march that ends
 after the wrinkle onset is ``'past the wrinkle onset'``, unchecked.
 
 The map carries the scales that say where the march is needed at all and where the
@@ -103,7 +103,7 @@ class MapPoint:
     reason: str = ""
     peak_MB: float = float("nan")   #: the task's process peak (pool runs: one per task)
     #: the largest ``l3 / l1`` on the primary branch and where it reached the crease and
-    #: wrinkle onsets (:attr:`skfsi.fsi.march.AleResult.eps_crease`; NaN: not reached)
+    #: wrinkle onsets (:attr:`skfsi.fsi.level.AleResult.eps_crease`; NaN: not reached)
     max_stretch_ratio: float = float("nan")
     eps_crease: float = float("nan")
     eps_wrinkle: float = float("nan")
@@ -233,16 +233,15 @@ def _stop(r, march: str) -> MapStop:
 
 
 def _march_kw(alpha: float, load: str, march: str, h: float) -> tuple[float, dict]:
-    """The body force and the :func:`skfsi.fsi.march.ale` arguments of a map march."""
+    """The body force and the :func:`skfsi.fsi.level.ale` arguments of a map march."""
     if march not in MARCHES:
         raise ValueError(f"march must be one of {MARCHES}, got {march!r}")
+    from skfsi.fsi.options import AleMarch, AleMesh
+
     p, f = load_case(alpha, load, h)
-    kw = dict(eps=[EPS_END], h=h, poiseuille=p)
-    if march == "picard":
-        kw.update(iteration="picard", max_iterations=PICARD_BUDGET)
-    else:
-        kw.update(arclength=march == "arclength")
-    return f, kw
+    options = (AleMarch(iteration="picard", max_iterations=PICARD_BUDGET) if march == "picard"
+               else AleMarch(arclength=march == "arclength"))
+    return f, dict(eps=[EPS_END], poiseuille=p, mesh=AleMesh(h=h), march=options)
 
 
 def _entry(alpha, load, march, h, checked: bool):
@@ -276,7 +275,7 @@ def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
         Re-check a fold on the refined mesh.
     """
     def run() -> MapPoint:
-        from skfsi.fsi.march import ale
+        from skfsi.fsi.level import ale
 
         t0 = time.perf_counter()
         f, kw = _march_kw(alpha, load, march, h)
@@ -298,8 +297,8 @@ def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
 
 def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
     """A point that stopped at an unchecked fold, with the same march on the mesh refined
-    :data:`skfsi.fsi.march.FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within
-    the tolerance of :func:`skfsi.fsi.march.classify_folds`, ``spurious fold`` otherwise
+    :data:`skfsi.fsi.level.FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within
+    the tolerance of :func:`skfsi.fsi.level.classify_folds`, ``spurious fold`` otherwise
     (other points unchanged). The map runs it as a task of its own, in a fresh process;
     cached as the march is.
 
@@ -308,17 +307,17 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
     point
         The point of an arclength march.
     h
-        Its mesh (the check's is ``h / skfsi.fsi.march.FOLD_REFINE``).
+        Its mesh (the check's is ``h / skfsi.fsi.level.FOLD_REFINE``).
     """
     if point.stop != MapStop.UNCHECKED_FOLD:
         return point
 
     def run() -> MapPoint:
-        from skfsi.fsi.march import FOLD_REFINE, FoldVerdict, ale, classify_folds
+        from skfsi.fsi.level import FOLD_REFINE, FoldVerdict, ale, classify_folds
 
         t0 = time.perf_counter()
         _, kw = _march_kw(point.alpha, point.load, point.march, h)
-        fine = ale(point.alpha, point.f, **{**kw, "h": h / FOLD_REFINE})
+        fine = ale(point.alpha, point.f, **{**kw, "mesh": replace(kw["mesh"], h=h / FOLD_REFINE)})
         c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
         verdict = (MapStop.GENUINE_FOLD if c["kind"] == FoldVerdict.MODEL
                    else MapStop.SPURIOUS_FOLD)

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.perturbation import second_order_coefficients
 from skfsi.levels.series import series_solid, unbounded
 
@@ -50,7 +51,7 @@ def run(quick=False):
     for name, (p, f) in DRIVES.items():
         rows = []
         for a in alphas:
-            r = ale(a, f, eps=targets, h=h, poiseuille=p)
+            r = ale(a, f, eps=targets, mesh=AleMesh(h=h), poiseuille=p)
             murata = series_solid(unbounded(a))
             uP, u1 = (np.array(murata.surface(x, r.theta)) for x in (0.0, 1.0))
             m_r, m_t = p * uP + f * (u1 - uP)

@@ -23,7 +23,8 @@ from functools import cache
 import numpy as np
 from scipy.optimize import brentq
 
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh, AleSolid
 from skfsi.levels.perturbation import second_order_coefficients
 
 __all__ = ["V2_ale", "V2_second", "plot", "run"]
@@ -37,8 +38,8 @@ H = 0.12
 
 def V2_ale(alpha, nu, poiseuille, f, h=H):
     """``V2`` fitted from the compressible ALE (module doc)."""
-    return ale(alpha, f, eps=list(EPS), h=h, poiseuille=poiseuille,
-               nu=nu).velocity_coefficients()[1]
+    return ale(alpha, f, eps=list(EPS), mesh=AleMesh(h=h), poiseuille=poiseuille,
+               solid=AleSolid(nu=nu)).velocity_coefficients()[1]
 
 
 @cache

@@ -25,7 +25,8 @@ import warnings
 import numpy as np
 
 from skfsi.cytometry.tables import LUT_EPS, LUT_H, default_table, emodulus, lut, make_channel
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh, AleSolid
 
 __all__ = ["linear_law", "plot", "run"]
 
@@ -68,7 +69,8 @@ def linear_law(alphas=LINEAR_ALPHA, h=LUT_H, table=None) -> list[dict]:
     ch, table = make_channel(), default_table() if table is None else table
     out = []
     for alpha in alphas:
-        res = ale(alpha, 0.0, eps=[e for e in LUT_EPS if e < 0.8], h=h, law="linear")
+        res = ale(alpha, 0.0, eps=[e for e in LUT_EPS if e < 0.8], mesh=AleMesh(h=h),
+                  solid=AleSolid(law="linear"))
         ms = res.measures()
         area = ch.area_um2(np.array([m.area_cvx for m in ms]))
         deform = np.array([m.deformation_cvx for m in ms])

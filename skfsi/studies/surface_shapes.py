@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.perturbation import second_order
 from skfsi.levels.series import series_solid, unbounded
 
@@ -31,7 +32,7 @@ def run(quick=False):
     for name, (p, f, eps) in CASES.items():
         eps = eps[:2] if quick else eps
         so = second_order(ALPHA, f=f, poiseuille=p, h=h)
-        r = ale(ALPHA, f, eps=list(eps), h=h, poiseuille=p)
+        r = ale(ALPHA, f, eps=list(eps), mesh=AleMesh(h=h), poiseuille=p)
         reached = dict(zip(np.round(r.eps, 10), range(len(r.eps)), strict=True))
         rows = []
         u0 = np.interp(r.theta, so.theta, so.u0_r), np.interp(r.theta, so.theta, so.u0_theta)

@@ -2,7 +2,7 @@
 
 Fig. B.1 (the fluid on the ALE map): the particle inflated uniformly, ``d = delta X``, must
 move like the rigid sphere of radius ``alpha (1 + delta)``; its velocity from the ALE-mapped
-Stokes problem (:func:`skfsi.fsi.march.inflated_particle`) against the converged series at that
+Stokes problem (:func:`skfsi.fsi.level.inflated_particle`) against the converged series at that
 radius, over ``delta``. Fig. B.2 (mesh refinement): (a) the compressible neo-Hookean solid
 against a manufactured finite-strain displacement ``u = C (Z R^2, R Z^2)`` (strains to
 14 %; the body force ``B = -Div P`` and the traction ``P N`` of the exact field are the
@@ -18,7 +18,8 @@ from skfem import Basis, Functional, LinearForm, asm
 
 from skfsi.fem.axisym import radius
 from skfsi.fem.spaces import INTORDER, facet_basis, vector_p2
-from skfsi.fsi.march import inflated_particle
+from skfsi.fsi.level import inflated_particle
+from skfsi.fsi.options import AleMesh
 from skfsi.fsi.system import solve_solid
 from skfsi.levels.series import direct
 from skfsi.mesh.params import MeshParams
@@ -116,7 +117,7 @@ def run(quick=False):
     out["fluid"] = {}
     for a in alphas:
         exact = direct(a * 1.1).V_hat
-        err = [abs(inflated_particle(a, 0.1, h=h) - exact) for h in hs]
+        err = [abs(inflated_particle(a, 0.1, mesh=AleMesh(h=h)) - exact) for h in hs]
         out["fluid"][a] = {"error": err, "slope": _slope(hs, err)}
         print(f"alpha = {a}, delta = 0.1: velocity error against h {hs}: "
               + ", ".join(f"{e:.1e}" for e in err) + f", slope {_slope(hs, err):.2f}")

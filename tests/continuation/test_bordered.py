@@ -5,6 +5,7 @@ from toys import Parabola
 
 from skfsi.continuation import bordered as bd
 from skfsi.continuation import newton
+from skfsi.fsi.options import AleMesh
 
 
 def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alone():
@@ -17,7 +18,7 @@ def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alon
     from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import build_mesh
 
-    P = AleProblem(ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=0.5), 0.0)
+    P = AleProblem(ale_system(build_mesh(MeshParams(0.6, h=0.2)), mesh=AleMesh(penalty=0.5)), 0.0)
     y0 = np.zeros(P.system.T.shape[1])
     start = newton(P, y0, 0.1)
     target = newton(P, start.y, 0.12)

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
 from skfsi.fsi.onsets import interface_symbol, lopatinskii
+from skfsi.fsi.options import AleMesh
 
 
 def test_rest_state_is_one_and_approached_continuously():
@@ -36,7 +37,7 @@ def test_the_symbol_does_not_depend_on_the_tangent_orientation():
 def test_interface_symbol_of_a_computed_state():
     """Consistency check: at alpha = 0.6 the surface behind the equator is compressed along the
     meridian and sheared, and |D| falls from 1 as eps grows, there and not at the poles."""
-    r = ale(0.6, eps=[0.1, 0.25], h=0.12)
+    r = ale(0.6, eps=[0.1, 0.25], mesh=AleMesh(h=0.12))
     s1, s2 = (interface_symbol(r.system, y) for y in r.states)
     assert s1.theta.min() < 5 and s1.theta.max() > 175
     assert 1 > s1.min_abs > s2.min_abs > 0.5

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from skfsi.fsi.options import AleMesh, AleSolid
 from skfsi.fsi.system import ale_system
 from skfsi.levels.rigid import rigid_sphere
 from skfsi.linalg import factorize
@@ -12,7 +13,7 @@ from skfsi.mesh.tube import build_mesh
 
 @pytest.fixture(scope="module")
 def system():
-    return ale_system(build_mesh(MeshParams(0.6, h=0.1)))
+    return ale_system(build_mesh(MeshParams(0.6, h=0.1)), AleMesh(penalty=0.0))
 
 
 def _newton(S, eps, f, y=None, steps=8):
@@ -98,7 +99,7 @@ def test_branch_tangent_is_the_derivative_of_the_solution(system, penalty):
     from skfsi.fsi.problem import AleProblem
 
     if penalty:
-        system = ale_system(system.tube, penalty=penalty)
+        system = ale_system(system.tube, mesh=AleMesh(penalty=penalty))
     eps, de = 0.1, 1e-4
     y0, _ = _newton(system, eps, 0.0)
     yp, _ = _newton(system, eps + de, 0.0, y=y0.copy())
@@ -111,7 +112,8 @@ def test_branch_tangent_is_the_derivative_of_the_solution(system, penalty):
 
 @pytest.fixture(scope="module")
 def tension_system():
-    return ale_system(build_mesh(MeshParams(0.6, h=0.1)), gamma=0.5)
+    return ale_system(build_mesh(MeshParams(0.6, h=0.1)), AleMesh(penalty=0.0),
+                      AleSolid(gamma=0.5))
 
 
 def test_taylor_remainder_with_interfacial_tension(tension_system):
@@ -139,7 +141,7 @@ def test_interfacial_tension_on_a_stiff_sphere_is_the_laplace_pressure(system, t
 def test_taylor_remainder_with_the_interface_penalty():
     """Independent route (finite differences of the residual): the penalty's rows enter the
     Jacobian (without them the remainder would fall like h)."""
-    S = ale_system(build_mesh(MeshParams(0.6, h=0.1)), penalty=5.0)
+    S = ale_system(build_mesh(MeshParams(0.6, h=0.1)), mesh=AleMesh(penalty=5.0))
     slopes = _taylor_slopes(S, 0.2, 0.0, seed=3)
     assert np.all(np.abs(slopes - 2) < 0.1), slopes
 
@@ -193,7 +195,7 @@ def test_interface_penalty_is_of_fifth_order_on_a_smooth_field():
 def test_bad_penalty():
     """Consistency check: a negative interface penalty is refused."""
     with pytest.raises(ValueError, match="penalty"):
-        ale_system(build_mesh(MeshParams(0.6, h=0.2)), penalty=-1.0)
+        ale_system(build_mesh(MeshParams(0.6, h=0.2)), mesh=AleMesh(penalty=-1.0))
 
 
 def test_precomputed_assembly_is_scikit_fems():
@@ -205,7 +207,7 @@ def test_precomputed_assembly_is_scikit_fems():
 
     from skfsi.fsi.system import _Pair, _Terms
 
-    bd = ale_system(build_mesh(MeshParams(0.6, h=0.2))).bdF
+    bd = ale_system(build_mesh(MeshParams(0.6, h=0.2)), AleMesh(penalty=0.0)).bdF
     bp = bd.with_element(ElementTriP1())
     rng = np.random.default_rng(0)
     shape2, shape = (2, 2) + bd.dx.shape, bd.dx.shape
@@ -287,8 +289,8 @@ def test_the_mesh_slides_along_the_wall_unless_the_particle_is_compressible():
     from skfsi.mesh.tube import INLET, OUTLET, WALL
 
     tube = build_mesh(MeshParams(0.6, h=0.2))
-    for bulk, slides in ((None, True), (5.0, False)):
-        S = ale_system(tube, bulk=bulk)
+    for nu, slides in ((0.5, True), (5 / 12, False)):       # bulk kappa infinite, 5
+        S = ale_system(tube, AleMesh(penalty=0.0), AleSolid(nu=nu))
         free = set(S.index["d_free"].tolist())
         ends = set(S.bd.get_dofs([tube.facets(n) for n in (INLET, OUTLET)]).all().tolist())
         wall = S.bd.get_dofs(tube.facets(WALL))
@@ -300,7 +302,7 @@ def test_the_mesh_slides_along_the_wall_unless_the_particle_is_compressible():
 
 @pytest.fixture(scope="module")
 def linear_system(system):
-    return ale_system(system.tube, law="linear")
+    return ale_system(system.tube, AleMesh(penalty=0.0), AleSolid(law="linear"))
 
 
 @pytest.mark.parametrize("eps, f", [(0.05, 0.0), (0.2, -30.0)])

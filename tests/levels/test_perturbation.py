@@ -9,7 +9,8 @@ import sympy as sp
 
 from skfsi.cli.app import main
 from skfsi.fem import post
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.oneway import first_order_flow
 from skfsi.levels.perturbation import (
     SecondOrderResult,
@@ -103,7 +104,7 @@ def _ale_coefficients(alpha, f, poiseuille, h, eps=EPS_FIT, theta=None):
     the second order's surface nodes."""
     from scipy.interpolate import CubicSpline
 
-    r = ale(alpha, f, eps=eps, h=h, poiseuille=poiseuille, penalty=0.0)
+    r = ale(alpha, f, eps=eps, mesh=AleMesh(h=h, penalty=0.0), poiseuille=poiseuille)
     A = np.column_stack([np.ones_like(eps), eps**2, eps**3, eps**4])
     V2 = np.linalg.lstsq(A, r.V, rcond=None)[0][1]
     B = np.column_stack([np.ones_like(eps), eps, eps**2, eps**3])
@@ -386,7 +387,7 @@ def test_the_oneway_bound_against_the_ale_level(alpha, excess):
     so = second_order_coefficients(alpha, h=H)
     V2 = float(so.V2(0.0))
     e = oneway_eps_limit(V2, 1e-3)
-    r = ale(alpha, eps=[e / 2, e], h=H)
+    r = ale(alpha, eps=[e / 2, e], mesh=AleMesh(h=H))
     dep = r.V0 - r.V
     assert dep[0] == pytest.approx(-V2 * (e / 2) ** 2, rel=0.05)
     assert 1e-3 < dep[1] < excess * 1e-3

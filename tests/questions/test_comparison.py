@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from skfsi.cli.app import main
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.oneway import SmallStrainWarning
 from skfsi.levels.perturbation import coefficients
 from skfsi.questions.comparison import LEVELS, compare
@@ -41,11 +42,11 @@ def test_the_levels_agree_where_they_should_and_part_as_eps_squared(flow):
 
 def test_error_estimates_are_distances_from_the_reference_and_the_ale_is_the_march(flow):
     """Consistency check: each error estimate is its level's relative distance from the ALE;
-    the ALE row is :func:`skfsi.fsi.march.ale`'s state at eps on the same mesh."""
+    the ALE row is :func:`skfsi.fsi.level.ale`'s state at eps on the same mesh."""
     ref = flow.level("ale")
     for r in flow.levels[:-1]:
         assert r.error_estimate == pytest.approx(abs(r.V - ref.V) / ref.V, rel=1e-12)
-    r = ale(0.6, eps=[0.2], h=H)
+    r = ale(0.6, eps=[0.2], mesh=AleMesh(h=H))
     assert ref.V == r.V[-1] and ref.u_r_front == r.u_r[-1][0]
 
 

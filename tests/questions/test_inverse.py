@@ -7,7 +7,8 @@ import pytest
 
 from skfsi.cli.app import main
 from skfsi.contour import surface_measures
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.questions.inverse import fit
 from skfsi.units import physical
 
@@ -17,7 +18,7 @@ EXPERIMENT = dict(viscosity="1 mPa*s", shear_modulus="1 Pa", centreline_speed="1
 
 def _observed(alpha, eps):
     """Front displacement (m), aspect and velocity (m/s) of the ALE state at ``eps``."""
-    r = ale(alpha, eps=[eps], h=H)
+    r = ale(alpha, eps=[eps], mesh=AleMesh(h=H))
     m = surface_measures(alpha, r.theta, r.u_r[-1], r.u_theta[-1])
     return {"front": (r.u_r[-1][0] * 50e-6, 1e-9), "aspect": (m.aspect, 1e-4),
             "velocity": (r.V[-1] * 1e-3, 1e-10)}
@@ -57,7 +58,7 @@ def test_velocity_alone_at_small_eps():
     0.18 %); at h = 0.12 the second order's standard mesh and the ALE's layered one differ
     by 5e-6 in ``V0`` and eps came out 2.1 % low."""
     h = 0.08
-    r = ale(0.6, eps=[0.05], h=h)
+    r = ale(0.6, eps=[0.05], mesh=AleMesh(h=h))
     res = fit(_problem(0.6), {"velocity": (r.V[-1] * 1e-3, 1e-10)}, h=h)
     assert res.eps == pytest.approx(0.05, rel=0.01)
 

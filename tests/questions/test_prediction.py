@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from skfsi.cli.app import main
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.perturbation import _path, coefficients
 from skfsi.questions.prediction import predict
 from skfsi.units import physical
@@ -30,7 +31,7 @@ def test_the_chosen_level_is_within_tol_of_the_nonlinear_answer(eps, level):
     agree with the ALE on the same mesh to 1e-3; the error estimate is not below the error."""
     res = predict(_problem(eps), tol=1e-3, h=H)
     assert res.level == level and not res.warning
-    V = ale(0.6, eps=[eps], h=H).V[-1]
+    V = ale(0.6, eps=[eps], mesh=AleMesh(h=H)).V[-1]
     err = abs(res.V - V) / abs(res.V0)
     assert err < 1e-3 and res.error_estimate > 0.5 * err
     assert res.velocity_m_per_s == pytest.approx(res.V * 1e-3)
@@ -41,7 +42,8 @@ def test_the_ale_beyond_the_second_order_and_a_warning_beyond_any_reach():
     the leading-order strain (1.46) is beyond every march of the stability map: a warning, no
     march."""
     res = predict(_problem(0.15), tol=1e-5, h=H)
-    assert res.level == "ale" and res.V == pytest.approx(ale(0.6, eps=[0.15], h=H).V[-1])
+    assert res.level == "ale" and res.V == pytest.approx(ale(0.6, eps=[0.15],
+                                                             mesh=AleMesh(h=H)).V[-1])
     far = predict(_problem(2.0), h=H)
     assert far.level == "ale" and "no level answers" in far.warning and np.isnan(far.V)
     assert far.seconds < 1
@@ -51,7 +53,7 @@ def test_a_request_past_the_crease_onset_is_answered_with_a_warning(monkeypatch)
     """Consistency check of the validity range: an ALE answer at an ``eps`` past the march's
     crease onset says so (a march that put the onset at 0.1, before the request at 0.15),
     and carries the onsets; below the onset no warning."""
-    pm = importlib.import_module("skfsi.fsi.march")     # the ALE level's march
+    pm = importlib.import_module("skfsi.fsi.level")     # the ALE level's march
 
     real = pm.ale
     onset = {}

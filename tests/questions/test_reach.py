@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from skfsi.cli.app import main
-from skfsi.fsi.march import ale
+from skfsi.fsi.level import ale
+from skfsi.fsi.options import AleMesh
 from skfsi.levels.oneway import SmallStrainWarning, one_way
 from skfsi.levels.rigid import rigid_sphere
 from skfsi.levels.series import direct
@@ -48,7 +49,7 @@ def test_the_scales_against_the_levels_they_come_from():
     rows = {r.load: r for r in sm.scales(0.6)}
     body = rows["body"]
     assert body.f == sm.F_BODY and body.poiseuille == 0.0
-    r = ale(0.6, sm.F_BODY, eps=[body.eps_1pct], h=sm.MAP_H, poiseuille=0.0)
+    r = ale(0.6, sm.F_BODY, eps=[body.eps_1pct], mesh=AleMesh(h=sm.MAP_H), poiseuille=0.0)
     assert abs(r.V[0] / body.V0 - 1) == pytest.approx(0.01, rel=0.1)
     crit = rows["critical"]
     with warnings.catch_warnings():

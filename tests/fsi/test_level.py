@@ -8,8 +8,8 @@ import pytest
 
 from skfsi.cli.app import main
 from skfsi.continuation import NewtonOptions, newton
-from skfsi.fsi.march import AleResult, FoldVerdict, ale, parse_eps
-from skfsi.fsi.options import PENALTY
+from skfsi.fsi.level import AleResult, FoldVerdict, ale, parse_eps
+from skfsi.fsi.options import PENALTY, AleMarch, AleMesh, AleSolid
 from skfsi.fsi.problem import AleProblem
 
 EPS = [0.01, 0.02, 0.04, 0.08]
@@ -17,7 +17,7 @@ EPS = [0.01, 0.02, 0.04, 0.08]
 
 @pytest.fixture(scope="module")
 def poiseuille():
-    return ale(0.6, eps=EPS, h=0.12)
+    return ale(0.6, eps=EPS, mesh=AleMesh(h=0.12))
 
 
 def test_departures_are_second_order_with_poiseuille_flow(poiseuille):
@@ -34,7 +34,7 @@ def test_departures_are_second_order_with_poiseuille_flow(poiseuille):
 def test_departures_are_second_order_with_body_force_alone():
     """Independent route (the leading order): sedimenting, V and the shape depart from it as
     eps^2; V0 is the sedimentation velocity 2 alpha^2 f / (9 K)."""
-    r = ale(0.6, f=20.0, poiseuille=0.0, eps=EPS, h=0.12)
+    r = ale(0.6, f=20.0, poiseuille=0.0, eps=EPS, mesh=AleMesh(h=0.12))
     sV, su = r.slopes()
     assert 1.8 < sV < 2.3 and 1.8 < su < 2.3, (sV, su)
     # fluid at rest far away: the rigid velocity is the sedimentation one
@@ -102,7 +102,7 @@ def test_ale_does_not_depend_on_the_tube_length():
     there while the Poiseuille data stayed at the reference radius, and V(0.2) moved by 1.1e-4
     between L = 3 and 5 (h = 0.08). Now V moves by less than 1e-7 (the rigid level's 2e-8 plus
     the two meshes' difference) and the shape by less than the mesh error (5e-5)."""
-    short, long_ = (ale(0.6, eps=[0.1, 0.2], h=0.08, L=L) for L in (3.0, 6.0))
+    short, long_ = (ale(0.6, eps=[0.1, 0.2], mesh=AleMesh(h=0.08, L=L)) for L in (3.0, 6.0))
     assert abs(short.V[-1] - long_.V[-1]) < 1e-7
     dep_s, dep_l = short.V0 - short.V, long_.V0 - long_.V
     np.testing.assert_allclose(dep_s, dep_l, rtol=2e-4)
@@ -130,7 +130,7 @@ def test_targets_below_the_fixed_stiff_start_are_refused():
     """Consistency check: every march starts at the same eps (so its path cannot depend on the
     targets)."""
     with pytest.raises(ValueError, match="stiff start"):
-        ale(0.6, eps=[5e-5, 0.1], h=0.12)
+        ale(0.6, eps=[5e-5, 0.1], mesh=AleMesh(h=0.12))
 
 
 @pytest.mark.parametrize("args", [["--eps", "0.3:0.1"], ["--eps", "x"], ["--eps", "0:0.1:3"]])
@@ -156,7 +156,7 @@ def test_cli_bad_parameters(capsys):
 def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
     """Independent route (Newton): partitioned Picard reaches the monolithic Newton's states to
     1e-9 with more iterations."""
-    r = ale(0.6, eps=EPS[:3], h=0.12, iteration="picard")
+    r = ale(0.6, eps=EPS[:3], mesh=AleMesh(h=0.12), march=AleMarch(iteration="picard"))
     np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
     np.testing.assert_allclose(r.u_r, poiseuille.u_r[:3], atol=1e-8)
     assert np.all(r.newton_iterations > poiseuille.newton_iterations[:3])
@@ -166,10 +166,10 @@ def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
 def test_inflated_particle_moves_like_the_larger_rigid_sphere(delta):
     """Independent route (the rigid level): a uniformly inflated particle moves like the rigid
     sphere of the larger radius."""
-    from skfsi.fsi.march import inflated_particle
+    from skfsi.fsi.level import inflated_particle
     from skfsi.levels.rigid import rigid_sphere
 
-    V = inflated_particle(0.6, delta, h=0.08)
+    V = inflated_particle(0.6, delta, mesh=AleMesh(h=0.08))
     inflated = rigid_sphere(0.6 * (1 + delta), h=0.08).V_hat
     original = rigid_sphere(0.6, h=0.08).V_hat
     assert abs(V - inflated) < 1e-5 * inflated                  # the rigid level's accuracy
@@ -178,10 +178,10 @@ def test_inflated_particle_moves_like_the_larger_rigid_sphere(delta):
 
 def test_inflated_particle_bad_delta():
     """Consistency check: an inflation that would touch the wall is refused."""
-    from skfsi.fsi.march import inflated_particle
+    from skfsi.fsi.level import inflated_particle
 
     with pytest.raises(ValueError, match="delta"):
-        inflated_particle(0.9, 0.2, h=0.2)
+        inflated_particle(0.9, 0.2, mesh=AleMesh(h=0.2))
 
 
 @pytest.mark.slow
@@ -209,7 +209,7 @@ def test_continuation_stops_cleanly_at_the_fold(capsys):
 def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, capsys, tmp_path):
     """Consistency check: no converged target: an empty result with the reason, the last
     converged state's velocity, and outputs that still save, reload and print."""
-    ale_module = importlib.import_module("skfsi.fsi.march")  # skfsi.ale is the function
+    ale_module = importlib.import_module("skfsi.fsi.level")  # skfsi.ale is the function
     from skfsi.continuation import ContinuationResult, ContinuationStep
 
     def stalled(problem, targets, start, *args, **kw):
@@ -218,8 +218,8 @@ def test_a_march_that_stops_before_the_first_target_is_reported(monkeypatch, cap
                                   stop_reason="step below 0.001 after Newton failure",
                                   last=ContinuationStep(eps_start, y_start, 2, 0.1))
 
-    monkeypatch.setattr(ale_module, "march", stalled)
-    r = ale(0.6, eps=[0.3], h=0.12)
+    monkeypatch.setattr(ale_module, "march_engine", stalled)
+    r = ale(0.6, eps=[0.3], mesh=AleMesh(h=0.12))
     assert r.eps.size == 0 and r.u_r.shape == (0, r.theta.size)
     assert r.V_eps_max == pytest.approx(r.V0, abs=1e-6)   # the stiff state
     back = AleResult.load(r.save(tmp_path / "stalled"))
@@ -239,8 +239,9 @@ def test_interfacial_tension_carries_the_march_past_the_tension_free_stop():
     reaches eps = 0.4 without the interface penalty (the plain tension-free march stops near
     0.31), the particle is a bullet and slower than the rigid sphere, and the departures still
     start quadratically."""
-    r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], h=0.12, gamma=0.3, penalty=0.0)
-    assert r.stop_kind == "completed" and r.gamma == 0.3
+    r = ale(0.6, eps=[0.02, 0.04, 0.2, 0.4], mesh=AleMesh(h=0.12, penalty=0.0),
+            solid=AleSolid(gamma=0.3))
+    assert r.stop_kind == "completed" and r.solid.gamma == 0.3
     assert np.all(np.diff(r.V) < 0) and r.V[-1] < r.V0 - 5e-3
     assert r.u_r[-1, 0] > 0.2 * 0.6 and r.u_r[-1, -1] < -0.15 * 0.6
     sV = np.diff(np.log(r.departure_V[:2])) / np.diff(np.log(r.eps[:2]))
@@ -256,9 +257,9 @@ def test_interface_penalty_carries_the_branch_past_the_crease_onset():
     pattern it could not see, :func:`skfsi.fsi.system.interface_penalty`). V(0.2) moves by 1.6e-8
     from plain Galerkin's (the mesh error is 4.1e-6). Before the fold the departure steepens
     beyond eps^2 and the particle is a bullet."""
-    plain = ale(0.6, eps=[0.1, 0.2], h=0.12, penalty=0.0)
-    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4, 0.5], h=0.12)
-    assert r.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3, 0.4] and r.stop_kind == "fold"
+    plain = ale(0.6, eps=[0.1, 0.2], mesh=AleMesh(h=0.12, penalty=0.0))
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.4, 0.5], mesh=AleMesh(h=0.12))
+    assert r.mesh.penalty > 0 and list(r.eps) == [0.1, 0.2, 0.3, 0.4] and r.stop_kind == "fold"
     assert r.eps_crease == pytest.approx(0.38517, abs=1e-5)
     assert r.eps_wrinkle == pytest.approx(0.45913, abs=1e-5)
     assert r.eps_wrinkle < r.folds[0]["eps"] == pytest.approx(0.46642, abs=1e-5)
@@ -281,7 +282,7 @@ def test_the_penalty_enters_neither_V2_nor_u1():
     eps = np.array([0.005, 0.01, 0.015, 0.02, 0.03])
     fits = []
     for penalty in (0.0, PENALTY):
-        r = ale(0.6, eps=eps, h=0.12, penalty=penalty)
+        r = ale(0.6, eps=eps, mesh=AleMesh(h=0.12, penalty=penalty))
         A = np.column_stack([np.ones_like(eps), eps**2, eps**3, eps**4])
         B = np.column_stack([np.ones_like(eps), eps, eps**2, eps**3])
         fits.append((np.linalg.lstsq(A, r.V, rcond=None)[0][1],
@@ -304,7 +305,7 @@ def test_the_path_does_not_depend_on_the_targets():
     """Consistency check: targets 0.01, 0.05, 0.1 apart and a single one: the march takes the
     same steps, so it reaches the same eps and gives the same V at the shared targets (side
     solves from the same bracketing path states; measured: identical to the last digit)."""
-    runs = [ale(0.6, eps=t, h=0.12) for t in SCHEDULES]
+    runs = [ale(0.6, eps=t, mesh=AleMesh(h=0.12)) for t in SCHEDULES]
     assert len({r.eps_max_reached for r in runs}) == 1
     assert len({r.max_stretch_ratio for r in runs}) == 1     # the monitor sees the path
     for r in runs[:-1]:
@@ -322,7 +323,7 @@ def test_arclength_goes_round_the_plain_galerkin_fold():
     wall) and follows the branch back until it has fallen 5 % below the fold: every returned
     state is on the primary branch. Checked by another route: natural steps of 5e-4 from the
     state at 0.3 converge up to the fold and fail on the first step past it."""
-    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.32], h=0.12, penalty=0.0)
+    r = ale(0.6, eps=[0.1, 0.2, 0.3, 0.32], mesh=AleMesh(h=0.12, penalty=0.0))
     assert not r.folds_before.any() and list(r.eps) == [0.1, 0.2, 0.3]
     fold = r.folds[0]
     assert fold["direction"] == -1 and fold["det_sign_changed"]
@@ -353,16 +354,18 @@ def test_the_reach_and_the_fold_do_not_depend_on_the_targets_or_the_first_step()
     monotone next to the fold (3.42 at eps = 0.461, 3.29 at 0.464, 3.45 at 0.466): compared at
     the steps' ends only, the first crossing of 3.4 was 0.45913 or 0.46574 with the two first
     steps; the path is now sampled where a level is within reach (``solvers.MONITOR_STEP``)."""
-    runs = [ale(0.6, eps=t, h=0.12) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
+    runs = [ale(0.6, eps=t,
+                mesh=AleMesh(h=0.12)) for t in (_every(0.05, 0.6), _every(0.1, 0.6), [0.6])]
     assert len({round(r.eps_max_reached, 10) for r in runs}) == 1
     assert len({round(r.folds[0]["eps"], 10) for r in runs}) == 1
     assert runs[0].folds[0]["eps"] == pytest.approx(0.46642, abs=1e-5)
-    small = ale(0.6, eps=[0.6], h=0.12, step0=0.005)
+    small = ale(0.6, eps=[0.6], mesh=AleMesh(h=0.12), march=AleMarch(step0=0.005))
     assert small.eps_max_reached != runs[2].eps_max_reached        # another path
     assert small.folds[0]["eps"] == pytest.approx(runs[2].folds[0]["eps"], abs=1e-8)
     assert small.eps_crease == pytest.approx(runs[2].eps_crease, abs=1e-6)
     assert small.eps_wrinkle == pytest.approx(runs[2].eps_wrinkle, abs=1e-6)
-    default, small = (ale(0.6, eps=[0.6], h=0.08, **kw) for kw in ({}, {"step0": 0.005}))
+    default, small = (ale(0.6, eps=[0.6], mesh=AleMesh(h=0.08), march=AleMarch(**kw))
+                      for kw in ({}, {"step0": 0.005}))
     assert small.folds[0]["eps"] == pytest.approx(default.folds[0]["eps"], abs=1e-8)
     assert small.eps_crease == pytest.approx(default.eps_crease, abs=1e-6)
     assert small.eps_wrinkle == pytest.approx(default.eps_wrinkle, abs=1e-6)
@@ -377,7 +380,7 @@ def test_the_compressible_march_depends_on_neither_the_targets_nor_the_first_ste
     change of ``det J`` without a turn of the tangent, the one at 0.3166-0.3189, the other at
     0.3270-0.3289, and folds at 0.32204 or 0.32996 — docs/compressible.md;
     with the first-derivative penalty alone both folded at 0.27601.)"""
-    runs = [ale(0.6, eps=t, h=0.12, nu=0.4, step0=s)
+    runs = [ale(0.6, eps=t, mesh=AleMesh(h=0.12), solid=AleSolid(nu=0.4), march=AleMarch(step0=s))
             for t, s in ((_every(0.05, 0.3), None), ([0.25, 0.3], None), ([0.25, 0.3], 0.005))]
     V = [[dict(zip(np.round(r.eps, 10), r.V, strict=True))[e] for e in (0.25, 0.3)]
          for r in runs]
@@ -391,7 +394,7 @@ def test_fold_classification_by_refinement():
     with the other interface treatment (same direction) belongs to the model; one that moves
     further or vanishes under either change to the discretisation; the other treatment's
     verdict is inconclusive where that march stopped before the fold."""
-    from skfsi.fsi.march import classify_folds
+    from skfsi.fsi.level import classify_folds
 
     coarse = [{"eps": 0.30, "direction": -1}, {"eps": 0.28, "direction": 1},
               {"eps": 0.38, "direction": -1}]
@@ -423,7 +426,7 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
         return res
 
     monkeypatch.setattr(options.NewtonOptions, "solve", failing_at_015)
-    r = ale(0.6, eps=[0.1, 0.15, 0.2], h=0.12)
+    r = ale(0.6, eps=[0.1, 0.15, 0.2], mesh=AleMesh(h=0.12))
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
     assert r.missed_eps == (0.15,)
 
@@ -437,7 +440,8 @@ def test_the_compressible_ale_has_the_second_order_velocity_and_pressure_datum()
     field and the ALE's ``V2`` 33 % off (-1.18e-2 against -1.77e-2)."""
     from skfsi.levels.perturbation import second_order_coefficients
 
-    r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], h=0.12, poiseuille=0.0, nu=0.4)
+    r = ale(0.6, 10.0, eps=[0.005, 0.01, 0.015, 0.02], mesh=AleMesh(h=0.12), poiseuille=0.0,
+            solid=AleSolid(nu=0.4))
     V1, V2 = r.velocity_coefficients()
     so = second_order_coefficients(0.6, h=0.12, nu=0.4)
     assert V2 == pytest.approx(float(so.V2(10.0, 0.0)), rel=0.01)
@@ -448,8 +452,9 @@ def test_the_compressible_ale_does_not_depend_on_the_tube_length():
     """Consistency check: ``nu = 0.4``, sedimenting at alpha = 0.6, eps = 0.02: ``V`` and the
     shape of the tube twice as long (a different mesh) to 2e-6 and 1e-3 of the shape's size
     (measured 4.5e-7 and 6e-4; ``V``'s mesh error at h = 0.12 is about 8e-6)."""
-    a = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, nu=0.4)
-    b = ale(0.6, 10.0, eps=[0.02], h=0.12, poiseuille=0.0, nu=0.4, L=6.0)
+    a = ale(0.6, 10.0, eps=[0.02], mesh=AleMesh(h=0.12), poiseuille=0.0, solid=AleSolid(nu=0.4))
+    b = ale(0.6, 10.0, eps=[0.02], mesh=AleMesh(h=0.12, L=6.0), poiseuille=0.0,
+            solid=AleSolid(nu=0.4))
     assert abs(a.V[0] - b.V[0]) < 2e-6
     assert np.abs(a.u_r - b.u_r).max() < 1e-3 * np.abs(a.u_r).max()
 
@@ -458,13 +463,14 @@ def test_a_compressible_particle_departs_from_its_own_one_way_shape_at_second_or
     """Independent route (the one-way level): the compressible ALE (``nu = 0.3``) departs from
     the one-way shape of the same Poisson ratio as ``eps^2`` (slope 2.003 measured), and V by
     ``eps^2`` too; it deforms more than the incompressible particle; Picard is refused."""
-    r = ale(0.6, eps=[0.005, 0.01, 0.02], h=0.12, nu=0.3)
-    inc = ale(0.6, eps=[0.02], h=0.12)
+    r = ale(0.6, eps=[0.005, 0.01, 0.02], mesh=AleMesh(h=0.12), solid=AleSolid(nu=0.3))
+    inc = ale(0.6, eps=[0.02], mesh=AleMesh(h=0.12))
     sV, su = r.slopes()
     assert 1.95 < sV < 2.1 and 1.98 < su < 2.02
     assert r.u_r[-1, 0] > 1.3 * inc.u_r[-1, 0]
     with pytest.raises(ValueError, match="needs iteration 'newton'"):
-        ale(0.6, eps=[0.02], h=0.12, nu=0.3, iteration="picard")
+        ale(0.6, eps=[0.02], mesh=AleMesh(h=0.12), solid=AleSolid(nu=0.3),
+            march=AleMarch(iteration="picard"))
 
 
 @pytest.mark.slow
@@ -476,7 +482,7 @@ def test_alpha_09_passes_eps_01_with_the_papers_departures():
     the first-derivative interface penalty alone it passed two branch points on the way,
     whose places moved with the mesh; it stalled at 0.0947 while the corrector judged
     contraction by the residual's ratio)."""
-    r = ale(0.9, eps=[0.05, 0.1], h=0.08)
+    r = ale(0.9, eps=[0.05, 0.1], mesh=AleMesh(h=0.08))
     assert list(r.eps) == [0.05, 0.1]
     assert r.branch_points == [] and r.folds == []
     paper_V0 = 0.567818
@@ -491,9 +497,9 @@ def test_the_crease_onset_converges_with_the_mesh_and_does_not_depend_on_the_tar
     ``eps`` from targets 0.05 apart and from a single one (to 1e-6), and within 1 % on a mesh
     refined 1.5-fold (measured 0.44105 / 0.43966 / 0.44064 / 0.44037 at h = 0.12 / 0.08 / 0.06
     / 0.04, ``benchmarks/crease_onset.py``); the ratio stays below the wrinkle onset to 0.5."""
-    one = ale(0.6, eps=[0.5], h=0.12, gamma=0.3)
-    many = ale(0.6, eps=_every(0.05, 0.5), h=0.12, gamma=0.3)
-    fine = ale(0.6, eps=[0.5], h=0.08, gamma=0.3)
+    one = ale(0.6, eps=[0.5], mesh=AleMesh(h=0.12), solid=AleSolid(gamma=0.3))
+    many = ale(0.6, eps=_every(0.05, 0.5), mesh=AleMesh(h=0.12), solid=AleSolid(gamma=0.3))
+    fine = ale(0.6, eps=[0.5], mesh=AleMesh(h=0.08), solid=AleSolid(gamma=0.3))
     assert one.eps_crease == pytest.approx(many.eps_crease, abs=1e-6)
     assert fine.eps_crease == pytest.approx(one.eps_crease, rel=0.01)
     assert 0.4 < one.eps_crease < 0.5 and np.isnan(one.eps_wrinkle)
@@ -511,7 +517,7 @@ def test_the_exported_pressure_level_does_not_depend_on_the_mesh_motion():
     that difference), the level-corrected one by 1.1e-3."""
     raw, corrected, slid = [], [], []
     for mesh_nu in (0.1, 0.4):
-        r = ale(0.6, eps=[0.3], h=0.12, mesh_nu=mesh_nu)
+        r = ale(0.6, eps=[0.3], mesh=AleMesh(h=0.12, mesh_nu=mesh_nu))
         S = r.system
         x = S.full(r.states[-1])
         d, _, pf, _, _, _ = S.split(x)
@@ -525,19 +531,21 @@ def test_the_exported_pressure_level_does_not_depend_on_the_mesh_motion():
     assert abs(corrected[0] - corrected[1]) < 0.05 * abs(raw[0] - raw[1])
 
 
-def test_nu_is_the_particles_and_the_old_keyword_an_error(capsys):
+def test_the_options_are_checked_once_and_nu_is_the_particles(capsys):
     """Consistency check of the vocabulary: ``nu`` is the particle's Poisson ratio at the ALE
-    as at every level (``skfsi ale --nu``), the mesh motion's is ``mesh_nu``; the renamed
-    ``solid_nu`` raises a ``TypeError`` that names its replacement, as does ``method`` (now
-    ``iteration``: ``method`` is fem or reflections)."""
-    with pytest.raises(TypeError, match="now nu"):
-        ale(0.6, eps=[0.02], h=0.12, solid_nu=0.4)
-    with pytest.raises(TypeError, match="'method' is now iteration"):
-        ale(0.6, eps=[0.02], h=0.12, method="picard")
-    with pytest.raises(TypeError, match="unexpected keyword argument 'nuu'"):
-        ale(0.6, eps=[0.02], h=0.12, nuu=0.4)
-    with pytest.raises(ValueError, match="mesh_nu"):
-        ale(0.6, eps=[0.02], h=0.12, mesh_nu=0.5)
+    as at every level (``AleSolid.nu``, ``skfsi ale --nu``), the mesh motion's is
+    ``AleMesh.mesh_nu``; options out of range are refused on construction with a one-line
+    reason naming the option; a keyword ``ale()`` does not have is a ``TypeError``."""
+    with pytest.raises(TypeError, match="unexpected keyword argument 'nu'"):
+        ale(0.6, eps=[0.02], nu=0.4)
+    with pytest.raises(ValueError, match="AleMesh.mesh_nu"):
+        AleMesh(h=0.12, mesh_nu=0.5)
+    with pytest.raises(ValueError, match="AleSolid.nu"):
+        AleSolid(nu=0.6)
+    with pytest.raises(ValueError, match="AleSolid.law"):
+        AleSolid(law="hookean")
+    with pytest.raises(ValueError, match="AleMarch.iteration"):
+        AleMarch(iteration="fem")
     assert main(["ale", "--nu", "0.3", "--iteration", "picard", "--h", "0.12", "--eps", "0.01",
                  "--quiet"]) == 2
     assert "needs iteration 'newton'" in capsys.readouterr().err

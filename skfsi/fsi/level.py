@@ -8,14 +8,15 @@ error: ``|V(eps) - V0|`` and the RMS over the surface nodes of ``u(eps) - eps u0
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
 
 from skfsi.checks import check_finite
-from skfsi.continuation import MarchOptions, Monitor, march, newton
+from skfsi.continuation import MarchOptions, Monitor, newton
+from skfsi.continuation import march as march_engine
 from skfsi.contour import ContourMeasures, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.spaces import solid_spaces
@@ -26,18 +27,16 @@ from skfsi.fsi.onsets import (
     interface_symbol,
     onset_words,
 )
-from skfsi.fsi.options import ALE_EPS, ALE_H, EPS_START, ITERATIONS, PENALTY
+from skfsi.fsi.options import ALE_EPS, EPS_START, PENALTY, AleMarch, AleMesh, AleSolid
 from skfsi.fsi.problem import AleProblem
-from skfsi.fsi.system import ale_system, check_law
-from skfsi.levels.elasticity import check_poisson
+from skfsi.fsi.system import ale_system
 from skfsi.levels.oneway import check_eps, leading_order
 from skfsi.levels.rigid import rigid_sphere
-from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
 from skfsi.results import Result, package_version
 
 __all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds", "inflated_particle",
-           "mesh_params", "parse_eps"]
+           "parse_eps"]
 
 
 
@@ -74,12 +73,6 @@ class AleResult(Result):
         ``'solver failure'``, ``'budget'``, ``'branch point'``.
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
-    iteration
-        ``'newton'`` or ``'picard'``.
-    gamma
-        Interfacial tension (0: the paper's model).
-    penalty
-        Weight of the interface penalty (0: plain Galerkin).
     fold
         When the march stopped early: where the branch turned
         (:class:`skfsi.fsi.problem.FoldReport` as a dict) and the smallest continuum
@@ -115,13 +108,12 @@ class AleResult(Result):
         Wall time of the whole march.
     missed_eps
         The targets the path passed without a converged state there.
-    targets, arclength, step0, max_iterations
-        The march asked for: its targets in ``eps``, whether it may switch to
-        pseudo-arclength, its first step and its budget of iterations (``None``: the
-        defaults).
-    poiseuille, h, L, nu, law, mesh_model, mesh_nu
-        The remaining inputs: the flow's amplitude, the mesh (:func:`mesh_params`), the
-        particle's Poisson ratio and constitutive law, and the mesh motion.
+    targets, poiseuille
+        The march's targets in ``eps`` and the flow's amplitude.
+    solid, mesh, march
+        The particle (:class:`~skfsi.fsi.options.AleSolid`), the discretisation
+        (:class:`~skfsi.fsi.options.AleMesh`, with the mesh's own ``h`` and ``L``) and the
+        march (:class:`~skfsi.fsi.options.AleMarch`) it was computed with.
     states, system
         The converged states and the discrete system (not part of the result's value, not
         saved: :meth:`export` writes the last state's fields).
@@ -150,26 +142,17 @@ class AleResult(Result):
     folds_before: np.ndarray | None = None
     branch_points: list = field(default_factory=list)
     stop_kind: str = ""
-    iteration: str = "newton"
-    gamma: float = 0.0
-    penalty: float = 0.0
     stretch_ratio: np.ndarray | None = None
     stretch_ratio_theta: np.ndarray | None = None
     max_stretch_ratio: float = np.nan
     eps_crease: float = np.nan
     eps_wrinkle: float = np.nan
     poiseuille: float = 1.0
-    h: float | None = None
-    L: float | None = None
-    nu: float = 0.5
-    law: str = "neo-hookean"
     missed_eps: tuple = ()
     targets: tuple = ()
-    arclength: bool = True
-    step0: float | None = None
-    max_iterations: int | None = None
-    mesh_model: str = "elastic"
-    mesh_nu: float = 0.1
+    solid: AleSolid = field(default_factory=AleSolid)
+    mesh: AleMesh = field(default_factory=AleMesh)
+    march: AleMarch = field(default_factory=AleMarch)
     states: list = field(default_factory=list, repr=False, compare=False)
     system: object = field(default=None, repr=False, compare=False)
     version: str = field(default_factory=package_version, kw_only=True)
@@ -223,7 +206,29 @@ class AleResult(Result):
                  for e, v, n, s, ur, ut, k, q, t in zip(self.eps, self.V, self.newton_iterations,
                                                         self.step_seconds, self.u_r, self.u_theta,
                                                         nf, ratio, where, strict=True)]
-        return {**super().summary(), "steps": steps}
+        flat = {**asdict(self.march), **asdict(self.mesh), **asdict(self.solid)}
+        flat.pop("check_folds")
+        values = {k: v for k, v in super().summary().items()
+                  if k not in ("solid", "mesh", "march")}
+        return {**values, **flat, "steps": steps}
+
+    #: The fields of a result of 0.6 that are now its options'.
+    _FLAT = {"solid": ("nu", "law", "gamma"), "mesh": ("h", "L", "penalty", "mesh_model",
+                                                       "mesh_nu"),
+             "march": ("iteration", "arclength", "step0", "max_iterations")}
+
+    @classmethod
+    def _restore(cls, values: dict) -> AleResult:
+        """A result of 0.6 had its options as fields of its own: they are gathered."""
+        if "iteration" in values:
+            values = dict(values)
+            kinds = {"solid": AleSolid, "mesh": AleMesh, "march": AleMarch}
+            for name, keys in cls._FLAT.items():
+                given = {k: values.pop(k) for k in keys if k in values}
+                if given.get("step0", 0) is None:
+                    given.pop("step0")
+                values[name] = kinds[name](**given)
+        return cls(**values)
 
     def report(self) -> str:
         """The march as a table: per converged ``eps`` its ``V``, ``V - V0``, front and rear
@@ -231,7 +236,7 @@ class AleResult(Result):
         the folds and branch points passed, the surface's onsets and why the march
         ended."""
         lines = [f"alpha = {self.alpha:g}   f = {self.f:g}   rigid V0 = {self.V0:.8f}   "
-                 f"({self.iteration})",
+                 f"({self.march.iteration})",
                  f"{'eps':>8} {'V':>12} {'V - V0':>11} {'u_r front':>10} {'u_r rear':>10} "
                  f"{'Newton':>6} {'s':>6}"]
         nf = np.zeros(len(self.eps), int) if self.folds_before is None else self.folds_before
@@ -341,176 +346,81 @@ def parse_eps(targets) -> np.ndarray:
     return t
 
 
-def mesh_params(alpha: float, h: float | None = None, L: float | None = None) -> MeshParams:
-    """The ALE level's mesh: the layered one (:class:`skfsi.mesh.params.MeshParams`), ``h``
-    :data:`skfsi.fsi.options.ALE_H` unless given, ``L`` the standard length unless given."""
-    return MeshParams(alpha, h=ALE_H if h is None else h,
-                      **({} if L is None else {"L": L}), layered=True)
-
-
-#: Keywords of :func:`ale` that were renamed, and what they are now.
-RENAMED = {"solid_nu": "nu (the particle's Poisson ratio, as at every level; the mesh "
-                        "motion's is mesh_nu)",
-           "method": "iteration ('newton' or 'picard'; method names fem or reflections only)"}
-
-
-def _no_removed_keywords(name: str, removed: dict) -> None:
-    """A ``TypeError`` naming the replacement of a renamed keyword (:data:`RENAMED`), or the
-    unknown keyword, so that an old call fails instead of being reinterpreted."""
-    for key in removed:
-        if key in RENAMED:
-            raise TypeError(f"{name}(): the keyword {key!r} is now {RENAMED[key]}")
-        raise TypeError(f"{name}() got an unexpected keyword argument {key!r}")
-
-
-def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
-        L: float | None = None, iteration: str = "newton", mesh_model: str = "elastic",
-        mesh_nu: float = 0.1, poiseuille: float = 1.0, gamma: float = 0.0,
-        penalty: float = PENALTY, step0: float | None = None,
-        progress=None, check_folds: bool = False, arclength: bool = True,
-        max_iterations: int | None = None, nu: float = 0.5, law: str = "neo-hookean",
-        **removed) -> AleResult:
+def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
+        solid: AleSolid = AleSolid(), mesh: AleMesh = AleMesh(), march: AleMarch = AleMarch(),
+        progress=None) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
-    limit; returns only converged states.
+    limit (:data:`skfsi.fsi.options.EPS_START`); returns only converged states.
+
+    The ALE system (:func:`skfsi.fsi.system.ale_system`) is a problem of the continuation
+    engine (:class:`skfsi.fsi.problem.AleProblem`); its march
+    (:func:`skfsi.continuation.march`) follows the surface's largest stretch ratio and
+    locates the crease and wrinkle onsets on it. When the march stops early, the stop
+    reason also says where the branch turned
+    (:meth:`skfsi.fsi.problem.AleProblem.fold_report`) and how close the continuum's
+    short-wave determinant is to zero there.
 
     Parameters
     ----------
     alpha, f
         Blockage and body force.
-    h, L
-        Element size (default :data:`skfsi.fsi.options.ALE_H` = 0.08, as ``skfsi ale``) and
-        tube half-length of the ALE level's mesh, the layered one (:func:`mesh_params`,
-        :class:`skfsi.mesh.params.MeshParams` with ``layered=True``: small elements on the
-        sphere surface, where the compressed rear steepens; the rigid and one-way solutions
-        the departures are measured against are computed on the same mesh).
     eps
-        Increasing targets; the march stops early (``stop_reason``) if Newton fails with
-        the step at its floor or an element inverts, and then ``stop_reason`` also says
-        where the branch turned (:meth:`skfsi.fsi.problem.AleProblem.fold_report`).
-    iteration
-        ``'newton'`` (monolithic, exact Jacobian) or ``'picard'`` (partitioned); ``method=``
-        raises a ``TypeError`` naming it (``method`` is the rigid and one-way levels'
-        ``'fem'`` or ``'reflections'``).
-    arclength
-        Newton only: switch to pseudo-arclength when the natural step fails
-        (:func:`skfsi.continuation.march`); ``False``: stop there.
-    max_iterations
-        Budget of inner iterations over the path (``stop_kind = 'budget'`` when spent).
-    step0
-        The continuation's first step in ``eps`` (``None``: its default).
-    progress
-        A callable (e.g. ``print``) given a line per step, or ``None``.
-    mesh_model, mesh_nu
-        Mesh-motion equation (``'elastic'`` with Poisson ratio ``mesh_nu``, or
-        ``'harmonic'``).
+        Increasing targets.
     poiseuille
         Scale of the Poiseuille drive: 1 (default), or 0 for the body force alone in fluid
         at rest.
-    gamma
-        Interfacial tension in units of viscous stress times tube radius. 0 (default) is
-        the paper's model; a positive ``gamma`` (a capsule or drop interface) changes the
-        answer and also damps the mesh-scale interface mode at which the plain Galerkin
-        march stops (docs/research.md, "Where the ALE march stops").
-    penalty
-        Weight of the interface penalty (:func:`skfsi.fsi.system.interface_penalty`), a
-        discretisation device that vanishes for smooth solutions to high order: it removes
-        the mesh-scale interface mode that folds the plain Galerkin branch near
-        ``eps = 0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.
-    nu
-        Poisson ratio of the particle (as at every level; the keyword ``solid_nu`` of
-        version 0.3 is an error): 1/2 (default) the incompressible neo-Hookean solid,
-        below it the compressible one with ``kappa = lambda = 2 nu / (1 - 2 nu)`` (shear
-        moduli; :func:`skfsi.fsi.system.solid_flux`), whose small-strain limit is the one-way
-        level's solid of the same ``nu``. Newton only.
-    law
-        The particle's constitutive law (:data:`skfsi.fsi.options.SOLID_LAWS`): the paper's
-        ``'neo-hookean'`` (default), or ``'linear'``, Hooke's law in the current
-        configuration (incompressible; :func:`skfsi.fsi.system.solid_flux`), the law of the
-        "linear elastic" particles of Eulerian FSI codes (RT-DC's LE-2D-FEM-19 table is one,
-        docs/cytometry.md). Both have the one-way level as their small-strain limit; they part
-        at ``O(eps^2)``.
-    check_folds
-        Re-run the march on a mesh refined by :data:`FOLD_REFINE` and with the other
-        interface treatment (penalty off if on, on if off), and classify each fold
-        (:func:`classify_folds`): ``kind`` is ``'model'`` if it stays within
-        :data:`FOLD_TOL` (relative ``eps``) under both changes, else ``'discretisation'``.
+    solid
+        The particle (:class:`~skfsi.fsi.options.AleSolid`: Poisson ratio, constitutive
+        law, interfacial tension).
+    mesh
+        The discretisation (:class:`~skfsi.fsi.options.AleMesh`: element size, tube length,
+        interface penalty, mesh motion).
+    march
+        The march (:class:`~skfsi.fsi.options.AleMarch`: Newton or Picard, the arclength
+        phase, first step, budget, the check of folds).
+    progress
+        A callable (e.g. ``print``) given a line per step, or ``None``.
     """
     t0 = time.perf_counter()
-    _no_removed_keywords("ale", removed)
     f = check_finite("f (body force)", f)
+    poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     targets = parse_eps(eps)
     if targets[0] <= EPS_START:
         raise ValueError(f"eps targets must exceed the stiff start eps = {EPS_START:g}, "
                          f"got {targets[0]:g}")
-    if iteration not in ITERATIONS:
-        raise ValueError(f"iteration must be one of {ITERATIONS}, got {iteration!r}")
-    tube = build_mesh(mesh_params(alpha, h, L))
-    poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
-    nu = check_poisson(nu)
-    if nu < 0.5 and iteration != "newton":
+    if solid.nu < 0.5 and march.iteration != "newton":
         raise ValueError("a compressible particle (nu < 1/2) needs iteration 'newton'")
-    bulk = None if nu == 0.5 else 2 * nu / (1 - 2 * nu)
-    check_law(law, bulk)                # before the rigid and leading-order solves
-    rig = rigid_sphere(alpha, f=f, tube=tube)
-    lo = leading_order(alpha, rigid=rig, nu=nu)
-    u0 = lo.surface(f, poiseuille)
-    u0_r, u0_t, theta = u0.u_r, u0.u_theta, u0.theta
-    V0 = poiseuille * rig.V_hat + rig.V_tilde
-    del rig, lo, u0                     # the leading-order solution and its factors: not needed
-    system = ale_system(tube, mesh_model=mesh_model, mesh_nu=mesh_nu, poiseuille=poiseuille,
-                        gamma=gamma,
-                        penalty=penalty,
-                        bulk=bulk, law=law)
+    tube = build_mesh(mesh.params(alpha))
+    mesh = replace(mesh, h=tube.params.h, L=tube.params.L)    # the mesh's own numbers
+    V0, theta, u0_r, u0_t = _leading_order(alpha, f, poiseuille, tube, solid.nu)
+    system = ale_system(tube, mesh, solid, poiseuille=poiseuille)
+    problem = AleProblem(system, f)
     stretches = StretchMonitor(tube)
 
     def stretch(y):
         return stretches(system.split(system.full(y))[0])
 
-    watch = Monitor(lambda y: stretch(y).max_ratio,
-                    {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO})
-    eps_start = EPS_START
-    problem = AleProblem(system, f)
-    start = newton(problem, np.zeros(system.T.shape[1]), eps_start)
+    start = newton(problem, np.zeros(system.T.shape[1]), EPS_START)
     if not start.converged:
-        raise ValueError(f"Newton failed in the stiff limit (eps = {eps_start:g}): "
+        raise ValueError(f"Newton failed in the stiff limit (eps = {EPS_START:g}): "
                          f"{start.reason}")
-    if iteration == "picard":
-        from skfsi.fsi.picard import picard_march
-
-        cont = picard_march(problem, targets, (eps_start, start.y), max_iterations, watch,
-                            progress)
-    else:
-        options = MarchOptions(**({"step0": step0} if step0 else {}),
-                               max_iterations=max_iterations,
-                               **({} if arclength else {"arclength": None}))
-        cont = march(problem, targets, (eps_start, start.y), options, watch, progress)
-    stop_reason, fold = cont.stop_reason, None
-    if not cont.completed and cont.last is not None and cont.last.eps > 10 * eps_start:
-        # say where the branch turned (two more factorisations, only when it stopped)
-        try:
-            report = problem.fold_report((eps_start, start.y), (cont.last.eps, cont.last.y))
-            stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
-        except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
-            stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
-        symbol = interface_symbol(system, cont.last.y)
-        fold = {**(fold or {}), "continuum_min_abs_D": symbol.min_abs,
-                "continuum_theta_deg": symbol.theta_min}
-        stop_reason += (f"; the continuum short-wave determinant there is |D| = "
-                        f"{symbol.min_abs:.2f} at theta = {symbol.theta_min:.0f} deg (1 at rest, "
-                        f"0 for a physical interfacial mode)")
-    solid = solid_spaces(tube)
-    surfaces = [post.surface_vector(solid, system.split(system.full(s.y))[0],
+    cont = _march(problem, targets, (EPS_START, start.y), march, progress,
+                  Monitor(lambda y: stretch(y).max_ratio,
+                          {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO}))
+    stop_reason, fold = _where_it_stopped(problem, (EPS_START, start.y), cont)
+    spaces = solid_spaces(tube)
+    surfaces = [post.surface_vector(spaces, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
-    folds = [_turning_point(problem, solid, tp, stretch(tp.y)) for tp in cont.folds]
+    folds = [_turning_point(problem, spaces, tp, stretch(tp.y)) for tp in cont.folds]
     ratios = [stretch(st.y) for st in cont.steps]    # every reported state
-    n, m = len(cont.steps), len(theta)
-    if check_folds and folds:
-        again = dict(eps=targets, L=L, iteration=iteration, mesh_model=mesh_model, mesh_nu=mesh_nu,
-                     poiseuille=poiseuille, gamma=gamma, step0=step0, progress=progress,
-                     arclength=arclength, max_iterations=max_iterations, nu=nu, law=law)
-        fine = ale(alpha, f, h=tube.params.h / FOLD_REFINE, penalty=penalty, **again)
-        other = ale(alpha, f, h=tube.params.h, penalty=0.0 if penalty else PENALTY, **again)
+    if march.check_folds and folds:
+        again = replace(march, check_folds=False)
+        fine = ale(alpha, f, targets, poiseuille, solid,
+                   replace(mesh, h=mesh.h / FOLD_REFINE), again, progress)
+        other = ale(alpha, f, targets, poiseuille, solid,
+                    replace(mesh, penalty=0.0 if mesh.penalty else PENALTY), again, progress)
         folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)
+    n, m = len(cont.steps), len(theta)
     return AleResult(
         alpha=tube.params.alpha, f=f,
         eps=np.array([s.eps for s in cont.steps]),
@@ -525,12 +435,8 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
         branch_points=[asdict(b) for b in cont.branch_points],
         stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
         missed_eps=tuple(float(e) for e in cont.missed),
-        targets=tuple(float(e) for e in targets), arclength=arclength, step0=step0,
-        max_iterations=max_iterations,
-        iteration=iteration, poiseuille=poiseuille, h=tube.params.h, L=tube.params.L, nu=nu,
-        law=law,
-        mesh_model=mesh_model, mesh_nu=mesh_nu,
-        gamma=system.gamma, penalty=system.penalty,
+        targets=tuple(float(e) for e in targets), poiseuille=poiseuille,
+        solid=solid, mesh=mesh, march=march,
         stretch_ratio=np.array([q.max_ratio for q in ratios]),
         stretch_ratio_theta=np.array([q.theta_max for q in ratios]),
         max_stretch_ratio=max([g for _, g in cont.monitored]
@@ -539,6 +445,45 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, h: float | None = None,
         eps_wrinkle=cont.crossings.get("wrinkle", np.nan),
         states=[s.y for s in cont.steps], system=system)
 
+
+def _leading_order(alpha, f, poiseuille, tube, nu):
+    """``V0`` and the leading-order surface ``theta, u0_r, u0_theta`` on the ALE mesh (the
+    departures are measured against them, on the same mesh)."""
+    rig = rigid_sphere(alpha, f=f, tube=tube)
+    u0 = leading_order(alpha, rigid=rig, nu=nu).surface(f, poiseuille)
+    return poiseuille * rig.V_hat + rig.V_tilde, u0.theta, u0.u_r, u0.u_theta
+
+
+def _march(problem, targets, start, march: AleMarch, progress, monitor):
+    """The continuation of ``problem`` from ``start`` with the options ``march``."""
+    if march.iteration == "picard":
+        from skfsi.fsi.picard import picard_march
+
+        return picard_march(problem, targets, start, march.max_iterations, monitor, progress)
+    options = MarchOptions(step0=march.step0, max_iterations=march.max_iterations,
+                           **({} if march.arclength else {"arclength": None}))
+    return march_engine(problem, targets, start, options, monitor, progress)
+
+
+def _where_it_stopped(problem, start, cont) -> tuple[str, dict | None]:
+    """The stop reason, with where the branch turned when the march stopped early (two more
+    factorisations, only then) and the continuum's short-wave determinant at the last
+    state; and those as the result's ``fold``."""
+    stop_reason, fold = cont.stop_reason, None
+    if cont.completed or cont.last is None or cont.last.eps <= 10 * start[0]:
+        return stop_reason, fold
+    try:
+        report = problem.fold_report(start, (cont.last.eps, cont.last.y))
+        stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
+    except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
+        stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
+    symbol = interface_symbol(problem.system, cont.last.y)
+    fold = {**(fold or {}), "continuum_min_abs_D": symbol.min_abs,
+            "continuum_theta_deg": symbol.theta_min}
+    stop_reason += (f"; the continuum short-wave determinant there is |D| = "
+                    f"{symbol.min_abs:.2f} at theta = {symbol.theta_min:.0f} deg (1 at rest, "
+                    f"0 for a physical interfacial mode)")
+    return stop_reason, fold
 
 
 #: Mesh refinement factor and relative ``eps`` tolerance of :func:`classify_folds`.
@@ -592,9 +537,7 @@ def _turning_point(problem, solid, tp, stretches) -> dict:
             "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
 
 
-def inflated_particle(alpha: float, delta: float, h: float | None = None,
-                      L: float | None = None, mesh_model: str = "elastic",
-                      mesh_nu: float = 0.1) -> float:
+def inflated_particle(alpha: float, delta: float, mesh: AleMesh = AleMesh()) -> float:
     """Force-free velocity of the particle inflated uniformly, ``d = delta X`` in the solid
     (prescribed), the mesh and the Poiseuille flow solved on the ALE map.
 
@@ -606,11 +549,9 @@ def inflated_particle(alpha: float, delta: float, h: float | None = None,
     ----------
     alpha, delta
         Blockage and the relative inflation.
-    h, L
-        Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.mesh.params.MeshParams`).
-    mesh_model, mesh_nu
-        Mesh-motion equation and its Poisson ratio (as :func:`ale`).
+    mesh
+        The discretisation (:class:`~skfsi.fsi.options.AleMesh`: the layered mesh and the
+        mesh motion).
     """
     from skfsi.fsi.picard import blocks
     from skfsi.linalg import factorize
@@ -618,8 +559,7 @@ def inflated_particle(alpha: float, delta: float, h: float | None = None,
     delta = check_finite("delta (inflation)", delta)
     if not -0.5 < delta < (1 - alpha) / alpha - 0.02:
         raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
-    S = ale_system(build_mesh(mesh_params(alpha, h, L)), mesh_model=mesh_model,
-                   mesh_nu=mesh_nu)
+    S = ale_system(build_mesh(mesh.params(alpha)), replace(mesh, penalty=0.0))
     b = blocks(S)
     y = np.zeros(S.T.shape[1])
     d_free = S.index["d_free"]
