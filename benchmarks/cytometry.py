@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from skfsi.cytometry.tables import default_table, emodulus, lut, make_channel
+from skfsi.cytometry.tables import LutGrid, default_table, emodulus, lut, make_channel
 
 FIT = ["fit", "--tube-radius", "10.94um", "--particle-radius", "6.572um", "--viscosity",
        "15mPa*s", "--flow-rate", "0.04uL/s", "--deformation", "0.00962+-0.0002", "--quiet"]
@@ -30,7 +30,7 @@ FIT = ["fit", "--tube-radius", "10.94um", "--particle-radius", "6.572um", "--vis
 def _table(quick):
     with tempfile.TemporaryDirectory() as cache:
         os.environ["SKFSI_MESH_DIR"] = cache
-        t = lut(quick=quick)
+        t = lut(grid=LutGrid.quick() if quick else LutGrid())
     acc = t.accuracy
     print(f"lut {'--quick' if quick else '(default)'}: {t.seconds:7.1f} s, "
           f"{int(t.ok.sum())} points in the table, {len(t.stop) - int(t.ok.sum())} flagged; "

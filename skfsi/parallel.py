@@ -7,8 +7,29 @@ from __future__ import annotations
 import signal
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+from dataclasses import dataclass
 
-__all__ = ["process_pool"]
+__all__ = ["Pool", "process_pool"]
+
+
+@dataclass(frozen=True)
+class Pool:
+    """Where the points of a table are solved and kept.
+
+    Attributes
+    ----------
+    workers
+        Processes of a local pool (``None``: the cores; 1: this process).
+    dask
+        A ``distributed.Client`` or a scheduler's address to run on instead (``None``:
+        the local pool).
+    cache
+        The folder the finished points are kept in (``None``: the cache's ``points``).
+    """
+
+    workers: int | None = None
+    dask: object = None
+    cache: object = None
 
 
 def _ignore_interrupt() -> None:

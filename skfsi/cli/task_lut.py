@@ -40,10 +40,14 @@ def add_parser(sub):
 
 def run(args) -> None:
     """The table, written to ``--out`` in dclab's format."""
-    from skfsi.cytometry import lut
+    from skfsi.cytometry import LutGrid, lut
+    from skfsi.parallel import Pool
 
-    table = lut(opt.channel(args), alphas=args.alpha, eps=args.eps, h=args.h,
-                quick=args.quick, accuracy=args.accuracy, workers=args.workers, dask=args.dask,
+    base = LutGrid.quick() if args.quick else LutGrid()
+    grid = LutGrid(base.alphas if args.alpha is None else args.alpha,
+                   base.eps if args.eps is None else args.eps,
+                   base.h if args.h is None else args.h)
+    table = lut(opt.channel(args), grid, args.accuracy, Pool(args.workers, args.dask),
                 progress=not args.quiet and sys.stderr.isatty())
     path = table.write(args.out)
     if not args.quiet:

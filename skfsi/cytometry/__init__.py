@@ -5,6 +5,7 @@ from skfsi.cytometry.tables import (
     LUT_SECOND_STRAIN,
     Channel,
     LookupTable,
+    LutGrid,
     ModulusResult,
     default_table,
     emodulus,
@@ -13,5 +14,5 @@ from skfsi.cytometry.tables import (
     read_table,
 )
 
-__all__ = ["Channel", "LookupTable", "ModulusResult", "default_table", "emodulus", "lut",
+__all__ = ["Channel", "LookupTable", "LutGrid", "ModulusResult", "default_table", "emodulus", "lut",
            "make_channel", "read_table", "EQUIVALENT_RADIUS", "LUT_SECOND_STRAIN"]

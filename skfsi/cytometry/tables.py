@@ -38,10 +38,11 @@ from pathlib import Path
 
 import numpy as np
 
+from skfsi.parallel import Pool
 from skfsi.results import Result, package_version
 from skfsi.units import physical, poiseuille_speed, quantity
 
-__all__ = ["Channel", "LookupTable", "ModulusResult", "default_table", "emodulus", "lut",
+__all__ = ["Channel", "LookupTable", "LutGrid", "ModulusResult", "default_table", "emodulus", "lut",
            "make_channel", "read_table", "EQUIVALENT_RADIUS", "LUT_SECOND_STRAIN"]
 
 #: Radius of the cylinder equivalent to a square channel, in half-widths.
@@ -346,7 +347,7 @@ def read_table(path: str | Path) -> LookupTable:
                        metadata=meta)
 
 
-def _rows(alphas, eps, h, cache, workers, dask, progress) -> tuple[list[dict], list[float]]:
+def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
     """The table's points (module doc): every point at the second order, those above
     :data:`LUT_SECOND_STRAIN` replaced by the ALE's (one march per ``alpha``), and, per
     size, the second order's error in ``E`` at its last point: the march also goes through
@@ -354,8 +355,8 @@ def _rows(alphas, eps, h, cache, workers, dask, progress) -> tuple[list[dict], l
     ``|D_second / D_ale - 1| / 2``."""
     from skfsi.questions.sweeps import grid, sweep
 
-    second = sweep(grid("second-order", alphas, (0.0,), eps, h=h, cache=cache),
-                   workers=workers, dask=dask, progress=progress)
+    second = sweep(grid("second-order", alphas, (0.0,), eps, h=h, cache=pool.cache),
+                   workers=pool.workers, dask=pool.dask, progress=progress)
     strained, last = {}, {}
     for r in second:
         if r["stop"] != "ok":
@@ -366,9 +367,9 @@ def _rows(alphas, eps, h, cache, workers, dask, progress) -> tuple[list[dict], l
             last[r["alpha"]] = max(last.get(r["alpha"], 0.0), r["eps"])
     tasks = [t for a, es in strained.items()
              for t in grid("ale", [a], (0.0,), sorted({*es, *([last[a]] if a in last else [])}),
-                           h=h, cache=cache)]
+                           h=h, cache=pool.cache)]
     marched = {(r["alpha"], r["eps"]): r
-               for r in sweep(tasks, workers=workers, dask=dask, progress=progress)} \
+               for r in sweep(tasks, workers=pool.workers, dask=pool.dask, progress=progress)} \
         if tasks else {}
     rows, switch = [], []
     for r in second:
@@ -411,9 +412,41 @@ def _between(alphas, targets) -> list[float]:
     return sorted(out)
 
 
-def lut(channel: Channel | None = None, alphas=None, eps=None, h: float | None = None,
-        quick: bool = False, accuracy: bool = True, cache=None, workers: int | None = None,
-        dask=None, progress: bool = False) -> LookupTable:
+@dataclass(frozen=True)
+class LutGrid:
+    """The grid of a look-up table and its mesh.
+
+    Attributes
+    ----------
+    alphas
+        The sizes (particle radius over the equivalent cylinder's).
+    eps
+        The stiffness ratios ``eta U_c / (mu R)``.
+    h
+        The element size of the meshes (the ALE's layered mesh and the second order's).
+    """
+
+    alphas: tuple = LUT_ALPHA
+    eps: tuple = LUT_EPS
+    h: float = LUT_H
+
+    def __post_init__(self):
+        object.__setattr__(self, "alphas", tuple(float(a) for a in self.alphas))
+        object.__setattr__(self, "eps", tuple(float(e) for e in self.eps))
+        if not (self.alphas and self.eps):
+            raise ValueError("LutGrid: give at least one alpha and one eps")
+        if not (math.isfinite(self.h) and self.h > 0):
+            raise ValueError(f"LutGrid.h must be positive, got {self.h!r}")
+
+    @classmethod
+    def quick(cls) -> LutGrid:
+        """The coarse grid and mesh (:data:`QUICK_ALPHA`, :data:`QUICK_EPS`,
+        :data:`QUICK_H`): a first look, and the tests'."""
+        return cls(QUICK_ALPHA, QUICK_EPS, QUICK_H)
+
+
+def lut(channel: Channel | None = None, grid: LutGrid = LutGrid(), accuracy: bool = True,
+        pool: Pool = Pool(), progress: bool = False) -> LookupTable:
     """The look-up table of a channel (module doc; default: 20 µm, 0.04 µL/s, 15 mPa s).
 
     Parameters
@@ -421,39 +454,37 @@ def lut(channel: Channel | None = None, alphas=None, eps=None, h: float | None =
     channel
         The :class:`Channel` (default :func:`make_channel`'s); the table scales to any
         other (:meth:`LookupTable.scaled`).
-    alphas, eps, h
-        The grid and mesh (default :data:`LUT_ALPHA`, :data:`LUT_EPS`, :data:`LUT_H`;
-        with ``quick`` :data:`QUICK_ALPHA`, :data:`QUICK_EPS`, :data:`QUICK_H`).
-    quick
-        The coarse grid and mesh (a first look, and the tests).
+    grid
+        The sizes, moduli and mesh (:class:`LutGrid`; :meth:`LutGrid.quick` the coarse
+        one).
     accuracy
         Compute the points of two sizes between the grid's (around :data:`ACCURACY_ALPHA`)
         on a mesh ``h / 1.5`` and state how far their ``E``, read through the table, is from
         the one they were computed with (:attr:`LookupTable.accuracy`): the mesh's error and
         the interpolation's together.
-    cache, workers, dask, progress
-        As :func:`skfsi.questions.sweeps.sweep` (the points are cached and a build resumes).
+    pool
+        Where the points are solved and kept (:class:`skfsi.parallel.Pool`; the points are
+        cached and a build resumes).
+    progress
+        Show a progress bar.
     """
     t0 = time.perf_counter()
     ch = make_channel() if channel is None else channel
-    alphas = list(QUICK_ALPHA if quick else LUT_ALPHA) if alphas is None else list(alphas)
-    eps = list(QUICK_EPS if quick else LUT_EPS) if eps is None else list(eps)
-    h = (QUICK_H if quick else LUT_H) if h is None else float(h)
-    kw = dict(cache=cache, workers=workers, dask=dask, progress=progress)
-    rows, switch = _rows(alphas, eps, h, **kw)
+    alphas, eps, h = list(grid.alphas), list(grid.eps), grid.h
+    rows, switch = _rows(alphas, eps, h, pool, progress)
     table = _table(ch, rows, h)
     measured = {"second_order_max_rel": max(switch)} if switch else {}
     if accuracy:
         subset = _between(alphas, ACCURACY_ALPHA)
-        fine = _table(ch, _rows(subset, eps, h / 1.5, **kw)[0], h / 1.5)
+        fine = _table(ch, _rows(subset, eps, h / 1.5, pool, progress)[0], h / 1.5)
         ok = fine.ok
         got = emodulus(fine.area_um, fine.deform, ch, table, check=False).emodulus_kPa
         rel = np.abs(got / fine.emodulus_kPa - 1)
         rel = rel[np.isfinite(rel)]
         measured |= {"h_fine": h / 1.5, "alpha": subset, "points": int(rel.size),
-                    "of": int(ok.sum()),
-                    "max_rel": float(rel.max()) if rel.size else math.nan,
-                    "rms_rel": float(np.sqrt(np.mean(rel**2))) if rel.size else math.nan}
+                     "of": int(ok.sum()),
+                     "max_rel": float(rel.max()) if rel.size else math.nan,
+                     "rms_rel": float(np.sqrt(np.mean(rel**2))) if rel.size else math.nan}
     return replace(table, accuracy=measured, seconds=time.perf_counter() - t0)
 
 

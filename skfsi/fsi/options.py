@@ -17,8 +17,8 @@ ALE_H = 0.08
 #: Default targets in ``eps`` of an ALE march.
 ALE_EPS = (0.05, 0.1, 0.2)
 #: Default weight of the interface penalty: ``PENALTY eps^2`` relative to the shear modulus
-#: (:func:`skfsi.fsi.system.interface_penalty`; docs/research.md, "Where the ALE march
-#: stops").
+#: (:func:`skfsi.fsi.interface.interface_penalty`; docs/research.md, "Where the ALE
+#: march stops").
 PENALTY = 5.0
 #: Where every march starts (Newton from the rigid state); a fixed value, so that the path
 #: does not depend on the targets.
@@ -27,7 +27,7 @@ EPS_START = 1e-4
 ITERATIONS = ("newton", "picard")
 #: The mesh-motion equations.
 MESH_MODELS = ("elastic", "harmonic")
-#: The particle's constitutive laws (:func:`skfsi.fsi.system.solid_flux`).
+#: The particle's constitutive laws (:func:`skfsi.fsi.laws.solid_flux`).
 SOLID_LAWS = ("neo-hookean", "linear")
 
 
@@ -57,7 +57,7 @@ class AleSolid:
     nu
         The Poisson ratio, in ``(0, 1/2]``: 1/2 the incompressible neo-Hookean solid (the
         paper's), below it the compressible one with ``kappa = lambda = 2 nu / (1 - 2 nu)``
-        (shear moduli; :func:`skfsi.fsi.system.solid_flux`), whose small-strain limit is the
+        (shear moduli; :func:`skfsi.fsi.laws.solid_flux`), whose small-strain limit is the
         one-way level's solid of the same ``nu``. Newton only.
     law
         The constitutive law (:data:`SOLID_LAWS`): the paper's ``'neo-hookean'``, or
@@ -104,7 +104,7 @@ class AleMesh:
     L
         Tube half-length.
     penalty
-        Weight of the interface penalty (:func:`skfsi.fsi.system.interface_penalty`), a
+        Weight of the interface penalty (:func:`skfsi.fsi.interface.interface_penalty`), a
         discretisation device that vanishes for smooth solutions to high order: it removes
         the mesh-scale interface mode that folds the plain Galerkin branch near ``eps =
         0.31`` at ``alpha = 0.6``. 0 is plain Galerkin.

@@ -69,12 +69,22 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, LinearForm, asm
+from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, asm
 from skfem.helpers import ddot, sym_grad
 
-from skfsi.fem.axisym import det2, identity_like, inv2, mat, radius, tr, transpose
-from skfsi.fem.spaces import COMPONENTS, INTORDER, facet_basis, interface_nodes, vector_p2
-from skfsi.fsi.options import SOLID_LAWS, AleMesh, AleSolid
+from skfsi.fem.axisym import det2, tr
+from skfsi.fem.spaces import COMPONENTS, INTORDER, facet_basis, vector_p2
+from skfsi.fsi.interface import axial_unit, interface_penalty, tension_jacobian, tension_residual
+from skfsi.fsi.laws import (
+    check_law,
+    fluid_flux,
+    fluid_flux_derivative,
+    fluid_state,
+    solid_flux,
+    solid_flux_derivative,
+    solid_state,
+)
+from skfsi.fsi.options import AleMesh, AleSolid
 from skfsi.mesh.tube import (
     AXIS_FLUID,
     AXIS_SOLID,
@@ -87,145 +97,10 @@ from skfsi.mesh.tube import (
     TubeMesh,
 )
 
-__all__ = ["AleSystem", "ale_system", "check_law", "fluid_flux",
-           "fluid_flux_derivative", "fluid_state", "interface_penalty", "mesh_stiffness",
-           "solid_flux", "solid_flux_derivative", "solid_state", "solve_solid"]
-
+__all__ = ["AleSystem", "ale_system", "mesh_stiffness", "solve_solid"]
 
 
 # ----------------------------------------------------------------------------- kernels
-
-def fluid_state(Gd, dr, Gv, vr, p, R):
-    """Pointwise fluid quantities: returns a dict used by the residual and its derivative."""
-    F2 = identity_like(Gd) + Gd
-    Ftt = 1.0 + dr / R
-    Fi = inv2(F2)
-    J = det2(F2) * Ftt
-    r = R + dr
-    G = mat(Gv, Fi)
-    h = vr / r
-    sigma = -p * identity_like(Gd) + G + transpose(G)
-    stt = -p + 2 * h
-    return dict(F2=F2, Ftt=Ftt, Fi=Fi, J=J, r=r, G=G, h=h, sigma=sigma, stt=stt, R=R, Gv=Gv)
-
-
-def fluid_flux(s):
-    """``(A, a_tt, m)``: momentum ``A : Grad w + a_tt w_r``, mass ``m q`` (all times R)."""
-    R = s["R"]
-    A = s["J"] * mat(s["sigma"], transpose(s["Fi"])) * R
-    att = s["J"] * s["stt"] / s["r"] * R
-    m = s["J"] * (tr(s["G"]) + s["h"]) * R
-    return A, att, m
-
-
-def fluid_flux_derivative(s, Gv, Gd_, dr_, Gv_, vr_, p_):
-    """Directional derivative of :func:`fluid_flux` for increments ``(d_, v_, p_)``."""
-    R, J, Fi, r = s["R"], s["J"], s["Fi"], s["r"]
-    dFi = -mat(mat(Fi, Gd_), Fi)
-    dJ = J * (tr(mat(Fi, Gd_)) + (dr_ / R) / s["Ftt"])
-    dG = mat(Gv_, Fi) + mat(Gv, dFi)
-    dh = vr_ / r - s["h"] * dr_ / r
-    dsigma = -p_ * identity_like(Gd_) + dG + transpose(dG)
-    dstt = -p_ + 2 * dh
-    FiT = transpose(Fi)
-    dA = (dJ * mat(s["sigma"], FiT) + J * mat(dsigma, FiT)
-          + J * mat(s["sigma"], transpose(dFi))) * R
-    datt = (dJ * s["stt"] / r + J * dstt / r - J * s["stt"] * dr_ / r**2) * R
-    dm = (dJ * (tr(s["G"]) + s["h"]) + J * (tr(dG) + dh)) * R
-    return dA, datt, dm
-
-
-def check_law(law: str, bulk: float | None = None) -> str:
-    """``law`` if it is one of :data:`SOLID_LAWS` and fits ``bulk`` (the linear law is
-    incompressible: no bulk parameter, Poisson ratio 1/2); a one-line ``ValueError``
-    otherwise."""
-    if law not in SOLID_LAWS:
-        raise ValueError(f"law must be one of {SOLID_LAWS}, got {law!r}")
-    if law == "linear" and bulk is not None:
-        raise ValueError("the linear law is incompressible: nu must be 1/2 (no bulk parameter)")
-    return law
-
-
-def solid_state(Gd, dr, p, R, eps, bulk=None, law="neo-hookean"):
-    """Pointwise solid quantities; ``bulk`` (``kappa``) selects the compressible variant,
-    ``law`` the constitutive law (:data:`SOLID_LAWS`)."""
-    F2 = identity_like(Gd) + Gd
-    Ftt = 1.0 + dr / R
-    Fi = inv2(F2)
-    return dict(F2=F2, Ftt=Ftt, Fi=Fi, FiT=transpose(Fi), det=det2(F2), p=p, R=R, eps=eps,
-                bulk=bulk, law=law)
-
-
-def solid_flux(s):
-    """``(P2 R, P_tt, c R)``: momentum ``P2 : Grad w R + P_tt w_r`` (``w_r / R`` times ``R``)
-    and the pressure equation ``c``: ``det F2 F_tt - 1`` (incompressible) or, with a bulk
-    parameter ``kappa``, ``ln J + eps p / kappa`` — the compressible neo-Hookean solid
-    ``P = (F - F^-T) / eps + (kappa / eps) ln J F^-T`` in mixed form. The incompressible
-    solid's pressure enters through the cofactor, ``-p J F^-T`` (the module docstring).
-
-    ``law = 'linear'``: Hooke's law written in the current configuration, as Eulerian and
-    ALE codes of a linear-elastic particle write it: the Cauchy stress ``sigma = (grad u +
-    grad u^T) / eps - p I`` with ``grad u = I - F^-1`` the displacement gradient in the
-    current coordinates (hoop ``2 u_r / (eps r) - p``), ``P = J sigma F^-T``, and ``J = 1``.
-    Its small-strain limit is the neo-Hookean solid's (both are the leading order's); at
-    finite strain they part."""
-    if s["law"] == "linear":
-        return _linear_flux(s)
-    R, e = s["R"], s["eps"]
-    J = s["det"] * s["Ftt"]
-    g = J if s["bulk"] is None else 1.0
-    P2 = (s["F2"] - s["FiT"]) / e - s["p"] * g * s["FiT"]
-    Ptt = (s["Ftt"] - 1 / s["Ftt"]) / e - s["p"] * g / s["Ftt"]
-    c = J - 1 if s["bulk"] is None else np.log(J) + e * s["p"] / s["bulk"]
-    return P2 * R, Ptt, c * R
-
-
-def _linear_cauchy(s):
-    """Hooke's law in the current configuration (:func:`solid_flux`): the in-plane and hoop
-    Cauchy stresses ``(2 I - F^-1 - F^-T) / eps - p I`` and ``2 (1 - 1/F_tt) / eps - p``."""
-    Fi, e = s["Fi"], s["eps"]
-    eye = identity_like(Fi)
-    return (2 * eye - Fi - s["FiT"]) / e - s["p"] * eye, 2 * (1 - 1 / s["Ftt"]) / e - s["p"]
-
-
-def _linear_flux(s):
-    J = s["det"] * s["Ftt"]
-    sigma, stt = _linear_cauchy(s)
-    return J * mat(sigma, s["FiT"]) * s["R"], s["det"] * stt, (J - 1) * s["R"]
-
-
-def _linear_flux_derivative(s, Gd_, dr_, p_):
-    R, e, Fi, FiT, Ftt, det = s["R"], s["eps"], s["Fi"], s["FiT"], s["Ftt"], s["det"]
-    J = det * Ftt
-    sigma, stt = _linear_cauchy(s)
-    dFi = -mat(mat(Fi, Gd_), Fi)
-    dFtt = dr_ / R
-    ddet = det * tr(mat(Fi, Gd_))
-    dJ = ddet * Ftt + det * dFtt
-    dsigma = -(dFi + transpose(dFi)) / e - p_ * identity_like(Fi)
-    dstt = 2 * dFtt / Ftt**2 / e - p_
-    dP2 = dJ * mat(sigma, FiT) + J * mat(dsigma, FiT) + J * mat(sigma, transpose(dFi))
-    return dP2 * R, ddet * stt + det * dstt, dJ * R
-
-
-def solid_flux_derivative(s, Gd_, dr_, p_):
-    """Directional derivative of :func:`solid_flux` for increments ``(d_, p_)``."""
-    if s["law"] == "linear":
-        return _linear_flux_derivative(s, Gd_, dr_, p_)
-    R, e, FiT, Ftt = s["R"], s["eps"], s["FiT"], s["Ftt"]
-    dFtt = dr_ / R
-    dFiT = -mat(mat(FiT, transpose(Gd_)), FiT)
-    dlogJ = tr(mat(s["Fi"], Gd_)) + dFtt / Ftt
-    if s["bulk"] is None:
-        J = s["det"] * Ftt
-        dP2 = (Gd_ - dFiT) / e - J * (p_ * FiT + s["p"] * (dFiT + dlogJ * FiT))
-        dPtt = (1 + 1 / Ftt**2) * dFtt / e - s["det"] * (p_ + s["p"] * tr(mat(s["Fi"], Gd_)))
-        dc = J * dlogJ
-    else:
-        dP2 = (Gd_ - dFiT) / e - p_ * FiT - s["p"] * dFiT
-        dPtt = (1 + 1 / Ftt**2) * dFtt / e - p_ / Ftt + s["p"] * dFtt / Ftt**2
-        dc = dlogJ + e * p_ / s["bulk"]
-    return dP2 * R, dPtt, dc * R
 
 
 # ------------------------------------------------------------------------------ forms
@@ -320,86 +195,6 @@ class _Pair:
         data = np.bincount(self.slot, K.ravel(), minlength=self.nnz)
         return sp.csr_matrix((data, self.indices, self.indptr),
                              shape=(self.test.N, self.trial.N))
-
-
-@LinearForm
-def _axial_unit(w, wf):
-    return w[0] * radius(wf)
-
-
-def _surface_stretch(w, d):
-    """Reference tangent ``t0``, current tangent ``x_S = (I + Grad d) t0`` and ``|x_S|``."""
-    t0 = np.array([-w.n[1], w.n[0]])
-    xs = t0 + np.einsum("ij...,j...->i...", d.grad, t0)
-    return t0, xs, np.sqrt(xs[0] ** 2 + xs[1] ** 2)
-
-
-@LinearForm
-def _tension_residual(v, w):
-    """First variation of ``int r |x_S| dS``: ``int v_r |x_S| + r x_S . (Grad v t0) / |x_S|``."""
-    d = w["d"]
-    t0, xs, nx = _surface_stretch(w, d)
-    gv = np.einsum("ij...,j...->i...", v.grad, t0)
-    return v[1] * nx + (w.x[1] + d[1]) * (xs[0] * gv[0] + xs[1] * gv[1]) / nx
-
-
-@BilinearForm
-def _tension_jacobian(u, v, w):
-    d = w["d"]
-    t0, xs, nx = _surface_stretch(w, d)
-    gu = np.einsum("ij...,j...->i...", u.grad, t0)
-    gv = np.einsum("ij...,j...->i...", v.grad, t0)
-    xu, xv = xs[0] * gu[0] + xs[1] * gu[1], xs[0] * gv[0] + xs[1] * gv[1]
-    r = w.x[1] + d[1]
-    return (v[1] * xu + u[1] * xv) / nx + r * ((gu[0] * gv[0] + gu[1] * gv[1]) / nx
-                                                - xu * xv / nx**3)
-
-
-def interface_penalty(tube: TubeMesh, basis: Basis) -> sp.csr_matrix:
-    """Continuous-interior-penalty matrix ``K`` of the interface on the vector-P2 ``basis``.
-
-    ``d . K d = sum_v R_v (h_v^2 |[d_s]_v|^2 + h_v^4 |[d_ss]_v|^2 / 4)`` over the interface
-    vertices ``v`` between two interface facets, ``[g]_v = g(v+) - g(v-)`` the jump between
-    the facet after ``v`` (increasing polar angle) and the facet before it, ``d_s`` and
-    ``d_ss`` the first and second arclength derivatives of the P2 trace of ``d``, ``h_v``
-    the mean chord of the two facets and ``R_v`` the radius of ``v``. A P2 trace whose
-    jumps all vanish is one quadratic in arclength along the whole interface: the penalty
-    sees every mesh-scale pattern, and is ``O(h^5)`` for a smooth field. The factor 1/4 is
-    the largest of those tried (1/4, 1) for which ``V`` at ``eps <= 0.1`` moves by less
-    than 1e-7 (``alpha = 0.9``, ``h = 0.08``: 9e-8; 2.2e-7 with weight 1).
-
-    The first jump alone misses one pattern: midside nodes alternating in sign from facet
-    to facet with the vertices at rest (a bump on each facet, the sign flipping at each
-    vertex) has ``[d_s] = 0`` at every vertex. That pattern is the mode at which the branch
-    of the discrete problem folded at ``alpha = 0.6`` before the second jump was added
-    (docs/research.md, "Where the ALE march stops").
-
-    On a facet ``a -> b`` with midside node ``m``, parametrised by ``xi`` in ``[0, 1]``:
-    ``x_xi(1) = x_a - 4 x_m + 3 x_b``, ``x_xi(0) = -3 x_a + 4 x_m - x_b``, ``x_xixi = 4 (x_a
-    - 2 x_m + x_b)`` (the same for ``d``), ``d_s = d_xi / |x_xi|`` and ``d_ss = d_xixi /
-    |x_xi|^2 - d_xi (x_xi . x_xixi) / |x_xi|^4``.
-    """
-    zd, rd, _ = interface_nodes(basis, tube)        # vertex, midside, vertex, ... front to rear
-    x = basis.doflocs[:, zd]
-    k = np.arange(2, len(zd) - 2, 2)                # the vertices between two facets
-    a, ml, v, mr, b = (x[:, k + i] for i in (-2, -1, 0, 1, 2))
-    tl, tr_ = a - 4 * ml + 3 * v, -3 * v + 4 * mr - b   # dx/dxi at v before and after it
-    cl, cr = 4 * (a - 2 * ml + v), 4 * (v - 2 * mr + b)
-    sl, sr = np.linalg.norm(tl, axis=0), np.linalg.norm(tr_, axis=0)
-    gl, gr = (tl * cl).sum(axis=0) / sl**4, (tr_ * cr).sum(axis=0) / sr**4
-    h = 0.5 * (np.linalg.norm(v - a, axis=0) + np.linalg.norm(b - v, axis=0))
-    # coefficients of (a, ml, v, mr, b) in [d_s] and [d_ss] at v
-    first = [-1 / sl, 4 / sl, -3 / sl - 3 / sr, 4 / sr, -1 / sr]
-    second = [gl - 4 / sl**2, 8 / sl**2 - 4 * gl, 4 / sr**2 - 4 / sl**2 + 3 * gl + 3 * gr,
-              -8 / sr**2 - 4 * gr, 4 / sr**2 + gr]
-    coef = (np.hstack([h * np.array(first), h**2 / 2 * np.array(second)])
-            * np.tile(np.sqrt(v[1]), 2))
-    nodes = k + np.arange(-2, 3)[:, None]
-    rows = np.broadcast_to(np.arange(4 * len(k)), (5, 4 * len(k)))
-    cols = np.hstack([zd[nodes], zd[nodes], rd[nodes], rd[nodes]])   # z rows, then r rows
-    G = sp.csr_matrix((np.tile(coef, 2).ravel(), (rows.ravel(), cols.ravel())),
-                      shape=(4 * len(k), basis.N))
-    return (G.T @ G).tocsr()
 
 
 def _mesh_form(model: str, nu: float):
@@ -510,7 +305,7 @@ class AleSystem:
         Rv, Rpf = terms["dF"].linear(ff), terms["pF"].linear(ff)
         Rd = terms["dS"].linear(sf) + (lam - f) * self.body + self.mesh_matrix @ d
         if self.gamma:
-            Rd += self.gamma * asm(_tension_residual, self.bI, d=self.bI.interpolate(d))
+            Rd += self.gamma * asm(tension_residual, self.bI, d=self.bI.interpolate(d))
         if self.penalty:
             Rd += self.penalty * eps * (self.penalty_matrix @ d)
         Rps = terms["pS"].linear(sf)
@@ -543,7 +338,7 @@ class AleSystem:
         Jdd = Jdd + self.mesh_matrix
         if self.gamma:
             d = self.split(x)[0]
-            Jdd = Jdd + self.gamma * asm(_tension_jacobian, self.bI, d=self.bI.interpolate(d))
+            Jdd = Jdd + self.gamma * asm(tension_jacobian, self.bI, d=self.bI.interpolate(d))
         if self.penalty:
             Jdd = Jdd + self.penalty * eps * self.penalty_matrix
         body = sp.csr_matrix(self.body[:, None])
@@ -755,7 +550,7 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
     keep[d_interface] = 0.0
     mesh_matrix = (sp.diags(keep) @ asm(_mesh_form(mesh_model, mesh_nu), bdF,
                                          k=mesh_stiffness(bdF, stiffening))).tocsr()
-    body = asm(_axial_unit, bdS)
+    body = asm(axial_unit, bdS)
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
                  pf_free=pf_free, ps=ps_all, offsets=off)
     bI = facet_basis(tube, INTERFACE, so) if gamma else None
@@ -779,7 +574,7 @@ def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None
     so = tube.elements(SOLID)
     bdS = Basis(tube.mesh, vector_p2(), elements=so, intorder=INTORDER)
     bpS = bdS.with_element(ElementTriP1())
-    body = asm(_axial_unit, bdS)
+    body = asm(axial_unit, bdS)
     fixed = _vec_dofs(bdS, tube, (AXIS_SOLID,), "r")
     d_free = np.setdiff1d(np.unique(bdS.element_dofs), fixed)
     p_all = np.unique(bpS.element_dofs)

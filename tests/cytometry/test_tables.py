@@ -13,11 +13,13 @@ from skfsi.cli.app import main
 from skfsi.cytometry import tables as cytometry
 from skfsi.cytometry.tables import (
     EQUIVALENT_RADIUS,
+    LutGrid,
     emodulus,
     lut,
     make_channel,
     read_table,
 )
+from skfsi.parallel import Pool
 from skfsi.units import physical
 
 ALPHAS = (0.4, 0.5, 0.6)
@@ -31,7 +33,7 @@ def second_order_table(tmp_path_factory):
     root = tmp_path_factory.mktemp("points")
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(cytometry, "LUT_SECOND_STRAIN", math.inf)
-        return lut(alphas=ALPHAS, eps=EPS, h=0.16, accuracy=False, cache=root, workers=1)
+        return lut(grid=LutGrid(ALPHAS, EPS, 0.16), accuracy=False, pool=Pool(1, cache=root))
 
 
 def test_the_channel_and_the_units_agree():
@@ -64,8 +66,8 @@ def test_the_table_scales_as_the_model(second_order_table, tmp_path):
     t = second_order_table
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(cytometry, "LUT_SECOND_STRAIN", math.inf)
-        direct = lut(other, alphas=ALPHAS, eps=EPS, h=0.16, accuracy=False,
-                     cache=tmp_path, workers=1)
+        direct = lut(other, LutGrid(ALPHAS, EPS, 0.16), accuracy=False,
+                     pool=Pool(1, cache=tmp_path))
     np.testing.assert_allclose(direct.deformation, t.deformation, rtol=1e-12)
     a, d, e = t.scaled(other)
     np.testing.assert_allclose(a, direct.area_um, rtol=1e-12)
@@ -220,7 +222,7 @@ def test_the_shipped_table_is_what_the_code_computes(tmp_path):
     shipped = cytometry.default_table()
     size = float(shipped.alpha[np.argmin(np.abs(shipped.alpha - 0.6))])
     k = np.isclose(shipped.alpha, size)
-    t = lut(alphas=[size], h=shipped.h, accuracy=False, cache=tmp_path, workers=1)
+    t = lut(grid=LutGrid([size], h=shipped.h), accuracy=False, pool=Pool(1, cache=tmp_path))
     np.testing.assert_allclose(t.eps[t.ok], shipped.eps[k], rtol=1e-6)
     np.testing.assert_allclose(t.deform, shipped.deform[k], rtol=1e-6)
     np.testing.assert_allclose(t.area_um, shipped.area_um[k], rtol=1e-6)

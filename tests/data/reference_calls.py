@@ -36,6 +36,7 @@ def _experiment():
 def calls() -> dict:
     """``name: (fast, thunk)``; each thunk returns a result or plain data."""
     import skfsi
+    from skfsi.parallel import Pool
     from skfsi.questions.sweeps import grid, sweep
 
     return {
@@ -56,8 +57,9 @@ def calls() -> dict:
                                            [0.1, 0.2], h=0.16), workers=1)),
         "sweep_ale": (False, lambda: sweep(grid("ale", [0.6], [0.0], [0.1, 0.3], h=0.16),
                                            workers=1)),
-        "lut": (False, lambda: skfsi.lut(alphas=[0.5, 0.6], eps=[0.1, 0.3, 0.6], h=0.16,
-                                         accuracy=False, workers=1)),
+        "lut": (False, lambda: skfsi.lut(
+            grid=skfsi.cytometry.LutGrid([0.5, 0.6], [0.1, 0.3, 0.6], 0.16), accuracy=False,
+            pool=Pool(workers=1))),
         "map_point": (False, lambda: skfsi.stability_map([0.6], loads=["poiseuille"],
                                                          marches=["arclength"], h=0.16,
                                                          check=False, workers=1)),

@@ -254,7 +254,7 @@ def test_interface_penalty_carries_the_branch_past_the_crease_onset():
     crease onset (0.38517) and folds just after the wrinkle onset (0.45913, the fold at
     0.46642), where plain Galerkin folds at 0.30861 (on the standard mesh the penalised march
     folded at 0.43725, and the penalty on the first derivative's jump alone at 0.30575: the
-    pattern it could not see, :func:`skfsi.fsi.system.interface_penalty`). V(0.2) moves by 1.6e-8
+    pattern it could not see, :func:`skfsi.fsi.interface.interface_penalty`). V(0.2) moves by 1.6e-8
     from plain Galerkin's (the mesh error is 4.1e-6). Before the fold the departure steepens
     beyond eps^2 and the particle is a bullet."""
     plain = ale(0.6, eps=[0.1, 0.2], mesh=AleMesh(h=0.12, penalty=0.0))

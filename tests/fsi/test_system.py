@@ -152,7 +152,7 @@ def test_interface_penalty_sees_wiggles_not_smooth_fields(system):
     at rest), the pattern the first-derivative jump alone misses (``d . K d`` of it was
     5e-15)."""
     from skfsi.fem.spaces import interface_nodes
-    from skfsi.fsi.system import interface_penalty
+    from skfsi.fsi.interface import interface_penalty
 
     S = system
     K = interface_penalty(S.tube, S.bd)
@@ -177,7 +177,7 @@ def test_interface_penalty_is_of_fifth_order_on_a_smooth_field():
     from skfem import Basis
 
     from skfsi.fem.spaces import interface_nodes, vector_p2
-    from skfsi.fsi.system import interface_penalty
+    from skfsi.fsi.interface import interface_penalty
 
     values = []
     for h in (0.1, 0.05):

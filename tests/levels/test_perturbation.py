@@ -433,7 +433,7 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
     from skfsi.fsi.system import solve_solid
     from skfsi.levels.elasticity import solid_operator
     from skfsi.levels.oneway import solid_spaces
-    from skfsi.levels.perturbation import _volume_constraint, _volume_load
+    from skfsi.levels.perturbation.drives import _volume_constraint, _volume_load
     from skfsi.mesh.params import MeshParams
     from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
 

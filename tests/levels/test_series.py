@@ -23,15 +23,16 @@ from skfsi.levels.series import (
 def test_module_has_no_finite_element_dependency():
     """Consistency check: the series imports no finite-element code (so it is an independent
     route)."""
-    src = Path(__file__).resolve().parents[2] / "skfsi" / "levels" / "series.py"
     imported = set()
-    for node in ast.walk(ast.parse(src.read_text())):
-        if isinstance(node, ast.ImportFrom):
-            imported.add(node.module or "")
-        elif isinstance(node, ast.Import):
-            imported.update(a.name for a in node.names)
-    assert imported <= {"__future__", "math", "time", "warnings", "dataclasses", "numpy",
-                        "scipy.special", "skfsi.checks", "skfsi.results"}, imported
+    for src in (Path(__file__).resolve().parents[2] / "skfsi" / "levels" / "series").glob("*.py"):
+        for node in ast.walk(ast.parse(src.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                imported.add(node.module or "")
+            elif isinstance(node, ast.Import):
+                imported.update(a.name for a in node.names)
+    ours = {m for m in imported if m.startswith("skfsi.levels.series")}
+    assert imported - ours <= {"__future__", "math", "time", "warnings", "dataclasses", "numpy",
+                               "scipy.special", "skfsi.checks", "skfsi.results"}, imported
 
 
 def test_wall_data_reproduces_the_sphere_modes():

@@ -146,7 +146,7 @@ def test_cached_results_go_stale_with_the_recipe_or_the_version(monkeypatch):
     tables of the old mesh)."""
     import skfsi
     from skfsi import cache
-    from skfsi.levels import perturbation
+    from skfsi.levels.perturbation import expansion as perturbation
 
     fit, sweep = (importlib.import_module(f"skfsi.questions.{m}") for m in ("inverse", "sweeps"))
 
@@ -176,7 +176,7 @@ def test_a_levels_numerics_version_invalidates_its_cached_entries(tmp_path, monk
     """Consistency check: a second-order entry stored, then the level's numerics version bumped:
     the entry is not read (its key moved), and solving again stores it under the new key."""
     from skfsi import cache
-    from skfsi.levels import perturbation as so
+    from skfsi.levels.perturbation import expansion as so
 
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path))
     first = so.coefficients(0.3, 0.2)

@@ -10,7 +10,8 @@ import pytest
 from skfsi.cli.app import main
 from skfsi.fsi.level import ale
 from skfsi.fsi.options import AleMesh
-from skfsi.levels.perturbation import _path, coefficients
+from skfsi.levels.perturbation import coefficients
+from skfsi.levels.perturbation.expansion import _path
 from skfsi.questions.prediction import predict
 from skfsi.units import physical
 

@@ -1,23 +1,5 @@
-"""Semi-analytic leading-order flow: sphere modes and Fourier-Bessel wall reflections.
-
-The method of the paper (its Section 4.1 and Appendix A), independent of the finite-element
-code: numpy and scipy only. Viscosity 1, tube radius 1, sphere radius ``a = alpha``; the
-flow is even in ``z``, so only even Gegenbauer indices ``n = 2, 4, ..., 2N`` appear.
-
-Representation (stream function, ``u_rho = psi_z / rho``, ``u_z = -psi_rho / rho``):
-
-- sphere modes ``psi_s = sum_n [b_n (r/a)^(1-n) + d_n (r/a)^(3-n)] J_n(mu)``, ``mu = cos theta``,
-  ``J_n = (P_{n-2} - P_n) / (2n - 1)``; only ``d_2`` carries force, ``F_z = 4 pi d_2 / a``;
-- wall reflections ``psi_c = int_0^inf [P rho I1(lam rho) + Q rho^2 I2(lam rho)] cos(lam z) dlam``,
-  with ``P, Q`` cancelling the sphere modes' no-slip data at ``rho = 1`` (each mode's wall data
-  is analytic in ``lam`` through ``K0``, ``K1``);
-- Poiseuille background ``psi_P = -r^2 J_2 + (2/5) r^4 (J_2 - J_4)``.
-
-With ``R`` the map from sphere coefficients to the sphere data of their wall reflection and
-``S`` the sphere solve, ``T = -S R`` and ``s1 = S(target - background)``. The paper's method
-of reflections sums ``s = s1 + T s1 + T^2 s1 + ...``; the direct solve ``(I - T) s = s1``
-is its exact limit for the same truncation.
-"""
+"""The series' truncated linear system: the sphere modes, their wall reflections, the
+direct solve and the paper's iteration, the wall factors and the unbounded sphere."""
 
 from __future__ import annotations
 
@@ -32,10 +14,9 @@ from scipy.special import eval_legendre, gammaln, ive, kve
 from skfsi.checks import check_alpha, check_finite, check_positive
 from skfsi.results import WallFactors, velocity_from_factors
 
-__all__ = ["SeriesField", "SeriesResult", "SeriesSolid", "SeriesSystem", "TruncationWarning",
-           "build_system", "direct", "factors_from", "field", "gegenbauer", "initial_modes",
-           "lambda_quadrature", "reflections", "series_solid", "surface_traction", "unbounded",
-           "wall_data"]
+__all__ = ["SeriesResult", "SeriesSystem", "TruncationWarning", "build_system", "check_N",
+           "direct", "factors_from", "gegenbauer", "initial_modes", "lambda_quadrature",
+           "over_sin", "reflections", "unbounded", "wall_data"]
 
 #: Gauss points per panel of the ``lambda`` quadrature.
 LAMBDA_POINTS = 12
@@ -67,7 +48,7 @@ def gegenbauer(n: int, mu) -> np.ndarray:
     return (eval_legendre(n - 2, mu) - eval_legendre(n, mu)) / (2 * n - 1)
 
 
-def _over_sin(J, sin):
+def over_sin(J, sin):
     """``J_n / sin theta``, which tends to zero on the axis (``J_n ~ sin^2``)."""
     return np.divide(J, sin, out=np.zeros(np.broadcast(J, sin).shape), where=sin > 1e-8)
 
@@ -307,7 +288,8 @@ def _result(system, sP, sT, f, algorithm, reflections, err, t0, history):
                         system=system, s_P=sP, s_T=sT)
 
 
-def _check_N(N) -> int:
+def check_N(N) -> int:
+    """``N`` (the number of sphere modes) as an int, or a one-line ``ValueError``."""
     if not (isinstance(N, int | np.integer) and N >= 1):
         raise ValueError(f"N (number of modes) must be a positive integer, got {N!r}")
     return int(N)
@@ -357,7 +339,7 @@ def direct(alpha: float, f: float = 0.0, N: int | None = None, tol: float = 1e-1
     f = check_finite("f (body force)", f)
     tol = check_positive("tol", tol)
     fixed = N is not None
-    Ncur = _check_N(N) if fixed else min(initial_modes(alpha), _check_N(N_max))
+    Ncur = check_N(N) if fixed else min(initial_modes(alpha), check_N(N_max))
     while True:
         system = build_system(alpha, Ncur)
         history = [(k, *factors_from(system, *_solve_block(system, k))) for k in
@@ -399,7 +381,7 @@ def reflections(alpha: float, f: float = 0.0, N: int = 3, tol: float = 1e-5,
     alpha = check_alpha(alpha)
     f = check_finite("f (body force)", f)
     tol = check_positive("tol", tol)
-    sys_ = build_system(alpha, _check_N(N))
+    sys_ = build_system(alpha, check_N(N))
     sP, sT = sys_.s1["P"].copy(), sys_.s1["T"].copy()
     tP, tT = sP.copy(), sT.copy()
     history = [factors_from(sys_, sP, sT)]
@@ -438,309 +420,9 @@ def unbounded(alpha: float, f: float = 0.0, N: int = 3) -> SeriesResult:
     t0 = time.perf_counter()
     alpha = check_alpha(alpha)
     f = check_finite("f (body force)", f)
-    system = build_system(alpha, _check_N(N))
+    system = build_system(alpha, check_N(N))
     system = replace(system, T=np.zeros_like(system.T), PQ=np.zeros_like(system.PQ))
     sP, sT = system.s1["P"].copy(), system.s1["T"].copy()
     return _result(system, sP, sT, f, "unbounded", 0, 0.0, t0, [factors_from(system, sP, sT)])
 
 
-#: Outputs of :func:`_cylindrical`.
-_CYL_KEYS = ("psi", "psi_z", "psi_rho", "psi_zz", "psi_zrho", "psi_rhorho", "u_z", "u_rho", "p")
-
-
-def _cylindrical(system: SeriesSystem, s: np.ndarray, z: np.ndarray, rho: np.ndarray,
-                 chunk: int = 2000, keys: tuple = _CYL_KEYS) -> dict:
-    """Wall-reflection field of coefficients ``s`` at points: ``psi``, its first and
-    second derivatives in ``(z, rho)``, ``u_z``, ``u_rho`` and ``p`` (those in ``keys``).
-
-    Each is ``int F(rho, lambda) T(lambda z) dlambda`` with ``T`` the cosine or the sine
-    (:func:`_cylindrical_terms`). On points that form a grid (few distinct ``z`` and
-    ``rho``, a figure's) the quadrature in ``lambda`` is one matrix product of the
-    ``rho`` and the ``z`` factors; elsewhere it is summed point by point, in chunks.
-    ``s`` may carry trailing axes (several flows at once, sharing the Bessel functions);
-    the outputs then have those axes first.
-    """
-    pq = np.tensordot(np.moveaxis(np.asarray(s), 0, -1), system.PQ, axes=(-1, 0))
-    P, Q = pq[..., 0, None, :], pq[..., 1, None, :]               # scaled P, Q (..., 1, L)
-    lead = P.shape[:-2]
-    L = system.lam[None, :]
-    zf, rf = z.ravel(), rho.ravel()
-    uz, iz = np.unique(zf, return_inverse=True)
-    ur, ir = np.unique(rf, return_inverse=True)
-    if uz.size * ur.size <= 4 * zf.size:
-        F = _cylindrical_terms(system, P, Q, ur[:, None])
-        trig = {"c": np.cos(L * uz[:, None]), "s": np.sin(L * uz[:, None])}
-        out = {k: (F[k][0]() @ trig[F[k][1]].T)[..., ir, iz] for k in keys}
-        return {k: v.reshape(lead + z.shape) for k, v in out.items()}
-    out = {k: np.empty(lead + (zf.size,)) for k in keys}
-    for start in range(0, zf.size, chunk):
-        sl = slice(start, start + chunk)
-        F = _cylindrical_terms(system, P, Q, rf[sl, None])
-        trig = {"c": np.cos(L * zf[sl, None]), "s": np.sin(L * zf[sl, None])}
-        for k in keys:
-            out[k][..., sl] = (F[k][0]() * trig[F[k][1]]).sum(axis=-1)
-    return {k: v.reshape(lead + z.shape) for k, v in out.items()}
-
-
-def _cylindrical_terms(system: SeriesSystem, P, Q, Rr) -> dict:
-    """The integrands in ``lambda`` of :func:`_cylindrical` at radii ``Rr`` (a column):
-    per output its ``rho`` factor (evaluated on demand) and whether the ``z`` factor is the
-    cosine (``'c'``) or the sine (``'s'``) of ``lambda z``; ``I_2 = I_0 - 2 I_1 / x`` where
-    that does not cancel."""
-    L = system.lam[None, :]
-    x = L * Rr
-    decay = np.exp(-L * (2 - Rr)) * system.wlam[None, :]
-    i0, i1 = ive(0, x), ive(1, x)
-    small = x < 1.0                    # the recurrence cancels there, and P, Q are large
-    i2 = i0 - 2 * np.divide(i1, x, out=np.zeros_like(x), where=~small)
-    i2[small] = ive(2, x[small])
-    I0, I1, I2 = i0 * decay, i1 * decay, i2 * decay
-
-    def A():                                                       # psi = int A cos
-        return P * Rr * I1 + Q * Rr**2 * I2
-
-    def A_r():                                                     # dA/drho
-        return P * L * Rr * I0 + Q * L * Rr**2 * I1
-
-    return {"psi": (A, "c"), "psi_z": (lambda: -L * A(), "s"),
-            "psi_rho": (A_r, "c"), "psi_zz": (lambda: -L**2 * A(), "c"),
-            "psi_zrho": (lambda: -L * A_r(), "s"),
-            "psi_rhorho": (lambda: (P * (L * I0 + L**2 * Rr * I1)
-                                    + Q * (L * Rr * I1 + L**2 * Rr**2 * I0)), "c"),
-            "u_z": (lambda: -L * (P * I0 + Q * Rr * I1), "c"),
-            "u_rho": (lambda: -L * (P * I1 + Q * Rr * I2), "s"),
-            "p": (lambda: -2 * L * Q * I0, "s")}
-
-
-def _sphere_modes(system: SeriesSystem, s: np.ndarray, z, rho) -> dict:
-    """Sphere-mode field of coefficients ``s``: ``psi``, ``psi_r``, ``psi_rr``, ``u_z``,
-    ``u_rho`` and ``p`` (spherical mode sums turned into cylindrical components). Trailing
-    axes of ``s`` become leading axes of the outputs, as in :func:`_cylindrical`."""
-    a = system.alpha
-    r = np.hypot(z, rho)
-    mu = z / r
-    sin = rho / r
-    s = np.asarray(s)
-    s = s.reshape(s.shape + (1,) * np.ndim(z))
-    shape = s.shape[1:s.ndim - np.ndim(z)] + np.shape(z)
-    out = {k: np.zeros(shape) for k in ("psi", "psi_r", "psi_rr", "u_r", "u_theta", "p")}
-    for k, n in enumerate(system.n):
-        b, d = s[2 * k], s[2 * k + 1]
-        J, Pn1 = gegenbauer(n, mu), eval_legendre(n - 1, mu)
-        x = r / a
-        f = b * x ** (1 - n) + d * x ** (3 - n)
-        f_r = (b * (1 - n) * x ** (-n) + d * (3 - n) * x ** (2 - n)) / a
-        f_rr = (b * (1 - n) * (-n) * x ** (-n - 1) + d * (3 - n) * (2 - n) * x ** (1 - n)) / a**2
-        out["psi"] += f * J
-        out["psi_r"] += f_r * J
-        out["psi_rr"] += f_rr * J
-        out["u_r"] += -f * Pn1 / r**2                              # J_n' = -P_{n-1}
-        # J_n vanishes like sin^2 on the axis
-        out["u_theta"] += f_r * _over_sin(J, sin) / r
-        out["p"] += -(2 * (2 * n - 3) / n) * d * a ** (n - 3) * r ** (-n) * Pn1
-    out["u_z"] = out["u_r"] * mu - out["u_theta"] * sin
-    out["u_rho"] = out["u_r"] * sin + out["u_theta"] * mu
-    return out
-
-
-@dataclass(frozen=True, eq=False)
-class SeriesField:
-    """Lab-frame stream function, velocity ``(u_z, u_rho)`` and pressure at points, for
-    the sphere moving at ``V`` in Poiseuille flow (see :func:`field`).
-
-    Attributes
-    ----------
-    psi, u_z, u_rho, p
-        Stream function, axial and radial velocity and pressure, of the points' shape."""
-
-    psi: np.ndarray
-    u_z: np.ndarray
-    u_rho: np.ndarray
-    p: np.ndarray
-
-
-def _problem_coefficients(result: SeriesResult, V: float) -> np.ndarray:
-    return result.s_P + V * result.s_T
-
-
-def field(result: SeriesResult, z, rho, V: float | None = None) -> SeriesField:
-    """Lab-frame stream function, velocity and pressure of the particle moving at ``V``
-    (default ``V0``) in Poiseuille flow, at points ``(z, rho)`` of the fluid.
-
-    The pressure is the Poiseuille ``-4 z`` plus disturbances that vanish far from the
-    sphere on the axis side; it differs from the FEM level's (pinned at the wall point
-    ``(0, 1)``) by a constant.
-
-    Parameters
-    ----------
-    result
-        The series (:func:`direct` or :func:`reflections`).
-    z, rho
-        The points (arrays of one shape), outside the sphere.
-    V
-        The sphere's velocity (``None``: ``result.V0``).
-    """
-    V = result.V0 if V is None else V
-    z, rho = np.broadcast_arrays(np.asarray(z, float), np.asarray(rho, float))
-    inside = np.hypot(z, rho) < result.alpha * (1 - 1e-12)
-    if np.any(rho < 0) or np.any(rho > 1) or np.any(inside):
-        raise ValueError("points must lie in the fluid: 0 <= rho <= 1, r >= alpha")
-    s = _problem_coefficients(result, V)
-    cyl = _cylindrical(result.system, s, z, rho)
-    sph = _sphere_modes(result.system, s, z, rho)
-    psi = -rho**2 / 2 + rho**4 / 4 + sph["psi"] + cyl["psi"]
-    return SeriesField(psi, 1 - rho**2 + sph["u_z"] + cyl["u_z"], sph["u_rho"] + cyl["u_rho"],
-                       -4 * z + sph["p"] + cyl["p"])
-
-
-def surface_traction(result: SeriesResult, theta, V=None, poiseuille=1.0) -> tuple:
-    """``(sigma_rr, sigma_rtheta)`` of the fluid on the sphere at polar angles ``theta``.
-
-    The flow is ``poiseuille`` times the Poiseuille drive (sphere held fixed) plus the
-    sphere translating at ``V`` (default ``V0``). On the rigid no-slip sphere
-    ``sigma_rr = -p`` and ``sigma_rtheta = psi'_rr / (a sin theta)`` with
-    ``psi' = psi + V rho^2 / 2`` the particle-frame stream function (at rest on the sphere).
-    ``V`` and ``poiseuille`` may be arrays (several flows, one evaluation of the series'
-    Bessel functions); the outputs then have their shape first.
-
-    Parameters
-    ----------
-    result
-        The series.
-    theta
-        Polar angles on the sphere.
-    V
-        The sphere's velocity (``None``: ``result.V0``).
-    poiseuille
-        The Poiseuille drive's scale (1: the flow, 0: fluid at rest far away).
-    """
-    V = result.V0 if V is None else V
-    V, pois = np.broadcast_arrays(np.asarray(V, float), np.asarray(poiseuille, float))
-    theta = np.asarray(theta, float)
-    a = result.alpha
-    z, rho = a * np.cos(theta), a * np.sin(theta)
-    s = np.moveaxis(pois[..., None] * result.s_P + V[..., None] * result.s_T, -1, 0)
-    cyl = _cylindrical(result.system, s, z, rho, keys=("psi_zz", "psi_zrho", "psi_rhorho", "p"))
-    sph = _sphere_modes(result.system, s, z, rho)
-    V, pois = (v.reshape(v.shape + (1,) * theta.ndim) for v in (V, pois))
-    c, sn = np.cos(theta), np.sin(theta)
-    J2, J4 = gegenbauer(2, c), gegenbauer(4, c)
-    psi_rr = (pois * (-2 * J2 + 24 / 5 * a**2 * (J2 - J4)) + V * sn**2 + sph["psi_rr"]
-              + sn**2 * cyl["psi_rhorho"] + 2 * sn * c * cyl["psi_zrho"] + c**2 * cyl["psi_zz"])
-    p = -4 * pois * z + sph["p"] + cyl["p"]
-    return -p, psi_rr / (a * sn)
-
-
-@dataclass(frozen=True, eq=False)
-class SeriesSolid:
-    """Leading-order solid displacement from the series (regular interior modes).
-
-    Inside the particle ``psi_s = sum_n [C_n r^n + D_n r^(n+2)] J_n(mu)`` (displacement as
-    the Stokes velocity of ``psi_s``), pressure ``p_s = -sum_n 2 (2n+1)/(n-1) D_n r^(n-1)
-    P_{n-1} + f z``; ``C_2 r^2 J_2`` is the rigid translation, pinned by zero mean axial
-    displacement (``C_2 = -alpha^2 D_2``). For each ``n`` the normal and shear tractions on
-    ``r = alpha`` match the projections of the fluid traction onto ``P_{n-1}`` and
-    ``J_n / sin theta``; at ``n = 2`` the two equations for ``D_2`` agree only when the force
-    balance holds, and their mismatch is the imbalance.
-
-    ``C[drive], D[drive]`` for the drives ``'P'`` (Poiseuille, ``f = 0``) and ``'B'`` (unit
-    body force, ``V = 2 alpha^2 / 9K``); a body force ``f`` superposes ``P + f B``.
-
-    Attributes
-    ----------
-    alpha
-        The sphere's radius.
-    n
-        The interior modes' indices.
-    C, D
-        Per drive (``'P'``, ``'B'``), the modes' coefficients.
-    imbalance
-        Per drive, the mismatch of the two ``n = 2`` equations (zero when the force
-        balance holds).
-    """
-
-    alpha: float
-    n: np.ndarray
-    C: dict
-    D: dict
-    imbalance: dict
-
-    def coefficients(self, f: float) -> tuple[np.ndarray, np.ndarray]:
-        return self.C["P"] + f * self.C["B"], self.D["P"] + f * self.D["B"]
-
-    def _radial(self, f, r):
-        C, D = self.coefficients(f)
-        n = self.n[:, None]
-        r = np.asarray(r, float)[None, :]
-        g = C[:, None] * r**n + D[:, None] * r ** (n + 2)
-        g1 = n * C[:, None] * r ** (n - 1) + (n + 2) * D[:, None] * r ** (n + 1)
-        shear = (2 * n * (n - 2) * C[:, None] * r ** (n - 3)
-                 + 2 * (n - 1) * (n + 1) * D[:, None] * r ** (n - 1))
-        return g, g1, shear
-
-    def surface(self, f: float, theta) -> tuple[np.ndarray, np.ndarray]:
-        """``(u0_r, u0_theta)`` on ``r = alpha`` at polar angles ``theta``."""
-        theta = np.asarray(theta, float)
-        a, mu, sn = self.alpha, np.cos(theta), np.sin(theta)
-        g, g1, _ = self._radial(f, np.full(theta.shape, a))
-        Pn1 = np.array([eval_legendre(k - 1, mu) for k in self.n])
-        Jn = np.array([gegenbauer(k, mu) for k in self.n])
-        ur = -(g * Pn1).sum(axis=0) / a**2
-        ut = (g1 * _over_sin(Jn, sn)).sum(axis=0) / a
-        return ur, ut
-
-    def front_rear(self, f: float) -> tuple[float, float]:
-        ur, _ = self.surface(f, np.array([0.0, np.pi]))
-        return float(ur[0]), float(ur[1])
-
-    @property
-    def f_critical(self) -> float:
-        """Body force at which the front displacement ``u0_r(alpha, 0)`` vanishes."""
-        front_P = self.front_rear(0.0)[0]
-        return float(-front_P / (self.front_rear(1.0)[0] - front_P))
-
-    def sigma_rtheta(self, f: float, r, theta) -> np.ndarray:
-        """Solid shear stress ``e_r . sigma e_theta`` at points ``(r, theta)`` inside."""
-        r, theta = np.broadcast_arrays(np.asarray(r, float), np.asarray(theta, float))
-        _, _, shear = self._radial(f, r.ravel())
-        sn = np.sin(theta.ravel())
-        Jn = np.array([gegenbauer(k, np.cos(theta.ravel())) for k in self.n])
-        return (shear * _over_sin(Jn, sn)).sum(axis=0).reshape(r.shape)
-
-
-def series_solid(result: SeriesResult, n_modes: int | None = None) -> SeriesSolid:
-    """Leading-order solid from the series traction of ``result`` (both drives).
-
-    Parameters
-    ----------
-    result
-        The fluid series (:func:`direct`, :func:`reflections` or :func:`unbounded`).
-    n_modes
-        Interior modes (``None``: as many as the fluid series has).
-    """
-    a = result.alpha
-    N = result.N if n_modes is None else _check_N(n_modes)
-    n = np.arange(2, 2 * N + 1, 2)
-    mu, w = np.polynomial.legendre.leggauss(max(64, 4 * n[-1] + 16))
-    theta = np.arccos(mu)
-    sn = np.sqrt(1 - mu**2)
-    V_B = velocity_from_factors(result.D, result.K, a, 1.0)[1]
-    Pn1 = np.array([eval_legendre(k - 1, mu) for k in n])
-    Jn = np.array([gegenbauer(k, mu) for k in n])
-    C, D, imbalance = {}, {}, {}
-    for drive, (V, pois, f) in {"P": (result.V_hat, 1.0, 0.0), "B": (V_B, 0.0, 1.0)}.items():
-        srr, srt = surface_traction(result, theta, V=V, poiseuille=pois)
-        A = (2 * n - 1) / 2 * (Pn1 @ (w * srr))
-        B = n * (n - 1) * (2 * n - 1) / 2 * ((Jn / (1 - mu**2)) @ (w * srt * sn))
-        Cd, Dd = np.zeros(N), np.zeros(N)
-        Dd[0] = B[0] / (6 * a)
-        imbalance[drive] = float(6 * a * Dd[0] - f * a - A[0])
-        Cd[0] = -a**2 * Dd[0]
-        for k in range(1, N):
-            m = n[k]
-            M = np.array([[2 * m * (m - 2) * a ** (m - 3), 2 * (m - 1) * (m + 1) * a ** (m - 1)],
-                          [-2 * (m - 2) * a ** (m - 3),
-                           (2 * (2 * m + 1) / (m - 1) - 2 * m) * a ** (m - 1)]])
-            Cd[k], Dd[k] = np.linalg.solve(M, [B[k], A[k]])
-        C[drive], D[drive] = Cd, Dd
-    return SeriesSolid(a, n, C, D, imbalance)
