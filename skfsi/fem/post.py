@@ -10,14 +10,13 @@ from skfem.helpers import dot, grad
 
 from skfsi.fem import forms
 from skfsi.fem.axisym import radius
-from skfsi.fem.spaces import facet_basis
-from skfsi.fem.spaces import interface_nodes as spaces_interface_nodes
+from skfsi.fem.spaces import facet_basis, interface_nodes
 from skfsi.linalg import factorize
 from skfsi.mesh.tube import AXIS_FLUID, INTERFACE
 
-__all__ = ["SurfaceField", "interface_geometry", "interface_nodes", "interface_projection",
+__all__ = ["SurfaceField", "interface_geometry", "interface_projection",
            "nodal_load", "nodal_load_of", "sphere_data",
-           "stream_function", "surface_traction", "surface_vector"]
+           "recovered_traction", "stream_function", "surface_vector"]
 
 
 def nodal_load(result, V: float | None = None) -> np.ndarray:
@@ -54,17 +53,6 @@ def nodal_load_of(op, x: np.ndarray) -> np.ndarray:
     dofs = spaces.velocity_dofs(INTERFACE)
     load[dofs] = -res[dofs]
     return load
-
-
-def interface_nodes(spaces) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`skfsi.fem.spaces.interface_nodes` of the velocity (displacement) space of ``spaces``.
-
-    Parameters
-    ----------
-    spaces
-        The mixed spaces (:class:`skfsi.fem.spaces.MixedSpaces`).
-    """
-    return spaces_interface_nodes(spaces.u, spaces.tube)
 
 
 @dataclass(frozen=True)
@@ -121,7 +109,7 @@ def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceF
     names
         The labels of the ``e_r`` and ``e_theta`` components.
     """
-    zd, rd, theta = interface_nodes(spaces)
+    zd, rd, theta = interface_nodes(spaces.u, spaces.tube)
     vz, vr = vector[zd], vector[rd]
     c, s = np.cos(theta), np.sin(theta)
     return SurfaceField(theta, {names[0]: vz * c + vr * s, names[1]: -vz * s + vr * c,
@@ -172,7 +160,7 @@ def sphere_data(spaces, g_r: np.ndarray, g_theta: np.ndarray) -> np.ndarray:
     g_r, g_theta
         The data's spherical components at the interface nodes.
     """
-    zd, rd, theta = interface_nodes(spaces)
+    zd, rd, theta = interface_nodes(spaces.u, spaces.tube)
     c, s = np.cos(theta), np.sin(theta)
     data = np.zeros(spaces.N)
     data[zd] = g_r * c - g_theta * s
@@ -181,7 +169,7 @@ def sphere_data(spaces, g_r: np.ndarray, g_theta: np.ndarray) -> np.ndarray:
     return data
 
 
-def surface_traction(result, V: float | None = None) -> SurfaceField:
+def recovered_traction(result, V: float | None = None) -> SurfaceField:
     """Traction ``sigma_f e_r`` of the fluid on the sphere, recovered from the nodal load.
 
     Solves ``M t = l`` on the interface dofs, ``M_ij = int_interface phi_i . phi_j r ds``:

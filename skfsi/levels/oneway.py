@@ -159,10 +159,10 @@ class LeadingOrder:
         On a rigid no-slip sphere (particle frame: ``v0 = 0`` there) the tangential
         derivatives of ``v0`` vanish, so ``dv0_r/dr = 0`` by continuity and
         ``dv0_theta/dr = sigma_f,rtheta`` (the shear traction), here the traction recovered
-        from the consistent load at the interface nodes (:func:`skfsi.post.surface_traction`),
+        from the consistent load at the interface nodes (:func:`skfsi.post.recovered_traction`),
         more accurate than differentiating the P2 velocity.
         """
-        traction = post.surface_traction(self.rigid, V=self.V0(f))
+        traction = post.recovered_traction(self.rigid, V=self.V0(f))
         return first_order_flow(self.rigid, self.surface(f).u_r, traction.sigma_rtheta, f)
 
 

@@ -24,7 +24,7 @@ def test_traction_on_small_translating_sphere_is_uniform(small):
     """Independent route (Stokes' closed form): Stokes: a translating sphere feels the uniform
     traction -3 U / (2 a) e_z; the wall multiplies it by K to first order in alpha."""
     translating = dataclasses.replace(small, x_poiseuille=0 * small.x_poiseuille)
-    t = post.surface_traction(translating, V=1.0)
+    t = post.recovered_traction(translating, V=1.0)
     expected = -1.5 / 0.1 * small.K
     assert np.abs(t.z / expected - 1).max() < 0.03
     assert np.abs(t.rho).max() < 0.03 * abs(expected)
@@ -42,7 +42,7 @@ def test_nodal_load_sums_to_drag_and_traction_integrates_to_it(at06):
         others = np.setdiff1d(np.arange(len(load)), at06.spaces.velocity_dofs(INTERFACE))
         assert not load[others].any()
     # the recovered traction, integrated over the sphere by quadrature in theta, is the drag
-    t = post.surface_traction(at06, V=0.0)
+    t = post.recovered_traction(at06, V=0.0)
     th = np.linspace(0, np.pi, 4001)
     srr, srt = t.at("sigma_rr", th), t.at("sigma_rtheta", th)
     tz = srr * np.cos(th) - srt * np.sin(th)
@@ -54,7 +54,7 @@ def test_traction_symmetry_of_fixed_sphere(at06):
     """Independent route (Stokes reversibility): Stokes flow is reversible: for the fixed sphere
     in Poiseuille flow sigma_rtheta is even and sigma_rr odd about theta = pi/2 (up to the
     pressure level)."""
-    t = post.surface_traction(at06, V=0.0)
+    t = post.recovered_traction(at06, V=0.0)
     th = np.linspace(0.2, np.pi / 2 - 0.1, 20)
     srr1, srt1 = t.at("sigma_rr", th), t.at("sigma_rtheta", th)
     srr2, srt2 = t.at("sigma_rr", np.pi - th), t.at("sigma_rtheta", np.pi - th)
@@ -77,7 +77,7 @@ def test_stream_function(at06):
     sphere = basis.get_dofs(at06.spaces.tube.facets(INTERFACE)).all()
     assert np.abs(psi_p[sphere]).max() < 2e-3
     with pytest.raises(ValueError, match="theta"):
-        post.surface_traction(at06).at("sigma_rr", [4.0])
+        post.recovered_traction(at06).at("sigma_rr", [4.0])
 
 
 def test_interface_geometry_of_an_inflated_and_a_stretched_sphere():

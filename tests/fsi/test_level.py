@@ -381,7 +381,7 @@ def test_the_compressible_march_depends_on_neither_the_targets_nor_the_first_ste
     0.3270-0.3289, and folds at 0.32204 or 0.32996 — docs/compressible.md;
     with the first-derivative penalty alone both folded at 0.27601.)"""
     runs = [ale(0.6, eps=t, mesh=AleMesh(h=0.12), solid=AleSolid(nu=0.4), march=AleMarch(step0=s))
-            for t, s in ((_every(0.05, 0.3), None), ([0.25, 0.3], None), ([0.25, 0.3], 0.005))]
+            for t, s in ((_every(0.05, 0.3), 0.02), ([0.25, 0.3], 0.02), ([0.25, 0.3], 0.005))]
     V = [[dict(zip(np.round(r.eps, 10), r.V, strict=True))[e] for e in (0.25, 0.3)]
          for r in runs]
     assert all(r.stop_kind == "completed" for r in runs)

@@ -224,7 +224,8 @@ def test_fem_traction_converges_to_the_series():
     errs = []
     for h in (0.07, 0.05):
         fem = rigid_sphere(0.6, h=h)
-        errs.append(np.abs(post.surface_traction(fem, V=r.V0).at("sigma_rtheta", th) - exact).max())
+        fem_traction = post.recovered_traction(fem, V=r.V0).at("sigma_rtheta", th)
+        errs.append(np.abs(fem_traction - exact).max())
     assert errs[1] < 0.7 * errs[0] and errs[1] < 0.01 * np.abs(exact).max()
 
 

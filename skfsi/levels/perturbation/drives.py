@@ -11,7 +11,7 @@ from skfem import LinearForm, asm
 
 from skfsi.fem import post
 from skfsi.fem.axisym import radius
-from skfsi.fem.spaces import facet_basis
+from skfsi.fem.spaces import facet_basis, interface_nodes
 from skfsi.levels.oneway import LeadingOrder, first_order_flow
 from skfsi.levels.series import SeriesResult, direct, surface_traction
 from skfsi.levels.series import field as series_field
@@ -175,7 +175,7 @@ def drive_context(lo: LeadingOrder, series: SeriesResult | None = None) -> Conte
     series = direct(lo.alpha) if series is None else series
     fs = lo.rigid.spaces
     tube = fs.tube
-    theta = post.interface_nodes(fs)[2]
+    theta = interface_nodes(fs.u, fs.tube)[2]
     bI = facet_basis(tube, INTERFACE, tube.elements(SOLID))
     z, r = bI.global_coordinates()
     theta_q = np.arctan2(np.asarray(r), np.asarray(z)).ravel()
