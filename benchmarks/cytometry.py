@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from skfsi.cytometry.tables import LutGrid, default_table, emodulus, lut, make_channel
+from skfsi.cytometry import LutGrid, default_table, emodulus, lut, make_channel
 
 FIT = ["fit", "--tube-radius", "10.94um", "--particle-radius", "6.572um", "--viscosity",
        "15mPa*s", "--flow-rate", "0.04uL/s", "--deformation", "0.00962+-0.0002", "--quiet"]

@@ -118,7 +118,6 @@ MOVED = {
     "skfsi.solvers": "skfsi.continuation", "skfsi.compare": "skfsi.questions.comparison",
     "skfsi.predict": "skfsi.questions.prediction", "skfsi.fit": "skfsi.questions.inverse",
     "skfsi.sweep": "skfsi.questions.sweeps", "skfsi.stability_map": "skfsi.questions.reach",
-    "skfsi.cytometry": "skfsi.cytometry.tables",
 }
 
 

@@ -131,12 +131,12 @@ def test_a_table_built_on_first_use_is_rebuilt_when_damaged(tmp_cache, monkeypat
     """Consistency check: the look-up table built into the cache when no shipped table is
     there is built again when its entry is damaged (here a stand-in table, written as the
     real one is)."""
-    from skfsi.cytometry import tables
+    from skfsi.cytometry import build, table
 
-    shipped = tables.read_table(tables.DEFAULT_TABLE)
-    monkeypatch.setattr(tables, "DEFAULT_TABLE", tmp_cache / "none.txt")
-    monkeypatch.setattr(tables, "lut", lambda progress=False: shipped)
-    _rebuilt(tables.default_table, "tables", lambda a, b: np.array_equal(a.area, b.area))
+    shipped = table.read_table(table.DEFAULT_TABLE)
+    monkeypatch.setattr(table, "DEFAULT_TABLE", tmp_cache / "none.txt")
+    monkeypatch.setattr(build, "lut", lambda progress=False: shipped)
+    _rebuilt(table.default_table, "tables", lambda a, b: np.array_equal(a.area, b.area))
 
 
 def test_get_or_compute_serves_an_entry_only_when_it_is_accepted(tmp_cache):

@@ -207,7 +207,7 @@ def experiment(args, **modulus):
                     g=G_EARTH if args.g is None else args.g, force=args.force)
 
 def channel(args):
-    from skfsi.cytometry.tables import make_channel
+    from skfsi.cytometry import make_channel
 
     return make_channel(args.channel_width, args.flow_rate, args.viscosity, shape=args.shape)
 

@@ -9,8 +9,14 @@ It knows nothing of the ALE system, which is one of its problems
 from skfsi.continuation.arclength import arclength_march
 from skfsi.continuation.monitor import Monitor
 from skfsi.continuation.natural import march
-from skfsi.continuation.nonlinear import NewtonResult, SolveStop, branch_tangent, newton
-from skfsi.continuation.options import ArclengthOptions, MarchOptions, NewtonOptions
+from skfsi.continuation.nonlinear import (
+    NewtonOptions,
+    NewtonResult,
+    SolveStop,
+    branch_tangent,
+    newton,
+)
+from skfsi.continuation.options import ArclengthOptions, MarchOptions
 from skfsi.continuation.protocol import Problem, ProblemBase
 from skfsi.continuation.records import (
     STOP_KINDS,

@@ -8,8 +8,8 @@ import time
 import numpy as np
 
 from skfsi.continuation.bordered import chord_solve, corrector, unit_tangent
-from skfsi.continuation.nonlinear import NewtonResult, SolveStop
-from skfsi.continuation.options import ArclengthOptions, NewtonOptions
+from skfsi.continuation.nonlinear import NewtonOptions, NewtonResult, SolveStop
+from skfsi.continuation.options import ArclengthOptions
 from skfsi.continuation.path import Path, hermite
 from skfsi.continuation.records import (
     COMPLETED,

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from skfsi.continuation.arclength import follow
-from skfsi.continuation.nonlinear import NewtonResult, SolveStop
-from skfsi.continuation.options import MarchOptions, NewtonOptions
+from skfsi.continuation.nonlinear import NewtonOptions, NewtonResult, SolveStop
+from skfsi.continuation.options import MarchOptions
 from skfsi.continuation.path import Path, lagrange
 from skfsi.continuation.records import (
     COMPLETED,

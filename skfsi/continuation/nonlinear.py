@@ -3,16 +3,17 @@ damped Newton with failure detection, and the branch tangent."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import ClassVar
 
 import numpy as np
 
-from skfsi.continuation.options import NewtonOptions
 from skfsi.linalg import factorize
 
-__all__ = ["NewtonResult", "SolveStop", "branch_tangent", "newton"]
+__all__ = ["NewtonOptions", "NewtonResult", "SolveStop", "branch_tangent", "newton"]
 
 
 class SolveStop(StrEnum):
@@ -26,6 +27,44 @@ class SolveStop(StrEnum):
     SINGULAR = "singular Jacobian"
     SINGULAR_BLOCK = "singular block"     #: Picard: a block solve failed
     MAX_ITERATIONS = "max iterations"
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Damped Newton (:func:`skfsi.continuation.newton`).
+
+    Attributes
+    ----------
+    tol
+        Converged when ``norm(R) <= tol``.
+    max_iter
+        Largest number of Jacobian solves.
+    divergence
+        Diverged when the residual exceeds this times the first one.
+    max_halvings
+        Halvings of a step that inverts the state or raises the residual.
+    """
+
+    tol: float = 1e-9
+    max_iter: int = 15
+    divergence: float = 1e4
+    max_halvings: int = 6
+
+    #: The solver's name in stop reasons.
+    name: ClassVar[str] = "Newton"
+
+    def __post_init__(self):
+        for name in ("tol", "max_iter", "divergence"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"NewtonOptions.{name} must be a positive number, got "
+                                 f"{value!r}")
+        if self.max_halvings < 0:
+            raise ValueError(f"NewtonOptions.max_halvings must be >= 0, got {self.max_halvings}")
+
+    def solve(self, problem, y0, eps: float, sign: bool = False):
+        """:func:`newton` with these options."""
+        return newton(problem, y0, eps, self, sign=sign)
 
 
 @dataclass(frozen=True)
@@ -78,7 +117,7 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
     y0, eps
         The first iterate and the parameter.
     options
-        :class:`~skfsi.continuation.options.NewtonOptions`.
+        :class:`NewtonOptions`.
     sign
         Return the sign of ``det J`` too.
     """

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar
 
-__all__ = ["ArclengthOptions", "MarchOptions", "NewtonOptions"]
+from skfsi.continuation.nonlinear import NewtonOptions
+
+__all__ = ["ArclengthOptions", "MarchOptions"]
 
 
 def _positive(owner, *names) -> None:
@@ -16,42 +17,6 @@ def _positive(owner, *names) -> None:
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
             raise ValueError(f"{type(owner).__name__}.{name} must be a positive number, "
                              f"got {value!r}")
-
-
-@dataclass(frozen=True)
-class NewtonOptions:
-    """Damped Newton (:func:`skfsi.continuation.newton`).
-
-    Attributes
-    ----------
-    tol
-        Converged when ``norm(R) <= tol``.
-    max_iter
-        Largest number of Jacobian solves.
-    divergence
-        Diverged when the residual exceeds this times the first one.
-    max_halvings
-        Halvings of a step that inverts the state or raises the residual.
-    """
-
-    tol: float = 1e-9
-    max_iter: int = 15
-    divergence: float = 1e4
-    max_halvings: int = 6
-
-    #: The solver's name in stop reasons.
-    name: ClassVar[str] = "Newton"
-
-    def __post_init__(self):
-        _positive(self, "tol", "max_iter", "divergence")
-        if self.max_halvings < 0:
-            raise ValueError(f"NewtonOptions.max_halvings must be >= 0, got {self.max_halvings}")
-
-    def solve(self, problem, y0, eps: float, sign: bool = False):
-        """:func:`skfsi.continuation.newton` with these options."""
-        from skfsi.continuation.nonlinear import newton
-
-        return newton(problem, y0, eps, self, sign=sign)
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,8 @@ import warnings
 
 import numpy as np
 
-from skfsi.cytometry.tables import LUT_EPS, LUT_H, default_table, emodulus, lut, make_channel
+from skfsi.cytometry import default_table, emodulus, lut, make_channel
+from skfsi.cytometry.build import LUT_EPS, LUT_H
 from skfsi.fsi.level import ale
 from skfsi.fsi.options import AleMesh, AleSolid
 

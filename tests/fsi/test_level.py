@@ -415,9 +415,9 @@ def test_fold_classification_by_refinement():
 def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
     """Consistency check: a target whose own solve fails is not silently dropped: the march does
     not call itself completed and names the target."""
-    from skfsi.continuation import NewtonResult, options
+    from skfsi.continuation import NewtonResult
 
-    real = options.NewtonOptions.solve
+    real = NewtonOptions.solve
 
     def failing_at_015(self, problem, y0, eps, sign=False):
         res = real(self, problem, y0, eps, sign)
@@ -425,7 +425,7 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
             return NewtonResult(y0, False, 1, res.residuals[:1], "no descent", res.seconds)
         return res
 
-    monkeypatch.setattr(options.NewtonOptions, "solve", failing_at_015)
+    monkeypatch.setattr(NewtonOptions, "solve", failing_at_015)
     r = ale(0.6, eps=[0.1, 0.15, 0.2], mesh=AleMesh(h=0.12))
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
     assert r.missed_eps == (0.15,)

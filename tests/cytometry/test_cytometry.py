@@ -9,11 +9,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from skfsi import cytometry
 from skfsi.cli.app import main
-from skfsi.cytometry import tables as cytometry
-from skfsi.cytometry.tables import (
+from skfsi.cytometry import (
     EQUIVALENT_RADIUS,
     LutGrid,
+    build,
     emodulus,
     lut,
     make_channel,
@@ -32,7 +33,7 @@ def second_order_table(tmp_path_factory):
     the checks of format, scaling and interpolation."""
     root = tmp_path_factory.mktemp("points")
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(cytometry, "LUT_SECOND_STRAIN", math.inf)
+        mp.setattr(build, "LUT_SECOND_STRAIN", math.inf)
         return lut(grid=LutGrid(ALPHAS, EPS, 0.16), accuracy=False, pool=Pool(1, cache=root))
 
 
@@ -65,7 +66,7 @@ def test_the_table_scales_as_the_model(second_order_table, tmp_path):
     other = make_channel("30 um", "0.1 uL/s", "5 mPa*s", shape="tube")
     t = second_order_table
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(cytometry, "LUT_SECOND_STRAIN", math.inf)
+        mp.setattr(build, "LUT_SECOND_STRAIN", math.inf)
         direct = lut(other, LutGrid(ALPHAS, EPS, 0.16), accuracy=False,
                      pool=Pool(1, cache=tmp_path))
     np.testing.assert_allclose(direct.deformation, t.deformation, rtol=1e-12)
@@ -151,7 +152,7 @@ def test_events_outside_the_table(second_order_table):
 def test_cli_lut_and_emodulus(tmp_path, monkeypatch, capsys):
     """Consistency check: ``skfsi lut`` writes a table ``skfsi emodulus`` reads, for one
     event (text and JSON) and for a CSV of events; a missing event is exit status 2."""
-    monkeypatch.setattr(cytometry, "LUT_SECOND_STRAIN", math.inf)
+    monkeypatch.setattr(build, "LUT_SECOND_STRAIN", math.inf)
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path / "cache"))
     table = tmp_path / "lut.txt"
     assert main(["lut", "--alpha", "0.4,0.5,0.6", "--eps", "0.03,0.05,0.08", "--h", "0.16",

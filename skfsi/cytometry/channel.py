@@ -1,0 +1,103 @@
+"""An RT-DC channel in SI units and its equivalent cylinder."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from skfsi.units import physical, poiseuille_speed, quantity
+
+__all__ = ["EQUIVALENT_RADIUS", "Channel", "from_metadata", "make_channel"]
+
+
+#: Radius of the cylinder equivalent to a square channel, in half-widths.
+EQUIVALENT_RADIUS = 1.094
+
+
+@dataclass(frozen=True)
+class Channel:
+    """A channel in SI units: ``width`` (m), ``flow_rate`` (m³/s), ``viscosity`` (Pa s),
+    ``shape`` ``'square'`` or ``'tube'``.
+
+    Attributes
+    ----------
+    width
+        The channel's width (m): a square's side, or a tube's diameter.
+    flow_rate
+        The flow rate (m³/s).
+    viscosity
+        The medium's viscosity (Pa s).
+    shape
+        ``'square'`` (the equivalent cylinder of radius ``1.094 width / 2``) or ``'tube'``.
+    """
+
+    width: float
+    flow_rate: float
+    viscosity: float
+    shape: str = "square"
+
+    @property
+    def radius(self) -> float:
+        """The (equivalent) tube radius ``R`` in metres."""
+        return self.width / 2 * (EQUIVALENT_RADIUS if self.shape == "square" else 1.0)
+
+    @property
+    def speed_scale(self) -> float:
+        """``U_c = 2 Q / (pi R^2)`` (m/s; :func:`skfsi.units.poiseuille_speed`)."""
+        return poiseuille_speed(self.flow_rate, self.radius)
+
+    def youngs_modulus(self, eps):
+        """``E = 3 eta U_c / (eps R)`` in Pa."""
+        return 3 * self.viscosity * self.speed_scale / (np.asarray(eps, float) * self.radius)
+
+    def area_um2(self, area):
+        """A dimensionless area (tube radii squared) in µm²."""
+        return np.asarray(area, float) * (self.radius * 1e6) ** 2
+
+    def problem(self, particle_radius, youngs_modulus):
+        """The :class:`skfsi.units.PhysicalProblem` of a particle (radius and modulus as
+        quantities) in this channel."""
+        return physical(f"{self.radius} m", particle_radius, f"{self.viscosity} Pa*s",
+                        youngs_modulus=youngs_modulus, flow_rate=f"{self.flow_rate} m^3/s")
+
+    def metadata(self) -> dict:
+        """``dclab``'s metadata keys of the channel."""
+        return {"channel_width": self.width * 1e6, "channel_width_unit": "um",
+                "flow_rate": self.flow_rate * 1e9, "flow_rate_unit": "uL/s",
+                "fluid_viscosity": self.viscosity * 1e3, "fluid_viscosity_unit": "mPa s",
+                "channel_shape": self.shape}
+
+
+def make_channel(width="20 um", flow_rate="0.04 uL/s", viscosity="15 mPa*s",
+            shape: str = "square") -> Channel:
+    """A :class:`Channel` from quantities with units (strings or pint quantities), each
+    checked for its dimension and sign (a one-line ``ValueError`` otherwise).
+
+    Parameters
+    ----------
+    width
+        The channel's width (a square's side, a tube's diameter).
+    flow_rate
+        The flow rate.
+    viscosity
+        The medium's viscosity.
+    shape
+        ``'square'`` or ``'tube'``.
+    """
+    if shape not in ("square", "tube"):
+        raise ValueError(f"the channel's shape must be 'square' or 'tube', got {shape!r}")
+    values = []
+    for name, value in (("channel width", width), ("flow rate", flow_rate),
+                        ("viscosity", viscosity)):
+        x = float(quantity(name, value).to_base_units().magnitude)
+        if x <= 0:
+            raise ValueError(f"{name} must be positive, got {value}")
+        values.append(x)
+    return Channel(*values, shape=shape)
+
+
+def from_metadata(meta: dict) -> Channel:
+    """The :class:`Channel` of a table's metadata (dclab's keys and units)."""
+    return Channel(meta["channel_width"] * 1e-6, meta["flow_rate"] * 1e-9,
+                   meta["fluid_viscosity"] * 1e-3, meta.get("channel_shape", "square"))
