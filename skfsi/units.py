@@ -42,8 +42,8 @@ def registry():
     (``cache_folder=':auto:'``, in the user's cache folder): the same units, built from the
     parsed definitions in 0.03 s instead of parsing them in 0.4 s, the largest part of a
     warm ``skfsi fit``. A registry already in use is left alone (quantities made with it
-    would not mix with another's); without a usable cache the default registry is built as
-    before. Commands that read no units never build one."""
+    would not mix with another's); without a usable cache the default registry is built.
+    Commands that read no units never build one."""
     if isinstance(ureg.get(), pint.registry.LazyRegistry):
         try:
             pint.set_application_registry(pint.UnitRegistry(cache_folder=":auto:"))

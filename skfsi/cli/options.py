@@ -14,9 +14,8 @@ from skfsi.mesh.params import MeshParams
 
 __all__ = ["add_alpha", "add_channel", "add_drive", "add_eps", "add_experiment", "add_json",
            "add_mesh", "add_method", "add_nu", "add_output_options", "add_pool", "add_quiet",
-           "add_series_options", "alpha_range", "channel", "emit", "eps_range", "experiment",
-           "figure",
-           "measured", "parse_values", "progress"]
+           "add_series_options", "alpha_range", "channel_from", "emit", "eps_range",
+           "experiment_from", "figure", "measured", "parse_values", "progress"]
 
 MESH_DEFAULTS = MeshParams(0.5)
 
@@ -192,7 +191,7 @@ def measured(name: str, text: str) -> tuple[float, float]:
         return float(value.to_base_units().magnitude), float(err.to_base_units().magnitude)
     return float(value), float(err)
 
-def experiment(args, **modulus):
+def experiment_from(args, **modulus):
     """The :class:`skfsi.units.PhysicalProblem` of ``predict``'s and ``fit``'s options."""
     from skfsi.units import G_EARTH, physical
 
@@ -206,7 +205,7 @@ def experiment(args, **modulus):
                     density_difference=args.density_difference,
                     g=G_EARTH if args.g is None else args.g, force=args.force)
 
-def channel(args):
+def channel_from(args):
     from skfsi.cytometry import make_channel
 
     return make_channel(args.channel_width, args.flow_rate, args.viscosity, shape=args.shape)

@@ -56,7 +56,7 @@ def run(args) -> None:
         deform = np.array([float(r["deform"]) for r in rows])
     else:
         area, deform = np.array([args.area_um]), np.array([args.deform])
-    res = emodulus(area, deform, opt.channel(args), args.table, scheme=args.scheme)
+    res = emodulus(area, deform, opt.channel_from(args), args.table, scheme=args.scheme)
     outside = int((~res.inside).sum())
     if outside:
         print(f"skfsi: warning: {outside} of {area.size} events lie outside the table "

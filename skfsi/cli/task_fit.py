@@ -35,7 +35,7 @@ def run(args) -> None:
     """The shear modulus from the observations ``VALUE+-ERROR``."""
     from skfsi.questions.inverse import fit
 
-    problem = opt.experiment(args, shear_modulus="1 Pa")     # the modulus is what is sought
+    problem = opt.experiment_from(args, shear_modulus="1 Pa")     # the modulus is what is sought
     obs = {k.removeprefix("obs_"): opt.measured(k.removeprefix("obs_").replace("_", "-"), v)
            for k, v in vars(args).items() if k.startswith("obs_") and v is not None}
     res = fit(problem, obs, h=args.h, progress=opt.progress(args))

@@ -47,7 +47,7 @@ def run(args) -> None:
     grid = LutGrid(base.alphas if args.alpha is None else args.alpha,
                    base.eps if args.eps is None else args.eps,
                    base.h if args.h is None else args.h)
-    table = lut(opt.channel(args), grid, args.accuracy, Pool(args.workers, args.dask),
+    table = lut(opt.channel_from(args), grid, args.accuracy, Pool(args.workers, args.dask),
                 progress=not args.quiet and sys.stderr.isatty())
     path = table.write(args.out)
     if not args.quiet:

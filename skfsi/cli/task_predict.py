@@ -30,7 +30,7 @@ def run(args) -> None:
     """The experiment's velocity and shape from the cheapest level accurate to ``--tol``."""
     from skfsi.questions.prediction import predict
 
-    problem = opt.experiment(args, shear_modulus=args.shear_modulus,
+    problem = opt.experiment_from(args, shear_modulus=args.shear_modulus,
                              youngs_modulus=args.youngs_modulus)
     res = predict(problem, tol=args.tol, h=args.h)
     if res.warning:

@@ -8,7 +8,7 @@ import numpy as np
 
 from skfsi.linalg import BorderedSolve
 
-__all__ = ["CHORD_ITER", "CHORD_RATE", "bordered", "chord_solve", "corrector", "damped",
+__all__ = ["CHORD_ITER", "CHORD_RATE", "bordered_factors", "chord_solve", "corrector", "damped",
            "unit_tangent"]
 
 #: Largest number of iterations of :func:`chord_solve`, and the factor by which each must
@@ -24,7 +24,7 @@ def unit_tangent(t: np.ndarray, zeta: float) -> np.ndarray:
     return t / np.sqrt(zeta * (t[:-1] @ t[:-1]) + t[-1] ** 2)
 
 
-def bordered(problem, y, eps, ty, te, zeta, R=None) -> BorderedSolve:
+def bordered_factors(problem, y, eps, ty, te, zeta, R=None) -> BorderedSolve:
     """The factorised matrix ``[[J, dR/deps], [zeta t_y^T, t_eps]]`` of the arclength
     Newton step at ``(y, eps)`` (``R``: the residual there, if known)."""
     return BorderedSolve(problem.jacobian(y, eps), problem.eps_derivative(y, eps, R),
@@ -60,7 +60,7 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
     point is 1/2; a chord iteration, on another state's factors, is not judged). Returns
     ``(converged, y, eps, iterations, merits, inverted, factors)``
     (``inverted``: the last iteration failed only by leaving the admissible states;
-    ``factors``: ``None`` unless converged, else the :func:`bordered` matrix of the last
+    ``factors``: ``None`` unless converged, else the :func:`bordered_factors` matrix of the last
     iteration that built one, at the state one update before the returned one, or, if none
     did (the predictor or the chord iteration converged), at the returned state)."""
     (eps_k, y_k), (ty, te) = start, tangent
@@ -85,7 +85,7 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
                 M = chord.pop().rebordered(zeta * ty, te)
             else:
                 last = None               # the previous factors go before the next are built
-                M = last = bordered(problem, y, eps, ty, te, zeta, R)
+                M = last = bordered_factors(problem, y, eps, ty, te, zeta, R)
             dz = M(-np.concatenate([R, [N]]))
         except ValueError:
             last = None
@@ -111,7 +111,7 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
         last = None
     elif last is None:
         try:
-            last = bordered(problem, y, eps, ty, te, zeta, R)
+            last = bordered_factors(problem, y, eps, ty, te, zeta, R)
         except ValueError:
             converged = False
     return converged, y, eps, it, norms, inverted, last

@@ -81,7 +81,7 @@ class MarchOptions:
     solver
         The inner solver of the natural steps and the side solves: options with a
         ``solve(problem, y0, eps, sign)`` method and a ``name``
-        (:class:`NewtonOptions`, or :class:`skfsi.fsi.picard.PicardOptions`).
+        (:class:`NewtonOptions`, or :class:`skfsi.fsi.partitioned.PicardOptions`).
     arclength
         The arclength phase (Newton only), or ``None``: stop where natural steps fail.
     """

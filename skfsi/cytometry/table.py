@@ -16,11 +16,9 @@ from skfsi.results import Result, package_version
 __all__ = ["DEFAULT_TABLE", "LUT_SECOND_STRAIN", "LookupTable", "default_table", "read_table"]
 
 
-#: The second order serves a table point up to this leading-order strain: its deformation
-#: is then within 0.2 % of the ALE's, its ``E`` about 0.1 % (h = 0.12, flow: -0.20 % at
-#: alpha 0.3, strain 0.033; -0.17 % at 0.6, strain 0.037; -0.41 % at 0.3, strain 0.050).
-#: Each build measures it again at every size's last second-order point
-#: (:attr:`LookupTable.accuracy` ``second_order_max_rel``: 0.12 % for the shipped table).
+#: The second order serves a table point up to this leading-order strain, where its ``E`` is
+#: within about 0.1 % of the ALE's; each build measures that again at every size's last
+#: second-order point (:attr:`LookupTable.accuracy` ``second_order_max_rel``).
 LUT_SECOND_STRAIN = 0.035
 
 

@@ -457,7 +457,7 @@ def _leading_order(alpha, f, poiseuille, tube, nu):
 def _march(problem, targets, start, march: AleMarch, progress, monitor):
     """The continuation of ``problem`` from ``start`` with the options ``march``."""
     if march.iteration == "picard":
-        from skfsi.fsi.picard import picard_march
+        from skfsi.fsi.partitioned import picard_march
 
         return picard_march(problem, targets, start, march.max_iterations, monitor, progress)
     options = MarchOptions(step0=march.step0, max_iterations=march.max_iterations,
@@ -553,7 +553,7 @@ def inflated_particle(alpha: float, delta: float, mesh: AleMesh = AleMesh()) -> 
         The discretisation (:class:`~skfsi.fsi.options.AleMesh`: the layered mesh and the
         mesh motion).
     """
-    from skfsi.fsi.picard import blocks
+    from skfsi.fsi.partitioned import blocks
     from skfsi.linalg import factorize
 
     delta = check_finite("delta (inflation)", delta)

@@ -30,11 +30,10 @@ Weak forms (``F2 = I + Grad d``, ``F_tt = 1 + d_r / R``, ``J = det F2 F_tt``,
 
 The solid's pressure acts through the cofactor ``J F^-T``, as the fluid's does (Piola): the
 continuum ``J = 1`` makes it ``-p_s F^-T``, but ``J = 1`` holds only weakly in the discrete
-solid, and with ``-p_s F^-T`` a uniform shift of both pressures (the datum) was not a null
-load (``V`` at ``eps = 0.3``, ``alpha = 0.6``, ``h = 0.12`` moved by 3e-6 when the datum
-moved along the wall by 0.5). With the cofactor the discrete solution does not depend on the
-datum. (The compressible variant keeps ``-p_s F^-T``: there ``p_s`` is ``-(kappa / eps) ln
-J`` and its level is physical.)
+solid, where with ``-p_s F^-T`` a uniform shift of both pressures (the datum) would not be a
+null load. With the cofactor the discrete solution does not depend on the datum. (The
+compressible variant keeps ``-p_s F^-T``: there ``p_s`` is ``-(kappa / eps) ln J`` and its
+level is physical.)
 
 Optional interfacial tension ``gamma`` (not in the paper's model; default 0): the surface
 energy ``gamma int r |(I + Grad d) t0| dS`` over the reference interface (``t0`` its unit

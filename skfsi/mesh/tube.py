@@ -7,8 +7,7 @@ as the solid subdomain, conforming across the interface. Coordinates are ``(z, r
 
 The layered mesh (``MeshParams.layered``, the ALE level's) is the half ``z >= 0`` and its
 mirror image: on it the first-order velocity ``V1``, zero by the fore-aft symmetry, is zero
-to 1e-8 (on one gmsh mesh of the whole tube it was 8.6e-5 for a compressible particle at
-``h = 0.12``).
+to 1e-8, which one gmsh mesh of the whole tube does not give.
 
 The linear gmsh triangulation is lifted to an isoparametric :class:`skfem.MeshTri2` whose
 interface midside nodes lie on the circle, so the sphere is curved to P2 accuracy.
@@ -69,10 +68,8 @@ ALPHA_REF = 0.8
 LAYER, LAYER_GRADE_FLUID, LAYER_GRADE_SOLID = 0.25, 0.15, 0.25
 #: Half-width beyond the particle of the layered mesh's near block, meshed as a surface of
 #: its own so that its triangulation does not depend on ``L`` (less than
-#: :data:`skfsi.mesh.params.MIN_CLEARANCE`). Measured before the mirror (one gmsh surface of the
-#: whole tube): with the block to ``alpha + NEAR`` the ALE ``V(0.2)`` at ``alpha = 0.6``,
-#: ``h = 0.08`` moved by 1.2e-7 between ``L = 3`` and 6, with it to ``alpha + 0.7`` by 1.6e-9
-#: (to ``alpha + 0.9``: 2.1e-8).
+#: :data:`skfsi.mesh.params.MIN_CLEARANCE`): the ALE's ``V`` then moves by about 1e-9
+#: between ``L = 3`` and 6 (a test holds it).
 BLOCK = 0.7
 
 

@@ -36,9 +36,8 @@ __all__ = ["Estimate", "FitResult", "ale_table", "fit"]
 
 OBSERVABLES = ("velocity", "relative_velocity", "front", "rear", "aspect", "deformation")
 
-#: The second order serves as the forward model up to this leading-order strain: its shape
-#: is off the ALE's by 0.4 % of its size at eps = 0.08 and 2.9 % at 0.2 (alpha = 0.6 with
-#: flow, strain 0.08 and 0.19; ``surface_shapes`` study), so 0.1 keeps ``eps`` to ~1 %.
+#: The second order serves as the forward model up to this leading-order strain, where its
+#: shape keeps ``eps`` to about 1 % of the ALE's (docs/experimenters.md); the ALE beyond.
 SECOND_STRAIN = 0.1
 
 #: The ALE table's targets (the march stops where the continuation does).

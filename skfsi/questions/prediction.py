@@ -34,17 +34,14 @@ __all__ = ["Choice", "PredictResult", "check_tol", "choose", "predict"]
 
 LEVELS = ("rigid", "second-order", "ale")
 
-#: The second order's error, ``|V - V0 - eps^2 V2|``, against the estimate ``s eps^2 |V2|``
-#: (ALE at h = 0.08): 0.04-0.9 at ``eps <= 0.2`` for alpha 0.2, 0.4, 0.6 with flow and 0.6
-#: under ``f = 10`` alone (the error goes as ``eps^4``, the estimate as ``eps^3``); 1.7 at
-#: alpha = 0.6, eps = 0.3, next to the fold.
+#: The second order's error estimate: its correction times the leading-order strain ``s``,
+#: an overestimate at small ``eps`` (the error goes as ``eps^4``, the estimate as ``eps^3``;
+#: docs/second-order.md compares the two with the ALE).
 NEXT_TERM = "s eps^2 |V2|"
 
 
 #: A request whose largest leading-order strain ``eps max|u0| / alpha`` exceeds this is not
-#: marched: every ALE march of the stability map ended before 4.13 times the small-strain
-#: bound 0.25 (``docs/stability_map.csv``, arclength rows: alpha = 0.9 with flow, past its
-#: wrinkle onset; under the body force alone at most 2.25 times, at 0.7).
+#: marched: no ALE march of the stability map gets that far (``docs/stability_map.csv``).
 REACH_STRAIN = 4.5 * 0.25
 
 

@@ -44,8 +44,6 @@ __all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"
 #: The levels a sweep runs, by the names :func:`skfsi.questions.comparison.compare` and
 #: :data:`skfsi.cache.NUMERICS` use.
 LEVELS = ("rigid", "one-way", "second-order", "ale")
-#: Names of 0.4 and before, refused with the new one.
-RENAMED = {"oneway": "one-way", "second": "second-order"}
 INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
 
 
@@ -128,8 +126,6 @@ def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
     """The tasks of a sweep (module doc), in the order of the table's rows; ``cache``: the
     folder of the point cache (default :func:`points_dir`)."""
     root = str(points_dir() if cache is None else cache)
-    if level in RENAMED:
-        raise ValueError(f"level {level!r} is now {RENAMED[level]!r}")
     if level not in LEVELS:
         raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
     if poiseuille not in (0.0, 1.0):

@@ -12,7 +12,7 @@ from importlib import import_module
 
 import numpy as np
 
-__all__ = ["FIGURES", "describe", "jsonable", "load"]
+__all__ = ["FIGURES", "MODULES", "describe", "jsonable", "load"]
 
 #: Each study and the figure(s) of the paper it reproduces.
 FIGURES = {
@@ -32,11 +32,15 @@ FIGURES = {
 }
 
 
+#: The studies whose module is named otherwise (no module shares a name with a function).
+MODULES = {"phase_diagram": "critical_force", "first_order_flow": "flows"}
+
+
 def load(name: str):
     """The study module ``name`` (one of :data:`FIGURES`)."""
     if name not in FIGURES:
         raise ValueError(f"unknown study {name!r}; choose one of {', '.join(FIGURES)} or 'all'")
-    return import_module(f"{__name__}.{name}")
+    return import_module(f"{__name__}.{MODULES.get(name, name)}")
 
 
 def describe(name: str) -> str:

@@ -66,12 +66,12 @@ def test_the_bratu_fold_converges_to_the_continuums_at_second_order():
 
 
 def _track_factorisations(monkeypatch):
-    """Watch :func:`skfsi.continuation.bordered.bordered`: returns ``(alive, most)``, weak
+    """Watch :func:`skfsi.continuation.bordered.bordered_factors`: returns ``(alive, most)``, weak
     references to the factors of every bordered matrix built (shared by its rebordered
     copies) and, in ``most[0]``, the largest number of factorisations alive at once when one
     is built."""
     alive, most = [], [0]
-    real = bordered.bordered
+    real = bordered.bordered_factors
 
     def tracked(*args):
         most[0] = max(most[0], sum(r() is not None for r in alive) + 1)
@@ -79,7 +79,7 @@ def _track_factorisations(monkeypatch):
         alive.append(weakref.ref(M.lu))
         return M
 
-    monkeypatch.setattr(bordered, "bordered", tracked)
+    monkeypatch.setattr(bordered, "bordered_factors", tracked)
     return alive, most
 
 

@@ -23,7 +23,7 @@ def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alon
     start = newton(P, y0, 0.1)
     target = newton(P, start.y, 0.12)
     assert start.converged and target.converged
-    M = bd.bordered(P, start.y, 0.1, np.zeros(len(y0)), 1.0, 1.0)
+    M = bd.bordered_factors(P, start.y, 0.1, np.zeros(len(y0)), 1.0, 1.0)
     lu, stage = M.lu.lu, M.lu.stage
     ok, y, eps, it, merits = bd.chord_solve(P, start.y, 0.12, M, np.zeros(len(y0)), 1.0, 0.12,
                                             1e-10)
@@ -38,6 +38,6 @@ def test_a_side_solve_on_factors_too_far_away_gives_up():
     does not fall by :data:`bd.CHORD_RATE`; the solve says so instead of returning a
     state."""
     P = Parabola()
-    M = bd.bordered(P, np.array([0.05, 0.05]), 1 - 0.05**2, np.zeros(2), 1.0, 1.0)
+    M = bd.bordered_factors(P, np.array([0.05, 0.05]), 1 - 0.05**2, np.zeros(2), 1.0, 1.0)
     ok, *_ = bd.chord_solve(P, np.array([0.6, 0.6]), 0.5, M, np.zeros(2), 1.0, 0.5, 1e-10)
     assert not ok
