@@ -83,8 +83,9 @@ def plot(data, path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), layout="constrained")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), layout="constrained")
     for ax, key, title in ((axes[0], "rigid", f"rigid V_hat, alpha = {ALPHA}"),
                            (axes[1], "eps", f"V(eps = {EPS}), alpha = {ALPHA}, Poiseuille")):
         rows = data[key]
@@ -93,15 +94,16 @@ def plot(data, path):
             ax.loglog([r["seconds"] for r in pts], [max(r["error"], 1e-16) for r in pts],
                       "o-", label=m)
             for r in pts:
-                ax.annotate(r["knob"], (r["seconds"], max(r["error"], 1e-16)), fontsize=6,
-                            textcoords="offset points", xytext=(3, 3))
+                ax.annotate(r["knob"], (r["seconds"], max(r["error"], 1e-16)), fontsize=8,
+                            textcoords="offset points", xytext=(5, 2))
         ax.set(xlabel="wall time (s)", ylabel="relative error", title=title)
-        ax.legend(fontsize=7)
+        ax.xaxis.set_minor_formatter(NullFormatter())          # decades only: no overlap
+        ax.legend(fontsize=9)
     axes[0].text(0.02, 0.02, "reference: converged series", transform=axes[0].transAxes,
-                 fontsize=7)
+                 fontsize=9)
     axes[1].text(0.02, 0.02, f"reference: ALE at h = {data['h_ref']}",
-                 transform=axes[1].transAxes, fontsize=7)
-    fig.savefig(path, dpi=80)
+                 transform=axes[1].transAxes, fontsize=9)
+    fig.savefig(path, dpi=150)
 
 
 def main():

@@ -25,41 +25,31 @@ try:
 except _metadata.PackageNotFoundError:      # a source tree on sys.path, not installed
     __version__ = "0+unknown"
 
-#: Where each public name lives: ``name: module`` (the name is the module's attribute of the
-#: same name), or ``name: (module, None)`` for a module itself.
-_HOMES = {
-    # the levels
-    "rigid_sphere": "skfsi.levels.rigid", "free_particle": "skfsi.levels.rigid",
-    "RigidResult": "skfsi.levels.rigid",
-    "one_way": "skfsi.levels.oneway", "leading_order": "skfsi.levels.oneway",
-    "one_way_series": "skfsi.levels.oneway", "phase_diagram": "skfsi.levels.oneway",
-    "phase_diagram_series": "skfsi.levels.oneway", "OneWayResult": "skfsi.levels.oneway",
-    "PhaseDiagram": "skfsi.levels.oneway",
-    "second_order": "skfsi.levels.perturbation",
-    "second_order_coefficients": "skfsi.levels.perturbation",
-    "SecondOrderResult": "skfsi.levels.perturbation",
-    "SeriesResult": "skfsi.levels.series",
-    "ale": "skfsi.fsi.level", "inflated_particle": "skfsi.fsi.level",
-    "AleResult": "skfsi.fsi.level", "AleSolid": "skfsi.fsi.options",
-    "AleMesh": "skfsi.fsi.options", "AleMarch": "skfsi.fsi.options",
-    # the questions asked of them
-    "compare": "skfsi.questions.comparison", "CompareResult": "skfsi.questions.comparison",
-    "predict": "skfsi.questions.prediction", "PredictResult": "skfsi.questions.prediction",
-    "fit": "skfsi.questions.inverse", "FitResult": "skfsi.questions.inverse",
-    "sweep": "skfsi.questions.sweeps",
-    "stability_map": "skfsi.questions.reach", "StabilityMap": "skfsi.questions.reach",
-    "physical": "skfsi.units", "quantity": "skfsi.units", "PhysicalProblem": "skfsi.units",
-    "lut": "skfsi.cytometry", "emodulus": "skfsi.cytometry", "LookupTable": "skfsi.cytometry",
-    "ModulusResult": "skfsi.cytometry",
-    "WallFactors": "skfsi.results",
-    # meshes
-    "MeshParams": "skfsi.mesh", "TubeMesh": "skfsi.mesh", "MeshError": "skfsi.mesh",
-    "build_mesh": "skfsi.mesh", "clear_cache": "skfsi.cache",
-    # modules of several public functions: the series, post-processing, contours, figures
-    "reflections": ("skfsi.levels.series", None), "post": ("skfsi.fem.post", None),
-    "contour": ("skfsi.contour", None), "cytometry": ("skfsi.cytometry", None),
-    "plotting": ("skfsi.plotting", None),
-}
+#: Where each public name lives: the module of which it is the attribute of the same name.
+_HOMES = {name: module for module, names in (
+    ("skfsi.levels.rigid", ("rigid_sphere", "free_particle", "RigidResult")),
+    ("skfsi.levels.oneway", ("one_way", "leading_order", "one_way_series", "phase_diagram",
+                             "phase_diagram_series", "OneWayResult", "PhaseDiagram")),
+    ("skfsi.levels.perturbation", ("second_order", "second_order_coefficients",
+                                   "SecondOrderResult")),
+    ("skfsi.levels.series", ("SeriesResult",)),
+    ("skfsi.fsi.level", ("ale", "inflated_particle", "AleResult")),
+    ("skfsi.fsi.options", ("AleSolid", "AleMesh", "AleMarch")),
+    ("skfsi.questions.comparison", ("compare", "CompareResult")),
+    ("skfsi.questions.prediction", ("predict", "PredictResult")),
+    ("skfsi.questions.inverse", ("fit", "FitResult")),
+    ("skfsi.questions.sweeps", ("sweep",)),
+    ("skfsi.questions.reach", ("stability_map", "StabilityMap")),
+    ("skfsi.units", ("physical", "quantity", "PhysicalProblem")),
+    ("skfsi.cytometry", ("lut", "emodulus", "LookupTable", "ModulusResult")),
+    ("skfsi.results", ("WallFactors",)),
+    ("skfsi.mesh", ("MeshParams", "TubeMesh", "MeshError", "build_mesh")),
+    ("skfsi.cache", ("clear_cache",)),
+) for name in names}
+#: The public modules: the series, post-processing, contours, cytometry, figures.
+_MODULES = {"reflections": "skfsi.levels.series", "post": "skfsi.fem.post",
+            "contour": "skfsi.contour", "cytometry": "skfsi.cytometry",
+            "plotting": "skfsi.plotting"}
 
 __all__ = [
     # the levels
@@ -84,12 +74,14 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    """Import a public name from its home on first use (:data:`_HOMES`), and keep it."""
-    home = _HOMES.get(name)
-    if home is None:
+    """Import a public name from its home on first use (:data:`_HOMES`, :data:`_MODULES`),
+    and keep it."""
+    if name in _MODULES:
+        value = _import_module(_MODULES[name])
+    elif name in _HOMES:
+        value = getattr(_import_module(_HOMES[name]), name)
+    else:
         raise AttributeError(f"module 'skfsi' has no attribute {name!r}")
-    value = (_import_module(home[0]) if isinstance(home, tuple)
-             else getattr(_import_module(home), name))
     globals()[name] = value
     return value
 

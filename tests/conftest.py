@@ -1,3 +1,4 @@
+import ast
 import os
 
 import pytest
@@ -15,3 +16,22 @@ def _mesh_cache(tmp_path_factory):
     mp.setenv("SKFSI_MESH_DIR", str(folder))
     yield
     mp.undo()
+
+
+def _modules_imported(paths) -> set:
+    """The modules that the Python files ``paths`` import (at their tops or inside
+    functions)."""
+    imported = set()
+    for path in paths:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                imported.add(node.module or "")
+            elif isinstance(node, ast.Import):
+                imported.update(a.name for a in node.names)
+    return imported
+
+
+@pytest.fixture
+def modules_imported():
+    """:func:`_modules_imported`: what a set of modules imports."""
+    return _modules_imported

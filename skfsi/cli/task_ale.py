@@ -35,7 +35,7 @@ def add_parser(sub):
                       help="re-run on a mesh refined 1.5-fold and classify each fold as a "
                            "property of the model or of the discretisation")
     opt.add_output_options(alep, "shapes and the departure plot",
-                        "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
+                           "FILE (writes FILE.npz, FILE.csv, FILE.vtu)")
     opt.add_quiet(alep)
     alep.set_defaults(run=run)
     return alep

@@ -31,7 +31,7 @@ def run(args) -> None:
     from skfsi.questions.prediction import predict
 
     problem = opt.experiment_from(args, shear_modulus=args.shear_modulus,
-                             youngs_modulus=args.youngs_modulus)
+                                  youngs_modulus=args.youngs_modulus)
     res = predict(problem, tol=args.tol, h=args.h)
     if res.warning:
         print(f"skfsi: warning: {res.warning}", file=sys.stderr)

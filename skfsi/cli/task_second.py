@@ -14,11 +14,11 @@ def add_parser(sub):
     opt.add_alpha(second, table=True)
     opt.add_drive(second)
     opt.add_eps(second, None, "(optional): also print the prediction V0 + eps^2 V2 and the "
-                           "shape there")
+                              "shape there")
     opt.add_mesh(second)
     opt.add_nu(second, "; below, the compressible neo-Hookean solid")
     opt.add_output_options(second, "the second-order shape (one alpha) or V2(alpha)",
-                        "FILE.npz (one alpha) or FILE.json (a table)")
+                           "FILE.npz (one alpha) or FILE.json (a table)")
     opt.add_quiet(second)
     second.set_defaults(run=run)
     return second

@@ -19,7 +19,7 @@ def add_parser(sub):
     study.add_argument("--out", default=".",
                        help="where the output goes: the folder for NAME.png, NAME.pdf and "
                             "NAME.json (default: here)")
-    study.add_argument("--dpi", type=int, default=110, help="PNG resolution (default 110)")
+    study.add_argument("--dpi", type=int, default=150, help="PNG resolution (default 150)")
     study.set_defaults(run=run)
     return study
 

@@ -19,6 +19,12 @@ def _positive(owner, *names) -> None:
                              f"got {value!r}")
 
 
+def _ordered(owner, low: str, high: str) -> None:
+    if getattr(owner, low) > getattr(owner, high):
+        raise ValueError(f"{type(owner).__name__}: {low} {getattr(owner, low)} exceeds {high} "
+                         f"{getattr(owner, high)}")
+
+
 @dataclass(frozen=True)
 class ArclengthOptions:
     """The pseudo-arclength phase of a march (:mod:`skfsi.continuation.arclength`).
@@ -55,9 +61,7 @@ class ArclengthOptions:
     def __post_init__(self):
         _positive(self, "ds_min", "ds_max", "grow", "easy", "max_folds", "max_steps",
                   "max_back", "tol", "max_iter", "contraction")
-        if self.ds_min > self.ds_max:
-            raise ValueError(f"ArclengthOptions: ds_min {self.ds_min} exceeds ds_max "
-                             f"{self.ds_max}")
+        _ordered(self, "ds_min", "ds_max")
 
 
 @dataclass(frozen=True)
@@ -100,9 +104,7 @@ class MarchOptions:
     def __post_init__(self):
         _positive(self, "step0", "step_min", "step_max", "grow", "easy", "patience",
                   "max_correction")
-        if self.step_min > self.step_max:
-            raise ValueError(f"MarchOptions: step_min {self.step_min} exceeds step_max "
-                             f"{self.step_max}")
+        _ordered(self, "step_min", "step_max")
         if self.max_iterations is not None:
             _positive(self, "max_iterations")
         if not callable(getattr(self.solver, "solve", None)):

@@ -68,7 +68,7 @@ def interface_penalty(tube: TubeMesh, basis: Basis) -> sp.csr_matrix:
     to facet with the vertices at rest (a bump on each facet, the sign flipping at each
     vertex) has ``[d_s] = 0`` at every vertex. That pattern is the mode at which the branch
     of the discrete problem folded at ``alpha = 0.6`` before the second jump was added
-    (docs/research.md, "Where the ALE march stops").
+    (docs/research.md, "What ends the branch?").
 
     On a facet ``a -> b`` with midside node ``m``, parametrised by ``xi`` in ``[0, 1]``:
     ``x_xi(1) = x_a - 4 x_m + 3 x_b``, ``x_xi(0) = -3 x_a + 4 x_m - x_b``, ``x_xixi = 4 (x_a

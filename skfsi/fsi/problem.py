@@ -107,7 +107,7 @@ class AleProblem(ProblemBase):
         """Compare the branch tangents at two converged states ``(eps, y)`` (two
         factorisations); a growth well above 1 with the change concentrated at a few
         interface nodes marks the fold at which the continuation stops (see
-        docs/research.md, "Where the ALE march stops")."""
+        docs/research.md, "What ends the branch?")."""
         S = self.system
 
         def pressures(t):

@@ -48,7 +48,7 @@ second arclength derivatives of the P2 trace of ``d`` (a continuous interior pen
 which carries ``1 / eps``, its weight is ``penalty eps^2``: it vanishes in the stiff limit
 faster than the ``O(eps^2)`` departure from the one-way level, vanishes for smooth ``d``
 as ``h -> 0`` (like ``h^5``), and damps the mesh-scale interface patterns that folded the
-discrete branch at finite ``eps`` (docs/research.md, "Where the ALE march stops").
+discrete branch at finite ``eps`` (docs/research.md, "What ends the branch?").
 
 Coupling without multipliers: the fluid momentum residual at the interface velocity dofs
 (the consistent fluid traction) is added to the solid momentum residual at the coinciding

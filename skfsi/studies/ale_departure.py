@@ -104,7 +104,7 @@ def plot(data, ax=None):
                 axis.loglog(e, row["u_murata"], "s-.", color=c, ms=4, mfc="none",
                             label=f"Murata ({row['slope_u_murata']:.2f})")
         axis.axvline(data["fit_max"], color="0.7", lw=0.6)
-        axis.xaxis.set_minor_formatter(NullFormatter())      # decades only: legible at 60 dpi
+        axis.xaxis.set_minor_formatter(NullFormatter())      # decades only: no overlapping labels
         axis.set(xlabel="eps", title=title)
         axis.legend(fontsize=7)
     return ax

@@ -1,6 +1,5 @@
 """The engine is generic: it asks a problem for the protocol's methods and nothing else."""
 
-import ast
 from pathlib import Path
 
 import skfsi.continuation
@@ -8,17 +7,11 @@ import skfsi.continuation
 ENGINE = Path(skfsi.continuation.__file__).parent
 
 
-def test_the_engine_imports_nothing_of_the_model():
+def test_the_engine_imports_nothing_of_the_model(modules_imported):
     """Consistency check: the modules of :mod:`skfsi.continuation` import numpy, scipy, the
     sparse solvers (:mod:`skfsi.linalg`) and each other only: no mesh, finite elements or
     ALE system."""
-    imported = set()
-    for path in ENGINE.glob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom):
-                imported.add(node.module or "")
-            elif isinstance(node, ast.Import):
-                imported.update(a.name for a in node.names)
+    imported = modules_imported(ENGINE.glob("*.py"))
     ours = {m for m in imported if m.startswith("skfsi")}
     assert ours <= {"skfsi.linalg"} | {f"skfsi.continuation.{p.stem}" for p in ENGINE.glob("*.py")}
     assert {m.split(".")[0] for m in imported - ours} <= {

@@ -1,6 +1,5 @@
 """The semi-analytic series against exact limits, the FEM level and itself."""
 
-import ast
 from pathlib import Path
 
 import numpy as np
@@ -20,16 +19,11 @@ from skfsi.levels.series import (
 )
 
 
-def test_module_has_no_finite_element_dependency():
+def test_module_has_no_finite_element_dependency(modules_imported):
     """Consistency check: the series imports no finite-element code (so it is an independent
     route)."""
-    imported = set()
-    for src in (Path(__file__).resolve().parents[2] / "skfsi" / "levels" / "series").glob("*.py"):
-        for node in ast.walk(ast.parse(src.read_text())):
-            if isinstance(node, ast.ImportFrom):
-                imported.add(node.module or "")
-            elif isinstance(node, ast.Import):
-                imported.update(a.name for a in node.names)
+    series = Path(__file__).resolve().parents[2] / "skfsi" / "levels" / "series"
+    imported = modules_imported(series.glob("*.py"))
     ours = {m for m in imported if m.startswith("skfsi.levels.series")}
     assert imported - ours <= {"__future__", "math", "time", "warnings", "dataclasses", "numpy",
                                "scipy.special", "skfsi.checks", "skfsi.results"}, imported

@@ -152,11 +152,8 @@ def second_order_coefficients(alpha: float, h: float | None = None, L: float | N
 
     Parameters
     ----------
-    alpha
-        Blockage, in ``(0, 1)``.
-    h, L
-        Near-region element size and tube half-length (``None``: the level's defaults,
-        :class:`skfsi.mesh.params.MeshParams`).
+    alpha, h, L
+        The blockage and the mesh, as :func:`skfsi.levels.oneway.leading_order`.
     lo
         The leading order of the same mesh to reuse (:func:`skfsi.leading_order`).
     series
