@@ -51,7 +51,7 @@ def run(quick=False):
     for name, (p, f) in DRIVES.items():
         rows = []
         for a in alphas:
-            r = ale(a, f, eps=targets, mesh=AleMesh(h=h), poiseuille=p)
+            r = ale(a, f, eps=targets, mesh=AleMesh.of(h), poiseuille=p)
             murata = series_solid(unbounded(a))
             uP, u1 = (np.array(murata.surface(x, r.theta)) for x in (0.0, 1.0))
             m_r, m_t = p * uP + f * (u1 - uP)

@@ -38,7 +38,7 @@ H = 0.12
 
 def V2_ale(alpha, nu, poiseuille, f, h=H):
     """``V2`` fitted from the compressible ALE (module doc)."""
-    return ale(alpha, f, eps=list(EPS), mesh=AleMesh(h=h), poiseuille=poiseuille,
+    return ale(alpha, f, eps=list(EPS), mesh=AleMesh.of(h), poiseuille=poiseuille,
                solid=AleSolid(nu=nu)).velocity_coefficients()[1]
 
 

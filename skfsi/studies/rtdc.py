@@ -70,7 +70,7 @@ def linear_law(alphas=LINEAR_ALPHA, h=LUT_H, table=None) -> list[dict]:
     ch, table = make_channel(), default_table() if table is None else table
     out = []
     for alpha in alphas:
-        res = ale(alpha, 0.0, eps=[e for e in LUT_EPS if e < 0.8], mesh=AleMesh(h=h),
+        res = ale(alpha, 0.0, eps=[e for e in LUT_EPS if e < 0.8], mesh=AleMesh.of(h),
                   solid=AleSolid(law="linear"))
         ms = res.measures()
         area = ch.area_um2(np.array([m.area_cvx for m in ms]))

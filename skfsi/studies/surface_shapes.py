@@ -32,7 +32,7 @@ def run(quick=False):
     for name, (p, f, eps) in CASES.items():
         eps = eps[:2] if quick else eps
         so = second_order(ALPHA, f=f, poiseuille=p, h=h)
-        r = ale(ALPHA, f, eps=list(eps), mesh=AleMesh(h=h), poiseuille=p)
+        r = ale(ALPHA, f, eps=list(eps), mesh=AleMesh.of(h), poiseuille=p)
         reached = dict(zip(np.round(r.eps, 10), range(len(r.eps)), strict=True))
         rows = []
         u0 = np.interp(r.theta, so.theta, so.u0_r), np.interp(r.theta, so.theta, so.u0_theta)

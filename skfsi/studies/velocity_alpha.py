@@ -50,7 +50,7 @@ def run(quick=False):
             "series": [p * s.V_hat + share * s.V_tilde for s in series],
             "murata": [_V0(D, K, a, p, f) for a, (D, K) in zip(fine, first, strict=True)],
             "fem": [p * r.V_hat + share * r.V_tilde for r in rigid],
-            "ale": [list(ale(a, f, eps=eps, mesh=AleMesh(h=h), poiseuille=p).V) for a in coarse],
+            "ale": [list(ale(a, f, eps=eps, mesh=AleMesh.of(h), poiseuille=p).V) for a in coarse],
         }
         out[name]["bungay_brenner"] = [_V0(lubrication_V_hat(a) * lubrication_K(a),
                                            lubrication_K(a), a, p, f) for a in fine]

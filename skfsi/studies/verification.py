@@ -117,7 +117,7 @@ def run(quick=False):
     out["fluid"] = {}
     for a in alphas:
         exact = direct(a * 1.1).V_hat
-        err = [abs(inflated_particle(a, 0.1, mesh=AleMesh(h=h)) - exact) for h in hs]
+        err = [abs(inflated_particle(a, 0.1, mesh=AleMesh.of(h)) - exact) for h in hs]
         out["fluid"][a] = {"error": err, "slope": _slope(hs, err)}
         print(f"alpha = {a}, delta = 0.1: velocity error against h {hs}: "
               + ", ".join(f"{e:.1e}" for e in err) + f", slope {_slope(hs, err):.2f}")
