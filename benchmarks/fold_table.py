@@ -33,8 +33,8 @@ def main():
           f"{'min J':>5} {'s':>5}")
     for alpha, penalty, targets in ROWS:
         t0 = time.perf_counter()
-        kw = {} if penalty is None else {"penalty": penalty}
-        r = ale(alpha, eps=targets, mesh=AleMesh(h=0.12), march=AleMarch(check_folds=True), **kw)
+        mesh = AleMesh(h=0.12) if penalty is None else AleMesh(h=0.12, penalty=penalty)
+        r = ale(alpha, eps=targets, mesh=mesh, march=AleMarch(check_folds=True))
         name = "penalised" if penalty is None else "plain"
         if not r.folds:
             print(f"{alpha:5.1f} {name:>9}     none: {r.stop_kind} at {r.eps_max_reached:.4f} "
