@@ -155,3 +155,20 @@ def test_every_test_says_what_it_checks_against():
                 doc = ast.get_docstring(node) or ""
                 assert doc.startswith(("Independent route", "Consistency check")), \
                     f"{path.name}::{node.name}"
+
+
+def test_the_distribution_carries_every_subpackage():
+    """Consistency check of the packaging: ``pyproject.toml`` has setuptools find the
+    packages, and what it finds is every folder of ``skfsi`` (an explicit list once missed
+    the series' and the second order's packages: the tests, run from the source tree,
+    passed, while an installed ``skfsi`` could not import them)."""
+    import tomllib
+
+    from setuptools import find_namespace_packages
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert set(config["packages"]) == {"find"}, "list no packages by hand"
+    found = set(find_namespace_packages(where=str(ROOT), **config["packages"]["find"]))
+    folders = {".".join(p.relative_to(ROOT).parts) for p in [ROOT / "skfsi",
+               *(ROOT / "skfsi").rglob("*")] if p.is_dir() and p.name != "__pycache__"}
+    assert found == folders, found ^ folders

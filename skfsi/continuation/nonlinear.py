@@ -13,7 +13,7 @@ import numpy as np
 
 from skfsi.linalg import factorize
 
-__all__ = ["NewtonOptions", "NewtonResult", "SolveStop", "branch_tangent", "newton"]
+__all__ = ["NewtonOptions", "NewtonResult", "SolveStop", "branch_tangent", "newton", "verdict"]
 
 
 class SolveStop(StrEnum):
@@ -99,6 +99,33 @@ class NewtonResult:
     det_sign: int = 0
 
 
+def verdict(residuals: list, tol: float, divergence: float,
+            admissible: bool = True) -> SolveStop | None:
+    """Why a solve stops at its last residual norm: not finite, a state that is not
+    admissible, converged (at most ``tol``) or diverged (``divergence`` times the first);
+    ``None``: it goes on.
+
+    Parameters
+    ----------
+    residuals
+        The residual norms so far, the first and the last among them.
+    tol, divergence
+        The tolerance and the divergence factor.
+    admissible
+        Whether the last state is admissible.
+    """
+    norm = residuals[-1]
+    if not np.isfinite(norm):
+        return SolveStop.NOT_FINITE
+    if not admissible:
+        return SolveStop.INVERTED
+    if norm <= tol:
+        return SolveStop.CONVERGED
+    if norm > divergence * residuals[0]:
+        return SolveStop.DIVERGED
+    return None
+
+
 def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonOptions(),
            sign: bool = False) -> NewtonResult:
     """Damped Newton on ``R(y, eps) = 0`` with the problem's Jacobian.
@@ -130,14 +157,9 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
     lu = None
     while True:
         norm = residuals[-1]
-        if not np.isfinite(norm):
-            reason = SolveStop.NOT_FINITE
-            break
-        if norm <= options.tol:
-            reason = SolveStop.CONVERGED
-            break
-        if norm > options.divergence * residuals[0]:
-            reason = SolveStop.DIVERGED
+        stop = verdict(residuals, options.tol, options.divergence)
+        if stop is not None:
+            reason = stop
             break
         if it == options.max_iter:
             break

@@ -21,6 +21,7 @@ from typing import ClassVar
 import numpy as np
 
 from skfsi.continuation import MarchOptions, NewtonResult, SolveStop, march
+from skfsi.continuation.nonlinear import verdict
 from skfsi.linalg import factorize
 
 __all__ = ["PicardOptions", "blocks", "picard", "picard_march"]
@@ -37,6 +38,8 @@ class PicardOptions:
         Converged when the full residual's norm is at most ``tol``.
     max_iter
         Largest number of Picard iterations.
+    divergence
+        Diverged when the residual exceeds this times the first one.
     solid_iterations
         Newton iterations on the solid block per Picard iteration.
     omega0
@@ -45,6 +48,7 @@ class PicardOptions:
 
     tol: float = 1e-9
     max_iter: int = 60
+    divergence: float = 1e4
     solid_iterations: int = 4
     omega0: float = 0.5
 
@@ -109,19 +113,11 @@ def picard(problem, y0, eps: float, options: PicardOptions = PicardOptions()) ->
             y[b["solid"]] = s_old + omega * r
             r_prev = r
             y[b["mesh"]] -= _block_solve(problem, y, eps, b["mesh"])
-            norm = problem.norm(problem.residual(y, eps))
-            residuals.append(norm)
-            if not np.isfinite(norm):
-                reason = SolveStop.NOT_FINITE
-                break
-            if not problem.admissible(y):
-                reason = SolveStop.INVERTED
-                break
-            if norm <= options.tol:
-                reason = SolveStop.CONVERGED
-                break
-            if norm > 1e4 * residuals[0]:
-                reason = SolveStop.DIVERGED
+            residuals.append(problem.norm(problem.residual(y, eps)))
+            stop = verdict(residuals, options.tol, options.divergence,
+                           bool(np.isfinite(residuals[-1])) and problem.admissible(y))
+            if stop is not None:
+                reason = stop
                 break
     except ValueError:
         reason = SolveStop.SINGULAR_BLOCK
