@@ -21,8 +21,22 @@ HERE = Path(__file__).parent / "before"
 LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh")
 
 
+def _cpu() -> str:
+    """The processor's model and the BLAS kernel chosen for it (rounding may differ on
+    another)."""
+    import os
+
+    try:
+        with open("/proc/cpuinfo") as fh:
+            model = next((ln.split(":", 1)[1].strip() for ln in fh
+                          if ln.startswith("model name")), "")
+    except OSError:
+        model = platform.processor()
+    return f"{model} {os.environ.get('OPENBLAS_CORETYPE', '')}".strip()
+
+
 def environment() -> dict:
-    return {"machine": platform.machine(), "python": platform.python_version(),
+    return {"machine": platform.machine(), "cpu": _cpu(), "python": platform.python_version(),
             **{lib: metadata.version(lib) for lib in LIBRARIES}}
 
 
@@ -77,7 +91,7 @@ def write(names=None) -> None:
         else:
             value.save(HERE / f"{name}.npz")
         print(name, file=sys.stderr)
-    (HERE / "environment.json").write_text(json.dumps(environment(), indent=1))
+    (HERE / "environment.json").write_text(json.dumps(environment(), indent=1) + "\n")
 
 
 if __name__ == "__main__":
