@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from skfsi.cytometry import LutGrid, default_table, emodulus, lut, make_channel
+from skfsi.cytometry import LutGrid, default_table, emodulus, lut
 
 FIT = ["fit", "--tube-radius", "10.94um", "--particle-radius", "6.572um", "--viscosity",
        "15mPa*s", "--flow-rate", "0.04uL/s", "--deformation", "0.00962+-0.0002", "--quiet"]
@@ -30,7 +30,7 @@ FIT = ["fit", "--tube-radius", "10.94um", "--particle-radius", "6.572um", "--vis
 def _table(quick):
     with tempfile.TemporaryDirectory() as cache:
         os.environ["SKFSI_MESH_DIR"] = cache
-        t = lut(grid=LutGrid.quick() if quick else LutGrid())
+        t = lut(default_table().channel, grid=LutGrid.quick() if quick else LutGrid())
     acc = t.accuracy
     print(f"lut {'--quick' if quick else '(default)'}: {t.seconds:7.1f} s, "
           f"{int(t.ok.sum())} points in the table, {len(t.stop) - int(t.ok.sum())} flagged; "
@@ -42,7 +42,8 @@ def main():
     _table(quick=True)
     if "--full" in sys.argv:
         _table(quick=False)
-    table, ch = default_table(), make_channel()
+    table = default_table()
+    ch = table.channel
     rng = np.random.default_rng(1)
     area = rng.uniform(40, 250, 100_000)
     deform = rng.uniform(0.003, 0.04, 100_000)

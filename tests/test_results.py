@@ -55,7 +55,8 @@ def _map():
 def _table():
     a, e = np.repeat([0.4, 0.5, 0.6], 3), np.tile([0.1, 0.2, 0.3], 3)
     return skfsi.LookupTable(
-        channel=skfsi.cytometry.make_channel(), alpha=a, eps=e, level=["ale"] * 9,
+        channel=skfsi.cytometry.make_channel("20um", "0.04uL/s", "15mPa*s"), alpha=a, eps=e,
+        level=["ale"] * 9,
         stop=["ok"] * 8 + ["not reached"], V=0.7 + 0 * a, area=np.pi * a**2,
         deformation=0.1 * e**2 * (1 + a), accuracy={"max_rel": 0.003}, h=H, seconds=1.0)
 

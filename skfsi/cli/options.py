@@ -114,13 +114,16 @@ def add_experiment(p: argparse.ArgumentParser, modulus: bool) -> None:
                        help=what)
 
 def add_channel(p: argparse.ArgumentParser) -> None:
-    """The RT-DC channel of ``lut`` and ``emodulus``, quantities with units (pint)."""
+    """The RT-DC channel of ``lut`` and ``emodulus``, quantities with units (pint), each
+    required: the modulus is proportional to the viscosity and the flow rate."""
     p.add_argument("--channel-width", dest="channel_width", metavar="QUANTITY",
-                   default="20um", help="channel width (default %(default)s)")
-    p.add_argument("--flow-rate", dest="flow_rate", metavar="QUANTITY", default="0.04uL/s",
-                   help="volume flow rate (default %(default)s)")
-    p.add_argument("--viscosity", metavar="QUANTITY", default="15mPa*s",
-                   help="medium viscosity (default %(default)s)")
+                   help="channel width, e.g. 20um (required)")
+    p.add_argument("--flow-rate", dest="flow_rate", metavar="QUANTITY",
+                   help="volume flow rate, e.g. 0.04uL/s (required)")
+    p.add_argument("--viscosity", metavar="QUANTITY",
+                   help="the medium's viscosity in the channel, e.g. 5.4mPa*s (required; "
+                        "a shear-thinning buffer's effective viscosity at this channel's "
+                        "shear rate: dclab's get_viscosity)")
     p.add_argument("--channel", dest="shape", choices=("square", "tube"), default="square",
                    help="square (equivalent radius 1.094 x half the width; default) or tube")
 
@@ -206,8 +209,17 @@ def experiment_from(args, **modulus):
                     g=G_EARTH if args.g is None else args.g, force=args.force)
 
 def channel_from(args):
+    """The :class:`skfsi.cytometry.Channel` of ``--channel-width``, ``--flow-rate`` and
+    ``--viscosity`` (a one-line error names the ones missing)."""
     from skfsi.cytometry import make_channel
 
+    missing = [f"--{n.replace('_', '-')}" for n in ("channel_width", "flow_rate", "viscosity")
+               if getattr(args, n) is None]
+    if missing:
+        names = ", ".join(missing[:-1]) + " and " * (len(missing) > 1) + missing[-1]
+        raise ValueError(f"{names} {'are' if len(missing) > 1 else 'is'} required: the "
+                         "modulus is proportional to the viscosity and the flow rate and "
+                         "goes as the width^-3")
     return make_channel(args.channel_width, args.flow_rate, args.viscosity, shape=args.shape)
 
 

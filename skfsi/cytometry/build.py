@@ -9,7 +9,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from skfsi.cytometry.channel import Channel, make_channel
+from skfsi.cytometry.channel import Channel
 from skfsi.cytometry.modulus import emodulus
 from skfsi.cytometry.table import LUT_SECOND_STRAIN, LookupTable
 from skfsi.parallel import Pool
@@ -141,15 +141,16 @@ class LutGrid:
         return cls(QUICK_ALPHA, QUICK_EPS, QUICK_H)
 
 
-def lut(channel: Channel | None = None, grid: LutGrid = LutGrid(), accuracy: bool = True,
+def lut(channel: Channel, grid: LutGrid = LutGrid(), accuracy: bool = True,
         pool: Pool = Pool(), progress: bool = False) -> LookupTable:
-    """The look-up table of a channel (module doc; default: 20 µm, 0.04 µL/s, 15 mPa s).
+    """The look-up table of a channel (module doc).
 
     Parameters
     ----------
     channel
-        The :class:`Channel` (default :func:`make_channel`'s); the table scales to any
-        other (:meth:`LookupTable.scaled`).
+        The :class:`Channel` (:func:`make_channel`; required, as every number of the
+        table in physical units depends on it); the table scales to any other
+        (:meth:`LookupTable.scaled`).
     grid
         The sizes, moduli and mesh (:class:`LutGrid`; :meth:`LutGrid.quick` the coarse
         one).
@@ -164,8 +165,11 @@ def lut(channel: Channel | None = None, grid: LutGrid = LutGrid(), accuracy: boo
     progress
         Show a progress bar.
     """
+    if not isinstance(channel, Channel):
+        raise ValueError("lut: the channel is required (skfsi.cytometry.make_channel(width, "
+                         "flow_rate, viscosity))")
     t0 = time.perf_counter()
-    ch = make_channel() if channel is None else channel
+    ch = channel
     alphas, eps, h = list(grid.alphas), list(grid.eps), grid.h
     rows, switch = _rows(alphas, eps, h, pool, progress)
     table = _table(ch, rows, h)

@@ -61,6 +61,14 @@ class Channel:
         return physical(f"{self.radius} m", particle_radius, f"{self.viscosity} Pa*s",
                         youngs_modulus=youngs_modulus, flow_rate=f"{self.flow_rate} m^3/s")
 
+    def describe(self) -> str:
+        """The channel in words, as every output states it: ``'20 µm square channel
+        (equivalent radius 10.94 µm), 0.04 µL/s, 15 mPa s'``."""
+        kind = (f"square channel (equivalent radius {self.radius * 1e6:.4g} µm)"
+                if self.shape == "square" else "tube")
+        return (f"{self.width * 1e6:.4g} µm {kind}, {self.flow_rate * 1e9:.4g} µL/s, "
+                f"{self.viscosity * 1e3:.4g} mPa s")
+
     def metadata(self) -> dict:
         """``dclab``'s metadata keys of the channel."""
         return {"channel_width": self.width * 1e6, "channel_width_unit": "um",
@@ -69,10 +77,11 @@ class Channel:
                 "channel_shape": self.shape}
 
 
-def make_channel(width="20 um", flow_rate="0.04 uL/s", viscosity="15 mPa*s",
-            shape: str = "square") -> Channel:
+def make_channel(width, flow_rate, viscosity, shape: str = "square") -> Channel:
     """A :class:`Channel` from quantities with units (strings or pint quantities), each
-    checked for its dimension and sign (a one-line ``ValueError`` otherwise).
+    required and checked for its dimension and sign (a one-line ``ValueError`` otherwise).
+    None has a default: ``E`` is proportional to the viscosity and to the flow rate, and
+    scales as the width to the power -3.
 
     Parameters
     ----------
@@ -81,7 +90,9 @@ def make_channel(width="20 um", flow_rate="0.04 uL/s", viscosity="15 mPa*s",
     flow_rate
         The flow rate.
     viscosity
-        The medium's viscosity.
+        The medium's viscosity in the channel: a Newtonian medium's, or a shear-thinning
+        buffer's effective viscosity at the channel's shear rate (for the methyl-cellulose
+        buffers of RT-DC, ``dclab.features.emodulus.viscosity.get_viscosity``).
     shape
         ``'square'`` or ``'tube'``.
     """
@@ -90,6 +101,8 @@ def make_channel(width="20 um", flow_rate="0.04 uL/s", viscosity="15 mPa*s",
     values = []
     for name, value in (("channel width", width), ("flow rate", flow_rate),
                         ("viscosity", viscosity)):
+        if value is None:
+            raise ValueError(f"the channel's {name} is required (a quantity with units)")
         x = float(quantity(name, value).to_base_units().magnitude)
         if x <= 0:
             raise ValueError(f"{name} must be positive, got {value}")

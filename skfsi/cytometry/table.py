@@ -95,6 +95,37 @@ class LookupTable(Result):
                 + (f"; accuracy in E: {acc['max_rel']:.2%} at most, {acc['rms_rel']:.2%} rms "
                    f"(h {self.h:g} against {acc['h_fine']:.3g})" if "h_fine" in acc else ""))
 
+    def coverage(self, channel: Channel | None = None) -> list[dict]:
+        """What the table covers, in what a user sees: per size of its grid, in ``channel``
+        (default its own), the particle's undeformed diameter ``diameter_um`` and the convex
+        areas ``area_um`` of its points (``area_min``, ``area_max``), the moduli from
+        ``E_min_kPa`` (the softest point) to ``E_max_kPa``, the largest deformation
+        ``deform_max``, and ``soft_end``, why the softest point is there: ``'branch'`` where
+        the smooth steady branch ended before the grid's softest modulus (the march's fold,
+        or the surface's crease onset past which a point is left out), ``'grid'`` at the
+        grid's own end. Stiffer than ``E_max_kPa`` the grid ends (deformations below the
+        stiffest point's); smaller or larger sizes than the grid's are outside.
+        ``ValueError`` for a table without its grid (``dclab``'s: its support is its points'
+        convex hull)."""
+        ch = self.channel if channel is None else channel
+        ok = self.ok
+        a, e = self.alpha[ok], self.eps[ok]
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"the table {self.identifier!r} has no grid (alpha, eps): it "
+                             "covers the convex hull of its points")
+        area, deform, modulus = self.scaled(ch)
+        softest = max(self.metadata.get("grid_eps") or np.unique(np.round(self.eps, 6)))
+        out = []
+        for size in np.unique(np.round(a, 6)):
+            k = np.isclose(a, size)
+            out.append({"alpha": float(size), "diameter_um": 2e6 * float(size) * ch.radius,
+                        "area_min": float(area[k].min()), "area_max": float(area[k].max()),
+                        "E_min_kPa": float(modulus[k].min()),
+                        "E_max_kPa": float(modulus[k].max()),
+                        "deform_max": float(deform[k].max()),
+                        "soft_end": "grid" if e[k].max() >= softest * (1 - 1e-6) else "branch"})
+        return out
+
     def cells(self) -> np.ndarray | None:
         """Triangles (rows of indices into the table points) of the grid's cells: each cell
         between neighbouring sizes and moduli whose four corners are in the table is two
@@ -145,6 +176,7 @@ class LookupTable(Result):
                 "equivalent_radius_factor": EQUIVALENT_RADIUS, "mesh_h": self.h,
                 "second_order_strain": LUT_SECOND_STRAIN, "accuracy": self.accuracy,
                 "extra_columns": ["alpha", "eps", "V"],
+                "grid_eps": sorted({round(float(e), 6) for e in self.eps}),
                 "levels": {lev: int(sum(1 for i in np.flatnonzero(ok)
                                         if self.level[i] == lev))
                            for lev in ("second-order", "ale")},

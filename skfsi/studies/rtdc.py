@@ -21,15 +21,17 @@ cytometry").
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 
-from skfsi.cytometry import default_table, emodulus, lut, make_channel
+from skfsi.cytometry import default_table, emodulus, lut
 from skfsi.cytometry.build import LUT_EPS, LUT_H
+from skfsi.cytometry.modulus import MODEL_SPREAD
 from skfsi.fsi.level import ale
 from skfsi.fsi.options import AleMesh, AleSolid
 
-__all__ = ["linear_law", "plot", "run"]
+__all__ = ["linear_law", "plot", "run", "write_spread"]
 
 #: The deformation range of the small-strain check (the issue's 0.005 to 0.03).
 SMALL = (0.005, 0.03)
@@ -67,7 +69,8 @@ def linear_law(alphas=LINEAR_ALPHA, h=LUT_H, table=None) -> list[dict]:
     through this package's neo-Hookean table (:func:`skfsi.cytometry.emodulus`). The second
     ratio isolates the law (one discretisation, two laws); the first compares like with
     like. ``table``: the neo-Hookean table (``None``: the shipped one)."""
-    ch, table = make_channel(), default_table() if table is None else table
+    table = default_table() if table is None else table
+    ch = table.channel
     out = []
     for alpha in alphas:
         res = ale(alpha, 0.0, eps=[e for e in LUT_EPS if e < 0.8], mesh=AleMesh.of(h),
@@ -89,9 +92,21 @@ def linear_law(alphas=LINEAR_ALPHA, h=LUT_H, table=None) -> list[dict]:
     return out
 
 
+def write_spread(data, path=MODEL_SPREAD):
+    """The per-size lines of :func:`run`'s ``data`` as the model spread
+    :func:`skfsi.cytometry.emodulus` states (:data:`skfsi.cytometry.modulus.MODEL_SPREAD`):
+    a CSV of the convex area in tube radii squared, the intercept and the slope."""
+    r2 = (default_table().channel.radius * 1e6) ** 2
+    rows = [f"{s['area_um'] / r2:.8e},{s['intercept']:.8e},{s['slope']:.8e}"
+            for s in data["sizes"]]
+    path = Path(path)
+    path.write_text("area,intercept,slope\n" + "\n".join(rows) + "\n")
+    return path
+
+
 def run(quick=False):
-    table = default_table() if quick else lut(progress=True)
-    a, d, e = table.scaled(make_channel())
+    table = default_table() if quick else lut(default_table().channel, progress=True)
+    a, d, e = table.scaled(default_table().channel)
     le = _dclab_emodulus(a, d)
     ratio = le / e
     small = (d >= SMALL[0]) & (d <= SMALL[1]) & np.isfinite(ratio)

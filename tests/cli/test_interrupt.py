@@ -13,7 +13,8 @@ import pytest
 
 SWEEP = ["sweep", "--level", "ale", "--alpha", "0.3,0.4,0.5,0.6,0.7", "--eps", "0.1,0.2",
          "--h", "0.2"]
-LUT = ["lut", "--alpha", "0.3,0.4,0.5,0.6", "--eps", "0.2,0.5", "--h", "0.2", "--no-accuracy"]
+LUT = ["lut", "--alpha", "0.3,0.4,0.5,0.6", "--eps", "0.2,0.5", "--h", "0.2", "--no-accuracy",
+       "--channel-width", "20um", "--flow-rate", "0.04uL/s", "--viscosity", "15mPa*s"]
 
 
 def _run(args, cache, interrupt_after=None):

@@ -26,6 +26,10 @@ from skfsi.units import physical
 ALPHAS = (0.4, 0.5, 0.6)
 EPS = (0.03, 0.05, 0.08, 0.12)
 
+#: The standard setting of the published tables (LE-2D-FEM-19's, the shipped table's).
+STANDARD = ("20um", "0.04uL/s", "15mPa*s")
+CHANNEL_ARGS = ["--channel-width", "20um", "--flow-rate", "0.04uL/s", "--viscosity", "15mPa*s"]
+
 
 @pytest.fixture(scope="module")
 def second_order_table(tmp_path_factory):
@@ -34,7 +38,8 @@ def second_order_table(tmp_path_factory):
     root = tmp_path_factory.mktemp("points")
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(build, "LUT_SECOND_STRAIN", math.inf)
-        return lut(grid=LutGrid(ALPHAS, EPS, 0.16), accuracy=False, pool=Pool(1, cache=root))
+        return lut(make_channel(*STANDARD), LutGrid(ALPHAS, EPS, 0.16), accuracy=False,
+                   pool=Pool(1, cache=root))
 
 
 def test_the_channel_and_the_units_agree():
@@ -43,7 +48,7 @@ def test_the_channel_and_the_units_agree():
     ``E = 3 eta U_c / (eps R)`` is the modulus whose ``eps`` ``physical`` gives back."""
     ch = make_channel("20 um", "0.04 uL/s", "15 mPa*s")
     assert ch.radius == pytest.approx(EQUIVALENT_RADIUS * 10e-6)
-    assert make_channel("20um", shape="tube").radius == pytest.approx(10e-6)
+    assert make_channel(*STANDARD, shape="tube").radius == pytest.approx(10e-6)
     E = float(ch.youngs_modulus(0.2))
     p = physical(f"{ch.radius} m", "5 um", "15 mPa*s", youngs_modulus=f"{E} Pa",
                  flow_rate="0.04 uL/s")
@@ -51,11 +56,41 @@ def test_the_channel_and_the_units_agree():
     assert p.eps == pytest.approx(0.2, rel=1e-12)
     assert p.speed_scale == pytest.approx(ch.speed_scale, rel=1e-12)
     with pytest.raises(ValueError, match="channel width"):
-        make_channel("20 s")
+        make_channel("20 s", *STANDARD[1:])
     with pytest.raises(ValueError, match="positive"):
-        make_channel(flow_rate="-1 uL/s")
+        make_channel("20um", "-1 uL/s", "15mPa*s")
     with pytest.raises(ValueError, match="square"):
-        make_channel(shape="round")
+        make_channel(*STANDARD, shape="round")
+    assert ch.describe() == ("20 µm square channel (equivalent radius 10.94 µm), 0.04 µL/s, "
+                             "15 mPa s")
+
+
+def test_no_silent_channel_or_viscosity(tmp_path, capsys):
+    """Consistency check: the channel's width, flow rate and viscosity have no default
+    anywhere a modulus comes out (``make_channel``, ``lut``, ``skfsi emodulus``,
+    ``skfsi lut``, ``skfsi fit``): a one-line error names what is missing, and every
+    output states the channel."""
+    with pytest.raises(TypeError, match="viscosity"):
+        make_channel("20um", "0.04uL/s")
+    with pytest.raises(ValueError, match="viscosity is required"):
+        make_channel("20um", "0.04uL/s", None)
+    with pytest.raises(ValueError, match="channel is required"):
+        lut(None, LutGrid.quick())
+    event = ["emodulus", "--area-um", "100", "--deform", "0.012"]
+    for argv, missing in ((event, "--channel-width, --flow-rate and --viscosity are"),
+                          (event + CHANNEL_ARGS[:4], "--viscosity is"),
+                          (["lut", "--quick", "--out", str(tmp_path / "t.txt"),
+                            *CHANNEL_ARGS[2:]], "--channel-width is"),
+                          (["fit", "--tube-radius", "10um", "--particle-radius", "5um",
+                            "--flow-rate", "0.04uL/s", "--deformation", "0.01+-0.001"],
+                           "--viscosity is")):
+        capsys.readouterr()
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert missing in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "t.txt").exists()
+    assert main(event + CHANNEL_ARGS) == 0
+    assert "20 µm square channel" in capsys.readouterr().out
 
 
 def test_the_table_scales_as_the_model(second_order_table, tmp_path):
@@ -156,12 +191,12 @@ def test_cli_lut_and_emodulus(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("SKFSI_MESH_DIR", str(tmp_path / "cache"))
     table = tmp_path / "lut.txt"
     assert main(["lut", "--alpha", "0.4,0.5,0.6", "--eps", "0.03,0.05,0.08", "--h", "0.16",
-                 "--no-accuracy", "--workers", "1", "--out", str(table)]) == 0
+                 "--no-accuracy", "--workers", "1", "--out", str(table), *CHANNEL_ARGS]) == 0
     t = read_table(table)
     a, d, e = float(t.area_um[4]), float(t.deform[4]), float(t.emodulus_kPa[4])
     capsys.readouterr()
     assert main(["emodulus", "--area-um", str(a), "--deform", str(d), "--table", str(table),
-                 "--json"]) == 0
+                 "--json", *CHANNEL_ARGS]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["emodulus_kPa"][0] == pytest.approx(e, rel=1e-6)
     events = tmp_path / "events.csv"
@@ -169,12 +204,12 @@ def test_cli_lut_and_emodulus(tmp_path, monkeypatch, capsys):
         csv.writer(fh).writerows([["area_um", "deform"], [a, d], [900.0, 0.01]])
     res = tmp_path / "moduli.csv"
     assert main(["emodulus", "--events", str(events), "--table", str(table),
-                 "--out", str(res)]) == 0
+                 "--out", str(res), *CHANNEL_ARGS]) == 0
     assert "1 of 2 events lie outside" in capsys.readouterr().err
     rows = list(csv.DictReader(res.open()))
     assert float(rows[0]["emodulus_kPa"]) == pytest.approx(e, rel=1e-6)
     assert rows[1]["emodulus_kPa"] == "nan"
-    assert main(["emodulus", "--area-um", "50", "--table", str(table)]) == 2
+    assert main(["emodulus", "--area-um", "50", "--table", str(table), *CHANNEL_ARGS]) == 2
 
 
 
@@ -223,7 +258,8 @@ def test_the_shipped_table_is_what_the_code_computes(tmp_path):
     shipped = cytometry.default_table()
     size = float(shipped.alpha[np.argmin(np.abs(shipped.alpha - 0.6))])
     k = np.isclose(shipped.alpha, size)
-    t = lut(grid=LutGrid([size], h=shipped.h), accuracy=False, pool=Pool(1, cache=tmp_path))
+    t = lut(shipped.channel, LutGrid([size], h=shipped.h), accuracy=False,
+            pool=Pool(1, cache=tmp_path))
     np.testing.assert_allclose(t.eps[t.ok], shipped.eps[k], rtol=1e-6)
     np.testing.assert_allclose(t.deform, shipped.deform[k], rtol=1e-6)
     np.testing.assert_allclose(t.area_um, shipped.area_um[k], rtol=1e-6)
@@ -262,8 +298,100 @@ def test_no_bridge_across_the_end_of_the_branch():
     points is outside the table for this package's scheme; dclab's rule, whose support is
     that hull, gives it a modulus (2.08 kPa)."""
     t = cytometry.default_table()
-    ch = make_channel()
+    ch = t.channel
     ours = emodulus([120.0], [0.05], ch, t, check=False)
     theirs = emodulus([120.0], [0.05], ch, t, scheme="dclab")
     assert not ours.inside[0] and theirs.inside[0]
     assert emodulus([120.0], [0.02], ch, t).inside[0]
+
+
+def test_input_errors_propagate():
+    """Independent routes for ``sigma_input_kPa``: (i) Monte Carlo, 20 000 events drawn
+    about three measured ones with their errors, whose moduli scatter with the standard
+    deviation the secant propagation states (within 3 %; measured 0.1-0.7 %); (ii) the
+    small-strain law ``E ~ deform^(-1/2)`` at one size, by which a deformation error alone
+    gives ``sigma_E / E = sigma_D / (2 D)`` (within 6 % at deformation 0.004)."""
+    t = cytometry.default_table()
+    rng = np.random.default_rng(0)
+    for area, deform, s_a, s_d in ((100.0, 0.012, 2.0, 4e-4), (60.0, 0.02, 1.5, 6e-4),
+                                   (200.0, 0.008, 3.0, 3e-4)):
+        r = emodulus([area], [deform], t.channel, area_err=s_a, deform_err=s_d)
+        drawn = emodulus(rng.normal(area, s_a, 20_000), rng.normal(deform, s_d, 20_000),
+                         t.channel, check=False).emodulus_kPa
+        assert np.nanstd(drawn) == pytest.approx(r.sigma_input_kPa[0], rel=0.03)
+    r = emodulus([100.0], [0.004], t.channel, deform_err=1e-4)
+    assert r.sigma_input_kPa[0] / r.emodulus_kPa[0] == pytest.approx(1e-4 / 0.008, rel=0.06)
+    assert emodulus([100.0], [0.004], t.channel).sigma_input_kPa[0] == 0
+    with pytest.raises(ValueError, match="non-negative"):
+        emodulus([100.0], [0.004], t.channel, deform_err=-1.0)
+
+
+def test_pixelation_correction_is_dclabs():
+    """Independent route (dclab's ``get_emodulus`` with its pixelation correction at
+    0.34 µm per pixel, on its own LE-2D-FEM-19): ``px_um`` corrects the deformations as
+    dclab does, to 1e-6, and without it the event's modulus is the uncorrected one."""
+    em = pytest.importorskip("dclab.features.emodulus")
+    from dclab.features.emodulus.load import get_lut_path
+
+    path = get_lut_path("LE-2D-FEM-19")
+    rng = np.random.default_rng(1)
+    area, deform = rng.uniform(60, 300, 200), rng.uniform(0.01, 0.08, 200)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        theirs = em.get_emodulus(deform=deform, area_um=area, medium=5.0, channel_width=30.0,
+                                 flow_rate=0.16, px_um=0.34, temperature=None,
+                                 visc_model=None, lut_data="LE-2D-FEM-19")
+    ch = make_channel("30um", "0.16uL/s", "5mPa*s")
+    ours = emodulus(area, deform, ch, path, scheme="dclab", px_um=0.34)
+    inside = np.isfinite(theirs)
+    assert inside.sum() > 100 and np.array_equal(ours.inside, inside)
+    np.testing.assert_allclose(ours.emodulus_kPa[inside], theirs[inside], rtol=1e-6)
+    raw = emodulus(area, deform, ch, path, scheme="dclab", check=False)
+    assert np.nanmax(np.abs(raw.emodulus_kPa / ours.emodulus_kPa - 1)) > 0.05
+    assert "corrected for pixelation at 0.34" in ours.report()
+    with pytest.raises(ValueError, match="px_um"):
+        emodulus(area, deform, ch, path, px_um=-1.0)
+
+
+def test_the_model_spread_is_measured_against_LE_2D_FEM_19(tmp_path):
+    """Independent route (dclab's LE-2D-FEM-19 through its ``get_emodulus``): the shipped
+    model spread is what :func:`skfsi.studies.rtdc.write_spread` writes from the shipped
+    table today (to 1e-7), and at every shipped point with deformation 0.005 to 0.03 it
+    gives ``|E_LE / E - 1|`` within 0.01 (measured 0.007; the spread itself reaches 0.12)."""
+    pytest.importorskip("dclab")
+    from skfsi.cytometry.modulus import MODEL_SPREAD
+    from skfsi.studies import rtdc
+
+    t = cytometry.default_table()
+    fresh = np.loadtxt(rtdc.write_spread(rtdc.run(quick=True), tmp_path / "spread.csv"),
+                       delimiter=",", skiprows=1)
+    np.testing.assert_allclose(fresh, np.loadtxt(MODEL_SPREAD, delimiter=",", skiprows=1),
+                               rtol=1e-7, atol=1e-12)
+    ratio, deform, _ = zip(*(_dclab_ratio(t, a) for a in np.unique(t.alpha)), strict=True)
+    ratio, deform = np.concatenate(ratio), np.concatenate(deform)
+    res = emodulus(t.area_um, t.deform, t.channel, t)
+    k = (deform >= 0.005) & (deform <= 0.03) & np.isfinite(ratio) & np.isfinite(res.model_kPa)
+    assert k.sum() > 80
+    np.testing.assert_allclose(res.model_kPa[k] / res.emodulus_kPa[k], np.abs(ratio[k] - 1),
+                               atol=0.01)
+    assert np.isnan(emodulus([25.0], [0.01], t.channel).model_kPa[0])   # not measured there
+
+
+def test_coverage_in_sizes_and_moduli(second_order_table):
+    """Consistency check: the coverage lists every size with the moduli of its points; an
+    event of a listed size softer than its softest point is outside the table, one inside
+    its range is inside; the shipped table's soft end is where the branch ended at every
+    size (none reaches the grid's eps = 1), the second-order table's its grid's."""
+    t = cytometry.default_table()
+    rows = t.coverage(t.channel)
+    assert len(rows) == len(np.unique(t.alpha)) == 20
+    assert {r["soft_end"] for r in rows} == {"branch"}
+    assert rows[0]["diameter_um"] == pytest.approx(2 * 0.25 * 10.94, rel=1e-3)
+    mid = rows[10]
+    area = (mid["area_min"] + mid["area_max"]) / 2
+    assert emodulus([area], [mid["deform_max"] / 2], t.channel).inside[0]
+    assert not emodulus([area], [mid["deform_max"] * 1.3], t.channel, check=False).inside[0]
+    assert {r["soft_end"] for r in second_order_table.coverage()} == {"grid"}
+    load = pytest.importorskip("dclab.features.emodulus.load")
+    with pytest.raises(ValueError, match="no grid"):
+        read_table(load.get_lut_path("LE-2D-FEM-19")).coverage()

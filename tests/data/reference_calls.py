@@ -72,7 +72,8 @@ def calls() -> dict:
         "sweep_ale": (False, lambda: sweep(grid("ale", [0.6], [0.0], [0.1, 0.3], h=0.16),
                                            workers=1)),
         "lut": (False, lambda: skfsi.lut(
-            grid=skfsi.cytometry.LutGrid([0.5, 0.6], [0.1, 0.3, 0.6], 0.16), accuracy=False,
+            skfsi.cytometry.make_channel("20um", "0.04uL/s", "15mPa*s"),
+            skfsi.cytometry.LutGrid([0.5, 0.6], [0.1, 0.3, 0.6], 0.16), accuracy=False,
             pool=Pool(workers=1))),
         "map_point": (False, lambda: skfsi.stability_map([0.6], loads=["poiseuille"],
                                                          marches=["arclength"], h=0.16,
