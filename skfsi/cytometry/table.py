@@ -11,15 +11,17 @@ from pathlib import Path
 import numpy as np
 
 from skfsi.cytometry.channel import EQUIVALENT_RADIUS, Channel, from_metadata
+from skfsi.levels.accuracy import TABLE_TOL, strain_bound
 from skfsi.results import Result, package_version
 
 __all__ = ["DEFAULT_TABLE", "LUT_SECOND_STRAIN", "LookupTable", "default_table", "read_table"]
 
 
-#: The second order serves a table point up to this leading-order strain, where its ``E`` is
-#: within about 0.1 % of the ALE's; each build measures that again at every size's last
-#: second-order point (:attr:`LookupTable.accuracy` ``second_order_max_rel``).
-LUT_SECOND_STRAIN = 0.035
+#: The second order serves a table point up to this leading-order strain, where its
+#: estimated error in ``E`` reaches :data:`skfsi.levels.accuracy.TABLE_TOL` (0.25 %); each
+#: build measures it at every size's last second-order point (:attr:`LookupTable.accuracy`
+#: ``second_order_max_rel``: 0.12 % for the shipped table).
+LUT_SECOND_STRAIN = strain_bound("second-order", TABLE_TOL)
 
 
 @dataclass(frozen=True, eq=False)

@@ -26,6 +26,7 @@ from skfsi.checks import check_finite
 from skfsi.contour import ContourMeasures, outline, shape_summary, surface_measures
 from skfsi.fem import post
 from skfsi.fem.spaces import solid_spaces
+from skfsi.levels.accuracy import ONE_WAY_SHAPE_TOL, strain_bound
 from skfsi.levels.elasticity import SolidOperator, StressField, solid_operator, stress
 from skfsi.levels.rigid import RigidResult, rigid_sphere
 from skfsi.mesh.params import MeshParams
@@ -37,9 +38,9 @@ __all__ = ["FirstOrderFlow", "LeadingOrder", "OneWayResult", "PhaseDiagram", "Sm
            "phase_diagram",
            "phase_diagram_series"]
 
-#: A surface displacement larger than this fraction of the radius breaks the small-strain
-#: assumption of the leading-order theory.
-SMALL_STRAIN_LIMIT = 0.25
+#: The one-way shape's estimated error is the leading-order strain ``eps max|u0| / alpha``
+#: (:mod:`skfsi.levels.accuracy`); above this the level warns (a shape off by a quarter).
+SMALL_STRAIN_LIMIT = strain_bound("rigid", ONE_WAY_SHAPE_TOL)
 
 
 class SmallStrainWarning(UserWarning):

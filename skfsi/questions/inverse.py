@@ -27,6 +27,7 @@ from scipy.optimize import brentq
 
 from skfsi.cache import entry, get_or_compute, numerics_tag, store
 from skfsi.contour import dense, measures, outline, surface_measures
+from skfsi.levels.accuracy import FIT_TOL, strain_bound
 from skfsi.levels.perturbation import coefficients
 from skfsi.registry import Point, answer
 from skfsi.results import Result, package_version
@@ -37,8 +38,9 @@ __all__ = ["Estimate", "FitResult", "ale_table", "fit"]
 OBSERVABLES = ("velocity", "relative_velocity", "front", "rear", "aspect", "deformation")
 
 #: The second order serves as the forward model up to this leading-order strain, where its
-#: shape keeps ``eps`` to about 1 % of the ALE's (docs/experimenters.md); the ALE beyond.
-SECOND_STRAIN = 0.1
+#: estimated error in ``eps`` reaches :data:`skfsi.levels.accuracy.FIT_TOL` (2 %; measured
+#: about 1 % against the ALE); the ALE beyond.
+SECOND_STRAIN = strain_bound("second-order", FIT_TOL)
 
 #: The ALE table's targets (the march stops where the continuation does).
 TABLE_EPS = tuple(np.round(np.geomspace(0.005, 1.0, 40), 6))

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from skfsi.contour import surface_measures
+from skfsi.levels.accuracy import cheapest, velocity_estimates
 from skfsi.levels.perturbation import SecondOrder
 from skfsi.registry import Point, answer
 from skfsi.results import Result, package_version
@@ -145,17 +146,19 @@ def check_tol(tol: float) -> float:
 
 
 def choose(c: SecondOrder, eps: float, f: float, p: float, tol: float) -> Choice:
-    """The level :func:`predict` uses at ``(eps, f, poiseuille = p)`` for ``tol``."""
+    """The level :func:`predict` uses at ``(eps, f, poiseuille = p)`` for ``tol``: the rule
+    of :mod:`skfsi.levels.accuracy` on the velocity, relative to the particle's speed."""
     tol = check_tol(tol)
     V0, V2 = c.V0(f, p), c.V2(f, p)
-    second = eps**2 * abs(V2) / _scale(c, p, f, V0)
     strain = eps * float(np.hypot(*c.u0(f, p)).max()) / c.alpha
-    nxt = strain * second
-    if second <= tol:
+    est = velocity_estimates(eps, V2, strain, _scale(c, p, f, V0))
+    second, nxt = est["rigid"], est["second-order"]
+    level = cheapest(est, tol)
+    if level == "rigid":
         return Choice("rigid", second, nxt, strain,
                       f"eps^2 |V2| / |V0| = {second:.1e} <= tol {tol:g}: the rigid sphere's V0 "
                       f"(V1 = 0), the one-way shape eps u0")
-    if nxt <= tol:
+    if level == "second-order":
         return Choice("second-order", second, nxt, strain,
                       f"eps^2 |V2| / |V0| = {second:.1e} > tol {tol:g}, the next term's "
                       f"estimate {NEXT_TERM} / |V0| = {nxt:.1e} <= tol: the second order")

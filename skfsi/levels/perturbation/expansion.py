@@ -13,6 +13,7 @@ from skfsi.cache import entry, get_or_compute, numerics_tag
 from skfsi.checks import check_alpha, check_finite
 from skfsi.contour import ContourMeasures, outline, shape_summary, surface_measures
 from skfsi.fem import post
+from skfsi.levels.accuracy import eps_bound
 from skfsi.levels.oneway import LeadingOrder, check_eps, leading_order
 from skfsi.levels.perturbation.drives import Context, DriveSolution, drive_context, solve_drive
 from skfsi.levels.series import SeriesResult
@@ -253,11 +254,12 @@ def neutral_alpha(f: float = 0.0, poiseuille: float = 1.0, h: float | None = Non
 
 def oneway_eps_limit(V2: float, tol: float) -> float:
     """Largest ``eps`` for which the leading-order velocity is within ``tol`` (in units of
-    the centre-line speed) of the elastic one: ``sqrt(tol / |V2|)`` (``inf`` if ``V2 = 0``)."""
+    the centre-line speed) of the elastic one: ``sqrt(tol / |V2|)`` (``inf`` if ``V2 = 0``;
+    :func:`skfsi.levels.accuracy.eps_bound`, the rule every level choice uses)."""
     tol = check_finite("tol", tol)
     if tol <= 0:
         raise ValueError(f"tol must be positive, got {tol!r}")
-    return float(np.inf) if V2 == 0 else float(np.sqrt(tol / abs(V2)))
+    return float(eps_bound(V2, tol))
 
 
 @dataclass(frozen=True, eq=False)
