@@ -23,7 +23,7 @@ def add_parser(sub):
                       help="particle radius / tube radius (the equivalent cylinder's), in "
                            "(0, 1): a,b,c or START:STOP[:NUM] (default 0.25:0.85:20)")
     lutp.add_argument("--eps", type=opt.eps_range, default=None,
-                      help="elasticity parameter eta U_c / (mu R): values as --alpha "
+                      help="elasticity parameter mu_f U_c / (mu_s rho0): values as --alpha "
                            "(default 20 from 0.05 to 1, geometric)")
     opt.add_mesh(lutp, h=None, L=False)
     lutp.add_argument("--quick", action="store_true",

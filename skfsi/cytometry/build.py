@@ -117,7 +117,7 @@ class LutGrid:
     alphas
         The sizes (particle radius over the equivalent cylinder's).
     eps
-        The stiffness ratios ``eta U_c / (mu R)``.
+        The stiffness ratios ``mu_f U_c / (mu_s rho0)``.
     h
         The element size of the meshes (the ALE's layered mesh and the second order's).
     """

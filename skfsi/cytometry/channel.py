@@ -39,16 +39,16 @@ class Channel:
 
     @property
     def radius(self) -> float:
-        """The (equivalent) tube radius ``R`` in metres."""
+        """The (equivalent) tube radius ``rho0`` in metres."""
         return self.width / 2 * (EQUIVALENT_RADIUS if self.shape == "square" else 1.0)
 
     @property
     def speed_scale(self) -> float:
-        """``U_c = 2 Q / (pi R^2)`` (m/s; :func:`skfsi.units.poiseuille_speed`)."""
+        """``U_c = 2 Q / (pi rho0^2)`` (m/s; :func:`skfsi.units.poiseuille_speed`)."""
         return poiseuille_speed(self.flow_rate, self.radius)
 
     def youngs_modulus(self, eps):
-        """``E = 3 eta U_c / (eps R)`` in Pa."""
+        """``E = 3 mu_f U_c / (eps rho0)`` in Pa."""
         return 3 * self.viscosity * self.speed_scale / (np.asarray(eps, float) * self.radius)
 
     def area_um2(self, area):

@@ -154,7 +154,8 @@ class LookupTable(Result):
 
     def scaled(self, other: Channel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(area_um, deform, emodulus_kPa)`` of the table points in channel ``other``:
-        areas times ``(R'/R)^2``, moduli times ``(eta' Q' / R'^3) / (eta Q / R^3)``."""
+        areas times ``(rho0'/rho0)^2``, moduli times ``(mu_f' Q' / rho0'^3) / (mu_f Q /
+        rho0^3)``."""
         c = self.channel
         k_area = (other.radius / c.radius) ** 2
         k_mod = (other.viscosity * other.flow_rate / other.radius**3) / (

@@ -4,6 +4,12 @@ The method of the paper (its Section 4.1 and Appendix A), independent of the fin
 code: numpy and scipy only. Viscosity 1, tube radius 1, sphere radius ``a = alpha``; the
 flow is even in ``z``, so only even Gegenbauer indices ``n = 2, 4, ..., 2N`` appear.
 
+This subpackage keeps the paper's series notation, which differs from the package's
+(docs/model.md, "Notation"): ``rho`` is the distance from the axis (the package's ``r``),
+``r`` the spherical radius (``R``), ``mu = cos theta``, ``lam`` the axial wavenumber
+(``k``), ``J_n`` the Gegenbauer functions (``G_n``), ``I1``, ``K0``, ... the modified Bessel
+functions, ``R`` and ``S`` below operators.
+
 Representation (stream function, ``u_rho = psi_z / rho``, ``u_z = -psi_rho / rho``):
 
 - sphere modes ``psi_s = sum_n [b_n (r/a)^(1-n) + d_n (r/a)^(3-n)] J_n(mu)``, ``mu = cos theta``,
