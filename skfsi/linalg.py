@@ -284,8 +284,8 @@ class BorderedSolve:
     """``solve(rhs)`` for ``M = [[A, b], [c^T, d]]`` from the factors of ``A`` alone
     (block elimination, then refinement on ``M`` itself), and the sign of ``det M``.
 
-    With ``x2 = A^-1 b`` and the Schur complement ``s = d - c . x2``:
-    ``z = (r2 - c . A^-1 r1) / s``, ``x = A^-1 r1 - x2 z``, and ``det M = s det A``. The
+    With ``x2 = A^-1 b`` and the Schur complement ``schur = d - c . x2``:
+    ``z = (r2 - c . A^-1 r1) / schur``, ``x = A^-1 r1 - x2 z``, and ``det M = schur det A``. The
     factors of ``A`` keep its sparsity: a dense border in the matrix itself fills an LU
     (COLAMD on the bordered ALE matrix at h = 0.08: 27-80M nonzeros against 3-9M for ``A``).
     ``A`` is factorised as by :func:`factorize` with ``symmetric=True``, but its solves are

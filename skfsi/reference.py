@@ -53,9 +53,9 @@ def lubrication_K(alpha: float) -> float:
 
 def lubrication_V_hat(alpha: float) -> float:
     """Tight-fit limit of ``V_hat`` (the lubrication theory of Bungay & Brenner 1973):
-    ``V_hat = (1 + 4 h0 / 3) / 2`` with the gap ``h0 = 1 - alpha``.
+    ``V_hat -> (1 + 4 h0 / 3) / 2`` with the gap ``h0 = 1 - alpha``.
 
-    The sphere leaks the flux ``Q = pi / 2`` of the Poiseuille flow ``1 - rho^2`` through
+    The sphere leaks the flux ``Q = pi / 2`` of the Poiseuille flow ``1 - r^2`` through
     the gap ``h = h0 + z^2 / (2 alpha)``: there ``dp/dz = 12 (pi V - Q) / (2 pi h^3) - 6 V /
     h^2`` (moving sphere, fixed wall), and the force, ``-pi`` times the pressure drop at
     ``O(h0^-5/2)`` and ``O(h0^-3/2)``, vanishes when ``pi V - Q = (4 pi / 3) V h0`` (the

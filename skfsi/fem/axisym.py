@@ -70,9 +70,9 @@ def spherical_components(vz, vr, z, r):
 def spherical_stress(szz, szr, srr, z, r):
     """Meridian components of a symmetric stress in spherical axes about the origin.
 
-    From the cylindrical ``sigma_zz, sigma_zr, sigma_rr`` at ``(z, r)`` returns
-    ``(sigma_rr, sigma_rtheta, sigma_thetatheta)`` with ``e_r = (c, s)``,
-    ``e_theta = (-s, c)``, ``c = cos theta``, ``s = sin theta``. (The hoop component
+    From the cylindrical ``sigma_zz, sigma_zr, sigma_rr`` at ``(z, r)`` returns the spherical
+    ``(sigma_RR, sigma_Rtheta, sigma_thetatheta)`` with ``e_R = (cos theta, sin theta)``,
+    ``e_theta = (-sin theta, cos theta)`` in ``(z, r)`` components. (The hoop component
     ``sigma_phiphi`` is the same in both systems.)
     """
     rho = np.hypot(z, r)

@@ -537,17 +537,17 @@ def _turning_point(problem, solid, tp, stretches) -> dict:
             "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
 
 
-def inflated_particle(alpha: float, delta: float, mesh: AleMesh = AleMesh()) -> float:
-    """Force-free velocity of the particle inflated uniformly, ``d = delta X`` in the solid
+def inflated_particle(alpha: float, beta: float, mesh: AleMesh = AleMesh()) -> float:
+    """Force-free velocity of the particle inflated uniformly, ``d = beta X`` in the solid
     (prescribed), the mesh and the Poiseuille flow solved on the ALE map.
 
     A check of the ALE fluid (the paper's "inflated rigid particle"): the answer must be the
-    rigid-sphere ``V_hat`` at radius ``alpha (1 + delta)``. The mesh and fluid equations
+    rigid-sphere ``V_hat`` at radius ``alpha (1 + beta)``. The mesh and fluid equations
     are linear once the solid displacement is fixed: two solves.
 
     Parameters
     ----------
-    alpha, delta
+    alpha, beta
         Blockage and the relative inflation.
     mesh
         The discretisation (:class:`~skfsi.fsi.options.AleMesh`: the layered mesh and the
@@ -556,15 +556,15 @@ def inflated_particle(alpha: float, delta: float, mesh: AleMesh = AleMesh()) -> 
     from skfsi.fsi.partitioned import blocks
     from skfsi.linalg import factorize
 
-    delta = check_finite("delta (inflation)", delta)
-    if not -0.5 < delta < (1 - alpha) / alpha - 0.02:
-        raise ValueError(f"delta must keep the inflated particle inside the tube, got {delta}")
+    beta = check_finite("beta (inflation)", beta)
+    if not -0.5 < beta < (1 - alpha) / alpha - 0.02:
+        raise ValueError(f"beta must keep the inflated particle inside the tube, got {beta}")
     S = ale_system(build_mesh(mesh.params(alpha)), replace(mesh, penalty=0.0))
     b = blocks(S)
     y = np.zeros(S.T.shape[1])
     d_free = S.index["d_free"]
     solid_d = np.nonzero(np.isin(d_free, np.unique(S.bdS.element_dofs)))[0]
-    y[solid_d] = delta * S.bd.doflocs.T.ravel()[_component_positions(S)][d_free[solid_d]]
+    y[solid_d] = beta * S.bd.doflocs.T.ravel()[_component_positions(S)][d_free[solid_d]]
     eps = 1.0   # the solid equations are not solved: their scale does not matter
     for rows in (b["mesh"], b["fluid"]):
         R = S.reduced_residual(y, eps, 0.0)

@@ -18,7 +18,7 @@ ALE_H = 0.08
 ALE_EPS = (0.05, 0.1, 0.2)
 #: Default weight of the interface penalty: ``PENALTY eps^2`` relative to the shear modulus
 #: (:func:`skfsi.fsi.interface.interface_penalty`; docs/research.md, "Why an interface
-#: penalty").
+#: penalty, and what does it change?").
 PENALTY = 5.0
 #: Where every march starts (Newton from the rigid state); a fixed value, so that the path
 #: does not depend on the targets.

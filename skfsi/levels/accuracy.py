@@ -1,22 +1,22 @@
 """When a cheaper level is enough: the one rule every question uses.
 
 Each level of the expansion in ``eps`` leaves out the next order, and its error is estimated
-by that term, relative to the quantity asked for, with ``s = eps max|u0| / alpha`` the
+by that term, relative to the quantity asked for, with ``s0 = eps max|u0| / alpha`` the
 leading-order strain on the surface:
 
-==================  ========================  ==================================================
-level               velocity ``V``            shape (the displacement; ``E`` read off a table,
-                                              ``eps`` fitted to a shape)
-==================  ========================  ==================================================
-rigid / one-way     ``eps^2 |V2| / scale``    ``s``
-second order        ``s eps^2 |V2| / scale``  ``2 s^2``
-ALE                 its mesh's (measured)     its mesh's (measured)
-==================  ========================  ==================================================
+==================  ==========================  ================================================
+level               velocity ``V``              shape (the displacement; ``E`` read off a
+                                                table, ``eps`` fitted to a shape)
+==================  ==========================  ================================================
+rigid / one-way     ``eps^2 |V2| / scale``      ``s0``
+second order        ``s0 eps^2 |V2| / scale``   ``2 s0^2``
+ALE                 its mesh's (measured)       its mesh's (measured)
+==================  ==========================  ================================================
 
 (``V1 = 0``, so the rigid velocity's error is the second-order term; the second order's is
 estimated as one more factor of the strain. The one-way shape ``eps u0`` leaves out
-``eps^2 u1``, of relative size ``s``; the second order's shape leaves out the next term,
-measured against the ALE at ``2 s^2`` or less. A deformation ``1 - circularity`` is
+``eps^2 u1``, of relative size ``s0``; the second order's shape leaves out the next term,
+measured against the ALE at 0.3 to 1.15 times ``2 s0^2``. A deformation ``1 - circularity`` is
 quadratic in the shape's departure from the sphere, so its relative error is twice the
 shape's; ``E ~ deform^(-1/2)`` and ``eps ~ deform^(1/2)`` halve it again.) ``scale`` is
 the particle's speed ``|V0|``, or the drive's speed scale when the particle is (nearly)
@@ -41,21 +41,21 @@ __all__ = ["FIT_TOL", "LEVELS", "ONE_WAY_SHAPE_TOL", "TABLE_TOL", "cheapest", "e
 #: The levels the rule chooses between, cheapest first.
 LEVELS = ("rigid", "second-order", "ale")
 
-#: The one-way level warns when its shape's estimated error ``s`` exceeds this.
+#: The one-way level warns when its shape's estimated error ``s0`` exceeds this.
 ONE_WAY_SHAPE_TOL = 0.25
 
 #: A look-up table's points come from the second order while its estimated error in ``E``
-#: (``2 s^2``) is within this, from the ALE beyond.
+#: (``2 s0^2``) is within this, from the ALE beyond.
 TABLE_TOL = 2.5e-3
 
 #: :func:`skfsi.fit`'s forward model is the second order while its estimated error in the
-#: fitted ``eps`` (``2 s^2``) is within this, an ALE table beyond.
+#: fitted ``eps`` (``2 s0^2``) is within this, an ALE table beyond.
 FIT_TOL = 0.02
 
 
 def velocity_estimates(eps: float, V2: float, strain: float, scale: float = 1.0) -> dict:
     """The estimated relative errors in ``V`` of the rigid (one-way) and second-order levels:
-    ``{"rigid": eps^2 |V2| / scale, "second-order": s eps^2 |V2| / scale}``.
+    ``{"rigid": eps^2 |V2| / scale, "second-order": s0 eps^2 |V2| / scale}``.
 
     Parameters
     ----------
@@ -64,7 +64,7 @@ def velocity_estimates(eps: float, V2: float, strain: float, scale: float = 1.0)
     V2
         The second-order coefficient of the velocity, ``V = V0 + eps^2 V2 + ...``.
     strain
-        The leading-order strain ``s = eps max|u0| / alpha``.
+        The leading-order strain ``s0 = eps max|u0| / alpha``.
     scale
         The speed the error is relative to (default 1: the centre-line speed).
     """
@@ -74,12 +74,12 @@ def velocity_estimates(eps: float, V2: float, strain: float, scale: float = 1.0)
 
 def shape_estimates(strain: float) -> dict:
     """The estimated relative errors of the one-way and second-order shapes:
-    ``{"rigid": s, "second-order": 2 s^2}`` (the one-way shape is the rigid level's).
+    ``{"rigid": s0, "second-order": 2 s0^2}`` (the one-way shape is the rigid level's).
 
     Parameters
     ----------
     strain
-        The leading-order strain ``s = eps max|u0| / alpha``.
+        The leading-order strain ``s0 = eps max|u0| / alpha``.
     """
     return {"rigid": strain, "second-order": 2 * strain**2}
 

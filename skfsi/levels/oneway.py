@@ -158,8 +158,8 @@ class LeadingOrder:
         :func:`first_order_flow`).
 
         On a rigid no-slip sphere (particle frame: ``v0 = 0`` there) the tangential
-        derivatives of ``v0`` vanish, so ``dv0_r/dr = 0`` by continuity and
-        ``dv0_theta/dr = sigma_f,rtheta`` (the shear traction), here the traction recovered
+        derivatives of ``v0`` vanish, so ``dv0_R/dR = 0`` by continuity and
+        ``dv0_theta/dR = tau`` (the shear traction), here the traction recovered
         from the consistent load at the interface nodes (:func:`skfsi.post.recovered_traction`),
         more accurate than differentiating the P2 velocity.
         """

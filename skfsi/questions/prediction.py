@@ -7,8 +7,8 @@ the leading order with it) gives ``V0``, ``V2`` and ``u0``; then
 * **rigid / one-way** (``V = V0``, shape ``eps u0``; ``V1 = 0``) while the second-order
   correction is below the tolerance: ``eps^2 |V2| <= tol |V0|``;
 * **second order** (``V = V0 + eps^2 V2``, shape ``eps u0 + eps^2 u1``) while the estimate
-  of the next term is: ``s eps^2 |V2| <= tol |V0|`` with the largest leading-order strain
-  ``s = eps max|u0| / alpha`` (:data:`NEXT_TERM`);
+  of the next term is: ``s0 eps^2 |V2| <= tol |V0|`` with the largest leading-order strain
+  ``s0 = eps max|u0| / alpha`` (:data:`NEXT_TERM`);
 * **ALE** (the nonlinear march to ``eps``) beyond, with a warning when the march does not
   reach ``eps`` (a fold or a failure: the request lies past what the continuation reaches,
   see ``skfsi stability-map``).
@@ -35,10 +35,10 @@ __all__ = ["Choice", "PredictResult", "check_tol", "choose", "predict"]
 
 LEVELS = ("rigid", "second-order", "ale")
 
-#: The second order's error estimate: its correction times the leading-order strain ``s``,
+#: The second order's error estimate: its correction times the leading-order strain ``s0``,
 #: an overestimate at small ``eps`` (the error goes as ``eps^4``, the estimate as ``eps^3``;
 #: docs/second-order.md compares the two with the ALE).
-NEXT_TERM = "s eps^2 |V2|"
+NEXT_TERM = "s0 eps^2 |V2|"
 
 
 #: A request whose largest leading-order strain ``eps max|u0| / alpha`` exceeds this is not

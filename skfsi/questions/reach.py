@@ -18,8 +18,8 @@ asymptotics end, per ``alpha`` and load:
   ``eps^2 |V2| = 0.01 |V0|`` (:mod:`skfsi.second_order`);
 * ``eps_small_strain``: the small-strain bound ``eps max|u0| = 0.25 alpha`` of the one-way
   level (:data:`skfsi.levels.oneway.SMALL_STRAIN_LIMIT`);
-* ``delta^(5/2)`` with ``delta = 1 - alpha``, the lubrication scale of the regular
-  expansion's range as the gap closes;
+* ``lubrication``: ``(1 - alpha)^(5/2)``, the gap's width to the power of the lubrication
+  scale, which bounds the regular expansion's range as the gap closes;
 * ``series_N3_error``: the relative error of the series' ``V_hat`` with ``N = 3`` sphere
   modes (the paper's truncation) against the converged series.
 

@@ -1,6 +1,7 @@
 """The method of reflections against the reflection number (paper, Fig. A.1).
 
-``s = s1 + T s1 + T^2 s1 + ...`` with the paper's three sphere modes (``N = 3``): the
+The reflections' partial sums (``skfsi.levels.series``) with the paper's three sphere modes
+(``N = 3``): the
 relative error of ``V_hat = D / K`` after ``j`` reflections against the converged direct
 solve. Each contribution is a fixed fraction of the last, a fraction that approaches 1 as
 ``alpha`` grows (the wall reflects more), and the error falls to the floor of the

@@ -1,13 +1,13 @@
 """Verification of the solid, fluid and ALE solvers (paper, Appendix B: Figs. B.1, B.2).
 
-Fig. B.1 (the fluid on the ALE map): the particle inflated uniformly, ``d = delta X``, must
-move like the rigid sphere of radius ``alpha (1 + delta)``; its velocity from the ALE-mapped
+Fig. B.1 (the fluid on the ALE map): the particle inflated uniformly, ``d = beta X``, must
+move like the rigid sphere of radius ``alpha (1 + beta)``; its velocity from the ALE-mapped
 Stokes problem (:func:`skfsi.fsi.level.inflated_particle`) against the converged series at that
-radius, over ``delta``. Fig. B.2 (mesh refinement): (a) the compressible neo-Hookean solid
+radius, over ``beta``. Fig. B.2 (mesh refinement): (a) the compressible neo-Hookean solid
 against a manufactured finite-strain displacement ``u = C (Z R^2, R Z^2)`` (strains to
 14 %; the body force ``B = -Div P`` and the traction ``P N`` of the exact field are the
 loads; the weak form is :func:`skfsi.fsi.system.solve_solid`'s), L2 error against ``h``;
-(b) the inflated particle at ``delta = 0.1`` against ``h``. The paper's average slopes in
+(b) the inflated particle at ``beta = 0.1`` against ``h``. The paper's average slopes in
 Fig. B.2 are 0.52 (solid) and 0.38 (velocity); P2 elements here give about 3 and 2-3.
 """
 
@@ -90,7 +90,7 @@ def manufactured(h: float):
 
 
 ALPHAS = (0.2, 0.4, 0.6)
-DELTAS = (0.02, 0.05, 0.1, 0.2, 0.3)
+BETAS = (0.02, 0.05, 0.1, 0.2, 0.3)
 #: The paper's average slopes in Fig. B.2 (solid, velocity).
 PAPER_SLOPES = {"solid": 0.52, "velocity": 0.38}
 
@@ -100,17 +100,17 @@ def _slope(h, err):
 
 
 def run(quick=False):
-    """Inflated-particle errors over ``delta`` (default mesh) and over ``h``; the
+    """Inflated-particle errors over ``beta`` (default mesh) and over ``h``; the
     manufactured solid over ``h``."""
     alphas = (0.6,) if quick else ALPHAS
-    deltas = (0.05, 0.1) if quick else DELTAS
-    out = {"alpha": list(alphas), "delta": list(deltas), "paper_slopes": PAPER_SLOPES}
+    betas = (0.05, 0.1) if quick else BETAS
+    out = {"alpha": list(alphas), "beta": list(betas), "paper_slopes": PAPER_SLOPES}
     out["inflated"] = {}
     for a in alphas:
-        ok = [d for d in deltas if d < (1 - a) / a - 0.02]     # inside the tube
+        ok = [d for d in betas if d < (1 - a) / a - 0.02]     # inside the tube
         err = [abs(inflated_particle(a, d) - direct(a * (1 + d)).V_hat) for d in ok]
-        out["inflated"][a] = {"delta": ok, "error": err}
-        print(f"alpha = {a}: inflated particle against the series at alpha (1 + delta): "
+        out["inflated"][a] = {"beta": ok, "error": err}
+        print(f"alpha = {a}: inflated particle against the series at alpha (1 + beta): "
               + ", ".join(f"{d:g}: {e:.1e}" for d, e in zip(ok, err, strict=True)))
     hs = [0.12, 0.08] if quick else [0.16, 0.12, 0.08, 0.053]
     out["h_fluid"] = hs
@@ -119,7 +119,7 @@ def run(quick=False):
         exact = direct(a * 1.1).V_hat
         err = [abs(inflated_particle(a, 0.1, mesh=AleMesh.of(h)) - exact) for h in hs]
         out["fluid"][a] = {"error": err, "slope": _slope(hs, err)}
-        print(f"alpha = {a}, delta = 0.1: velocity error against h {hs}: "
+        print(f"alpha = {a}, beta = 0.1: velocity error against h {hs}: "
               + ", ".join(f"{e:.1e}" for e in err) + f", slope {_slope(hs, err):.2f}")
     hs = [0.2, 0.1] if quick else [0.2, 0.1, 0.05]
     solid = [manufactured(h) for h in hs]
@@ -140,8 +140,8 @@ def plot(data, ax=None):
     if ax is None:
         _, ax = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
     for k, (a, d) in enumerate(data["inflated"].items()):
-        ax[0].semilogy(d["delta"], d["error"], "o-", color=f"C{k}", label=f"alpha = {a:g}")
-    ax[0].set(xlabel="delta (inflation)", ylabel="|V - V_hat(alpha (1 + delta))|",
+        ax[0].semilogy(d["beta"], d["error"], "o-", color=f"C{k}", label=f"alpha = {a:g}")
+    ax[0].set(xlabel="beta (inflation)", ylabel="|V - V_hat(alpha (1 + beta))|",
               title="inflated particle, default mesh (Fig. B.1)")
     for k, (a, d) in enumerate(data["fluid"].items()):
         ax[1].loglog(data["h_fluid"], d["error"], "o-", color=f"C{k}",

@@ -162,25 +162,25 @@ def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
     assert np.all(r.newton_iterations > poiseuille.newton_iterations[:3])
 
 
-@pytest.mark.parametrize("delta", [0.1, -0.1])
-def test_inflated_particle_moves_like_the_larger_rigid_sphere(delta):
+@pytest.mark.parametrize("beta", [0.1, -0.1])
+def test_inflated_particle_moves_like_the_larger_rigid_sphere(beta):
     """Independent route (the rigid level): a uniformly inflated particle moves like the rigid
     sphere of the larger radius."""
     from skfsi.fsi.level import inflated_particle
     from skfsi.levels.rigid import rigid_sphere
 
-    V = inflated_particle(0.6, delta, mesh=AleMesh(h=0.08))
-    inflated = rigid_sphere(0.6 * (1 + delta), h=0.08).V_hat
+    V = inflated_particle(0.6, beta, mesh=AleMesh(h=0.08))
+    inflated = rigid_sphere(0.6 * (1 + beta), h=0.08).V_hat
     original = rigid_sphere(0.6, h=0.08).V_hat
     assert abs(V - inflated) < 1e-5 * inflated                  # the rigid level's accuracy
     assert abs(V - inflated) < 3e-4 * abs(original - inflated)  # the change is captured
 
 
-def test_inflated_particle_bad_delta():
+def test_inflated_particle_bad_beta():
     """Consistency check: an inflation that would touch the wall is refused."""
     from skfsi.fsi.level import inflated_particle
 
-    with pytest.raises(ValueError, match="delta"):
+    with pytest.raises(ValueError, match="beta"):
         inflated_particle(0.9, 0.2, mesh=AleMesh(h=0.2))
 
 

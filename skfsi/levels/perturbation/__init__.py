@@ -16,7 +16,7 @@ defined outside the sphere and continued smoothly into it, ``V = V0 + eps^2 V2``
     w2 = -(u1 . grad) w0 - (u0 . grad) w1 - (1/2) u0 u0 : grad grad w0,
 
 with ``w_k = -V_k e_z`` on the wall and far away. On the sphere ``w0 = 0``, so with the
-leading-order pressure ``p`` and shear traction ``tau = sigma0_rtheta`` (spherical
+leading-order pressure ``p`` and shear traction ``tau = e_R . sigma0 e_theta`` (spherical
 components ``(e_r, e_theta)``, ``' = d/dtheta``) continuity and momentum give::
 
     d_rho w0 = tau e_theta,      d_theta d_rho w0 = tau' e_theta - tau e_r,

@@ -43,8 +43,8 @@ class SecondOrder(Result):
         u0(p, f) = p u0_P + f u0_B,
         u1(p, f) = p^2 u1_PP + p f u1_PB + f^2 u1_BB,
 
-    the coefficients from four drives: ``(1, 0)``, ``(0, s)``, ``(1, s)``, ``(1, -s)`` with
-    ``s = 9 K V_hat / (2 alpha^2)`` (the force whose sedimentation speed is ``V_hat``).
+    the coefficients from four drives: ``(1, 0)``, ``(0, f_s)``, ``(1, f_s)``, ``(1, -f_s)``
+    with ``f_s = 9 K V_hat / (2 alpha^2)`` (the force whose sedimentation speed is ``V_hat``).
 
     Attributes
     ----------
