@@ -97,7 +97,7 @@ class SurfaceField:
 def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceField:
     """Spherical components of a P2 vector field at the interface nodes.
 
-    ``names`` label the components along ``e_r`` and ``e_theta``; the cylindrical ones are
+    ``names`` label the components along ``e_R`` and ``e_theta``; the cylindrical ones are
     stored as ``z`` and ``rho``.
 
     Parameters
@@ -107,7 +107,7 @@ def surface_vector(spaces, vector: np.ndarray, names=("r", "theta")) -> SurfaceF
     vector
         A P2 vector dof vector (velocity or displacement).
     names
-        The labels of the ``e_r`` and ``e_theta`` components.
+        The labels of the ``e_R`` and ``e_theta`` components.
     """
     zd, rd, theta = interface_nodes(spaces.u, spaces.tube)
     vz, vr = vector[zd], vector[rd]
