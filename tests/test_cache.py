@@ -135,7 +135,11 @@ def test_a_table_built_on_first_use_is_rebuilt_when_damaged(tmp_cache, monkeypat
 
     shipped = table.read_table(table.DEFAULT_TABLE)
     monkeypatch.setattr(table, "DEFAULT_TABLE", tmp_cache / "none.txt")
-    monkeypatch.setattr(build, "lut", lambda progress=False: shipped)
+    def lut(channel, progress=False):
+        assert channel == shipped.channel               # the shipped table's own setting
+        return shipped
+
+    monkeypatch.setattr(build, "lut", lut)
     _rebuilt(table.default_table, "tables", lambda a, b: np.array_equal(a.area, b.area))
 
 

@@ -21,7 +21,7 @@ from reference_calls import HERE, calls, environment  # noqa: E402
 TIMING = {"seconds", "step_seconds", "timings", "version", "peak_MB"}
 
 #: Messages reworded since (no number in them moved): ``old: new`` fragments.
-REWORDED = {"; skfsi.stability)": ")"}
+REWORDED = {"; skfsi.stability)": ")", "estimate s eps^2": "estimate s0 eps^2"}
 
 SAME_BUILD = json.loads((HERE / "environment.json").read_text()) == environment()
 RTOL = 0.0 if SAME_BUILD else 1e-9

@@ -14,7 +14,8 @@ from skfsi.cytometry.channel import EQUIVALENT_RADIUS, Channel, from_metadata
 from skfsi.levels.accuracy import TABLE_TOL, strain_bound
 from skfsi.results import Result, package_version
 
-__all__ = ["DEFAULT_TABLE", "LUT_SECOND_STRAIN", "LookupTable", "default_table", "read_table"]
+__all__ = ["DEFAULT_TABLE", "LUT_SECOND_STRAIN", "STANDARD_SETTING", "LookupTable", "default_table",
+           "read_table"]
 
 
 #: The second order serves a table point up to this leading-order strain, where its
@@ -249,8 +250,13 @@ def read_table(path: str | Path) -> LookupTable:
                        metadata=meta)
 
 
-#: The table shipped with the package (``skfsi lut`` at its defaults).
+#: The table shipped with the package (``skfsi lut`` at its grid's defaults).
 DEFAULT_TABLE = Path(__file__).parent.parent / "data" / "lut_skfsi-NH-2D-FEM.txt"
+
+#: The setting the shipped table is computed for, that of the published tables
+#: (LE-2D-FEM-19): a table's identity, not a default of any input (a table scales to any
+#: channel, :meth:`LookupTable.scaled`).
+STANDARD_SETTING = ("20 um", "0.04 uL/s", "15 mPa*s")
 
 
 def default_table() -> LookupTable:
@@ -265,5 +271,7 @@ def default_table() -> LookupTable:
     path = entry("tables", f"lut_skfsi-NH-2D-FEM_{package_version()}.txt")
     table = cached(path, read_table)
     if table is None:                   # the file's digits, as every later call reads them
-        table = read_table(lut(progress=True).write(path))
+        from skfsi.cytometry.channel import make_channel
+
+        table = read_table(lut(make_channel(*STANDARD_SETTING), progress=True).write(path))
     return table

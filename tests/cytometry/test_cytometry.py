@@ -20,14 +20,14 @@ from skfsi.cytometry import (
     make_channel,
     read_table,
 )
+from skfsi.cytometry.table import STANDARD_SETTING
 from skfsi.parallel import Pool
 from skfsi.units import physical
 
 ALPHAS = (0.4, 0.5, 0.6)
 EPS = (0.03, 0.05, 0.08, 0.12)
 
-#: The standard setting of the published tables (LE-2D-FEM-19's, the shipped table's).
-STANDARD = ("20um", "0.04uL/s", "15mPa*s")
+STANDARD = STANDARD_SETTING      # the published tables' setting (LE-2D-FEM-19's, the shipped one's)
 CHANNEL_ARGS = ["--channel-width", "20um", "--flow-rate", "0.04uL/s", "--viscosity", "15mPa*s"]
 
 
