@@ -15,9 +15,17 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
-__all__ = ["BorderedSolve", "equilibrate", "factorize", "scaled"]
+__all__ = ["BorderedSolve", "equilibrate", "factorize", "factorizations", "scaled"]
 
 SOLVERS = ("superlu", "pardiso")
+
+_count = [0]
+
+
+def factorizations() -> int:
+    """Sparse LU factorisations made by this module in this process so far (a caller
+    counts its own as the difference across its work)."""
+    return _count[0]
 
 
 def factorize(A: sp.spmatrix, solver: str = "superlu",
@@ -47,6 +55,7 @@ def factorize(A: sp.spmatrix, solver: str = "superlu",
         ps = pypardiso.PyPardisoSolver()
         Acsr = sp.csr_matrix(A)
         ps.factorize(Acsr)
+        _count[0] += 1
         return lambda b: ps.solve(Acsr, np.asarray(b))
     raise ValueError(f"unknown linear solver {solver!r}; choose one of {SOLVERS}")
 
@@ -178,21 +187,44 @@ def equilibrate(A: sp.csc_matrix, sweeps: int = EQUILIBRATION_SWEEPS):
     iteration, each sweep dividing every row and column by the square root of its largest
     entry (an empty one keeps its scale). The ALE Jacobian mixes the solid's ``1 / eps``, the
     fluid's viscous stress, the mesh motion's arbitrary scale and the constraint rows;
-    scaled, diagonal pivots become safe. Returns ``(M, r, c)``, ``M`` in CSC form."""
+    scaled, diagonal pivots become safe. Returns ``(M, r, c)``, ``M`` in CSC form. The
+    sweeps reduce the scaled entries directly, the row maxima over a CSR copy's rows and
+    the column maxima over the CSC columns (no matrix products)."""
+    A = sp.csc_matrix(A)
+    B = A.tocsr()
     n, m = A.shape
-    r, c, M = np.ones(n), np.ones(m), abs(sp.csc_matrix(A))
+    rows, cols = A.indices, _columns(A)
+    rows_B, cols_B = _columns(B.T), B.indices
+    r, c, a, b = np.ones(n), np.ones(m), np.abs(A.data), np.abs(B.data)
     for _ in range(sweeps):
-        dr = np.sqrt(M.max(axis=1).toarray().ravel())
-        dc = np.sqrt(M.max(axis=0).toarray().ravel())
-        dr[dr == 0], dc[dc == 0] = 1.0, 1.0
-        M = sp.diags(1 / dr) @ M @ sp.diags(1 / dc)
+        dr = np.sqrt(_segment_max(b * r[rows_B] * c[cols_B], B.indptr[:-1], n))
+        dc = np.sqrt(_segment_max(a * r[rows] * c[cols], A.indptr[:-1], m))
         r, c = r / dr, c / dc
     return scaled(A, r, c), r, c
 
 
+def _columns(A: sp.csc_matrix) -> np.ndarray:
+    """The column of every stored entry of a CSC matrix."""
+    return np.repeat(np.arange(A.shape[1]), np.diff(A.indptr))
+
+
+def _segment_max(values: np.ndarray, starts: np.ndarray, count: int) -> np.ndarray:
+    """The largest of ``values[starts[k]:starts[k + 1]]`` for each of ``count`` segments
+    (the last ends with ``values``); 1 for an empty or all-zero segment."""
+    out = np.zeros(count)
+    if len(values):
+        ends = np.r_[starts[1:], len(values)]
+        full = starts < ends
+        out[full] = np.maximum.reduceat(values, starts[full])
+    out[out == 0] = 1.0
+    return out
+
+
 def scaled(A: sp.spmatrix, r: np.ndarray, c: np.ndarray) -> sp.csc_matrix:
     """``diag(r) A diag(c)`` in CSC form."""
-    return sp.csc_matrix(sp.diags(r) @ A @ sp.diags(c))
+    A = sp.csc_matrix(A)
+    return sp.csc_matrix((A.data * r[A.indices] * c[_columns(A)], A.indices, A.indptr),
+                         shape=A.shape)
 
 
 def _glibc_trim():
@@ -243,6 +275,7 @@ class _SuperLUSolve:
         self.lu = None                   # the old factors go before the new are built
         _release_freed_memory()
         while self.lu is None:
+            _count[0] += 1
             try:
                 self.lu = splu(M, **STAGES[self.stage])
             except RuntimeError as err:  # "Factor is exactly singular"

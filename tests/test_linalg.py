@@ -69,6 +69,27 @@ def test_equilibration_scales_every_row_and_column_to_unit_size():
     assert np.linalg.norm(A @ x - b) < 1e-10 * np.linalg.norm(b)
 
 
+def test_equilibration_is_ruiz_iteration_on_the_dense_matrix():
+    """Independent route: three of Ruiz's sweeps written densely (every row and column
+    divided by the square root of its largest entry, an empty one left alone) give the
+    sparse sweeps' scalings to round-off, on a matrix with an empty row and column."""
+    from skfsi.linalg import equilibrate
+
+    rng = np.random.default_rng(5)
+    A = sp.random(60, 50, 0.1, random_state=3, format="lil")
+    A[7, :], A[:, 11] = 0, 0
+    A = sp.csc_matrix(sp.diags(10.0 ** rng.uniform(-4, 4, 60)) @ sp.csc_matrix(A))
+    A.eliminate_zeros()
+    D, r, c = abs(A.toarray()), np.ones(60), np.ones(50)
+    for _ in range(3):
+        dr, dc = np.sqrt(D.max(axis=1)), np.sqrt(D.max(axis=0))
+        dr[dr == 0], dc[dc == 0] = 1, 1
+        D, r, c = D / dr[:, None] / dc[None, :], r / dr, c / dc
+    S, r_s, c_s = equilibrate(A)
+    assert np.allclose(r_s, r, rtol=1e-13, atol=0) and np.allclose(c_s, c, rtol=1e-13, atol=0)
+    assert np.allclose(abs(S.toarray()), D, rtol=1e-13, atol=0)
+
+
 def test_several_right_hand_sides_and_singular_matrices():
     """Consistency check: several right-hand sides at once; a singular matrix is refused."""
     M, b = _saddle(30, seed=1)

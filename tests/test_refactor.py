@@ -23,6 +23,22 @@ TIMING = {"seconds", "step_seconds", "timings", "version", "peak_MB"}
 #: Messages reworded since (no number in them moved): ``old: new`` fragments.
 REWORDED = {"; skfsi.stability)": ")", "estimate s eps^2": "estimate s0 eps^2"}
 
+#: The calls whose numbers come from an ALE march. The march reuses its factors since
+#: (chord steps, fewer factorisations): another path to the same states, which agree to
+#: the Newton tolerance :data:`MARCH_TOL` rather than bit for bit. Where the march stopped
+#: moves within its smallest arclength step (:data:`REACH`, to 1e-4 in ``eps``), the onsets
+#: within the accuracy they are located to (:data:`ONSETS`, the monitor to 1e-6: 1e-6 in
+#: ``eps``, measured 1e-8); the fields
+#: that describe the path are not compared (:data:`PATH`): its iterations and costs, the
+#: values at the last state (which is where it stopped) and the largest stretch ratio over
+#: its states (the largest sampled, not a located maximum: it moves with the states).
+MARCHED = {"ale", "ale_body", "compare", "sweep_ale", "lut", "map_point"}
+MARCH_TOL = 1e-8
+REACH = {"eps_reached", "eps_max_reached"}
+ONSETS = {"eps_crease", "eps_wrinkle"}
+PATH = {"newton_iterations", "factorizations", "jacobians", "residuals", "V_eps_max",
+        "max_stretch_ratio"}
+
 SAME_BUILD = json.loads((HERE / "environment.json").read_text()) == environment()
 RTOL = 0.0 if SAME_BUILD else 1e-9
 
@@ -35,27 +51,29 @@ def _plain(value):
     return json.loads(json.dumps(value, default=float))
 
 
-def _check(before, after, where: str) -> None:
+def _check(before, after, where: str, tol: float = 0.0) -> None:
     if isinstance(before, dict):
-        keys = set(before) - TIMING
-        assert keys == set(after) - TIMING, f"{where}: keys differ"
-        for k in sorted(keys):
-            _check(before[k], after[k], f"{where}.{k}")
+        keys = set(before) - TIMING - (PATH if tol else set())
+        assert keys == set(after) - TIMING - PATH, f"{where}: keys differ"
+        at_reach = tol and "eps_reached" in before       # a point of the stability map
+        for k in sorted(keys - ({"V"} if at_reach else set())):
+            _check(before[k], after[k], f"{where}.{k}", 1e-4 if tol and k in REACH else
+                   1e-6 if tol and k in ONSETS else tol)
     elif isinstance(before, list | tuple):
         assert len(before) == len(after), f"{where}: lengths differ"
         for i, (b, a) in enumerate(zip(before, after, strict=True)):
-            _check(b, a, f"{where}[{i}]")
+            _check(b, a, f"{where}[{i}]", tol)
     elif isinstance(before, float) and isinstance(after, float):
         if math.isnan(before) or math.isnan(after):
             assert math.isnan(before) and math.isnan(after), f"{where}: {before} != {after}"
         else:
-            assert after == pytest.approx(before, rel=RTOL, abs=1e-300 if RTOL else 0), \
-                f"{where}: {after!r} != {before!r}"
+            assert after == pytest.approx(before, rel=RTOL, abs=tol or (1e-300 if RTOL else 0)
+                                          ), f"{where}: {after!r} != {before!r}"
     elif isinstance(before, str) and any(old in before for old in REWORDED):
         for old, new in REWORDED.items():
             before = before.replace(old, new)
-        _check(before, after, where)
-    elif isinstance(before, str) and RTOL:
+        _check(before, after, where, tol)
+    elif isinstance(before, str) and (RTOL or tol):
         # a stop reason quotes numbers: they may round differently in another build
         assert before.split(" ")[0] == after.split(" ")[0], f"{where}: {after!r} != {before!r}"
     else:
@@ -80,4 +98,4 @@ def test_the_results_of_before_the_redesign_stay(name, tmp_path, monkeypatch):
     with np.errstate(all="ignore"):
         after = CALLS[name][1]()
     before = _saved(name, after)
-    _check(_plain(before), _plain(after), name)
+    _check(_plain(before), _plain(after), name, MARCH_TOL if name in MARCHED else 0.0)

@@ -48,23 +48,27 @@ def locate_fold(problem, start, tangent, zeta, ds, slope, end, tol, max_iter):
     the root of ``g(s) = deps/ds`` by regula falsi (Illinois) on corrector solves from
     ``start`` along the same tangent, to :data:`FOLD_TOL`. Located this way the fold does
     not depend on where the march's steps happened to fall (interpolating ``eps`` between
-    the two states does, by about ``ds^2``). Returns ``(eps, y, mode, s)`` of the last
-    converged state (``mode``: the unit branch tangent's ``y`` part there); if a solve
-    fails, the better of the two ends."""
+    the two states does, by about ``ds^2``). Each corrector starts on the factors of the
+    previous one, and ``g`` is read on factors built at its converged state (``final``: on
+    an earlier iterate's the fold moves by 2e-8 on the scalar fold of the tests). Returns
+    ``(eps, y, mode, s)`` of the last converged state (``mode``: the unit branch tangent's
+    ``y`` part there); if a solve fails, the better of the two ends."""
     ty, te = tangent
     a, ga, b, gb = 0.0, te, ds, slope
     best = (end[0], end[1], end[2][:-1], ds) if abs(slope) < abs(te) else (*start, ty, 0.0)
-    side = 0
+    side, chord = 0, []
     for _ in range(FOLD_SOLVES):
         s = (a * gb - b * ga) / (gb - ga)
-        ok, y, eps, *_, M = corrector(problem, start, tangent, zeta, s, [], tol, max_iter, 0.5)
+        ok, y, eps, *_, M = corrector(problem, start, tangent, zeta, s, chord, tol, max_iter,
+                                      0.5, final=True)
         if not ok:
             break
         try:
             t = M(np.r_[np.zeros(len(y)), 1.0])
         except ValueError:
             break
-        M = None                        # its factors go before the next solve's are built
+        chord.append(M)                 # the next solve starts on these factors
+        M = None
         best = (eps, y, unit_tangent(t, zeta)[:-1], s)
         g = t[-1]
         if abs(g) <= FOLD_TOL * abs(te):
@@ -123,8 +127,9 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
     chord, retry = [], False
     for _ in range(o.max_steps):
         t0 = time.perf_counter()
-        converged, y, eps, it, norms, inverted, M = corrector(
-            problem, (eps_k, y_k), (ty, te), zeta, ds, chord, tol, max_iter, contraction)
+        converged, y, eps, it, norms, inverted, built, M = corrector(
+            problem, (eps_k, y_k), (ty, te), zeta, ds, chord, tol, max_iter, contraction,
+            o.reuse)
         chord.clear()
         if path.progress is not None:
             note = problem.describe(y)
@@ -193,7 +198,7 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
                 if not ok:             # the step's factors go before the corrector's
                     chord.clear()
                     ok, y_s, e_s, *_ = corrector(problem, start, tangent, zeta, s, [],
-                                                 tol, max_iter, contraction)
+                                                 tol, max_iter, contraction, o.reuse)
                 return (e_s, y_s) if ok else None
 
             path.watch.step(eps_k, watched[0], watched[1], along, params=(0.0, watched[2]))
@@ -219,7 +224,7 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
         if len(out.folds) >= o.max_folds:
             out.stop_reason = f"{base}; stopped after {len(out.folds)} folds at eps = {eps:.5g}"
             return
-        if it <= o.easy and not retry:
+        if it <= o.easy and built <= 1 and not retry:
             ds = min(ds * o.grow, o.ds_max)
         retry = False
     out.stop_reason = (f"{base}; {o.max_steps} arclength steps used ({len(out.folds)} folds, "

@@ -8,14 +8,18 @@ import numpy as np
 
 from skfsi.linalg import BorderedSolve
 
-__all__ = ["CHORD_ITER", "CHORD_RATE", "bordered_factors", "chord_solve", "corrector", "damped",
-           "unit_tangent"]
+__all__ = ["CHORD_ITER", "CHORD_RATE", "REUSE", "bordered_factors", "chord_solve",
+           "corrector", "damped", "unit_tangent"]
 
 #: Largest number of iterations of :func:`chord_solve`, and the factor by which each must
 #: reduce the merit (else it gives up: the factors are too far from the state's). On the ALE
 #: a solve on the factors at the end of its step reduces the merit by 0.5 to 0.2 an
 #: iteration.
 CHORD_ITER, CHORD_RATE = 25, 0.9
+#: Contraction below which :func:`corrector` takes its next step on the factors it has
+#: rather than on new ones (:attr:`skfsi.continuation.NewtonOptions.reuse` the same for
+#: Newton).
+REUSE = 0.25
 
 
 def unit_tangent(t: np.ndarray, zeta: float) -> np.ndarray:
@@ -50,71 +54,92 @@ def damped(problem, y, eps, dz, constraint, merit):
     return None, inverted
 
 
-def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contraction):
+def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contraction,
+              reuse=REUSE, final=False):
     """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
-    the predictor ``start + ds t`` (``chord``: a list that may hold factors for a first
-    chord iteration; they are taken out of it, so that they go when used), damped so that
-    the merit ``|(R, N)|`` falls, abandoned when Deuflhard's contraction ``theta = |J^-1
-    (R, N)(z_new)| / |dz|`` (the simplified Newton correction on the same factors against
-    the step) exceeds ``contraction`` in a Newton iteration (Newton's rate at a singular
-    point is 1/2; a chord iteration, on another state's factors, is not judged). Returns
-    ``(converged, y, eps, iterations, merits, inverted, factors)``
+    the predictor ``start + ds t``, its factors reused while they contract.
+
+    ``chord``: a list that may hold the factors of an earlier state for the first step (they
+    are taken out of it, so that they go when replaced). Each step is damped so that the
+    merit ``|(R, N)|`` falls. After a step, the next one is solved on the same factors: its
+    length against the step's, ``theta`` (Deuflhard's contraction, affine invariant), decides.
+    On factors built at the step's own iterate (a Newton step) ``theta > contraction``
+    abandons the corrector (Newton's rate at a singular point is 1/2); otherwise the next
+    step is taken on those factors while ``theta <= reuse`` (a chord step), and on factors
+    built at its own iterate when not, or when a chord step's solve or damping fails.
+    Returns ``(converged, y, eps, iterations, merits, inverted, built, factors)``
     (``inverted``: the last iteration failed only by leaving the admissible states;
-    ``factors``: ``None`` unless converged, else the :func:`bordered_factors` matrix of the last
-    iteration that built one, at the state one update before the returned one, or, if none
-    did (the predictor or the chord iteration converged), at the returned state)."""
+    ``built``: the factorisations made; ``factors``: ``None``
+    unless converged, else the :func:`bordered_factors` matrix built last, at an iterate
+    before the returned one, or, if none was (the steps on the given factors converged) or
+    ``final`` asks for it, at the returned state)."""
     (eps_k, y_k), (ty, te) = start, tangent
     y, eps = y_k + ds * ty, eps_k + ds * te
 
     def constraint(y, eps):
         return zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
 
-    converged, it, norms, inverted, last = False, 0, [], False, None
-    while it <= max_iter:
-        R = problem.residual(y, eps)
-        N = constraint(y, eps)
+    R, N = problem.residual(y, eps), constraint(y, eps)
+    converged, it, norms, inverted, last, built = False, 0, [], False, None, 0
+    M = chord.pop().rebordered(zeta * ty, te) if chord else None
+    chord.clear()
+    fresh, dz = False, None             # fresh: M built at this iterate; dz: the step on M
+    while True:
         norms.append(float(np.hypot(problem.norm(R), N)))
         if problem.norm(R) <= tol and abs(N) <= tol:
             converged = True
             break
         if it == max_iter or not np.all(np.isfinite(R)):
             break
+        rhs = -np.concatenate([R, [N]])
         try:
-            chord_step = bool(chord)
-            if chord_step:
-                M = chord.pop().rebordered(zeta * ty, te)
-            else:
+            if dz is None and M is not None:
+                dz = M(rhs)
+        except ValueError:
+            M = None
+        if M is None:
+            try:
                 last = None               # the previous factors go before the next are built
                 M = last = bordered_factors(problem, y, eps, ty, te, zeta, R)
-            dz = M(-np.concatenate([R, [N]]))
-        except ValueError:
-            last = None
-            break
+                built += 1
+                fresh, dz = True, M(rhs)
+            except ValueError:
+                last = None
+                break
         it += 1
         full = np.linalg.norm(dz)
         accepted, inverted = damped(problem, y, eps, dz, constraint, norms[-1])
+        dz = None
         if accepted is None:
-            M = None
-            break
-        y, eps, R_t, N_t, merit = accepted
-        if merit > tol and not chord_step:    # a chord step's factors are a guess
-            # Deuflhard's contraction: the simplified Newton correction on the same factors
-            # against the undamped step, a ratio in the unknowns (affine invariant); the
-            # residual's ratio mixes rows of unlike scale and refused converging steps
-            theta = np.linalg.norm(M(-np.concatenate([R_t, [N_t]]))) / full
-            if theta > contraction:
-                norms.append(merit)
-                M = None
+            if fresh:
                 break
-        M = None
-    if not converged:
+            M = None                      # a chord step failed: a Newton step from here
+            continue
+        y, eps, R, N, merit = accepted
+        if merit > tol and M is not None:
+            try:
+                following = M(-np.concatenate([R, [N]]))
+            except ValueError:
+                following = None
+            theta = np.inf if following is None else np.linalg.norm(following) / full
+            if fresh and theta > contraction:
+                norms.append(merit)
+                break
+            if theta <= reuse:
+                dz = following
+            else:
+                M = None
+        fresh = False
+    M = None
+    if not converged or final:
         last = None
-    elif last is None:
+    if converged and last is None:
         try:
             last = bordered_factors(problem, y, eps, ty, te, zeta, R)
+            built += 1
         except ValueError:
             converged = False
-    return converged, y, eps, it, norms, inverted, last
+    return converged, y, eps, it, norms, inverted, built, last
 
 
 def chord_solve(problem, y, eps, M, c, d, value, tol):

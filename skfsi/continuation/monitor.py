@@ -113,22 +113,41 @@ class Watch:
 def sampled(solve_at, monitor, start, end, levels):
     """The path between ``start`` and ``end`` (each ``(x, eps, monitor)``, ``x`` the path
     parameter) sampled at side solves, in path order: an interval is halved until the
-    monitor changes by at most :data:`MONITOR_STEP` across it and its parent's midpoint was
+    monitor changes by at most :data:`MONITOR_STEP` across it, its parent's midpoint was
     within :data:`MONITOR_STEP` of the mean of the parent's ends (a crest inside a step
-    whose ends are close is seen), until an interval crosses each of ``levels`` upwards or
-    :data:`MONITOR_SOLVES` solves are spent (an interval whose midpoint's solve fails is
-    kept whole). Returns the points in path order."""
-    points, smooth, solves, k, found = [start, end], [False], 0, 0, set()
+    whose ends are close is seen), and the parabola through the parent's ends and midpoint
+    (:func:`_peaks`) stays below every level not yet crossed that the interval's ends are
+    below (a crest that reaches a level between two samples is not missed); until an
+    interval crosses each of ``levels`` upwards or :data:`MONITOR_SOLVES` solves are spent
+    (an interval whose midpoint's solve fails is kept whole). Returns the points in path
+    order."""
+    points, smooth, peak, solves, k, found = [start, end], [False], [None], 0, 0, set()
     while k < len(points) - 1 and solves < MONITOR_SOLVES and len(found) < len(levels):
         (x0, _, g0), (x1, _, g1) = points[k], points[k + 1]
-        if not (smooth[k] and abs(g1 - g0) <= MONITOR_STEP):
+        crest = peak[k] is not None and any(max(g0, g1) < lv <= peak[k] for lv in levels
+                                            if lv not in found)
+        if crest or not (smooth[k] and abs(g1 - g0) <= MONITOR_STEP):
             solves += 1
             state = solve_at((x0 + x1) / 2)
             if state is not None:
                 gm = float(monitor(state[1]))
                 points.insert(k + 1, ((x0 + x1) / 2, state[0], gm))
                 smooth[k:k + 1] = [abs(gm - (g0 + g1) / 2) <= MONITOR_STEP] * 2
+                peak[k:k + 1] = _peaks(g0, gm, g1)
                 continue
         found.update(lv for lv in levels if g0 < lv <= g1)
         k += 1
     return points
+
+
+def _peaks(g0, gm, g1) -> list:
+    """The largest values on ``[-1, 0]`` and ``[0, 1]`` of the parabola through ``(-1, g0)``,
+    ``(0, gm)``, ``(1, g1)``: the crest a halved interval may hide."""
+    b, c = (g1 - g0) / 2, (g0 + g1) / 2 - gm
+    out = []
+    for lo, hi in ((-1.0, 0.0), (0.0, 1.0)):
+        values = [gm + b * t + c * t * t for t in (lo, hi)]
+        if c < 0 and lo < (top := -b / (2 * c)) < hi:
+            values.append(gm + b * top + c * top * top)
+        out.append(max(values))
+    return out

@@ -27,7 +27,8 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
 
     The path does not depend on the targets: natural-parameter steps from the start, secant
     predictor (the first from :meth:`Problem.first_guess`), the step grown by ``grow`` when
-    the solve needs at most ``easy`` iterations, halved on a failure or when the converged
+    the solve needs at most ``easy`` iterations and one factorisation (and the attempt before
+    it did not fail), halved on a failure or when the converged
     state lies further than ``max_correction`` times the predictor's step from the
     prediction (a sharply curved branch, where a large step could land on another branch),
     or when the sign of ``det J`` (:attr:`NewtonResult.det_sign`) differs from the last
@@ -61,10 +62,11 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
     o, solver = options, options.solver
     newton = isinstance(solver, NewtonOptions)
     path = Path(problem, targets, start, solver, monitor, progress)
-    out, targets = path.out, path.targets
+    problem, out, targets = path.problem, path.out, path.targets
     prev, older = start, None
     step = o.step0
     fails = sign = 0                        # sign: of det J on the path (0: not known)
+    retry = False                           # the last attempt failed: do not grow
     while not path.done:
         if o.max_iterations is not None and out.iterations >= o.max_iterations:
             out.stop_reason = (f"iteration budget of {o.max_iterations} {solver.name} "
@@ -77,7 +79,7 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
             guess = prev[1] + s * (prev[1] - older[1])
         else:
             guess = problem.first_guess(prev[1], prev[0], eps)
-        res = solver.solve(problem, guess, eps, sign=newton)
+        res = solver.solve(problem, guess, eps, sign=newton, factors=path.factors)
         out.iterations += res.iterations
         if progress is not None:
             note = problem.describe(res.y)
@@ -102,14 +104,15 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
                 t, lagrange(p, t)))
             path.report(points[-1], res, lambda t, p=points: lagrange(p, t))
             older, prev = prev, (eps, res.y)
-            if res.iterations <= o.easy:
+            if res.iterations <= o.easy and res.factorizations <= 1 and not retry:
                 step = min(step * o.grow, o.step_max)
+            retry = False
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, res.y, res.iterations, res.seconds)
             continue
         out.failures.append(Failure(eps, refusal, res.reason))
         step /= 2
-        fails += 1
+        fails, retry = fails + 1, True
         switch = o.arclength is not None and newton and older is not None
         if step >= o.step_min and not (switch and fails >= o.patience):
             continue
@@ -117,6 +120,7 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
                            if step < o.step_min else f"{fails} {solver.name} failures in a row "
                            ) + f"({res.reason}) at eps = {eps:.5g}"
         if switch:
+            path.factors.clear()
             follow(path, prev, max(step, 4 * o.step_min), o.arclength)
         break
     else:

@@ -43,12 +43,18 @@ class NewtonOptions:
         Diverged when the residual exceeds this times the first one.
     max_halvings
         Halvings of a step that inverts the state or raises the residual.
+    reuse
+        The factors of an earlier iterate's Jacobian are kept while every step on them
+        contracts by at least this (``|dy_k+1| <= reuse |dy_k|``, Deuflhard's estimate of
+        the rate); a step that does not refactorises at its iterate. 0: a new Jacobian for
+        every step (plain Newton).
     """
 
     tol: float = 1e-9
     max_iter: int = 15
     divergence: float = 1e4
     max_halvings: int = 6
+    reuse: float = 0.25
 
     #: The solver's name in stop reasons.
     name: ClassVar[str] = "Newton"
@@ -61,10 +67,12 @@ class NewtonOptions:
                                  f"{value!r}")
         if self.max_halvings < 0:
             raise ValueError(f"NewtonOptions.max_halvings must be >= 0, got {self.max_halvings}")
+        if not (isinstance(self.reuse, int | float) and 0 <= self.reuse < 1):
+            raise ValueError(f"NewtonOptions.reuse must be in [0, 1), got {self.reuse!r}")
 
-    def solve(self, problem, y0, eps: float, sign: bool = False):
+    def solve(self, problem, y0, eps: float, sign: bool = False, factors: list | None = None):
         """:func:`newton` with these options."""
-        return newton(problem, y0, eps, self, sign=sign)
+        return newton(problem, y0, eps, self, sign=sign, factors=factors)
 
 
 @dataclass(frozen=True)
@@ -86,8 +94,10 @@ class NewtonResult:
     seconds
         Wall time of the solve.
     det_sign
-        Sign of ``det J`` from the last factorisation (at the iterate before the last;
-        0 if not asked for, none was made or the solver has no Jacobian).
+        Sign of ``det J`` from the last factorisation this solve made (0 if not asked for,
+        none was made or the solver has no Jacobian).
+    factorizations
+        Jacobians assembled and factorised.
     """
 
     y: np.ndarray
@@ -97,6 +107,7 @@ class NewtonResult:
     reason: SolveStop
     seconds: float
     det_sign: int = 0
+    factorizations: int = 0
 
 
 def verdict(residuals: list, tol: float, divergence: float,
@@ -127,15 +138,21 @@ def verdict(residuals: list, tol: float, divergence: float,
 
 
 def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonOptions(),
-           sign: bool = False) -> NewtonResult:
-    """Damped Newton on ``R(y, eps) = 0`` with the problem's Jacobian.
+           sign: bool = False, factors: list | None = None) -> NewtonResult:
+    """Damped Newton on ``R(y, eps) = 0`` with the problem's Jacobian, its factors reused
+    while they contract.
 
-    Each full step ``J dy = R`` is halved (up to ``options.max_halvings`` times) until the
-    state stays admissible (:meth:`Problem.admissible`) and the residual does not increase.
-    Stops on ``norm(R) <= tol`` (converged), a residual ``divergence`` times the first one,
-    a non-finite residual, no acceptable step (``'inverted element'`` or ``'no descent'``),
-    or ``max_iter`` steps. ``sign``: also return the sign of ``det J`` (``det_sign``, from
-    the last factors). Never raises for a failed solve: the caller reads ``reason``.
+    Each step ``dy = J^-1 R`` is taken on the factors of the Jacobian at an earlier iterate
+    (a chord step) as long as it contracts, ``|dy| <= options.reuse |dy_prev|`` with
+    ``dy_prev`` the previous full step; a step that does not, or whose solve fails, is made
+    again on the Jacobian at its own iterate (a Newton step). ``sign`` asks for the sign of
+    ``det J``, so the first step is a Newton step whatever ``factors`` holds. Each step is
+    halved (up to ``options.max_halvings`` times) until the state stays admissible
+    (:meth:`Problem.admissible`) and the residual does not increase; a chord step that finds
+    none is made again as a Newton step. Stops on ``norm(R) <= tol`` (converged), a
+    residual ``divergence`` times the first one, a non-finite residual, no acceptable
+    Newton step (``'inverted element'`` or ``'no descent'``), or ``max_iter`` steps. Never
+    raises for a failed solve: the caller reads ``reason``.
 
     Parameters
     ----------
@@ -146,15 +163,22 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
     options
         :class:`NewtonOptions`.
     sign
-        Return the sign of ``det J`` too.
+        Return the sign of ``det J`` (``det_sign``) from this solve's last factorisation.
+    factors
+        A list that may hold the factors of a nearby state's Jacobian (``factorize``'s
+        object) to start from; the solve takes them out of it, so that they go when
+        replaced, and leaves its last factors in it.
     """
     t0 = time.perf_counter()
     y = y0.copy()
     R = problem.residual(y, eps)
     residuals = [problem.norm(R)]
     reason = SolveStop.MAX_ITERATIONS
-    it = 0
-    lu = None
+    it = built = 0
+    lu = factors.pop() if factors and not sign else None
+    if factors:
+        factors.clear()
+    fresh, det_sign, previous = False, 0, None   # fresh: the factors are at this iterate's J
     while True:
         norm = residuals[-1]
         stop = verdict(residuals, options.tol, options.divergence)
@@ -163,13 +187,27 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
             break
         if it == options.max_iter:
             break
-        try:
-            lu = None                     # the previous factors go before the next are built
-            lu = factorize(problem.jacobian(y, eps), symmetric=True)
-            step = lu(R)
-        except ValueError:
-            reason = SolveStop.SINGULAR
-            break
+        step = None
+        if lu is not None and not fresh and options.reuse:
+            try:
+                step = lu(R)
+            except ValueError:
+                step = None
+            if (step is not None and previous is not None
+                    and np.linalg.norm(step) > options.reuse * previous):
+                step = None
+        if step is None:
+            try:
+                lu = None                 # the previous factors go before the next are built
+                lu = factorize(problem.jacobian(y, eps), symmetric=True)
+                built += 1
+                fresh = True
+                det_sign = lu.det_sign() if sign else 0
+                step = lu(R)
+            except ValueError:
+                lu = None
+                reason = SolveStop.SINGULAR
+                break
         it += 1
         t = 1.0
         for _ in range(options.max_halvings + 1):
@@ -184,13 +222,19 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
                 reason = SolveStop.INVERTED
             t /= 2
         else:
+            if not fresh:                 # a chord step may fail where Newton's does not
+                previous = 0.0
+                continue
             break
+        previous = np.linalg.norm(step) if options.reuse else 0.0
+        fresh = False
         y, R = trial, R_trial
         residuals.append(n_trial)
         reason = SolveStop.MAX_ITERATIONS
+    if factors is not None and lu is not None:
+        factors.append(lu)
     return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
-                        time.perf_counter() - t0,
-                        lu.det_sign() if sign and lu is not None else 0)
+                        time.perf_counter() - t0, det_sign, built)
 
 
 def branch_tangent(problem, y: np.ndarray, eps: float) -> np.ndarray:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from skfsi.continuation.bordered import REUSE
 from skfsi.continuation.nonlinear import NewtonOptions
 
 __all__ = ["ArclengthOptions", "MarchOptions"]
@@ -34,7 +35,8 @@ class ArclengthOptions:
     ds_min, ds_max
         Smallest and largest arclength step.
     grow, easy
-        The step grows by ``grow`` after a corrector of at most ``easy`` iterations.
+        The step grows by ``grow`` after a corrector that built at most one factorisation
+        and took at most ``easy`` iterations.
     max_folds, max_steps
         The march stops after this many folds or steps.
     max_back
@@ -45,23 +47,29 @@ class ArclengthOptions:
     contraction
         A corrector whose contraction exceeds this in a Newton iteration is abandoned
         (Newton's rate at a singular point is 1/2).
+    reuse
+        The corrector keeps its factors while its steps contract by at least this
+        (:func:`skfsi.continuation.bordered.corrector`); 0: new factors every iteration.
     """
 
     ds_min: float = 1e-4
     ds_max: float = 0.02
     grow: float = 1.5
-    easy: int = 3
+    easy: int = 6
     max_folds: int = 4
     max_steps: int = 80
     max_back: float = 0.05
     tol: float = 1e-9
-    max_iter: int = 8
+    max_iter: int = 15
     contraction: float = 0.5
+    reuse: float = REUSE
 
     def __post_init__(self):
         _positive(self, "ds_min", "ds_max", "grow", "easy", "max_folds", "max_steps",
                   "max_back", "tol", "max_iter", "contraction")
         _ordered(self, "ds_min", "ds_max")
+        if not (isinstance(self.reuse, int | float) and 0 <= self.reuse < 1):
+            raise ValueError(f"ArclengthOptions.reuse must be in [0, 1), got {self.reuse!r}")
 
 
 @dataclass(frozen=True)
@@ -74,7 +82,8 @@ class MarchOptions:
     step0, step_min, step_max
         First, smallest and largest natural step in ``eps``.
     grow, easy
-        The step grows by ``grow`` after a solve of at most ``easy`` iterations.
+        The step grows by ``grow`` after a solve that made at most one factorisation and
+        took at most ``easy`` iterations.
     patience
         Failures in a row after which the march switches to arclength.
     max_correction
@@ -94,11 +103,11 @@ class MarchOptions:
     step_min: float = 1e-3
     step_max: float = 0.1
     grow: float = 1.5
-    easy: int = 3
+    easy: int = 6
     patience: int = 2
     max_correction: float = 0.3
     max_iterations: int | None = None
-    solver: object = field(default_factory=lambda: NewtonOptions(max_iter=8))
+    solver: object = field(default_factory=NewtonOptions)
     arclength: ArclengthOptions | None = field(default_factory=ArclengthOptions)
 
     def __post_init__(self):

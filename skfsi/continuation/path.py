@@ -12,8 +12,9 @@ from skfsi.continuation.bordered import chord_solve
 from skfsi.continuation.monitor import Watch
 from skfsi.continuation.nonlinear import NewtonResult, SolveStop
 from skfsi.continuation.records import ContinuationResult, ContinuationStep, Failure, FailureKind
+from skfsi.linalg import factorizations
 
-__all__ = ["Path", "hermite", "lagrange"]
+__all__ = ["Counted", "Path", "hermite", "lagrange"]
 
 
 def lagrange(points, t):
@@ -33,14 +34,36 @@ def hermite(a, b, t):
             + s**2 * (3 - 2 * s) * y1 - s**2 * (1 - s) * h * m1)
 
 
+class Counted:
+    """``problem`` with its residual and Jacobian evaluations counted (``residuals``,
+    ``jacobians``); every other attribute is the problem's."""
+
+    def __init__(self, problem):
+        self.inner, self.residuals, self.jacobians = problem, 0, 0
+
+    def residual(self, y, eps):
+        self.residuals += 1
+        return self.inner.residual(y, eps)
+
+    def jacobian(self, y, eps):
+        self.jacobians += 1
+        return self.inner.jacobian(y, eps)
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+
 class Path:
     """One march's state: ``problem``, the sorted ``targets`` and ``k``, the first not yet
     reported, the inner ``solver`` of its side solves, the record ``out``
     (:class:`~skfsi.continuation.records.ContinuationResult`), its monitor's ``watch`` and
-    ``progress`` (a callable given a line per attempt, or ``None``)."""
+    ``progress`` (a callable given a line per attempt, or ``None``), and ``factors``, a list
+    holding the factors of the last path step's Jacobian while they may serve its side
+    solves (the inner solver's ``factors``)."""
 
     def __init__(self, problem, targets, start, solver, monitor=None, progress=None):
-        self.problem, self.solver, self.progress = problem, solver, progress
+        self.problem, self.solver, self.progress = Counted(problem), solver, progress
+        self.factors, self._factorizations = [], factorizations()
         self.targets = sorted(float(t) for t in targets)
         self.k = 0
         self.out = ContinuationResult()
@@ -57,7 +80,7 @@ class Path:
 
     def solved_at(self, eps, guess):
         """``(eps, y)`` of a side solve at ``eps`` from ``guess``, or ``None`` if it fails."""
-        res = self.solver.solve(self.problem, guess, eps)
+        res = self.solver.solve(self.problem, guess, eps, factors=self.factors)
         return (eps, res.y) if res.converged else None
 
     def report(self, b, res, guess, folds_before=0, factors=None) -> None:
@@ -80,7 +103,7 @@ class Path:
                     side = NewtonResult(y_t, True, it_t, merits, SolveStop.CONVERGED,
                                         time.perf_counter() - t0)
             if side is None:
-                side = self.solver.solve(self.problem, guess(t), t)
+                side = self.solver.solve(self.problem, guess(t), t, factors=self.factors)
             if side.converged:
                 out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
                                                   folds_before))
@@ -90,8 +113,12 @@ class Path:
 
     def finish(self) -> ContinuationResult:
         """The record of the finished march: the targets it passed without a converged
-        state named, its :class:`~skfsi.continuation.records.StopKind` set."""
+        state named, its :class:`~skfsi.continuation.records.StopKind` set, what it cost
+        counted."""
         out = self.out
+        self.factors.clear()
+        out.factorizations = factorizations() - self._factorizations
+        out.jacobians, out.residuals = self.problem.jacobians, self.problem.residuals
         solved = {st.eps for st in out.steps}
         out.missed = [fl.eps for fl in out.failures
                       if fl.kind == FailureKind.TARGET and fl.eps not in solved]

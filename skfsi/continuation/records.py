@@ -117,6 +117,9 @@ class ContinuationResult:
         monitor first reached each of its levels (:class:`skfsi.continuation.Monitor`).
     missed
         The targets the path passed without a converged state there.
+    factorizations, jacobians, residuals
+        Sparse factorisations made during the march, and the problem's Jacobians and
+        residuals evaluated (those inside ``eps_derivative`` aside).
     """
 
     steps: list = field(default_factory=list)
@@ -131,6 +134,9 @@ class ContinuationResult:
     monitored: list = field(default_factory=list)
     crossings: dict = field(default_factory=dict)
     missed: list = field(default_factory=list)
+    factorizations: int = 0
+    jacobians: int = 0
+    residuals: int = 0
 
     @property
     def completed(self) -> bool:

@@ -106,6 +106,9 @@ class AleResult(Result):
         it is unstable to short waves.
     seconds
         Wall time of the whole march.
+    factorizations, jacobians, residuals
+        What the march cost: sparse factorisations, Jacobian and residual assemblies (those
+        inside ``dR/deps`` aside; -1: not recorded, results saved before they were).
     missed_eps
         The targets the path passed without a converged state there.
     targets, poiseuille
@@ -148,6 +151,9 @@ class AleResult(Result):
     eps_crease: float = np.nan
     eps_wrinkle: float = np.nan
     poiseuille: float = 1.0
+    factorizations: int = -1
+    jacobians: int = -1
+    residuals: int = -1
     missed_eps: tuple = ()
     targets: tuple = ()
     solid: AleSolid = field(default_factory=AleSolid)
@@ -435,6 +441,7 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         branch_points=[asdict(b) for b in cont.branch_points],
         stop_reason=stop_reason, stop_kind=cont.kind, seconds=time.perf_counter() - t0,
         missed_eps=tuple(float(e) for e in cont.missed),
+        factorizations=cont.factorizations, jacobians=cont.jacobians, residuals=cont.residuals,
         targets=tuple(float(e) for e in targets), poiseuille=poiseuille,
         solid=solid, mesh=mesh, march=march,
         stretch_ratio=np.array([q.max_ratio for q in ratios]),

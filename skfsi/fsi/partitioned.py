@@ -55,8 +55,10 @@ class PicardOptions:
     #: The solver's name in stop reasons.
     name: ClassVar[str] = "Picard"
 
-    def solve(self, problem, y0, eps: float, sign: bool = False) -> NewtonResult:
-        """:func:`picard` with these options (``sign``: Picard has no Jacobian's sign)."""
+    def solve(self, problem, y0, eps: float, sign: bool = False,
+              factors: list | None = None) -> NewtonResult:
+        """:func:`picard` with these options (``sign``: Picard has no Jacobian's sign, nor
+        ``factors`` to reuse)."""
         return picard(problem, y0, eps, self)
 
 

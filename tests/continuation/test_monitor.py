@@ -42,8 +42,8 @@ def test_a_level_a_wavy_monitor_reaches_first_is_found_whatever_the_steps(monkey
     a grid of 1e-5 in ``eps`` and refined by ``brentq``, is where the march locates the
     crossing, to 1e-6, whatever the first step (the path is sampled where a level is within
     reach of a step, :func:`skfsi.continuation.monitor.sampled`); compared at the steps'
-    ends only, every one of these first steps misses the crest and reports the crossing at
-    0.8."""
+    ends only, every one of these first steps misses the crest and reports a later
+    crossing."""
     from scipy.optimize import brentq
 
     def g(e):
@@ -63,4 +63,4 @@ def test_a_level_a_wavy_monitor_reaches_first_is_found_whatever_the_steps(monkey
     assert first == pytest.approx(0.7217, abs=1e-4)
     assert crossing() == pytest.approx(first, abs=1e-6)
     monkeypatch.setattr(mon, "sampled", lambda solve_at, monitor, *ends: ends[:2])
-    assert crossing() == pytest.approx(0.8, abs=1e-6)
+    assert crossing() > first + 0.05

@@ -419,8 +419,8 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
 
     real = NewtonOptions.solve
 
-    def failing_at_015(self, problem, y0, eps, sign=False):
-        res = real(self, problem, y0, eps, sign)
+    def failing_at_015(self, problem, y0, eps, sign=False, factors=None):
+        res = real(self, problem, y0, eps, sign, factors)
         if abs(eps - 0.15) < 1e-12:
             return NewtonResult(y0, False, 1, res.residuals[:1], "no descent", res.seconds)
         return res
