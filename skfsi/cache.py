@@ -16,14 +16,18 @@ import hashlib
 import json
 import os
 import shutil
+import signal
+import threading
 import warnings
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["KINDS", "NUMERICS", "NUMERICS_INPUTS", "CacheWarning", "cache_dir", "clear_cache",
-           "cached", "digest", "entries", "entry", "get_or_compute", "numerics_tag", "store"]
+__all__ = ["KINDS", "NUMERICS", "NUMERICS_INPUTS", "CacheWarning", "cache_dir", "cached",
+           "clear_cache", "deferred_interrupt", "digest", "entries", "entry", "get_or_compute",
+           "numerics_tag", "read_npz", "store"]
 
 #: The environment variable naming the cache folder (CI and tests point it at a folder of
 #: their own).
@@ -208,3 +212,30 @@ def clear_cache(kind: str | None = None) -> int:
         if folder.is_dir():
             shutil.rmtree(folder)
     return len(files)
+
+
+@contextmanager
+def deferred_interrupt():
+    """A Ctrl-C inside the block is raised when it has finished: inside gmsh's callbacks a
+    ``KeyboardInterrupt`` cannot be raised (it would print a traceback and be lost), and
+    one inside ``np.load`` leaves a half-open archive whose clean-up prints a traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.getsignal(signal.SIGINT)
+    ignored = previous == signal.SIG_IGN
+    signal.signal(signal.SIGINT, lambda signum, frame: ignored or caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
+def read_npz(path: Path) -> dict:
+    """Every array of the ``.npz`` file ``path``, read whole with a Ctrl-C deferred
+    (:func:`deferred_interrupt`)."""
+    with deferred_interrupt(), Path(path).open("rb") as fh, np.load(fh) as data:
+        return {k: data[k] for k in data.files}

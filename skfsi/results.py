@@ -224,8 +224,9 @@ class Result:
         if path.suffix == ".json":
             data, arrays = json.loads(path.read_text()), None
         else:
-            with path.open("rb") as fh, np.load(fh) as npz:
-                arrays = {k: npz[k] for k in npz.files}
+            from skfsi.cache import read_npz
+
+            arrays = read_npz(path)
             data = json.loads(str(arrays.pop("fields"))) if "fields" in arrays else {}
         if "type" not in data:
             return cls._legacy(path, data, arrays)

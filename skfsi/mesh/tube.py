@@ -20,17 +20,14 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import signal
-import threading
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from skfem import MeshTri1, MeshTri2
 
-from skfsi.cache import NUMERICS, entry, get_or_compute, store
+from skfsi.cache import NUMERICS, deferred_interrupt, entry, get_or_compute, read_npz, store
 from skfsi.mesh.params import MeshParams
 
 __all__ = ["MeshError", "TubeMesh", "build_mesh", "cache_key", "size_field"]
@@ -266,25 +263,6 @@ def _mirror(points: np.ndarray, tri: dict, edges: dict):
     return points, tri, {**whole, OUTLET: edges[OUTLET], INLET: image[edges[OUTLET]]}
 
 
-@contextmanager
-def _deferred_interrupt():
-    """A Ctrl-C while gmsh meshes is raised when it has finished: inside gmsh's callbacks a
-    ``KeyboardInterrupt`` cannot be raised (it would print a traceback and be lost)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.getsignal(signal.SIGINT)
-    ignored = previous == signal.SIG_IGN
-    signal.signal(signal.SIGINT, lambda signum, frame: ignored or caught.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if caught:
-        raise KeyboardInterrupt
-
-
 def _generate(p: MeshParams):
     """Triangulate with gmsh; return a linear mesh and the named facet/element sets."""
     import gmsh
@@ -317,7 +295,7 @@ def _generate(p: MeshParams):
                 return 1.0
 
         gmsh.model.mesh.setSizeCallback(size)
-        with _deferred_interrupt():
+        with deferred_interrupt():
             gmsh.model.mesh.generate(2)
         if failures:
             raise failures[0]
@@ -404,8 +382,8 @@ def _save(path: Path, mesh: MeshTri2) -> None:
 
 
 def _load(path: Path) -> MeshTri2:
-    with path.open("rb") as fh, np.load(fh) as data:
-        boundaries = {k: data[f"b_{k}"] for k in BOUNDARY_NAMES}
-        subdomains = {k: data[f"s_{k}"] for k in SUBDOMAIN_NAMES}
-        return MeshTri2(data["doflocs"], data["t"], _boundaries=boundaries,
-                        _subdomains=subdomains)
+    data = read_npz(path)
+    boundaries = {k: data[f"b_{k}"] for k in BOUNDARY_NAMES}
+    subdomains = {k: data[f"s_{k}"] for k in SUBDOMAIN_NAMES}
+    return MeshTri2(data["doflocs"], data["t"], _boundaries=boundaries,
+                    _subdomains=subdomains)

@@ -25,7 +25,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.optimize import brentq
 
-from skfsi.cache import entry, get_or_compute, numerics_tag, store
+from skfsi.cache import entry, get_or_compute, numerics_tag, read_npz, store
 from skfsi.contour import dense, measures, outline, surface_measures
 from skfsi.levels.accuracy import FIT_TOL, strain_bound
 from skfsi.levels.perturbation import coefficients
@@ -152,9 +152,8 @@ TABLE_KEYS = ("eps", "V", "theta", "u_r", "u_theta", "V0", "asked", "ended")
 
 
 def _read_table(path) -> dict:
-    with path.open("rb") as fh, np.load(fh) as d:
-        table = {k: d[k] for k in TABLE_KEYS}
-    return table
+    d = read_npz(path)
+    return {k: d[k] for k in TABLE_KEYS}
 
 
 def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,

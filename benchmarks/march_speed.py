@@ -1,0 +1,116 @@
+"""The jobs that wait on the ALE march, this version against another install, in one run.
+
+Each job runs in a new process with an empty cache folder of its own (``SKFSI_MESH_DIR``),
+``--runs`` times for each install, the installs interleaved; "warm" jobs run once before
+they are timed, in the same folder. ``--before`` is the Python of the other install (e.g. a
+venv with main ``ace8f3d``); without it only this version runs. Then, in this process, the
+march's cost and its bound: the factorisations the march made, and the seconds of one
+Jacobian assembly and factorisation at a state of the march, times the 20 steps a march of
+the branch needs at one factorisation a step.
+
+    python benchmarks/march_speed.py [--before /path/to/python] [--runs 2] [--jobs ale lut]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+CHANNEL = ["--channel-width", "20um", "--flow-rate", "0.04uL/s", "--viscosity", "15mPa*s"]
+FIT = ["fit", "--tube-radius", "10.94um", "--particle-radius", "6.572um", "--viscosity",
+       "15mPa*s", "--flow-rate", "0.04uL/s", "--deformation", "0.00962+-0.0002", "--quiet"]
+
+#: ``name: (arguments of skfsi, warm)``; ``lut`` of the previous release took the channel
+#: from defaults, this one requires it (the same values).
+JOBS = {
+    "ale_h0.08": (["ale", "--alpha", "0.6", "--eps", "0.05:0.6:12", "--h", "0.08", "--json",
+                   "--quiet"], False),
+    "ale_h0.04": (["ale", "--alpha", "0.6", "--eps", "0.05:0.6:12", "--h", "0.04", "--json",
+                   "--quiet"], False),
+    "compare": (["compare", "--alpha", "0.6", "--eps", "0.2"], True),
+    "lut_quick": (["lut", "--quick", "--out", "{tmp}/lut.txt", "--quiet"], False),
+    "fit_cold": (FIT, False),
+}
+
+
+def _skfsi(python: str) -> str:
+    """The ``skfsi`` command of the install whose Python this is."""
+    return str(Path(python).parent / "skfsi")
+
+
+def _needs_channel(python: str) -> bool:
+    out = subprocess.run([_skfsi(python), "lut", "--help"], capture_output=True,
+                         text=True).stdout
+    return "(required)" in out
+
+
+def timed(python: str, name: str) -> float:
+    """Seconds of one job in a new process with an empty cache of its own."""
+    args, warm = JOBS[name]
+    with tempfile.TemporaryDirectory() as tmp:
+        args = [a.replace("{tmp}", tmp) for a in args]
+        if name == "lut_quick" and _needs_channel(python):
+            args = args + CHANNEL
+        env = {**os.environ, "SKFSI_MESH_DIR": tmp}
+        cmd = [_skfsi(python), *args]
+        if warm:
+            subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tmp)
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tmp)
+        return time.perf_counter() - t0
+
+
+def bound(h: float) -> dict:
+    """The march at ``h`` in this process: its factorisations, and one Jacobian assembly and
+    factorisation timed at its state ``eps = 0.3``."""
+    import numpy as np
+
+    from skfsi.fsi.level import ale
+    from skfsi.fsi.options import AleMesh
+    from skfsi.fsi.problem import AleProblem
+    from skfsi.linalg import factorize
+
+    r = ale(0.6, eps=np.round(np.linspace(0.05, 0.6, 12), 10), mesh=AleMesh(h=h))
+    k = int(np.argmin(abs(r.eps - 0.3)))
+    problem, y = AleProblem(r.system, r.f), r.states[k]
+    t0 = time.perf_counter()
+    J = problem.jacobian(y, r.eps[k])
+    t1 = time.perf_counter()
+    factorize(J, symmetric=True)
+    t2 = time.perf_counter()
+    return dict(h=h, seconds=r.seconds, factorizations=r.factorizations,
+                jacobians=r.jacobians, residuals=r.residuals, assembly_s=t1 - t0,
+                factor_s=t2 - t1, bound_s=20 * (t2 - t0), eps_max=r.eps_max_reached)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", help="the Python of the install to compare with")
+    ap.add_argument("--runs", type=int, default=2)
+    ap.add_argument("--jobs", nargs="+", default=list(JOBS), choices=list(JOBS))
+    ap.add_argument("--no-bound", action="store_true", help="skip the in-process bound")
+    args = ap.parse_args()
+    installs = {"this": sys.executable, **({"before": args.before} if args.before else {})}
+    for name in args.jobs:
+        times = {k: [] for k in installs}
+        for _ in range(args.runs):
+            for label, python in installs.items():
+                times[label].append(timed(python, name))
+        line = {"job": name, **{k: [round(t, 2) for t in v] for k, v in times.items()}}
+        if "before" in times:
+            line["speed-up"] = round(min(times["before"]) / min(times["this"]), 2)
+        print(json.dumps(line), flush=True)
+    if not args.no_bound:
+        for h in (0.08, 0.04):
+            print(json.dumps({"bound": {k: round(v, 4) if isinstance(v, float) else v
+                                        for k, v in bound(h).items()}}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
