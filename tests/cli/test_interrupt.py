@@ -21,13 +21,15 @@ def _run(args, cache, interrupt_after=None):
     """``skfsi ARGS`` in a process of its own; with ``interrupt_after``, a ``SIGINT`` once
     that many points are in the cache. Returns ``(status, stderr, points kept)``."""
     env = {**os.environ, "SKFSI_MESH_DIR": str(cache)}
+    # a test runner's worker may ignore SIGINT, and a child inherits that: give it Ctrl-C
     proc = subprocess.Popen([sys.executable, "-m", "skfsi.cli", *args], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     if interrupt_after is not None:
         t0 = time.monotonic()
         while (len(list(cache.glob("points/*/*.json"))) < interrupt_after
                and proc.poll() is None and time.monotonic() - t0 < 120):
-            time.sleep(0.02)
+            time.sleep(0.01)
         proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     return proc.returncode, err, len(list(cache.glob("points/*/*.json")))
@@ -53,12 +55,16 @@ def test_an_interrupted_table_says_what_it_kept_and_resumes_to_the_same_table(
     times aside)."""
     args = (SWEEP if command == "sweep" else LUT) + ["--workers", workers]
     out = tmp_path / ("table.csv" if command == "sweep" else "table.txt")
-    status, err, kept = _run([*args, "--out", str(out)], tmp_path / "cache", interrupt_after=2)
+    for attempt in range(3):   # the signal can land after the last point (a race of the test)
+        cache = tmp_path / f"cache{attempt}"
+        status, err, kept = _run([*args, "--out", str(out)], cache, interrupt_after=2)
+        if status != 0 or err:
+            break
     assert status == 130, err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert err.startswith("skfsi: interrupted: ") and "the same command resumes" in err
     assert f"{kept} points finished are kept" in err and kept >= 2
-    status, err, _ = _run([*args, "--out", str(out)], tmp_path / "cache")
+    status, err, _ = _run([*args, "--out", str(out)], cache)
     assert status == 0, err
     fresh = tmp_path / ("fresh" + out.suffix)
     assert _run([*args, "--out", str(fresh)], tmp_path / "other")[0] == 0
