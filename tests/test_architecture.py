@@ -73,3 +73,29 @@ def test_no_module_is_over_700_lines():
     long = {p.relative_to(ROOT).as_posix(): n for p in ROOT.rglob("*.py")
             if (n := len(p.read_text().splitlines())) > 700}
     assert not long, long
+
+
+def test_no_two_modules_import_each_other_round_a_circle():
+    """Consistency check: the modules' imports (lazy ones included, a package's
+    ``__init__`` aside: it gathers its modules' names) form no circle, inside a layer
+    either; ``cytometry/table.py`` once built the shipped table with ``build.lut`` while
+    ``build.py`` read the table's moduli through ``modulus.py``, which reads ``table.py``."""
+    modules = {".".join(p.relative_to(ROOT.parent).with_suffix("").parts): p
+               for p in ROOT.rglob("*.py") if p.stem != "__init__"}
+    graph = {m: {o for o in _imports(p) if o in modules and o != m}
+             for m, p in modules.items()}
+    state, circle = {}, []
+
+    def visit(m, stack):
+        state[m] = "open"
+        for o in sorted(graph[m]):
+            if state.get(o) == "open":
+                circle.append(stack[stack.index(o):] + [o])
+            elif o not in state:
+                visit(o, stack + [o])
+        state[m] = "done"
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [m])
+    assert not circle, circle

@@ -134,13 +134,13 @@ def test_a_table_built_on_first_use_is_rebuilt_when_damaged(tmp_cache, monkeypat
     from skfsi.cytometry import build, table
 
     shipped = table.read_table(table.DEFAULT_TABLE)
-    monkeypatch.setattr(table, "DEFAULT_TABLE", tmp_cache / "none.txt")
+    monkeypatch.setattr(build, "DEFAULT_TABLE", tmp_cache / "none.txt")
     def lut(channel, progress=False):
         assert channel == shipped.channel               # the shipped table's own setting
         return shipped
 
     monkeypatch.setattr(build, "lut", lut)
-    _rebuilt(table.default_table, "tables", lambda a, b: np.array_equal(a.area, b.area))
+    _rebuilt(build.default_table, "tables", lambda a, b: np.array_equal(a.area, b.area))
 
 
 def test_get_or_compute_serves_an_entry_only_when_it_is_accepted(tmp_cache):

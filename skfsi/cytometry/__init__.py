@@ -28,15 +28,10 @@ the columns ``area_um [um^2]``, ``deform``, ``emodulus [kPa]``, then the dimensi
 them, and :func:`read_table` reads ``dclab``'s own tables.
 """
 
-from skfsi.cytometry.build import LutGrid, lut
+from skfsi.cytometry.build import LutGrid, default_table, lut
 from skfsi.cytometry.channel import EQUIVALENT_RADIUS, Channel, make_channel
 from skfsi.cytometry.modulus import ModulusResult, emodulus
-from skfsi.cytometry.table import (
-    LUT_SECOND_STRAIN,
-    LookupTable,
-    default_table,
-    read_table,
-)
+from skfsi.cytometry.table import LUT_SECOND_STRAIN, LookupTable, read_table
 
 __all__ = ["EQUIVALENT_RADIUS", "LUT_SECOND_STRAIN", "Channel", "LookupTable", "LutGrid",
            "ModulusResult", "default_table", "emodulus", "lut", "make_channel", "read_table"]

@@ -1,5 +1,6 @@
 """A look-up table computed: its points from the cheapest adequate level, one ALE march
-per size, its accuracy measured at every build."""
+per size, its accuracy measured at every build; the shipped table, built on first use where
+a source tree lacks it."""
 
 from __future__ import annotations
 
@@ -9,13 +10,19 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from skfsi.cytometry.channel import Channel
-from skfsi.cytometry.modulus import emodulus
-from skfsi.cytometry.table import LUT_SECOND_STRAIN, LookupTable
+from skfsi.cytometry.channel import Channel, make_channel
+from skfsi.cytometry.table import (
+    DEFAULT_TABLE,
+    LUT_SECOND_STRAIN,
+    STANDARD_SETTING,
+    LookupTable,
+    read_table,
+)
 from skfsi.parallel import Pool
+from skfsi.results import package_version
 
 __all__ = ["ACCURACY_ALPHA", "LUT_ALPHA", "LUT_EPS", "LUT_H", "QUICK_ALPHA", "QUICK_EPS", "QUICK_H",
-           "LutGrid", "lut"]
+           "LutGrid", "default_table", "lut"]
 
 
 #: The default grid: sizes from 23 to 270 µm² in a 20 µm channel, moduli over a factor 20.
@@ -178,7 +185,7 @@ def lut(channel: Channel, grid: LutGrid = LutGrid(), accuracy: bool = True,
         subset = _between(alphas, ACCURACY_ALPHA)
         fine = _table(ch, _rows(subset, eps, h / 1.5, pool, progress)[0], h / 1.5)
         ok = fine.ok
-        got = emodulus(fine.area_um, fine.deform, ch, table, check=False).emodulus_kPa
+        got = table.moduli(ch, fine.area_um, fine.deform)[0]
         rel = np.abs(got / fine.emodulus_kPa - 1)
         rel = rel[np.isfinite(rel)]
         measured |= {"h_fine": h / 1.5, "alpha": subset, "points": int(rel.size),
@@ -186,3 +193,18 @@ def lut(channel: Channel, grid: LutGrid = LutGrid(), accuracy: bool = True,
                      "max_rel": float(rel.max()) if rel.size else math.nan,
                      "rms_rel": float(np.sqrt(np.mean(rel**2))) if rel.size else math.nan}
     return replace(table, accuracy=measured, seconds=time.perf_counter() - t0)
+
+
+def default_table() -> LookupTable:
+    """The shipped table for the standard setting (20 µm, 0.04 µL/s, 15 mPa s;
+    :data:`DEFAULT_TABLE`), or, when a source tree lacks it, the table built at the
+    defaults into the user cache on first use."""
+    if DEFAULT_TABLE.is_file():
+        return read_table(DEFAULT_TABLE)
+    from skfsi.cache import cached, entry
+
+    path = entry("tables", f"lut_skfsi-NH-2D-FEM_{package_version()}.txt")
+    table = cached(path, read_table)
+    if table is None:                   # the file's digits, as every later call reads them
+        table = read_table(lut(make_channel(*STANDARD_SETTING), progress=True).write(path))
+    return table

@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from skfsi.cytometry.build import default_table
 from skfsi.cytometry.channel import Channel
-from skfsi.cytometry.table import LookupTable, default_table, read_table
+from skfsi.cytometry.table import SCHEMES, LookupTable, read_table
 from skfsi.results import Result, package_version
 
 __all__ = ["MODEL_SPREAD", "ModulusResult", "SCHEMES", "emodulus"]
@@ -109,7 +110,6 @@ class ModulusResult(Result):
                 "inside": self.inside.tolist()}
 
 
-SCHEMES = ("skfsi", "dclab")
 
 
 def _or(x, default):
@@ -175,7 +175,7 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
     if any(np.any(~np.isfinite(x) | (x < 0)) for x in errs):
         raise ValueError("area_err and deform_err must be finite and non-negative")
     d = given - _pixelation(a, px_um) if px_um else given
-    lin, cubic = _interpolate(table, channel, scheme, a, d)
+    lin, cubic = table.moduli(channel, a, d, scheme)
     rel = float(np.hypot(*(x if math.isfinite(x) else 0.0 for x in (
         table.accuracy.get("max_rel", 0.0), table.accuracy.get("second_order_max_rel", 0.0)))))
     sigma = np.hypot(np.abs(lin - cubic), rel * lin)
@@ -197,25 +197,6 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
                          px_um=float(px_um) if px_um else None)
 
 
-def _interpolate(table, channel, scheme, a, d) -> tuple[np.ndarray, np.ndarray]:
-    """The linear and cubic interpolants of ``E`` (kPa) at ``(a, d)`` (the scheme of
-    :func:`emodulus`), NaN outside the support and at non-positive inputs."""
-    ta, td, te = table.scaled(channel)
-    ok = np.isfinite(a) & np.isfinite(d) & (a > 0) & (d > 0)
-    if scheme == "skfsi":
-        lin, cubic = _on_cells(table.cells(), np.sqrt(ta), np.log(td), np.log(te),
-                               np.sqrt(np.where(ok, a, 1.0)), np.log(np.where(ok, d, 1.0)))
-        lin, cubic = np.exp(lin), np.exp(cubic)
-    else:
-        from scipy.interpolate import CloughTocher2DInterpolator, LinearNDInterpolator
-
-        pts = np.column_stack([ta / ta.max(), td / td.max()])
-        q = np.column_stack([a / ta.max(), d / td.max()])
-        lin = LinearNDInterpolator(pts, te)(q)
-        cubic = CloughTocher2DInterpolator(pts, te)(q)
-    return np.where(ok, lin, np.nan), np.where(ok, cubic, np.nan)
-
-
 def _secant(table, channel, scheme, a, d, centre, err, which) -> np.ndarray:
     """Half the change of ``E`` over ``+- err`` in input ``which`` (0: area, 1: deform);
     where one side leaves the support, the change to the other; zero without an error."""
@@ -223,8 +204,8 @@ def _secant(table, channel, scheme, a, d, centre, err, which) -> np.ndarray:
         return np.zeros_like(centre)
     shift = [np.zeros_like(a), np.zeros_like(a)]
     shift[which] = err
-    up = _interpolate(table, channel, scheme, a + shift[0], d + shift[1])[0]
-    down = _interpolate(table, channel, scheme, a - shift[0], d - shift[1])[0]
+    up = table.moduli(channel, a + shift[0], d + shift[1], scheme)[0]
+    down = table.moduli(channel, a - shift[0], d - shift[1], scheme)[0]
     both = np.abs(up - down) / 2
     one = np.where(np.isfinite(up), np.abs(up - centre), np.abs(down - centre))
     return np.where(err > 0, np.where(np.isfinite(both), both, one), 0.0)
@@ -255,14 +236,3 @@ def _spread(area, deform) -> np.ndarray:
     out = (np.interp(area, lines[:, 0], lines[:, 1])
            + np.interp(area, lines[:, 0], lines[:, 2]) * deform)
     return np.where((area >= lines[0, 0]) & (area <= lines[-1, 0]), out, np.nan)
-
-
-def _on_cells(triangles, x, y, z, xq, yq) -> tuple[np.ndarray, np.ndarray]:
-    """The linear and cubic interpolants of ``z`` on the triangles (``None``: Delaunay's)
-    at ``(xq, yq)``, NaN outside them (:mod:`matplotlib.tri`)."""
-    import matplotlib.tri as mtri
-
-    tri = mtri.Triangulation(x, y, triangles)
-    lin = mtri.LinearTriInterpolator(tri, z)(xq, yq)
-    cubic = mtri.CubicTriInterpolator(tri, z, kind="geom")(xq, yq)
-    return np.ma.filled(lin, np.nan), np.ma.filled(cubic, np.nan)

@@ -1,5 +1,5 @@
 """A look-up table of ``(area, deformation) -> E``: its type, dclab's text format (written
-and read), and the table shipped with the package."""
+and read), its interpolation, and where the shipped table is."""
 
 from __future__ import annotations
 
@@ -14,9 +14,12 @@ from skfsi.cytometry.channel import EQUIVALENT_RADIUS, Channel, from_metadata
 from skfsi.levels.accuracy import TABLE_TOL, strain_bound
 from skfsi.results import Result, package_version
 
-__all__ = ["DEFAULT_TABLE", "LUT_SECOND_STRAIN", "STANDARD_SETTING", "LookupTable", "default_table",
+__all__ = ["DEFAULT_TABLE", "LUT_SECOND_STRAIN", "SCHEMES", "STANDARD_SETTING", "LookupTable",
            "read_table"]
 
+
+#: The interpolation schemes of :meth:`LookupTable.moduli`.
+SCHEMES = ("skfsi", "dclab")
 
 #: The second order serves a table point up to this leading-order strain, where its
 #: estimated error in ``E`` reaches :data:`skfsi.levels.accuracy.TABLE_TOL` (0.25 %); each
@@ -163,6 +166,29 @@ class LookupTable(Result):
             c.viscosity * c.flow_rate / c.radius**3)
         return self.area_um * k_area, self.deform, self.emodulus_kPa * k_mod
 
+    def moduli(self, channel: Channel, area_um, deform,
+               scheme: str = "skfsi") -> tuple[np.ndarray, np.ndarray]:
+        """The linear and cubic interpolants of ``E`` (kPa) at the events ``(area_um,
+        deform)`` (arrays) in ``channel``, NaN outside the support and at non-positive
+        inputs: ``scheme`` ``'skfsi'`` on the table's own triangles in ``(sqrt(area),
+        log(deform))`` with ``log E`` interpolated, ``'dclab'`` on the Delaunay
+        triangulation of the normalised ``(area, deform)`` as ``dclab`` does."""
+        a, d = area_um, deform
+        ta, td, te = self.scaled(channel)
+        ok = np.isfinite(a) & np.isfinite(d) & (a > 0) & (d > 0)
+        if scheme == "skfsi":
+            lin, cubic = _on_cells(self.cells(), np.sqrt(ta), np.log(td), np.log(te),
+                                   np.sqrt(np.where(ok, a, 1.0)), np.log(np.where(ok, d, 1.0)))
+            lin, cubic = np.exp(lin), np.exp(cubic)
+        else:
+            from scipy.interpolate import CloughTocher2DInterpolator, LinearNDInterpolator
+
+            pts = np.column_stack([ta / ta.max(), td / td.max()])
+            q = np.column_stack([a / ta.max(), d / td.max()])
+            lin = LinearNDInterpolator(pts, te)(q)
+            cubic = CloughTocher2DInterpolator(pts, te)(q)
+        return np.where(ok, lin, np.nan), np.where(ok, cubic, np.nan)
+
     def write(self, path: str | Path) -> Path:
         """The table in ``dclab``'s LUT text format (module doc); returns the path."""
         from skfsi.cache import store
@@ -259,19 +285,12 @@ DEFAULT_TABLE = Path(__file__).parent.parent / "data" / "lut_skfsi-NH-2D-FEM.txt
 STANDARD_SETTING = ("20 um", "0.04 uL/s", "15 mPa*s")
 
 
-def default_table() -> LookupTable:
-    """The shipped table for the standard setting (20 µm, 0.04 µL/s, 15 mPa s;
-    :data:`DEFAULT_TABLE`), or, when a source tree lacks it, the table built at the
-    defaults into the user cache on first use."""
-    if DEFAULT_TABLE.is_file():
-        return read_table(DEFAULT_TABLE)
-    from skfsi.cache import cached, entry
-    from skfsi.cytometry.build import lut
+def _on_cells(triangles, x, y, z, xq, yq) -> tuple[np.ndarray, np.ndarray]:
+    """The linear and cubic interpolants of ``z`` on the triangles (``None``: Delaunay's)
+    at ``(xq, yq)``, NaN outside them (:mod:`matplotlib.tri`)."""
+    import matplotlib.tri as mtri
 
-    path = entry("tables", f"lut_skfsi-NH-2D-FEM_{package_version()}.txt")
-    table = cached(path, read_table)
-    if table is None:                   # the file's digits, as every later call reads them
-        from skfsi.cytometry.channel import make_channel
-
-        table = read_table(lut(make_channel(*STANDARD_SETTING), progress=True).write(path))
-    return table
+    tri = mtri.Triangulation(x, y, triangles)
+    lin = mtri.LinearTriInterpolator(tri, z)(xq, yq)
+    cubic = mtri.CubicTriInterpolator(tri, z, kind="geom")(xq, yq)
+    return np.ma.filled(lin, np.nan), np.ma.filled(cubic, np.nan)
