@@ -1,6 +1,6 @@
 """A refactor moves no number: the results the package computed before its redesign
-(``tests/data/before``, written by ``tests/data/reference_calls.py`` at version 0.6.0) are
-what the same calls give now, bit for bit where the libraries and the machine are the
+(``tests/data/before``, JSON written by ``tests/data/reference_calls.py`` at version 0.6.0)
+are what the same calls give now, bit for bit where the libraries and the machine are the
 ones that wrote them, else to 1e-9 (other builds of numpy, scipy and gmsh round
 differently). Only wall times and the version differ."""
 
@@ -81,9 +81,8 @@ def _check(before, after, where: str, tol: float = 0.0) -> None:
 
 
 def _saved(name: str, like):
-    if (HERE / f"{name}.json").is_file():
-        return json.loads((HERE / f"{name}.json").read_text())
-    return type(like).load(HERE / f"{name}.npz")
+    data = json.loads((HERE / f"{name}.json").read_text())
+    return type(like).load(HERE / f"{name}.json") if isinstance(data, dict) else data
 
 
 CALLS = calls()

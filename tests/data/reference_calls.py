@@ -90,7 +90,7 @@ def write(names=None) -> None:
         if isinstance(value, list):
             (HERE / f"{name}.json").write_text(json.dumps(value, indent=1, default=float))
         else:
-            value.save(HERE / f"{name}.npz")
+            value.save(HERE / f"{name}.json")
         print(name, file=sys.stderr)
     (HERE / "environment.json").write_text(json.dumps(environment(), indent=1) + "\n")
 
