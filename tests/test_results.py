@@ -152,8 +152,8 @@ def test_every_result_renders_itself():
              "compare": skfsi.CompareResult, "predict": skfsi.PredictResult,
              "fit": skfsi.FitResult, "lut": skfsi.LookupTable, "map_point": skfsi.StabilityMap}
     for name, cls in types.items():
-        r = cls.load(HERE / f"{name}.npz")
+        r = cls.load(HERE / f"{name}.json")
         text = r.report()
         assert isinstance(text, str) and len(text.strip()) > 40, name
-    ale = skfsi.AleResult.load(HERE / "ale.npz")
+    ale = skfsi.AleResult.load(HERE / "ale.json")
     assert f"{ale.V[-1]:12.8f}" in ale.report()
