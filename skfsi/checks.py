@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["canonical", "check_alpha", "check_finite", "check_positive"]
+__all__ = ["canonical", "check_alpha", "check_field", "check_finite", "check_positive"]
 
 
 def check_finite(name: str, value: float) -> float:
@@ -24,6 +24,27 @@ def check_positive(name: str, value: float) -> float:
     x = check_finite(name, value)
     if x <= 0:
         raise ValueError(f"{name} must be positive, got {value!r}")
+    return x
+
+
+def check_field(owner, name: str, low: float | None = None, high: float | None = None, *,
+                open_low: bool = False, open_high: bool = False) -> float:
+    """``getattr(owner, name)`` of an options dataclass as a float, or a one-line
+    ``ValueError`` naming ``Type.name`` unless it is finite and within ``[low, high]``
+    (``open_low``, ``open_high``: without that end; ``None``: unbounded there)."""
+    value = getattr(owner, name)
+    where = f"{type(owner).__name__}.{name}"
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{where} must be a number, got {value!r}") from None
+    inside = math.isfinite(x) and (low is None or (x > low if open_low else x >= low)) and (
+        high is None or (x < high if open_high else x <= high))
+    if not inside:
+        bounds = ("" if low is None else f" {'>' if open_low else '>='} {low}") + (
+            "" if high is None else f"{' and' if low is not None else ''} "
+                                    f"{'<' if open_high else '<='} {high}")
+        raise ValueError(f"{where} must be finite{bounds}, got {value!r}")
     return x
 
 

@@ -3,7 +3,6 @@ damped Newton with failure detection, and the branch tangent."""
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from enum import StrEnum
@@ -11,6 +10,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from skfsi.checks import check_field
 from skfsi.linalg import factorize
 
 __all__ = ["NewtonOptions", "NewtonResult", "SolveStop", "branch_tangent", "newton", "verdict"]
@@ -61,14 +61,9 @@ class NewtonOptions:
 
     def __post_init__(self):
         for name in ("tol", "max_iter", "divergence"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ValueError(f"NewtonOptions.{name} must be a positive number, got "
-                                 f"{value!r}")
-        if self.max_halvings < 0:
-            raise ValueError(f"NewtonOptions.max_halvings must be >= 0, got {self.max_halvings}")
-        if not (isinstance(self.reuse, int | float) and 0 <= self.reuse < 1):
-            raise ValueError(f"NewtonOptions.reuse must be in [0, 1), got {self.reuse!r}")
+            check_field(self, name, 0.0, open_low=True)
+        check_field(self, "max_halvings", 0.0)
+        check_field(self, "reuse", 0.0, 1.0, open_high=True)
 
     def solve(self, problem, y0, eps: float, sign: bool = False, factors: list | None = None):
         """:func:`newton` with these options."""

@@ -3,9 +3,9 @@ each default lives here, beside the engine that uses it."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
+from skfsi.checks import check_field
 from skfsi.continuation.bordered import REUSE
 from skfsi.continuation.nonlinear import NewtonOptions
 
@@ -14,10 +14,7 @@ __all__ = ["ArclengthOptions", "MarchOptions"]
 
 def _positive(owner, *names) -> None:
     for name in names:
-        value = getattr(owner, name)
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ValueError(f"{type(owner).__name__}.{name} must be a positive number, "
-                             f"got {value!r}")
+        check_field(owner, name, 0.0, open_low=True)
 
 
 def _ordered(owner, low: str, high: str) -> None:
@@ -68,8 +65,7 @@ class ArclengthOptions:
         _positive(self, "ds_min", "ds_max", "grow", "easy", "max_folds", "max_steps",
                   "max_back", "tol", "max_iter", "contraction")
         _ordered(self, "ds_min", "ds_max")
-        if not (isinstance(self.reuse, int | float) and 0 <= self.reuse < 1):
-            raise ValueError(f"ArclengthOptions.reuse must be in [0, 1), got {self.reuse!r}")
+        check_field(self, "reuse", 0.0, 1.0, open_high=True)
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,9 @@ validated once."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+
+from skfsi.checks import check_field
 
 __all__ = ["ALE_EPS", "ALE_H", "EPS_START", "ITERATIONS", "MESH_MODELS", "PENALTY",
            "SOLID_LAWS", "AleMarch", "AleMesh", "AleSolid"]
@@ -29,23 +30,6 @@ ITERATIONS = ("newton", "picard")
 MESH_MODELS = ("elastic", "harmonic")
 #: The particle's constitutive laws (:func:`skfsi.fsi.laws.solid_flux`).
 SOLID_LAWS = ("neo-hookean", "linear")
-
-
-def _finite(owner, name: str, low: float | None = None, high: float | None = None,
-            closed: bool = True) -> float:
-    """``getattr(owner, name)`` as a float, or a one-line ``ValueError``."""
-    value = getattr(owner, name)
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{type(owner).__name__}.{name} must be a number, got {value!r}") from None
-    ok = math.isfinite(x) and (low is None or x >= low if closed else x > low) and (
-        high is None or x <= high)
-    if not ok:
-        bounds = f" in [{low}, {high}]" if high is not None else (
-            f" >= {low}" if closed else f" > {low}") if low is not None else ""
-        raise ValueError(f"{type(owner).__name__}.{name} must be finite{bounds}, got {value!r}")
-    return x
 
 
 @dataclass(frozen=True)
@@ -74,9 +58,9 @@ class AleSolid:
     gamma: float = 0.0
 
     def __post_init__(self):
-        nu = _finite(self, "nu", 0.0, 0.5, closed=False)
+        nu = check_field(self, "nu", 0.0, 0.5, open_low=True)
         object.__setattr__(self, "nu", nu)
-        object.__setattr__(self, "gamma", _finite(self, "gamma", 0.0))
+        object.__setattr__(self, "gamma", check_field(self, "gamma", 0.0))
         if self.law not in SOLID_LAWS:
             raise ValueError(f"AleSolid.law must be one of {SOLID_LAWS}, got {self.law!r}")
         if self.law == "linear" and nu < 0.5:
@@ -120,8 +104,8 @@ class AleMesh:
     mesh_nu: float = 0.1
 
     def __post_init__(self):
-        object.__setattr__(self, "penalty", _finite(self, "penalty", 0.0))
-        mesh_nu = _finite(self, "mesh_nu")
+        object.__setattr__(self, "penalty", check_field(self, "penalty", 0.0))
+        mesh_nu = check_field(self, "mesh_nu")
         if not -1 < mesh_nu < 0.5:
             raise ValueError(f"AleMesh.mesh_nu must lie in (-1, 0.5), got {self.mesh_nu!r}")
         object.__setattr__(self, "mesh_nu", mesh_nu)
@@ -175,7 +159,7 @@ class AleMarch:
         if self.iteration not in ITERATIONS:
             raise ValueError(f"AleMarch.iteration must be one of {ITERATIONS}, got "
                              f"{self.iteration!r}")
-        object.__setattr__(self, "step0", _finite(self, "step0", 0.0, closed=False))
+        object.__setattr__(self, "step0", check_field(self, "step0", 0.0, open_low=True))
         if self.max_iterations is not None and not (
                 isinstance(self.max_iterations, int) and self.max_iterations > 0):
             raise ValueError(f"AleMarch.max_iterations must be a positive integer or None, "

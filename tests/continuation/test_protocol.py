@@ -9,11 +9,12 @@ ENGINE = Path(skfsi.continuation.__file__).parent
 
 def test_the_engine_imports_nothing_of_the_model(modules_imported):
     """Consistency check: the modules of :mod:`skfsi.continuation` import numpy, scipy, the
-    sparse solvers (:mod:`skfsi.linalg`) and each other only: no mesh, finite elements or
-    ALE system."""
+    sparse solvers (:mod:`skfsi.linalg`), the input checks (:mod:`skfsi.checks`) and each
+    other only: no mesh, finite elements or ALE system."""
     imported = modules_imported(ENGINE.glob("*.py"))
     ours = {m for m in imported if m.startswith("skfsi")}
-    assert ours <= {"skfsi.linalg"} | {f"skfsi.continuation.{p.stem}" for p in ENGINE.glob("*.py")}
+    own = {f"skfsi.continuation.{p.stem}" for p in ENGINE.glob("*.py")}
+    assert ours <= {"skfsi.linalg", "skfsi.checks"} | own
     assert {m.split(".")[0] for m in imported - ours} <= {
         "__future__", "numpy", "scipy", "time", "math", "itertools", "dataclasses", "enum",
         "typing", "collections"}
