@@ -193,8 +193,8 @@ def equilibrate(A: sp.csc_matrix, sweeps: int = EQUILIBRATION_SWEEPS):
     A = sp.csc_matrix(A)
     B = A.tocsr()
     n, m = A.shape
-    rows, cols = A.indices, _columns(A)
-    rows_B, cols_B = _columns(B.T), B.indices
+    rows, cols = A.indices, _outer(A)
+    rows_B, cols_B = _outer(B), B.indices
     r, c, a, b = np.ones(n), np.ones(m), np.abs(A.data), np.abs(B.data)
     for _ in range(sweeps):
         dr = np.sqrt(_segment_max(b * r[rows_B] * c[cols_B], B.indptr[:-1], n))
@@ -203,9 +203,9 @@ def equilibrate(A: sp.csc_matrix, sweeps: int = EQUILIBRATION_SWEEPS):
     return scaled(A, r, c), r, c
 
 
-def _columns(A: sp.csc_matrix) -> np.ndarray:
-    """The column of every stored entry of a CSC matrix."""
-    return np.repeat(np.arange(A.shape[1]), np.diff(A.indptr))
+def _outer(A: sp.spmatrix) -> np.ndarray:
+    """The compressed index of every stored entry: its column in CSC, its row in CSR."""
+    return np.repeat(np.arange(len(A.indptr) - 1), np.diff(A.indptr))
 
 
 def _segment_max(values: np.ndarray, starts: np.ndarray, count: int) -> np.ndarray:
@@ -223,7 +223,7 @@ def _segment_max(values: np.ndarray, starts: np.ndarray, count: int) -> np.ndarr
 def scaled(A: sp.spmatrix, r: np.ndarray, c: np.ndarray) -> sp.csc_matrix:
     """``diag(r) A diag(c)`` in CSC form."""
     A = sp.csc_matrix(A)
-    return sp.csc_matrix((A.data * r[A.indices] * c[_columns(A)], A.indices, A.indptr),
+    return sp.csc_matrix((A.data * r[A.indices] * c[_outer(A)], A.indices, A.indptr),
                          shape=A.shape)
 
 
