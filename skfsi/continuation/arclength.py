@@ -188,7 +188,9 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
             watched = (e_f, y_f, s_f)
             path.say(f"  fold at eps = {e_f:.7g}")
         if primary:
-            def along(s, start=(eps_k, y_k), tangent=(ty, te)):
+            samples = []                # the factors of the last sample's corrector
+
+            def along(s, start=(eps_k, y_k), tangent=(ty, te), samples=samples):
                 ok = False
                 if chord:
                     ok, y_s, e_s, *_ = chord_solve(
@@ -197,11 +199,18 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
                         zeta * (tangent[0] @ start[1]) + tangent[1] * start[0] + s, tol)
                 if not ok:             # the step's factors go before the corrector's
                     chord.clear()
-                    ok, y_s, e_s, *_ = corrector(problem, start, tangent, zeta, s, [],
-                                                 tol, max_iter, contraction, o.reuse)
+                    ok, y_s, e_s, *_, M_s = corrector(
+                        problem, start, tangent, zeta, s, samples, tol, max_iter,
+                        contraction, o.reuse, side=True)
+                    if ok:             # the next sample starts on them
+                        samples.append(M_s)
+                    M_s = None
                 return (e_s, y_s) if ok else None
 
             path.watch.step(eps_k, watched[0], watched[1], along, params=(0.0, watched[2]))
+            if not chord and samples:  # the next step starts on the last sample's factors
+                chord.append(samples.pop())
+            samples.clear()
         if eps > out.eps_max_reached:
             if t_new[-1] > 0 and te > 0:        # not across a fold: interpolation holds
                 res = NewtonResult(y, True, it, [], SolveStop.CONVERGED,

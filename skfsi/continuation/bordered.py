@@ -55,7 +55,7 @@ def damped(problem, y, eps, dz, constraint, merit):
 
 
 def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contraction,
-              reuse=REUSE, final=False):
+              reuse=REUSE, final=False, side=False):
     """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
     the predictor ``start + ds t``, its factors reused while they contract.
 
@@ -72,7 +72,8 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
     ``built``: the factorisations made; ``factors``: ``None``
     unless converged, else the :func:`bordered_factors` matrix built last, at an iterate
     before the returned one, or, if none was (the steps on the given factors converged) or
-    ``final`` asks for it, at the returned state)."""
+    ``final`` asks for it, at the returned state; ``side``, a side solve that needs no
+    tangent: the factors it used last, built or given, none built for it)."""
     (eps_k, y_k), (ty, te) = start, tangent
     y, eps = y_k + ds * ty, eps_k + ds * te
 
@@ -130,9 +131,12 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
             else:
                 M = None
         fresh = False
-    M = None
+    in_use, M = M, None
     if not converged or final:
         last = None
+    if converged and side:
+        return converged, y, eps, it, norms, inverted, built, last or in_use
+    in_use = None
     if converged and last is None:
         try:
             last = bordered_factors(problem, y, eps, ty, te, zeta, R)

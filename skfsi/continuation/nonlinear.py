@@ -218,10 +218,10 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
             t /= 2
         else:
             if not fresh:                 # a chord step may fail where Newton's does not
-                previous = 0.0
+                lu = None
                 continue
             break
-        previous = np.linalg.norm(step) if options.reuse else 0.0
+        previous = np.linalg.norm(step)
         fresh = False
         y, R = trial, R_trial
         residuals.append(n_trial)
