@@ -26,6 +26,8 @@ reached ``eps``, else the second order — and for that level its own: the ALE's
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import time
 from dataclasses import asdict, dataclass, field
 
@@ -34,6 +36,7 @@ import numpy as np
 from skfsi.checks import check_alpha, check_finite
 from skfsi.fsi.options import AleMesh
 from skfsi.levels.oneway import check_eps
+from skfsi.parallel import process_pool
 from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose
 from skfsi.registry import Point, answer
 from skfsi.results import Result, package_version
@@ -140,6 +143,20 @@ def _row(state, seconds=None, error=float("nan")) -> LevelAnswer:
                        state.seconds if seconds is None else seconds, error, state.note)
 
 
+def _two_marches(alpha, point, h, context):
+    """The ALE's states at ``point`` on the mesh ``h`` and on the coarser ``COARSER h`` (its
+    error estimate), the two marches side by side when there are two cores: the coarse one
+    in a process of its own, silent, the other here with the progress (one after the other
+    in a daemon process, which may not start one)."""
+    if (os.cpu_count() or 1) < 2 or multiprocessing.current_process().daemon:
+        return tuple(answer("ale", alpha, [point], hh, context)[0] for hh in (h, COARSER * h))
+    with process_pool(1) as pool:
+        coarse = pool.submit(answer, "ale", alpha, [point], COARSER * h)
+        (state,) = answer("ale", alpha, [point], h, context)
+        (other,) = coarse.result()
+    return state, other
+
+
 def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 0.2,
             tol: float = 1e-3, h: float | None = None, progress=None) -> CompareResult:
     """Every level's ``V`` and front and rear ``u_r`` at ``(alpha, f, eps)`` (module doc).
@@ -189,8 +206,7 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
     else:
         h_ale = AleMesh.of(h).params(alpha).h
         t1 = time.perf_counter()
-        (state,), (coarse,) = (answer("ale", alpha, [point], hh, context)
-                               for hh in (h_ale, COARSER * h_ale))
+        state, coarse = _two_marches(alpha, point, h_ale, context)
         done(_row(state, time.perf_counter() - t1, abs(state.V - coarse.V) / abs(state.V)))
         if np.isfinite(state.V):
             reference = "ale"

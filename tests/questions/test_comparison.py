@@ -50,6 +50,19 @@ def test_error_estimates_are_distances_from_the_reference_and_the_ale_is_the_mar
     assert ref.V == r.V[-1] and ref.u_r_front == r.u_r[-1][0]
 
 
+def test_the_two_marches_side_by_side_give_what_one_after_the_other_gives(flow, monkeypatch):
+    """Consistency check: the ALE row and its error estimate (the coarse march, run in a
+    process of its own on two cores) are the same to the bit with one core (the two marches
+    one after the other, here)."""
+    import skfsi.questions.comparison as comparison
+
+    monkeypatch.setattr(comparison.os, "cpu_count", lambda: 1)
+    alone = compare(0.6, eps=0.2, h=H)
+    keys = ("V", "u_r_front", "u_r_rear", "error_estimate")
+    assert [getattr(alone.level("ale"), k) for k in keys] == [
+        getattr(flow.level("ale"), k) for k in keys]
+
+
 def test_tol_picks_the_level_predicts_rule_picks(flow):
     """Consistency check with :func:`skfsi.questions.prediction.choose`; a warning where the
     chosen level's distance from the ALE exceeds tol (at eps = 0.3 the second order's
