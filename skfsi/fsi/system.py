@@ -151,12 +151,12 @@ class _Terms:
             G = phi.grad
             per.append([G[0][0], G[0][1], G[1][0], G[1][1], phi[1]] if self.vector
                        else [np.asarray(phi)])
-        self.values = np.ascontiguousarray(np.array(per).transpose(2, 1, 0, 3))  # e, term, j, q
+        self.values = np.ascontiguousarray(np.array(per).transpose(2, 0, 1, 3))  # e, j, term, q
         self.dofs, self.N, self.dx = basis.element_dofs, basis.N, basis.dx
 
     def linear(self, fluxes) -> np.ndarray:
         F = _flux_terms(fluxes, self.vector) * self.dx
-        local = np.einsum("beq,ebjq->je", F, self.values)
+        local = np.einsum("beq,ejbq->je", F, self.values)
         return np.bincount(self.dofs.ravel(), local.ravel(), minlength=self.N)
 
 
@@ -187,9 +187,9 @@ class _Pair:
 
     def bilinear(self, coefs) -> sp.csr_matrix:
         C = np.stack([_flux_terms(c, self.test.vector) for c in coefs]) * self.trial.dx
-        B = np.einsum("abeq,eajq->ebqj", C, self.trial.values, optimize=True)
+        B = np.einsum("abeq,ejaq->ebqj", C, self.trial.values, optimize=True)
         ne, nb, nq, nj = B.shape
-        Psi = self.test.values.transpose(0, 2, 1, 3).reshape(ne, -1, nb * nq)
+        Psi = self.test.values.reshape(ne, -1, nb * nq)        # a view: no copy
         K = Psi @ B.reshape(ne, nb * nq, nj)
         data = np.bincount(self.slot, K.ravel(), minlength=self.nnz)
         return sp.csr_matrix((data, self.indices, self.indptr),
