@@ -66,7 +66,9 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
     On factors built at the step's own iterate (a Newton step) ``theta > contraction``
     abandons the corrector (Newton's rate at a singular point is 1/2); otherwise the next
     step is taken on those factors while ``theta <= reuse`` (a chord step), and on factors
-    built at its own iterate when not, or when a chord step's solve or damping fails.
+    built at its own iterate when not, or when a chord step's damping fails. A chord step's
+    solve is unchecked (``raw``: no refinement, no costlier pivoting on a matrix that is
+    not the iterate's), its contraction the check.
     Returns ``(converged, y, eps, iterations, merits, inverted, built, factors)``
     (``inverted``: the last iteration failed only by leaving the admissible states;
     ``built``: the factorisations made; ``factors``: ``None``
@@ -93,11 +95,8 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
         if it == max_iter or not np.all(np.isfinite(R)):
             break
         rhs = -np.concatenate([R, [N]])
-        try:
-            if dz is None and M is not None:
-                dz = M(rhs)
-        except ValueError:
-            M = None
+        if dz is None and M is not None:
+            dz = M.raw(rhs)               # a chord step: its contraction judges it
         if M is None:
             try:
                 last = None               # the previous factors go before the next are built
@@ -118,8 +117,8 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
             continue
         y, eps, R, N, merit = accepted
         if merit > tol and M is not None:
-            try:
-                following = M(-np.concatenate([R, [N]]))
+            try:                          # checked where it judges a Newton step
+                following = (M if fresh else M.raw)(-np.concatenate([R, [N]]))
             except ValueError:
                 following = None
             theta = np.inf if following is None else np.linalg.norm(following) / full

@@ -139,8 +139,9 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
 
     Each step ``dy = J^-1 R`` is taken on the factors of the Jacobian at an earlier iterate
     (a chord step) as long as it contracts, ``|dy| <= options.reuse |dy_prev|`` with
-    ``dy_prev`` the previous full step; a step that does not, or whose solve fails, is made
-    again on the Jacobian at its own iterate (a Newton step). ``sign`` asks for the sign of
+    ``dy_prev`` the previous full step (its solve unchecked: no refinement, no costlier
+    pivoting on a matrix that is not the iterate's); a step that does not is made again on
+    the Jacobian at its own iterate (a Newton step). ``sign`` asks for the sign of
     ``det J``, so the first step is a Newton step whatever ``factors`` holds. Each step is
     halved (up to ``options.max_halvings`` times) until the state stays admissible
     (:meth:`Problem.admissible`) and the residual does not increase; a chord step that finds
@@ -184,12 +185,8 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
             break
         step = None
         if lu is not None and not fresh and options.reuse:
-            try:
-                step = lu(R)
-            except ValueError:
-                step = None
-            if (step is not None and previous is not None
-                    and np.linalg.norm(step) > options.reuse * previous):
+            step = getattr(lu, "raw", lu)(R)    # a chord step: its contraction judges it
+            if previous is not None and not np.linalg.norm(step) <= options.reuse * previous:
                 step = None
         if step is None:
             try:
