@@ -217,7 +217,7 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
                                    time.perf_counter() - t0)
                 ends = ((eps_k, y_k, ty / te), (eps, y, t_new[:-1] / t_new[-1]))
                 path.report((eps, y), res, lambda t, e=ends: hermite(*e, t),
-                            len(out.folds), chord[0] if chord else None)
+                            len(out.folds), chord)
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, y, it, time.perf_counter() - t0,
                                         len(out.folds))

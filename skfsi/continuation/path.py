@@ -86,24 +86,30 @@ class Path:
     def report(self, b, res, guess, folds_before=0, factors=None) -> None:
         """Report the targets from ``k`` on that the path step ending at ``b = (eps, y)``
         (its solve ``res``) passed, each solved from ``guess(eps)`` (an interpolant of the
-        step): on the step's ``factors`` (:func:`chord_solve`) if given, else (or if that
-        fails) by the inner solver."""
+        step): on the bordered factors in the list ``factors`` (:func:`chord_solve`; the
+        arclength phase's, kept for its next step) if it holds them, else (or if that
+        fails) by the inner solver, on :attr:`factors` in the natural phase; in the
+        arclength phase the list is emptied first (two factorisations alive at once would
+        raise the peak memory) and the solve's own factors go when it ends."""
         targets, out = self.targets, self.out
         while self.k < len(targets) and targets[self.k] <= b[0] + 1e-12:
             t = targets[self.k]
             side = None
             if np.isclose(t, b[0], rtol=0, atol=1e-12):
                 side = res
-            elif factors is not None:
+            elif factors:
                 t0 = time.perf_counter()
-                ok, y_t, _, it_t, merits = chord_solve(self.problem, guess(t), t, factors,
+                ok, y_t, _, it_t, merits = chord_solve(self.problem, guess(t), t, factors[0],
                                                        np.zeros(len(b[1])), 1.0, t,
                                                        self.solver.tol)
                 if ok:
                     side = NewtonResult(y_t, True, it_t, merits, SolveStop.CONVERGED,
                                         time.perf_counter() - t0)
             if side is None:
-                side = self.solver.solve(self.problem, guess(t), t, factors=self.factors)
+                if factors is not None:
+                    factors.clear()
+                side = self.solver.solve(self.problem, guess(t), t,
+                                         factors=self.factors if factors is None else [])
             if side.converged:
                 out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
                                                   folds_before))
