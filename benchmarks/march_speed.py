@@ -1,12 +1,13 @@
 """The jobs that wait on the ALE march, this version against another install, in one run.
 
 Each job runs in a new process with an empty cache folder of its own (``SKFSI_MESH_DIR``),
-``--runs`` times for each install, the installs interleaved; "warm" jobs run once before
-they are timed, in the same folder. ``--before`` is the Python of the other install (e.g. a
-venv with main ``ace8f3d``); without it only this version runs. Then, in this process, the
-march's cost and its bound: the factorisations the march made, and the seconds of one
-Jacobian assembly and factorisation at a state of the march, times the 20 steps a march of
-the branch needs at one factorisation a step.
+``--runs`` times for each install, the installs interleaved, and reports its wall times and
+peak resident memory; "warm" jobs run once before they are timed, in the same folder.
+``--before`` is the Python of the other install (e.g. a venv with main ``ace8f3d``);
+without it only this version runs. Then, in this process, the march's cost and its bound:
+the factorisations the march made, and the seconds of one Jacobian assembly and
+factorisation at a state of the march, times the 20 steps a march of the branch needs at
+one factorisation a step.
 
     python benchmarks/march_speed.py [--before /path/to/python] [--runs 2] [--jobs ale lut]
 """
@@ -50,8 +51,9 @@ def _needs_channel(python: str) -> bool:
     return "(required)" in out
 
 
-def timed(python: str, name: str) -> float:
-    """Seconds of one job in a new process with an empty cache of its own."""
+def timed(python: str, name: str) -> tuple[float, float]:
+    """Seconds and peak resident memory (MB) of one job in a new process with an empty
+    cache of its own."""
     args, warm = JOBS[name]
     with tempfile.TemporaryDirectory() as tmp:
         args = [a.replace("{tmp}", tmp) for a in args]
@@ -62,8 +64,13 @@ def timed(python: str, name: str) -> float:
         if warm:
             subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tmp)
         t0 = time.perf_counter()
-        subprocess.run(cmd, env=env, check=True, capture_output=True, cwd=tmp)
-        return time.perf_counter() - t0
+        proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, cwd=tmp)
+        _, status, usage = os.wait4(proc.pid, 0)
+        seconds = time.perf_counter() - t0
+        if status:
+            raise RuntimeError(f"{' '.join(cmd)} failed ({status})")
+        return seconds, usage.ru_maxrss / 1024
 
 
 def bound(h: float) -> dict:
@@ -99,10 +106,14 @@ def main():
     installs = {"this": sys.executable, **({"before": args.before} if args.before else {})}
     for name in args.jobs:
         times = {k: [] for k in installs}
+        peaks = {k: [] for k in installs}
         for _ in range(args.runs):
             for label, python in installs.items():
-                times[label].append(timed(python, name))
-        line = {"job": name, **{k: [round(t, 2) for t in v] for k, v in times.items()}}
+                seconds, peak = timed(python, name)
+                times[label].append(seconds)
+                peaks[label].append(peak)
+        line = {"job": name, **{k: [round(t, 2) for t in v] for k, v in times.items()},
+                "peak_MB": {k: round(max(v)) for k, v in peaks.items()}}
         if "before" in times:
             line["speed-up"] = round(min(times["before"]) / min(times["this"]), 2)
         print(json.dumps(line), flush=True)
