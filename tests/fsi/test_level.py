@@ -549,3 +549,31 @@ def test_the_options_are_checked_once_and_nu_is_the_particles(capsys):
     assert main(["ale", "--nu", "0.3", "--iteration", "picard", "--h", "0.12", "--eps", "0.01",
                  "--quiet"]) == 2
     assert "needs iteration 'newton'" in capsys.readouterr().err
+
+
+def test_the_march_does_not_depend_on_reusing_its_factors(monkeypatch):
+    """Independent route (plain Newton, a new Jacobian every iteration): the march that
+    reuses its factors while they contract (the default) gives ``V`` at every target to the
+    Newton tolerance, the onsets to their location's accuracy, the fold to 1e-8 and where it
+    stopped to within its smallest step, through the natural and the arclength phase and the
+    fold (``alpha = 0.6``, ``h = 0.16``), with far fewer factorisations."""
+    import skfsi.fsi.level as level
+    from skfsi.continuation import ArclengthOptions, MarchOptions
+
+    eps = [0.1, 0.2, 0.3, 0.4, 0.45, 0.6]          # the branch turns back before 0.6
+    reused = ale(0.6, eps=eps, mesh=AleMesh(h=0.16))
+
+    def plain(**kw):
+        return MarchOptions(solver=NewtonOptions(reuse=0.0),
+                            **{"arclength": ArclengthOptions(reuse=0.0), **kw})
+
+    monkeypatch.setattr(level, "MarchOptions", plain)
+    fresh = ale(0.6, eps=eps, mesh=AleMesh(h=0.16))
+    assert list(reused.eps) == list(fresh.eps) == eps[:-1]
+    assert np.abs(reused.V - fresh.V).max() < 1e-8
+    assert reused.eps_crease == pytest.approx(fresh.eps_crease, abs=1e-6)
+    assert reused.eps_wrinkle == pytest.approx(fresh.eps_wrinkle, abs=1e-6)
+    assert len(reused.folds) == len(fresh.folds) == 1
+    assert reused.folds[0]["eps"] == pytest.approx(fresh.folds[0]["eps"], abs=1e-8)
+    assert reused.eps_max_reached == pytest.approx(fresh.eps_max_reached, abs=1e-4)
+    assert reused.factorizations < 0.6 * fresh.factorizations
