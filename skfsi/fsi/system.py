@@ -154,6 +154,11 @@ class _Terms:
         self.values = np.ascontiguousarray(np.array(per).transpose(2, 0, 1, 3))  # e, j, term, q
         self.dofs, self.N, self.dx = basis.element_dofs, basis.N, basis.dx
 
+    def interpolate(self, u: np.ndarray) -> np.ndarray:
+        """The terms of the field ``u`` (dofs of this basis) at the quadrature points,
+        ``[term, element, point]``: ``Grad u`` (its four entries) and ``u_r``, or ``u``."""
+        return np.ascontiguousarray(np.einsum("je,ejtq->teq", u[self.dofs], self.values))
+
     def linear(self, fluxes) -> np.ndarray:
         F = _flux_terms(fluxes, self.vector) * self.dx
         local = np.einsum("beq,ejbq->je", F, self.values)
@@ -281,18 +286,24 @@ class AleSystem:
         return terms, {b: _Pair(terms[b[0]], terms[b[1]]) for b in blocks}
 
     # -- residual and Jacobian of the full (unreduced) system
+    @cached_property
+    def _radii(self) -> tuple[np.ndarray, np.ndarray]:
+        """The reference radius ``R`` at the quadrature points of the fluid and the solid."""
+        return (np.asarray(self.bdF.global_coordinates()[1]),
+                np.asarray(self.bdS.global_coordinates()[1]))
+
     def _states(self, x, eps):
         d, v, pf, ps, _, _ = self.split(x)
-        dF, vF = self.bdF.interpolate(d), self.bdF.interpolate(v)
-        RF = self.bdF.global_coordinates()[1]
-        fluid = fluid_state(np.asarray(dF.grad), np.asarray(dF[1]), np.asarray(vF.grad),
-                            np.asarray(vF[1]),
-                            np.asarray(self.bpF.interpolate(pf)), np.asarray(RF))
-        dS = self.bdS.interpolate(d)
-        RS = self.bdS.global_coordinates()[1]
-        solid = solid_state(np.asarray(dS.grad), np.asarray(dS[1]),
-                            np.asarray(self.bpS.interpolate(ps)),
-                            np.asarray(RS), eps, self.bulk, self.law)
+        terms, (RF, RS) = self._kernels[0], self._radii
+
+        def grad_and_r(u, basis):
+            g = terms[basis].interpolate(u)
+            return g[:4].reshape(2, 2, *g.shape[1:]), g[4]
+
+        fluid = fluid_state(*grad_and_r(d, "dF"), *grad_and_r(v, "dF"),
+                            terms["pF"].interpolate(pf)[0], RF)
+        solid = solid_state(*grad_and_r(d, "dS"), terms["pS"].interpolate(ps)[0], RS, eps,
+                            self.bulk, self.law)
         return fluid, solid
 
     def residual(self, x: np.ndarray, eps: float, f: float) -> np.ndarray:
