@@ -15,7 +15,8 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
-__all__ = ["BorderedSolve", "equilibrate", "factorize", "factorizations", "scaled"]
+__all__ = ["BorderedSolve", "ReducedProduct", "equilibrate", "factorize", "factorizations",
+           "scaled"]
 
 SOLVERS = ("superlu", "pardiso")
 
@@ -247,6 +248,61 @@ def _release_freed_memory() -> None:
     397 MB)."""
     if _TRIM is not None:
         _TRIM(0)
+
+
+class ReducedProduct:
+    """``K = Q J T`` (CSC) for fixed sparse ``Q`` and ``T`` and a ``J`` whose entries are
+    given as data on fixed patterns: the pattern of ``K`` and the map from the data to its
+    entries built once, so that each product is one gather and one sum,
+    ``K_kl = sum_e Q_k,row(e) J_e T_col(e),l``, instead of two sparse products and a format
+    conversion. Entries of ``K`` that vanish for the data at hand stay stored (the pattern
+    does not change with the data, nor, on it, the factorisation's ordering).
+
+    Parameters
+    ----------
+    Q, T
+        The fixed factors (``Q``: ``m x N``, ``T``: ``N x n``).
+    sources
+        One per block of data: ``(rows, cols, entry)``, the row and column in ``J`` of each
+        stored entry and which datum of the block it holds (a datum may fill several
+        entries, and several data the same entry: they add).
+    """
+
+    def __init__(self, Q: sp.spmatrix, T: sp.spmatrix, sources):
+        Qc, Tr = sp.csc_matrix(Q), sp.csr_matrix(T)
+        m, n = Q.shape[0], T.shape[1]
+        parts = [_spread(Qc, Tr, *map(np.asarray, src)) for src in sources]
+        keys = [col.astype(np.int64) * m + row for row, col, _, _ in parts]
+        unique = np.unique(np.concatenate(keys))
+        cols, rows = np.divmod(unique, m)
+        self.shape, self.nnz = (m, n), len(unique)
+        self.indices = rows.astype(np.int32)
+        self.indptr = np.searchsorted(cols, np.arange(n + 1)).astype(np.int32)
+        self.maps = [sp.csr_matrix((w, (np.searchsorted(unique, key), entry)),
+                                   shape=(len(unique), int(np.max(src[2], initial=-1)) + 1))
+                     for (_, _, entry, w), key, src in zip(parts, keys, sources, strict=True)]
+
+    def data(self, blocks) -> np.ndarray:
+        """The stored entries of ``K`` for the data ``blocks`` (one array per source)."""
+        return sum(M @ np.asarray(b) for M, b in zip(self.maps, blocks, strict=True))
+
+    def matrix(self, data: np.ndarray) -> sp.csc_matrix:
+        """``K`` with the stored entries ``data`` (:meth:`data`, or sums of them)."""
+        K = sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+        K.has_sorted_indices = True
+        return K
+
+
+def _spread(Qc: sp.csc_matrix, Tr: sp.csr_matrix, rows, cols, entry):
+    """For entries ``(rows, cols)`` of ``J``: every ``(k, l)`` of ``Q J T`` they reach,
+    ``(k, l, entry, Q_k,row T_col,l)``."""
+    na, nb = np.diff(Qc.indptr)[rows], np.diff(Tr.indptr)[cols]
+    n = na * nb
+    e = np.repeat(np.arange(len(rows)), n)
+    i = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    ia, ib = np.divmod(i, nb[e])
+    pa, pb = Qc.indptr[rows[e]] + ia, Tr.indptr[cols[e]] + ib
+    return Qc.indices[pa], Tr.indices[pb], entry[e], Qc.data[pa] * Tr.data[pb]
 
 
 class _SuperLUSolve:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from skfsi.linalg import STAGES, _parity, factorize
+from skfsi.linalg import STAGES, ReducedProduct, _parity, factorize
 
 
 def _saddle(n, seed=0):
@@ -184,3 +184,29 @@ def test_parity_against_the_permutation_matrix():
         for _ in range(20):
             perm = rng.permutation(n)
             assert _parity(perm) == round(np.linalg.det(np.eye(n)[perm]))
+
+
+def test_the_reduced_product_is_q_j_t():
+    """Independent route (the sparse products): ``ReducedProduct`` against ``Q @ J @ T``, ``J`` from two blocks of data on
+    fixed patterns (one datum filling two entries, two data one entry), ``Q`` summing rows,
+    ``T`` dropping and merging columns, weights other than one; a datum that vanishes keeps
+    its entry stored."""
+    rng = np.random.default_rng(3)
+    N, m, n = 30, 20, 18
+    Q = sp.random(m, N, density=0.08, random_state=1) + sp.eye(m, N)
+    T = sp.random(N, n, density=0.06, random_state=2) + sp.eye(N, n)
+    sources, blocks = [], []
+    for _ in range(2):
+        rows, cols = rng.integers(0, N, 60), rng.integers(0, N, 60)
+        entry = np.r_[np.arange(50), rng.integers(0, 50, 10)]
+        sources.append((rows, cols, entry))
+        blocks.append(rng.standard_normal(50))
+    blocks[0][0] = 0.0
+    product = ReducedProduct(Q, T, sources)
+    J = sum(sp.csr_matrix((b[e], (r, c)), shape=(N, N))
+            for (r, c, e), b in zip(sources, blocks, strict=True))
+    K = product.matrix(product.data(blocks))
+    assert abs(K - Q @ J @ T).max() < 1e-14
+    assert K.nnz == product.nnz >= (Q @ J @ T).nnz
+    again = product.matrix(product.data([2 * b for b in blocks]))
+    assert (again.indices == K.indices).all() and abs(again - 2 * K).max() < 1e-14

@@ -71,7 +71,7 @@ import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementTriP1, ElementTriP2, asm
 from skfem.helpers import ddot, sym_grad
 
-from skfsi.fem.axisym import det2, tr
+from skfsi.fem.axisym import tr
 from skfsi.fem.spaces import COMPONENTS, INTORDER, facet_basis, vector_p2
 from skfsi.fsi.interface import axial_unit, interface_penalty, tension_jacobian, tension_residual
 from skfsi.fsi.laws import (
@@ -84,6 +84,7 @@ from skfsi.fsi.laws import (
     solid_state,
 )
 from skfsi.fsi.options import AleMesh, AleSolid
+from skfsi.linalg import ReducedProduct
 from skfsi.mesh.tube import (
     AXIS_FLUID,
     AXIS_SOLID,
@@ -199,6 +200,16 @@ class _Pair:
         data = np.bincount(self.slot, K.ravel(), minlength=self.nnz)
         return sp.csr_matrix((data, self.indices, self.indptr),
                              shape=(self.test.N, self.trial.N))
+
+
+#: The Jacobian's blocks that depend on the state: ``(row, column, (trial, test), flux
+#: tangent)``, the row and column the fields of :meth:`AleSystem.split` (``('ps', 'ps')``
+#: only for the compressible solid).
+_BLOCKS = (("v", "d", ("dF", "dF"), "fluid d"), ("v", "v", ("dF", "dF"), "fluid v"),
+           ("v", "pf", ("pF", "dF"), "fluid p"), ("pf", "d", ("dF", "pF"), "fluid d"),
+           ("pf", "v", ("dF", "pF"), "fluid v"), ("d", "d", ("dS", "dS"), "solid d"),
+           ("d", "ps", ("pS", "dS"), "solid p"), ("ps", "d", ("dS", "pS"), "solid d"),
+           ("ps", "ps", ("pS", "pS"), "solid p"))
 
 
 def _mesh_form(model: str, nu: float):
@@ -324,27 +335,34 @@ class AleSystem:
         Rlam = self.body @ d
         return np.concatenate([Rd, Rv, Rpf, Rps, [RV, Rlam]])
 
-    def jacobian(self, x: np.ndarray, eps: float) -> sp.csr_matrix:
-        """Exact Jacobian of :meth:`residual` (full system)."""
+    def _blocks(self, x: np.ndarray, eps: float) -> dict:
+        """The blocks of the Jacobian that depend on the state, ``{(row, column): matrix}``
+        (the fields of :meth:`split`; :data:`_BLOCKS`), each on its :class:`_Pair`'s fixed
+        pattern."""
         fluid, solid = self._states(x, eps)
         zero2, zero, Gv = np.zeros_like(fluid["F2"]), np.zeros_like(fluid["J"]), fluid["Gv"]
 
         def fl(Gd_, dr_, Gv_, vr_, p_):
             return fluid_flux_derivative(fluid, Gv, Gd_, dr_, Gv_, vr_, p_)
 
-        t_d = _tangent(lambda g, v: fl(g, v, zero2, zero, zero), zero2, zero)
-        t_v = _tangent(lambda g, v: fl(zero2, zero, g, v, zero), zero2, zero)
-        t_p = fl(zero2, zero, zero2, zero, np.ones_like(zero))
         zs2, zs = np.zeros_like(solid["F2"]), np.zeros_like(solid["Ftt"])
-        s_d = _tangent(lambda g, v: solid_flux_derivative(solid, g, v, zs), zs2, zs)
-        s_p = solid_flux_derivative(solid, zs2, zs, np.ones_like(zs))
+        tangents = {
+            "fluid d": _tangent(lambda g, v: fl(g, v, zero2, zero, zero), zero2, zero),
+            "fluid v": _tangent(lambda g, v: fl(zero2, zero, g, v, zero), zero2, zero),
+            "fluid p": [fl(zero2, zero, zero2, zero, np.ones_like(zero))],
+            "solid d": _tangent(lambda g, v: solid_flux_derivative(solid, g, v, zs), zs2, zs),
+            "solid p": [solid_flux_derivative(solid, zs2, zs, np.ones_like(zs))]}
         pair = self._kernels[1]
-        Jvd, Jvv = pair["dF", "dF"].bilinear(t_d), pair["dF", "dF"].bilinear(t_v)
-        Jvp = pair["pF", "dF"].bilinear([t_p])
-        Jpd, Jpv = pair["dF", "pF"].bilinear(t_d), pair["dF", "pF"].bilinear(t_v)
-        Jdd, Jdp = pair["dS", "dS"].bilinear(s_d), pair["pS", "dS"].bilinear([s_p])
-        Jsd = pair["dS", "pS"].bilinear(s_d)
-        Jss = None if self.bulk is None else pair["pS", "pS"].bilinear([s_p])
+        return {(row, col): pair[kernels].bilinear(tangents[tangent])
+                for row, col, kernels, tangent in _BLOCKS
+                if self.bulk is not None or (row, col) != ("ps", "ps")}
+
+    def jacobian(self, x: np.ndarray, eps: float) -> sp.csr_matrix:
+        """Exact Jacobian of :meth:`residual` (full system)."""
+        B = self._blocks(x, eps)
+        Jvd, Jvv, Jvp = B["v", "d"], B["v", "v"], B["v", "pf"]
+        Jpd, Jpv, Jdd, Jdp = B["pf", "d"], B["pf", "v"], B["d", "d"], B["d", "ps"]
+        Jsd, Jss = B["ps", "d"], B.get(("ps", "ps"))
         Jdd = Jdd + self.mesh_matrix
         if self.gamma:
             d = self.split(x)[0]
@@ -435,8 +453,50 @@ class AleSystem:
     def reduced_residual(self, y, eps, f):
         return self.Q @ self.residual(self.T @ y + self.g, eps, f)
 
+    @cached_property
+    def _reduction(self) -> tuple[ReducedProduct, np.ndarray, np.ndarray]:
+        """:class:`~skfsi.linalg.ReducedProduct` of ``Q J T`` with one source per entry
+        of :data:`_BLOCKS` (the fluid momentum rows at the interface's axial velocity dofs
+        also summed into the force balance's row), then the constant blocks (the mesh
+        motion and the pinning force's row and column) and the penalty's; and the data of
+        those two."""
+        off = self.index["offsets"]
+        sz = np.zeros(self.n2, bool)
+        sz[self.index["v_interface_z"]] = True
+        pair, sources = self._kernels[1], []
+        for row, col, kernels, _ in _BLOCKS:
+            if self.bulk is None and (row, col) == ("ps", "ps"):
+                continue
+            p = pair[kernels]
+            rows = np.repeat(np.arange(len(p.indptr) - 1), np.diff(p.indptr))
+            entry = np.arange(p.nnz)
+            force = sz[rows] if row == "v" else np.zeros(p.nnz, bool)
+            sources.append((np.r_[off[row] + rows, np.full(force.sum(), off["V"])],
+                            np.r_[off[col] + p.indices, off[col] + p.indices[force]],
+                            np.r_[entry, entry[force]]))
+        body = sp.coo_matrix(self.body[:, None])
+        constant = sp.bmat([[self.mesh_matrix, body], [body.T, None]]).tocoo()
+        lam = np.r_[np.arange(self.n2), off["lam"]]
+        penalty = sp.coo_matrix(self.penalty_matrix if self.penalty else (self.n2, self.n2))
+        for C, at in ((constant, lam), (penalty, np.arange(self.n2))):
+            sources.append((at[C.row], at[C.col], np.arange(C.nnz)))
+        return ReducedProduct(self.Q, self.T, sources), constant.data, penalty.data
+
     def reduced_jacobian(self, y, eps):
-        return (self.Q @ self.jacobian(self.T @ y + self.g, eps) @ self.T).tocsc()
+        """``Q J T`` at ``x = T y + g`` (CSC) on its fixed pattern
+        (:class:`~skfsi.linalg.ReducedProduct`)."""
+        x = self.T @ y + self.g
+        B = self._blocks(x, eps)
+        product, constant, penalty = self._reduction
+        K = product.matrix(product.data([B[row, col].data for row, col, _, _ in _BLOCKS
+                                         if (row, col) in B]
+                                        + [constant, self.penalty * eps * penalty]))
+        if self.gamma:
+            d = self.split(x)[0]
+            rest = sp.csr_matrix((self.size - self.n2,) * 2)
+            tension = asm(tension_jacobian, self.bI, d=self.bI.interpolate(d))
+            K = (K + self.gamma * (self.Q @ sp.block_diag([tension, rest]) @ self.T)).tocsc()
+        return K
 
     def full(self, y):
         return self.T @ y + self.g
@@ -444,8 +504,11 @@ class AleSystem:
 
 def _node_jacobian_det(x: np.ndarray, grad: np.ndarray) -> np.ndarray:
     """``det(dx/dxi)`` at the six P2 nodes of each element from its nodal positions
-    ``x[comp, element, node]`` and the reference gradients ``grad[node, j, xi]``."""
-    return det2(np.einsum("cej,qjk->ckeq", x, grad))
+    ``x[comp, element, node]`` and the reference gradients ``grad[node, j, xi]``:
+    ``[element, node]``."""
+    nq, nj, nk = grad.shape
+    D = (x @ grad.transpose(1, 0, 2).reshape(nj, nq * nk)).reshape(2, -1, nq, nk)
+    return D[0, ..., 0] * D[1, ..., 1] - D[0, ..., 1] * D[1, ..., 0]
 
 
 def _vec_dofs(basis, tube, names, component=None):

@@ -325,3 +325,25 @@ def test_the_two_laws_share_their_small_strain_limit(system, linear_system):
         gaps.append(np.abs(d_a - d_b).max() / np.abs(d_a).max())
     assert gaps[0] / gaps[1] == pytest.approx(10, rel=0.05)
     assert 0.1 < gaps[1] / 0.002 < 10        # the laws do differ, at O(eps^2)
+
+
+@pytest.mark.parametrize("options", [dict(mesh=AleMesh(penalty=5.0)),
+                                     dict(solid=AleSolid(gamma=0.5)),
+                                     dict(solid=AleSolid(nu=0.4)),
+                                     dict(solid=AleSolid(law="linear"))])
+def test_the_reduced_jacobian_is_q_j_t_on_a_fixed_pattern(system, options):
+    """Independent route (the sparse products): the reduced Jacobian from its precomputed
+    map (:class:`skfsi.linalg.ReducedProduct`) against the sparse product ``Q J T`` of the full Jacobian, at rest (where many entries
+    vanish) and at a deformed, flowing state, with the penalty, the tension, the
+    compressible and the linear solid; its pattern the same at both."""
+    S = ale_system(system.tube, **options)
+    rng = np.random.default_rng(0)
+    y = 1e-2 * rng.standard_normal(S.T.shape[1])
+    patterns = []
+    for state in (np.zeros_like(y), y):
+        K = S.reduced_jacobian(state, 0.2)
+        K0 = S.Q @ S.jacobian(S.full(state), 0.2) @ S.T
+        assert abs(K - K0).max() <= 1e-13 * abs(K0).max()
+        patterns.append(K.indices if not S.gamma else None)
+    if not S.gamma:
+        assert np.array_equal(*patterns)
