@@ -187,10 +187,10 @@ def test_parity_against_the_permutation_matrix():
 
 
 def test_the_reduced_product_is_q_j_t():
-    """Independent route (the sparse products): ``ReducedProduct`` against ``Q @ J @ T``, ``J`` from two blocks of data on
-    fixed patterns (one datum filling two entries, two data one entry), ``Q`` summing rows,
-    ``T`` dropping and merging columns, weights other than one; a datum that vanishes keeps
-    its entry stored."""
+    """Independent route (the sparse products): ``ReducedProduct`` against ``Q @ J @ T``, ``J`` from
+    two blocks of data on fixed patterns (one datum filling two entries, two data one entry), ``Q``
+    summing rows, ``T`` dropping and merging columns, weights other than one; a datum that vanishes
+    keeps its entry stored."""
     rng = np.random.default_rng(3)
     N, m, n = 30, 20, 18
     Q = sp.random(m, N, density=0.08, random_state=1) + sp.eye(m, N)

@@ -6,16 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from skfsi.continuation.nonlinear import CHORD_ITER, chord_hopeless
 from skfsi.linalg import BorderedSolve
 
-__all__ = ["CHORD_ITER", "CHORD_RATE", "REUSE", "bordered_factors", "chord_solve",
-           "corrector", "damped", "unit_tangent"]
+__all__ = ["REUSE", "bordered_factors", "chord_solve", "corrector", "damped", "unit_tangent"]
 
-#: Largest number of iterations of :func:`chord_solve`, and the factor by which each must
-#: reduce the merit (else it gives up: the factors are too far from the state's). On the ALE
-#: a solve on the factors at the end of its step reduces the merit by 0.5 to 0.2 an
-#: iteration.
-CHORD_ITER, CHORD_RATE = 25, 0.9
 #: Contraction below which :func:`corrector` takes its next step on the factors it has
 #: rather than on new ones (:attr:`skfsi.continuation.NewtonOptions.reuse` the same for
 #: Newton).
@@ -146,14 +141,14 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
 
 
 def chord_solve(problem, y, eps, M, c, d, value, tol):
-    """Simplified Newton on ``R(y, eps) = 0``, ``c . y + d eps = value`` from ``(y, eps)``,
-    every iteration on the factors of :class:`~skfsi.linalg.BorderedSolve` ``M`` (a nearby
-    state's, rebordered with ``(c, d)``; unchecked solves) and none built, so that a side
-    solve of the march (a target, a level crossing) costs no factorisation and leaves the
-    march's own factors, and with them its path, as they were. ``c = 0``, ``d = 1``: the
-    solve at fixed ``eps = value``. Damped as the corrector is (:func:`damped`); abandoned
-    when an iteration does not reduce the merit by :data:`CHORD_RATE` or after
-    :data:`CHORD_ITER`. Returns ``(converged, y, eps, iterations, merits)``."""
+    """Simplified Newton on ``R(y, eps) = 0``, ``c . y + d eps = value`` from ``(y, eps)``, every
+    iteration on the factors of :class:`~skfsi.linalg.BorderedSolve` ``M`` (a nearby state's,
+    rebordered with ``(c, d)``; unchecked solves) and none built, so that a side solve of the march
+    (a target, a level crossing) costs no factorisation and leaves the march's own factors, and with
+    them its path, as they were. ``c = 0``, ``d = 1``: the solve at fixed ``eps = value``. Damped as
+    the corrector is (:func:`damped`); abandoned when
+    :func:`~skfsi.continuation.nonlinear.chord_hopeless` says so. Returns ``(converged, y, eps,
+    iterations, merits)``."""
     B = M.rebordered(c, d)
 
     def constraint(y, eps):
@@ -164,8 +159,7 @@ def chord_solve(problem, y, eps, M, c, d, value, tol):
     for it in range(CHORD_ITER + 1):
         if problem.norm(R) <= tol and abs(N) <= tol:
             return True, y, eps, it, merits
-        if (it == CHORD_ITER or not np.isfinite(merits[-1])
-                or (it and merits[-1] > CHORD_RATE * merits[-2])):
+        if not np.isfinite(merits[-1]) or chord_hopeless(merits, tol):
             break
         accepted, _ = damped(problem, y, eps, B.raw(-np.concatenate([R, [N]])),
                              constraint, merits[-1])

@@ -13,7 +13,15 @@ import numpy as np
 from skfsi.checks import check_field
 from skfsi.linalg import factorize
 
-__all__ = ["NewtonOptions", "NewtonResult", "SolveStop", "branch_tangent", "newton", "verdict"]
+__all__ = ["CHORD_ITER", "CHORD_RATE", "NewtonOptions", "NewtonResult", "SolveStop",
+           "branch_tangent", "chord", "chord_hopeless", "newton", "verdict"]
+
+#: Largest number of iterations of a solve on another state's factors (:func:`chord`,
+#: :func:`skfsi.continuation.bordered.chord_solve`), and the factor by which each must
+#: reduce the residual (else it gives up: the factors are too far from the state's). On the
+#: ALE a solve on the factors at the end of its step reduces the residual by 0.5 to 0.2 an
+#: iteration; an iteration costs a few hundredths of a factorisation.
+CHORD_ITER, CHORD_RATE = 25, 0.9
 
 
 class SolveStop(StrEnum):
@@ -227,6 +235,58 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
         factors.append(lu)
     return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
                         time.perf_counter() - t0, det_sign, built)
+
+
+def chord_hopeless(merits: list, tol: float) -> bool:
+    """Whether a solve on another state's factors, its merits ``merits`` so far (one per
+    iterate), should give up: after :data:`CHORD_ITER` iterations, when the last one did
+    not reduce the merit by :data:`CHORD_RATE`, or when at the last one's rate ``rho`` the
+    ``log(tol / merit) / log(rho)`` iterations still needed would exceed the budget (a
+    factorisation then costs less)."""
+    it = len(merits) - 1
+    if it == 0:
+        return False
+    rho = merits[-1] / merits[-2]
+    if it >= CHORD_ITER or not rho <= CHORD_RATE:
+        return True
+    return rho > 0 and it + np.log(tol / merits[-1]) / np.log(rho) > CHORD_ITER
+
+
+def chord(problem, y0: np.ndarray, eps: float, lu, tol: float,
+          max_halvings: int = 6) -> NewtonResult:
+    """Simplified Newton on ``R(y, eps) = 0`` from ``y0``, every step ``dy = J0^-1 R`` on the
+    factors ``lu`` of a nearby state's Jacobian ``J0`` (unchecked solves) and none built, so
+    that a side solve of a march (a target, a monitor's sample) costs no factorisation and
+    leaves the march's factors, and with them its path, as they were. Each step is halved
+    (up to ``max_halvings`` times) until the state stays admissible and the residual falls;
+    the solve is abandoned when :func:`chord_hopeless` says so (``converged`` false: the
+    caller solves by Newton)."""
+    t0 = time.perf_counter()
+    solve = getattr(lu, "raw", lu)
+    y = y0.copy()
+    R = problem.residual(y, eps)
+    residuals = [problem.norm(R)]
+    reason, it = SolveStop.MAX_ITERATIONS, 0
+    while (stop := verdict(residuals, tol, np.inf)) is None:
+        if chord_hopeless(residuals, tol):
+            break
+        step, t = solve(R), 1.0
+        for _ in range(max_halvings + 1):
+            trial = y - t * step
+            if problem.admissible(trial):
+                R_trial = problem.residual(trial, eps)
+                if problem.norm(R_trial) < residuals[-1]:
+                    break
+            t /= 2
+        else:
+            stop = SolveStop.NO_DESCENT
+            break
+        it += 1
+        y, R = trial, R_trial
+        residuals.append(problem.norm(R))
+    reason = stop or reason
+    return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
+                        time.perf_counter() - t0)
 
 
 def branch_tangent(problem, y: np.ndarray, eps: float) -> np.ndarray:

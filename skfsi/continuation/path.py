@@ -10,7 +10,7 @@ import numpy as np
 
 from skfsi.continuation.bordered import chord_solve
 from skfsi.continuation.monitor import Watch
-from skfsi.continuation.nonlinear import NewtonResult, SolveStop
+from skfsi.continuation.nonlinear import NewtonResult, SolveStop, chord
 from skfsi.continuation.records import ContinuationResult, ContinuationStep, Failure, FailureKind
 from skfsi.linalg import factorizations
 
@@ -79,16 +79,28 @@ class Path:
             self.progress(line)
 
     def solved_at(self, eps, guess):
-        """``(eps, y)`` of a side solve at ``eps`` from ``guess``, or ``None`` if it fails."""
-        res = self.solver.solve(self.problem, guess, eps, factors=self.factors)
+        """``(eps, y)`` of a side solve at ``eps`` from ``guess`` (:meth:`side_solve`), or
+        ``None`` if it fails."""
+        res = self.side_solve(guess, eps)
         return (eps, res.y) if res.converged else None
+
+    def side_solve(self, guess, eps) -> NewtonResult:
+        """A solve at ``eps`` from ``guess`` that is not a path step: on the factors of
+        :attr:`factors`, if it holds any, by :func:`~skfsi.continuation.nonlinear.chord`
+        (none built), else or if that fails by the inner solver (whose last factors it then
+        holds)."""
+        if self.factors:
+            res = chord(self.problem, guess, eps, self.factors[0], self.solver.tol)
+            if res.converged:
+                return res
+        return self.solver.solve(self.problem, guess, eps, factors=self.factors)
 
     def report(self, b, res, guess, folds_before=0, factors=None) -> None:
         """Report the targets from ``k`` on that the path step ending at ``b = (eps, y)``
         (its solve ``res``) passed, each solved from ``guess(eps)`` (an interpolant of the
         step): on the bordered factors in the list ``factors`` (:func:`chord_solve`; the
         arclength phase's, kept for its next step) if it holds them, else (or if that
-        fails) by the inner solver, on :attr:`factors` in the natural phase; in the
+        fails) by the inner solver; in the natural phase by :meth:`side_solve`; in the
         arclength phase the list is emptied first (two factorisations alive at once would
         raise the peak memory) and the solve's own factors go when it ends."""
         targets, out = self.targets, self.out
@@ -105,11 +117,11 @@ class Path:
                 if ok:
                     side = NewtonResult(y_t, True, it_t, merits, SolveStop.CONVERGED,
                                         time.perf_counter() - t0)
-            if side is None:
-                if factors is not None:
-                    factors.clear()
-                side = self.solver.solve(self.problem, guess(t), t,
-                                         factors=self.factors if factors is None else [])
+            if side is None and factors is not None:
+                factors.clear()
+                side = self.solver.solve(self.problem, guess(t), t, factors=[])
+            elif side is None:
+                side = self.side_solve(guess(t), t)
             if side.converged:
                 out.steps.append(ContinuationStep(t, side.y, side.iterations, side.seconds,
                                                   folds_before))

@@ -5,6 +5,7 @@ from toys import Parabola
 
 from skfsi.continuation import bordered as bd
 from skfsi.continuation import newton
+from skfsi.continuation.nonlinear import CHORD_ITER
 from skfsi.fsi.options import AleMesh
 
 
@@ -27,7 +28,7 @@ def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alon
     lu, stage = M.lu.lu, M.lu.stage
     ok, y, eps, it, merits = bd.chord_solve(P, start.y, 0.12, M, np.zeros(len(y0)), 1.0, 0.12,
                                             1e-10)
-    assert ok and eps == 0.12 and 2 < it < bd.CHORD_ITER
+    assert ok and eps == 0.12 and 2 < it < CHORD_ITER
     assert np.abs(y - target.y).max() < 1e-9 * np.abs(target.y).max()
     assert M.lu.lu is lu and M.lu.stage == stage
 
@@ -35,7 +36,7 @@ def test_a_side_solve_on_a_nearby_states_factors_is_newtons_and_leaves_them_alon
 def test_a_side_solve_on_factors_too_far_away_gives_up():
     """Consistency check: on the parabola, factors at ``y_0 = 0.05`` (near the fold) for a solve
     at ``eps = 0.5`` (``y_0 = 0.71``): the simplified Newton steps overshoot and the merit
-    does not fall by :data:`bd.CHORD_RATE`; the solve says so instead of returning a
+    does not fall by :data:`CHORD_RATE`; the solve says so instead of returning a
     state."""
     P = Parabola()
     M = bd.bordered_factors(P, np.array([0.05, 0.05]), 1 - 0.05**2, np.zeros(2), 1.0, 1.0)

@@ -42,13 +42,17 @@ def test_departures_are_second_order_with_body_force_alone():
 
 
 def test_only_converged_states_are_returned_and_the_stop_is_explained(poiseuille):
-    """Consistency check: every target converged, few Newton iterations each, no fold; the stop
-    says so."""
+    """Consistency check: every target converged, no fold, one factorisation for each of the
+    three path steps and one for a target (the others solved on their factors by chord
+    iterations, within their budget); the stop says so."""
+    from skfsi.continuation.nonlinear import CHORD_ITER
+
     assert list(poiseuille.eps) == EPS
     assert poiseuille.stop_kind == "completed"
     # the path's own steps end at the first converged state past the last target
     assert 0.08 <= poiseuille.eps_max_reached < 0.08 + 0.1
-    assert np.all(poiseuille.newton_iterations <= 4)
+    assert poiseuille.factorizations <= 4
+    assert np.all(poiseuille.newton_iterations <= CHORD_ITER)
     assert poiseuille.folds == [] and not poiseuille.folds_before.any()
 
 
@@ -153,13 +157,16 @@ def test_cli_bad_parameters(capsys):
 
 
 @pytest.mark.slow
-def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille):
+def test_picard_agrees_with_newton_and_needs_more_iterations(poiseuille, monkeypatch):
     """Independent route (Newton): partitioned Picard reaches the monolithic Newton's states to
-    1e-9 with more iterations."""
+    1e-9 with more iterations than Newton's own solves of the targets."""
     r = ale(0.6, eps=EPS[:3], mesh=AleMesh(h=0.12), march=AleMarch(iteration="picard"))
     np.testing.assert_allclose(r.V, poiseuille.V[:3], rtol=1e-9)
     np.testing.assert_allclose(r.u_r, poiseuille.u_r[:3], atol=1e-8)
-    assert np.all(r.newton_iterations > poiseuille.newton_iterations[:3])
+    _without_chord_solves(monkeypatch)
+    plain = ale(0.6, eps=EPS[:3], mesh=AleMesh(h=0.12))
+    np.testing.assert_allclose(plain.V, poiseuille.V[:3], rtol=1e-9)
+    assert np.all(r.newton_iterations > plain.newton_iterations)
 
 
 @pytest.mark.parametrize("beta", [0.1, -0.1])
@@ -412,6 +419,15 @@ def test_fold_classification_by_refinement():
     assert classify_folds([{"eps": 0.3, "direction": 1}], [])[0]["refined_eps"] is None
 
 
+def _without_chord_solves(monkeypatch):
+    """Side solves of the natural phase by the inner solver alone (no chord iterations on
+    the path's factors first)."""
+    from skfsi.continuation import NewtonResult, path
+
+    monkeypatch.setattr(path, "chord", lambda problem, y, *args, **kwargs: NewtonResult(
+        y, False, 0, [np.inf], "off", 0.0))
+
+
 def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
     """Consistency check: a target whose own solve fails is not silently dropped: the march does
     not call itself completed and names the target."""
@@ -426,6 +442,7 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
         return res
 
     monkeypatch.setattr(NewtonOptions, "solve", failing_at_015)
+    _without_chord_solves(monkeypatch)
     r = ale(0.6, eps=[0.1, 0.15, 0.2], mesh=AleMesh(h=0.12))
     assert list(r.eps) == [0.1, 0.2] and r.stop_kind != "completed"
     assert r.missed_eps == (0.15,)

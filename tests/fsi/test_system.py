@@ -332,10 +332,10 @@ def test_the_two_laws_share_their_small_strain_limit(system, linear_system):
                                      dict(solid=AleSolid(nu=0.4)),
                                      dict(solid=AleSolid(law="linear"))])
 def test_the_reduced_jacobian_is_q_j_t_on_a_fixed_pattern(system, options):
-    """Independent route (the sparse products): the reduced Jacobian from its precomputed
-    map (:class:`skfsi.linalg.ReducedProduct`) against the sparse product ``Q J T`` of the full Jacobian, at rest (where many entries
-    vanish) and at a deformed, flowing state, with the penalty, the tension, the
-    compressible and the linear solid; its pattern the same at both."""
+    """Independent route (the sparse products): the reduced Jacobian from its precomputed map
+    (:class:`skfsi.linalg.ReducedProduct`) against the sparse product ``Q J T`` of the full
+    Jacobian, at rest (where many entries vanish) and at a deformed, flowing state, with the
+    penalty, the tension, the compressible and the linear solid; its pattern the same at both."""
     S = ale_system(system.tube, **options)
     rng = np.random.default_rng(0)
     y = 1e-2 * rng.standard_normal(S.T.shape[1])
