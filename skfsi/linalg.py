@@ -270,14 +270,16 @@ class ReducedProduct:
 
     def __init__(self, Q: sp.spmatrix, T: sp.spmatrix, sources):
         Qc, Tr = sp.csc_matrix(Q), sp.csr_matrix(T)
-        m, n = Q.shape[0], T.shape[1]
+        m, n, N = Q.shape[0], T.shape[1], Q.shape[1]
         parts = [_spread(Qc, Tr, *map(np.asarray, src)) for src in sources]
         keys = [col.astype(np.int64) * m + row for row, col, _, _ in parts]
-        unique = np.unique(np.concatenate(keys))
-        cols, rows = np.divmod(unique, m)
-        self.shape, self.nnz = (m, n), len(unique)
-        self.indices = rows.astype(np.int32)
-        self.indptr = np.searchsorted(cols, np.arange(n + 1)).astype(np.int32)
+        ones = sum(sp.csr_matrix((np.ones(len(r)), (r, c)), shape=(N, N))
+                   for r, c, _ in sources)          # the pattern, by sparse products once
+        pattern = sp.csc_matrix(abs(Qc) @ ones @ abs(Tr))
+        pattern.sort_indices()
+        self.shape, self.nnz = (m, n), pattern.nnz
+        self.indices, self.indptr = pattern.indices, pattern.indptr
+        unique = _outer(pattern).astype(np.int64) * m + pattern.indices
         self.maps = [sp.csr_matrix((w, (np.searchsorted(unique, key), entry)),
                                    shape=(len(unique), int(np.max(src[2], initial=-1)) + 1))
                      for (_, _, entry, w), key, src in zip(parts, keys, sources, strict=True)]

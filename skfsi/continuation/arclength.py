@@ -220,7 +220,8 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
                             len(out.folds), chord)
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, y, it, time.perf_counter() - t0,
-                                        len(out.folds))
+                                        len(out.folds),
+                                        t_new[:-1] / t_new[-1] if t_new[-1] else None)
         eps_k, y_k, ty, te, sign_k = eps, y, t_new[:-1], t_new[-1], sign
         if path.done:
             out.stop_reason, out.kind = COMPLETED, StopKind.COMPLETED

@@ -56,13 +56,15 @@ class Failure(NamedTuple):
 @dataclass
 class ContinuationStep:
     """One converged state of a march (``folds_before``: turning points passed on the way
-    from its start; 0 on the primary branch)."""
+    from its start; 0 on the primary branch; ``tangent``: ``dy/deps`` there on the factors
+    the march's step left, where it has them, else ``None``)."""
 
     eps: float
     y: np.ndarray
     iterations: int
     seconds: float
     folds_before: int = 0
+    tangent: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

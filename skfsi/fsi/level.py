@@ -406,14 +406,16 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
     def stretch(y):
         return stretches(system.split(system.full(y))[0])
 
-    start = newton(problem, np.zeros(system.T.shape[1]), EPS_START)
+    held = []
+    start = newton(problem, np.zeros(system.T.shape[1]), EPS_START, factors=held)
     if not start.converged:
         raise ValueError(f"Newton failed in the stiff limit (eps = {EPS_START:g}): "
                          f"{start.reason}")
+    t_start = -held.pop()(problem.eps_derivative(start.y, EPS_START))   # dy/deps there
     cont = _march(problem, targets, (EPS_START, start.y), march, progress,
                   Monitor(lambda y: stretch(y).max_ratio,
                           {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO}))
-    stop_reason, fold = _where_it_stopped(problem, (EPS_START, start.y), cont)
+    stop_reason, fold = _where_it_stopped(problem, (EPS_START, start.y, t_start), cont)
     spaces = solid_spaces(tube)
     surfaces = [post.surface_vector(spaces, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
@@ -473,14 +475,16 @@ def _march(problem, targets, start, march: AleMarch, progress, monitor):
 
 
 def _where_it_stopped(problem, start, cont) -> tuple[str, dict | None]:
-    """The stop reason, with where the branch turned when the march stopped early (two more
-    factorisations, only then) and the continuum's short-wave determinant at the last
-    state; and those as the result's ``fold``."""
+    """The stop reason, with where the branch turned when the march stopped early (from the
+    tangents at ``start = (eps, y, dy/deps)`` and at the last state, the march's where it
+    has it, else from a factorisation made then) and the continuum's short-wave
+    determinant at the last state; and those as the result's ``fold``."""
     stop_reason, fold = cont.stop_reason, None
     if cont.completed or cont.last is None or cont.last.eps <= 10 * start[0]:
         return stop_reason, fold
     try:
-        report = problem.fold_report(start, (cont.last.eps, cont.last.y))
+        report = problem.fold_report(start[:2], (cont.last.eps, cont.last.y),
+                                     (start[2], cont.last.tangent))
         stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
     except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
         stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"

@@ -103,18 +103,19 @@ class AleProblem(ProblemBase):
 
         return float(vol.assemble(S.bdS, d=S.bdS.interpolate(d)))
 
-    def fold_report(self, early: tuple, late: tuple) -> FoldReport:
-        """Compare the branch tangents at two converged states ``(eps, y)`` (two
-        factorisations); a growth well above 1 with the change concentrated at a few
-        interface nodes marks the fold at which the continuation stops (see
-        docs/research.md, "What ends the branch?")."""
+    def fold_report(self, early: tuple, late: tuple, tangents=(None, None)) -> FoldReport:
+        """Compare the branch tangents ``dy/deps`` at two converged states ``(eps, y)``
+        (``tangents``, each computed here, a factorisation, where ``None``); a growth well
+        above 1 with the change concentrated at a few interface nodes marks the fold at
+        which the continuation stops (see docs/research.md, "What ends the branch?")."""
         S = self.system
 
         def pressures(t):
             _, _, pf, ps, _, _ = S.split(S.T @ t)
             return np.maximum(np.abs(pf), np.abs(ps))
 
-        t0, t1 = (branch_tangent(self, y, e) for e, y in (early, late))
+        t0, t1 = (branch_tangent(self, y, e) if t is None else t
+                  for (e, y), t in zip((early, late), tangents, strict=True))
         growth = float(pressures(t1).max() / pressures(t0).max())
         k = int(np.argmax(pressures(t1 - t0)))
         z, r = S.bpF.doflocs[:, k]

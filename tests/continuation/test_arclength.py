@@ -151,3 +151,14 @@ def test_a_branch_point_is_not_passed_by_any_step_when_the_cap_is_below_the_smal
     out = arclength_march(Pitchfork(), [1.5], PITCHFORK_START, ds0=0.1)
     assert out.kind == "branch point" and not out.branch_points
     assert 1 - 1e-3 < out.eps_max_reached < 1
+
+
+def test_the_last_state_keeps_the_branch_tangent_of_its_step():
+    """Independent route (a closed form): on the parabola ``eps = 1 - y_0^2`` the march's
+    furthest state, next to the fold, carries ``dy/deps = -1 / (2 y_0)`` in both components
+    (from the factors its step left), which the ALE's fold report reads instead of a new
+    factorisation."""
+    out = arclength_march(Parabola(), [2.0], PARABOLA_START, ds0=0.02)
+    last = out.last
+    assert last.eps > 0.999 and last.tangent is not None
+    np.testing.assert_allclose(last.tangent, -1 / (2 * last.y[0]), rtol=1e-6)
