@@ -23,7 +23,7 @@ from skfsi.continuation.records import (
 )
 from skfsi.linalg import factorize
 
-__all__ = ["BRANCH_COSINE", "BRANCH_DS", "FOLD_SOLVES", "FOLD_TOL", "arclength_march",
+__all__ = ["BRANCH_COSINE", "BRANCH_DS", "FOLD_EPS", "FOLD_SOLVES", "FOLD_TOL", "arclength_march",
            "follow", "locate_fold"]
 
 #: Smallest cosine, in the arclength norm, between the unit tangents at the two ends of a
@@ -39,24 +39,26 @@ BRANCH_DS = 1e-3
 #: Relative size of ``deps/ds`` (against its value at the step's start) at which
 #: :func:`locate_fold` stops, and its largest number of corrector solves: the fold's ``eps``
 #: is then off by about ``(tol t_eps)^2 / (2 |d2eps/ds2|)`` (1e-9 at the sharp ALE folds).
-FOLD_TOL, FOLD_SOLVES = 1e-4, 6
+#: It stops too where that estimate, ``g^2 / (2 |dg/ds|)`` at ``g = deps/ds`` (``dg/ds`` by
+#: the secant of its last two solves), is below ``FOLD_EPS``.
+FOLD_TOL, FOLD_SOLVES, FOLD_EPS = 1e-4, 6, 1e-9
 
 
 def locate_fold(problem, start, tangent, zeta, ds, slope, end, tol, max_iter):
-    """The turning point inside an arclength step from ``start`` (``s = 0``, ``deps/ds =
-    t_eps``) to ``end = (eps, y, t)`` (``s = ds``, ``deps/ds = slope``, of the other sign):
-    the root of ``g(s) = deps/ds`` by regula falsi (Illinois) on corrector solves from
-    ``start`` along the same tangent, to :data:`FOLD_TOL`. Located this way the fold does
-    not depend on where the march's steps happened to fall (interpolating ``eps`` between
-    the two states does, by about ``ds^2``). Each corrector starts on the factors of the
-    previous one, and ``g`` is read on factors built at its converged state (``final``: on
-    an earlier iterate's the fold moves by 2e-8 on the scalar fold of the tests). Returns
-    ``(eps, y, mode, s)`` of the last converged state (``mode``: the unit branch tangent's
-    ``y`` part there); if a solve fails, the better of the two ends."""
+    """The turning point inside an arclength step from ``start`` (``s = 0``, ``deps/ds = t_eps``) to
+    ``end = (eps, y, t)`` (``s = ds``, ``deps/ds = slope``, of the other sign): the root of ``g(s) =
+    deps/ds`` by regula falsi (Illinois) on corrector solves from ``start`` along the same tangent,
+    to :data:`FOLD_TOL` or :data:`FOLD_EPS`. Located this way the fold does not depend on where the
+    march's steps happened to fall (interpolating ``eps`` between the two states does, by about
+    ``ds^2``). Each corrector starts on the factors of the previous one, and ``g`` is read on
+    factors built at its converged state (``final``: on an earlier iterate's the fold moves by 2e-8
+    on the scalar fold of the tests). Returns ``(eps, y, mode, s)`` of the last converged state
+    (``mode``: the unit branch tangent's ``y`` part there); if a solve fails, the better of the two
+    ends."""
     ty, te = tangent
     a, ga, b, gb = 0.0, te, ds, slope
     best = (end[0], end[1], end[2][:-1], ds) if abs(slope) < abs(te) else (*start, ty, 0.0)
-    side, chord = 0, []
+    side, chord, last = 0, [], (b, gb)
     for _ in range(FOLD_SOLVES):
         s = (a * gb - b * ga) / (gb - ga)
         ok, y, eps, *_, M = corrector(problem, start, tangent, zeta, s, chord, tol, max_iter,
@@ -70,9 +72,10 @@ def locate_fold(problem, start, tangent, zeta, ds, slope, end, tol, max_iter):
         chord.append(M)                 # the next solve starts on these factors
         M = None
         best = (eps, y, unit_tangent(t, zeta)[:-1], s)
-        g = t[-1]
-        if abs(g) <= FOLD_TOL * abs(te):
+        g, curvature = t[-1], abs((t[-1] - last[1]) / (s - last[0]))
+        if abs(g) <= FOLD_TOL * abs(te) or g * g <= 2 * FOLD_EPS * curvature:
             break
+        last = (s, g)
         if np.sign(g) == np.sign(ga):
             a, ga = s, g
             gb = gb / 2 if side < 0 else gb
