@@ -271,8 +271,7 @@ class ReducedProduct:
     def __init__(self, Q: sp.spmatrix, T: sp.spmatrix, sources):
         Qc, Tr = sp.csc_matrix(Q), sp.csr_matrix(T)
         m, n, N = Q.shape[0], T.shape[1], Q.shape[1]
-        parts = [_spread(Qc, Tr, *map(np.asarray, src)) for src in sources]
-        keys = [col.astype(np.int64) * m + row for row, col, _, _ in parts]
+        sources = [tuple(map(np.asarray, src)) for src in sources]
         ones = sum(sp.csr_matrix((np.ones(len(r)), (r, c)), shape=(N, N))
                    for r, c, _ in sources)          # the pattern, by sparse products once
         pattern = sp.csc_matrix(abs(Qc) @ ones @ abs(Tr))
@@ -280,13 +279,28 @@ class ReducedProduct:
         self.shape, self.nnz = (m, n), pattern.nnz
         self.indices, self.indptr = pattern.indices, pattern.indptr
         unique = _outer(pattern).astype(np.int64) * m + pattern.indices
-        self.maps = [sp.csr_matrix((w, (np.searchsorted(unique, key), entry)),
-                                   shape=(len(unique), int(np.max(src[2], initial=-1)) + 1))
-                     for (_, _, entry, w), key, src in zip(parts, keys, sources, strict=True)]
+        self.sizes = [int(np.max(entry, initial=-1)) + 1 for _, _, entry in sources]
+        index = np.int32 if max(self.nnz, sum(self.sizes)) < 2**31 else np.int64
+        slots, entries, weights, offset = [], [], [], 0
+        for src, size in zip(sources, self.sizes, strict=True):
+            row, col, entry, w = _spread(Qc, Tr, *src)
+            slots.append(np.searchsorted(unique, col.astype(np.int64) * m + row).astype(index))
+            entries.append((entry + offset).astype(index))
+            weights.append(w)
+            offset += size
+        self.slot, self.entry = np.concatenate(slots), np.concatenate(entries)
+        weight = np.concatenate(weights)
+        self.weight = None if np.all(weight == 1) else weight
 
     def data(self, blocks) -> np.ndarray:
-        """The stored entries of ``K`` for the data ``blocks`` (one array per source)."""
-        return sum(M @ np.asarray(b) for M, b in zip(self.maps, blocks, strict=True))
+        """The stored entries of ``K`` for the data ``blocks`` (one array per source, each
+        as long as the largest ``entry`` of its source plus one)."""
+        if [len(b) for b in blocks] != self.sizes:
+            raise ValueError(f"data of lengths {[len(b) for b in blocks]}, not {self.sizes}")
+        values = np.concatenate([np.asarray(b, float) for b in blocks])[self.entry]
+        if self.weight is not None:
+            values *= self.weight
+        return np.bincount(self.slot, values, minlength=self.nnz)
 
     def matrix(self, data: np.ndarray) -> sp.csc_matrix:
         """``K`` with the stored entries ``data`` (:meth:`data`, or sums of them)."""
