@@ -18,7 +18,14 @@ from skfsi.continuation.records import (
     StopKind,
 )
 
-__all__ = ["march"]
+__all__ = ["JUMP_MARGIN", "march"]
+
+#: A natural step's Newton solve ends after its first step if that is longer than this
+#: times the correction the march accepts (``MarchOptions.max_correction`` times the
+#: predictor's step): the converged state would be refused. On the ALE the first step is
+#: within 15 % of the whole correction, so a margin of 1.5 refuses no step that the
+#: converged state's test would accept.
+JUMP_MARGIN = 1.5
 
 
 def march(problem, targets, start, options: MarchOptions = MarchOptions(), monitor=None,
@@ -79,24 +86,26 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
             guess = prev[1] + s * (prev[1] - older[1])
         else:
             guess = problem.first_guess(prev[1], prev[0], eps)
-        res = solver.solve(problem, guess, eps, sign=newton, factors=path.factors)
+        bound = (None if older is None else o.max_correction * np.linalg.norm(guess - prev[1]))
+        res = solver.solve(problem, guess, eps, sign=newton, factors=path.factors,
+                           **({"max_move": JUMP_MARGIN * bound} if newton and bound else {}))
         out.iterations += res.iterations
         if progress is not None:
             note = problem.describe(res.y)
             path.say(f"eps = {eps:.5g}: {res.reason} in {res.iterations} iterations "
                      f"(|R| {res.residuals[0]:.1e} -> {res.residuals[-1]:.1e}, "
                      f"{res.seconds:.2f} s" + (f", {note})" if note else ")"))
-        jump = (older is not None and np.linalg.norm(res.y - guess)
-                > o.max_correction * np.linalg.norm(guess - prev[1]))
+        jump = ((bound is not None and np.linalg.norm(res.y - guess) > bound)
+                or res.reason == SolveStop.FAR)
         crossed = res.det_sign * sign < 0
         refusal = (FailureKind.SIGN_CHANGE if res.converged and crossed else FailureKind.JUMP
-                   if res.converged and jump else FailureKind.INVERTED
+                   if jump else FailureKind.INVERTED
                    if res.reason == SolveStop.INVERTED else FailureKind.SOLVER)
-        if res.converged and (jump or crossed):
+        if (res.converged and crossed) or jump:
             res = NewtonResult(res.y, False, res.iterations, res.residuals,
                                "det J changed sign within the step (a fold or a branch "
-                               "point)" if crossed else "corrector far from the predictor",
-                               res.seconds)
+                               "point)" if res.converged and crossed else
+                               "corrector far from the predictor", res.seconds)
         if res.converged:
             fails, sign = 0, res.det_sign or sign
             points = [q for q in (older, prev, (eps, res.y)) if q is not None]

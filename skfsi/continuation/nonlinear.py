@@ -35,6 +35,7 @@ class SolveStop(StrEnum):
     SINGULAR = "singular Jacobian"
     SINGULAR_BLOCK = "singular block"     #: Picard: a block solve failed
     MAX_ITERATIONS = "max iterations"
+    FAR = "first step too far"            #: longer than the caller's ``max_move``
 
 
 @dataclass(frozen=True)
@@ -73,9 +74,10 @@ class NewtonOptions:
         check_field(self, "max_halvings", 0.0)
         check_field(self, "reuse", 0.0, 1.0, open_high=True)
 
-    def solve(self, problem, y0, eps: float, sign: bool = False, factors: list | None = None):
+    def solve(self, problem, y0, eps: float, sign: bool = False, factors: list | None = None,
+              max_move: float | None = None):
         """:func:`newton` with these options."""
-        return newton(problem, y0, eps, self, sign=sign, factors=factors)
+        return newton(problem, y0, eps, self, sign=sign, factors=factors, max_move=max_move)
 
 
 @dataclass(frozen=True)
@@ -141,7 +143,8 @@ def verdict(residuals: list, tol: float, divergence: float,
 
 
 def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonOptions(),
-           sign: bool = False, factors: list | None = None) -> NewtonResult:
+           sign: bool = False, factors: list | None = None,
+           max_move: float | None = None) -> NewtonResult:
     """Damped Newton on ``R(y, eps) = 0`` with the problem's Jacobian, its factors reused
     while they contract.
 
@@ -172,6 +175,10 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
         A list that may hold the factors of a nearby state's Jacobian (``factorize``'s
         object) to start from; the solve takes them out of it, so that they go when
         replaced, and leaves its last factors in it.
+    max_move
+        A first step longer than this ends the solve (``'first step too far'``): the caller
+        would refuse where it leads (a march's step whose state lands far from its
+        prediction), so the iterations to get there are not spent. ``None``: no limit.
     """
     t0 = time.perf_counter()
     y = y0.copy()
@@ -208,6 +215,9 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
                 lu = None
                 reason = SolveStop.SINGULAR
                 break
+        if it == 0 and max_move is not None and np.linalg.norm(step) > max_move:
+            reason = SolveStop.FAR
+            break
         it += 1
         t = 1.0
         for _ in range(options.max_halvings + 1):

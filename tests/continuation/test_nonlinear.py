@@ -4,7 +4,14 @@ answers."""
 import numpy as np
 from toys import PITCHFORK_Y1, Pitchfork
 
-from skfsi.continuation.nonlinear import CHORD_ITER, CHORD_RATE, chord, chord_hopeless
+from skfsi.continuation.nonlinear import (
+    CHORD_ITER,
+    CHORD_RATE,
+    SolveStop,
+    chord,
+    chord_hopeless,
+    newton,
+)
 from skfsi.linalg import factorize
 
 
@@ -33,3 +40,15 @@ def test_a_chord_solve_gives_up_when_factorising_is_cheaper():
     assert not chord_hopeless([1e-3, 5e-4, 2.5e-4], 1e-9)    # 18 more at 0.5
     assert not chord_hopeless([1e-3, 1e-4, 1e-5], 1e-9)      # 4 more at 0.1
     assert chord_hopeless([1.0] + [0.5**k for k in range(1, CHORD_ITER + 1)], 1e-30)
+
+
+def test_a_first_step_longer_than_asked_ends_the_solve():
+    """Consistency check: on the pitchfork from ``y_1 = 0`` the first Newton step is
+    ``0.5`` (``J = 1``, ``R = -0.5``): with ``max_move`` below it the solve ends before
+    taking it, saying why; above it, it converges to the closed form."""
+    P, y0 = Pitchfork(), np.array([0.0, 0.0])
+    short = newton(P, y0, 0.5, max_move=0.49)
+    assert short.reason == SolveStop.FAR and short.iterations == 0 and not short.converged
+    assert (short.y == y0).all()
+    full = newton(P, y0, 0.5, max_move=0.51)
+    assert full.converged and abs(full.y[1] - PITCHFORK_Y1) < 1e-9

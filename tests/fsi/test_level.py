@@ -435,8 +435,8 @@ def test_a_target_the_path_passed_but_could_not_solve_is_reported(monkeypatch):
 
     real = NewtonOptions.solve
 
-    def failing_at_015(self, problem, y0, eps, sign=False, factors=None):
-        res = real(self, problem, y0, eps, sign, factors)
+    def failing_at_015(self, problem, y0, eps, sign=False, factors=None, **kwargs):
+        res = real(self, problem, y0, eps, sign, factors, **kwargs)
         if abs(eps - 0.15) < 1e-12:
             return NewtonResult(y0, False, 1, res.residuals[:1], "no descent", res.seconds)
         return res
