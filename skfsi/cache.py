@@ -46,6 +46,7 @@ NUMERICS_INPUTS = {"rigid": ("rigid",), "one-way": ("rigid", "one-way"),
 KINDS = {
     "meshes": "meshes of the tube and its particle",
     "second-order": "second-order coefficients of a size and mesh",
+    "leading-order": "the leading order on an ALE mesh: V0 and the surface displacement",
     "ale-tables": "ALE states over eps at one size and drive (the inverse problem's)",
     "points": "sweep and look-up table points, one file each",
     "map-points": "stability-map marches, one file each",

@@ -87,6 +87,19 @@ def test_damaged_second_order_coefficients_are_rebuilt(tmp_cache):
              lambda a, b: np.array_equal(a.V2_coefficients, b.V2_coefficients))
 
 
+def test_a_damaged_ale_leading_order_is_solved_again(tmp_cache):
+    """Independent route (the solves): a damaged leading order of the ALE level gives the
+    same ``V0`` and surface, solved again; a warm march reads it and answers the same."""
+    from skfsi.fsi.level import _leading_order
+    from skfsi.mesh.params import MeshParams
+    from skfsi.mesh.tube import build_mesh
+
+    tube = build_mesh(MeshParams(0.4, h=0.3, layered=True))
+    _rebuilt(lambda: _leading_order(0.4, 1.0, 1.0, tube, 0.5), "leading-order",
+             lambda a, b: a[0] == b[0] and all(np.array_equal(x, y)
+                                               for x, y in zip(a[1:], b[1:], strict=True)))
+
+
 def test_a_damaged_ale_table_is_rebuilt(tmp_cache):
     """Independent route (the march): a damaged ALE table of the inverse problem is marched
     again to the same states."""

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from skfsi.cache import digest, entry, get_or_compute, numerics_tag, read_npz, store
 from skfsi.checks import check_finite
 from skfsi.continuation import MarchOptions, Monitor, newton
 from skfsi.continuation import march as march_engine
@@ -32,7 +33,7 @@ from skfsi.fsi.problem import AleProblem
 from skfsi.fsi.system import ale_system
 from skfsi.levels.oneway import check_eps, leading_order
 from skfsi.levels.rigid import rigid_sphere
-from skfsi.mesh.tube import build_mesh
+from skfsi.mesh.tube import build_mesh, cache_key
 from skfsi.results import Result, package_version
 
 __all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds", "inflated_particle",
@@ -457,10 +458,21 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
 
 def _leading_order(alpha, f, poiseuille, tube, nu):
     """``V0`` and the leading-order surface ``theta, u0_r, u0_theta`` on the ALE mesh (the
-    departures are measured against them, on the same mesh)."""
-    rig = rigid_sphere(alpha, f=f, tube=tube)
-    u0 = leading_order(alpha, rigid=rig, nu=nu).surface(f, poiseuille)
-    return poiseuille * rig.V_hat + rig.V_tilde, u0.theta, u0.u_r, u0.u_theta
+    departures are measured against them, on the same mesh): from the cache (kind
+    ``leading-order``, keyed by the mesh, the drive, ``nu`` and the numerics tag of the
+    one-way level), else a rigid and an elastic solve, stored."""
+    spec = {"f": float(f), "poiseuille": float(poiseuille), "nu": float(nu)}
+    path = entry("leading-order", f"{cache_key(tube.params)}_{digest(spec, 10)}_"
+                                  f"{numerics_tag('one-way')}.npz")
+
+    def compute():
+        rig = rigid_sphere(alpha, f=f, tube=tube)
+        u0 = leading_order(alpha, rigid=rig, nu=nu).surface(f, poiseuille)
+        return {"V0": np.array(poiseuille * rig.V_hat + rig.V_tilde), "theta": u0.theta,
+                "u_r": u0.u_r, "u_theta": u0.u_theta}
+
+    out = get_or_compute(path, compute, read_npz, lambda where, arrays: store(where, arrays))
+    return float(out["V0"]), out["theta"], out["u_r"], out["u_theta"]
 
 
 def _march(problem, targets, start, march: AleMarch, progress, monitor):
