@@ -189,17 +189,19 @@ def equilibrate(A: sp.csc_matrix, sweeps: int = EQUILIBRATION_SWEEPS):
     entry (an empty one keeps its scale). The ALE Jacobian mixes the solid's ``1 / eps``, the
     fluid's viscous stress, the mesh motion's arbitrary scale and the constraint rows;
     scaled, diagonal pivots become safe. Returns ``(M, r, c)``, ``M`` in CSC form. The
-    sweeps reduce the scaled entries directly, the row maxima over a CSR copy's rows and
-    the column maxima over the CSC columns (no matrix products)."""
+    sweeps keep the scaled magnitudes and reduce them directly, the column maxima over the
+    CSC columns, the row maxima over the same entries taken in row order (no matrix
+    products, no copy of the matrix)."""
     A = sp.csc_matrix(A)
-    B = A.tocsr()
     n, m = A.shape
     rows, cols = A.indices, _outer(A)
-    rows_B, cols_B = _outer(B), B.indices
-    r, c, a, b = np.ones(n), np.ones(m), np.abs(A.data), np.abs(B.data)
+    by_row = sp.csc_matrix((np.arange(A.nnz), rows, A.indptr), shape=A.shape).tocsr()
+    order, row_starts = by_row.data, by_row.indptr[:-1]     # the entries in row order
+    r, c, v = np.ones(n), np.ones(m), np.abs(A.data)        # v: |A| scaled so far
     for _ in range(sweeps):
-        dr = np.sqrt(_segment_max(b * r[rows_B] * c[cols_B], B.indptr[:-1], n))
-        dc = np.sqrt(_segment_max(a * r[rows] * c[cols], A.indptr[:-1], m))
+        dr = np.sqrt(_segment_max(v[order], row_starts, n))
+        dc = np.sqrt(_segment_max(v, A.indptr[:-1], m))
+        v = v / dr[rows] / dc[cols]
         r, c = r / dr, c / dc
     return scaled(A, r, c), r, c
 
