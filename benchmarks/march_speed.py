@@ -7,9 +7,12 @@ peak resident memory; "warm" jobs run once before they are timed, in the same fo
 without it only this version runs. Then, in this process, the march's cost and its bound:
 the factorisations the march made, and the seconds of one Jacobian assembly and
 factorisation at a state of the march, times the 20 steps a march of the branch needs at
-one factorisation a step.
+one factorisation a step. ``--phases``: the march profiled in each install, its seconds
+by phase (factorisation, triangular solves, equilibration, Jacobian assembly, residuals,
+the admissibility test, the rest).
 
     python benchmarks/march_speed.py [--before /path/to/python] [--runs 2] [--jobs ale lut]
+                                     [--phases]
 """
 
 from __future__ import annotations
@@ -73,6 +76,48 @@ def timed(python: str, name: str) -> tuple[float, float]:
         return seconds, usage.ru_maxrss / 1024
 
 
+#: The march profiled by phase in each install (``--phases``): its seconds in the functions
+#: that make each phase, by name, so that both versions are read alike.
+PHASE_SCRIPT = """
+import cProfile, json, pstats, time
+import numpy as np
+from skfsi import ale
+eps = np.round(np.linspace(0.05, 0.6, 12), 10)
+def run():
+    try:
+        from skfsi.fsi.options import AleMesh
+        return ale(0.6, eps=eps, mesh=AleMesh(h=0.08))
+    except (ImportError, TypeError):          # a version before AleMesh
+        return ale(0.6, eps=eps, h=0.08)
+run()
+profile = cProfile.Profile()
+t0 = time.perf_counter()
+profile.runcall(run)
+total = time.perf_counter() - t0
+stats = pstats.Stats(profile).stats
+def seconds(name, own=False):
+    return sum(v[2] if own else v[3] for k, v in stats.items()
+               if k[2] == name or (k[0] == "~" and name in k[2]))
+out = {"factorisation": seconds("gstrf", True),
+       "triangular solves": seconds("'solve' of 'SuperLU'", True),
+       "equilibration": seconds("equilibrate"), "Jacobian assembly": seconds("reduced_jacobian"),
+       "residuals": seconds("reduced_residual"), "admissibility": seconds("map_margin")}
+out["the rest"] = total - sum(out.values())
+out["total"] = total
+print(json.dumps({k: round(v, 2) for k, v in out.items()}))
+"""
+
+
+def phases(python: str) -> dict:
+    """The ``alpha = 0.6`` march at ``h = 0.08`` under the profiler in the install whose
+    Python this is (a new process, the mesh warm): seconds by phase."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = subprocess.run([python, "-c", PHASE_SCRIPT], capture_output=True, text=True,
+                             check=True, cwd=tmp,
+                             env={**os.environ, "SKFSI_MESH_DIR": tmp}).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
 def bound(h: float) -> dict:
     """The march at ``h`` in this process: its factorisations, and one Jacobian assembly and
     factorisation timed at its state ``eps = 0.3``."""
@@ -102,6 +147,8 @@ def main():
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("--jobs", nargs="+", default=list(JOBS), choices=list(JOBS))
     ap.add_argument("--no-bound", action="store_true", help="skip the in-process bound")
+    ap.add_argument("--phases", action="store_true",
+                    help="also profile the march by phase in each install")
     args = ap.parse_args()
     installs = {"this": sys.executable, **({"before": args.before} if args.before else {})}
     for name in args.jobs:
@@ -117,6 +164,9 @@ def main():
         if "before" in times:
             line["speed-up"] = round(min(times["before"]) / min(times["this"]), 2)
         print(json.dumps(line), flush=True)
+    if args.phases:
+        for label, python in installs.items():
+            print(json.dumps({"phases": label, **phases(python)}), flush=True)
     if not args.no_bound:
         for h in (0.08, 0.04):
             print(json.dumps({"bound": {k: round(v, 4) if isinstance(v, float) else v
