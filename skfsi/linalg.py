@@ -9,7 +9,6 @@ import copy
 import ctypes
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -17,7 +16,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
 __all__ = ["BorderedSolve", "ReducedProduct", "equilibrate", "factorize", "factorizations",
-           "fix_pattern", "scaled"]
+           "scaled"]
 
 SOLVERS = ("superlu", "pardiso")
 
@@ -253,58 +252,6 @@ def _release_freed_memory() -> None:
         _TRIM(0)
 
 
-#: The fixed patterns declared by :func:`fix_pattern`, the latest last: by ``(shape, nnz)``,
-#: ``(indices, indptr, plan)``; at most :data:`FIXED_PATTERNS` of them.
-_FIXED: dict[tuple, tuple] = {}
-FIXED_PATTERNS = 4
-
-
-@dataclass(frozen=True)
-class _Plan:
-    """The symmetric fill-reducing order ``q`` of a fixed pattern and the matrix ``M[q][:, q]``
-    as a gather: its entries are ``M.data[entries]`` on ``(indices, indptr)``."""
-
-    q: np.ndarray
-    entries: np.ndarray
-    indices: np.ndarray
-    indptr: np.ndarray
-
-
-def fix_pattern(indices: np.ndarray, indptr: np.ndarray, shape: tuple) -> None:
-    """Declare a CSC pattern that many matrices will share (as :class:`ReducedProduct`
-    makes them; sorted indices): the first stage of :func:`factorize`
-    then factorises each in one fill-reducing order computed here once, from the pattern
-    alone (SuperLU's minimum degree on ``A + A^T``, which the diagonal does not enter, of a
-    diagonally dominant matrix of that pattern), instead of ordering each anew (a tenth of
-    a factorisation of the ALE Jacobian). The order depends on the pattern only, so no
-    factorisation depends on what was factorised before it."""
-    n = shape[0]
-    ones = sp.csc_matrix((np.ones(len(indices)), indices, indptr), shape=shape)
-    lu = splu(sp.csc_matrix(ones + (2.0 * ones.nnz) * sp.eye(n, format="csc")),
-              **STAGES[0])
-    q = np.argsort(lu.perm_c)
-    lu = None
-    numbered = sp.csc_matrix((np.arange(len(indices), dtype=float), indices, indptr),
-                             shape=shape)[q][:, q].tocsc()
-    numbered.sort_indices()
-    plan = _Plan(q, numbered.data.astype(np.int64), numbered.indices, numbered.indptr)
-    key = (tuple(shape), len(indices))
-    _FIXED.pop(key, None)
-    _FIXED[key] = (np.array(indices), np.array(indptr), plan)
-    while len(_FIXED) > FIXED_PATTERNS:
-        del _FIXED[next(iter(_FIXED))]
-
-
-def _plan(M: sp.csc_matrix) -> _Plan | None:
-    """The :func:`fix_pattern` plan of ``M``'s pattern, if it was declared (the same
-    pattern, compared entry by entry)."""
-    indices, indptr, plan = _FIXED.get((M.shape, M.nnz), (None, None, None))
-    if plan is None or not (np.array_equal(indptr, M.indptr)
-                            and np.array_equal(indices, M.indices)):
-        return None
-    return plan
-
-
 class ReducedProduct:
     """``K = Q J T`` (CSC) for fixed sparse ``Q`` and ``T`` and a ``J`` whose entries are
     given as data on fixed patterns: the pattern of ``K`` and the map from the data to its
@@ -333,8 +280,6 @@ class ReducedProduct:
         pattern.sort_indices()
         self.shape, self.nnz = (m, n), pattern.nnz
         self.indices, self.indptr = pattern.indices, pattern.indptr
-        if m == n:
-            fix_pattern(self.indices, self.indptr, self.shape)
         unique = _outer(pattern).astype(np.int64) * m + pattern.indices
         self.sizes = [int(np.max(entry, initial=-1)) + 1 for _, _, entry in sources]
         index = np.int32 if max(self.nnz, sum(self.sizes)) < 2**31 else np.int64
@@ -390,7 +335,7 @@ class _SuperLUSolve:
     """
 
     def __init__(self, A: sp.csc_matrix, symmetric: bool):
-        self.A, self.lu, self.q = A, None, None
+        self.A, self.lu = A, None
         M, self.r, self.c = equilibrate(A) if symmetric else (A, None, None)
         self.stage = 0 if symmetric else len(STAGES) - 1
         self._factor(M)
@@ -405,13 +350,8 @@ class _SuperLUSolve:
         _release_freed_memory()
         while self.lu is None:
             _count[0] += 1
-            plan = _plan(M) if self.stage == 0 else None
-            self.q = None if plan is None else plan.q
             try:
-                self.lu = (splu(M, **STAGES[self.stage]) if plan is None else
-                           splu(sp.csc_matrix((M.data[plan.entries], plan.indices, plan.indptr),
-                                              shape=M.shape),
-                                **{**STAGES[0], "permc_spec": "NATURAL"}))
+                self.lu = splu(M, **STAGES[self.stage])
             except RuntimeError as err:  # "Factor is exactly singular"
                 if self.stage == len(STAGES) - 1:
                     raise ValueError(f"singular system: {err}") from err
@@ -436,12 +376,7 @@ class _SuperLUSolve:
         if self.r is None:
             return self.lu.solve(b)
         scale = (slice(None),) + (None,) * (b.ndim - 1)
-        rb = self.r[scale] * b
-        if self.q is None:
-            return self.c[scale] * self.lu.solve(rb)
-        x = np.empty_like(rb)
-        x[self.q] = self.lu.solve(rb[self.q])
-        return self.c[scale] * x
+        return self.c[scale] * self.lu.solve(self.r[scale] * b)
 
     def pivoted(self) -> bool:
         """Go on to the next of :data:`STAGES`; ``False`` if at the last already."""

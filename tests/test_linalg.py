@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from skfsi.linalg import STAGES, ReducedProduct, _parity, factorize, fix_pattern
+from skfsi.linalg import STAGES, ReducedProduct, _parity, factorize
 
 
 def _saddle(n, seed=0):
@@ -210,27 +210,3 @@ def test_the_reduced_product_is_q_j_t():
     assert K.nnz == product.nnz >= (Q @ J @ T).nnz
     again = product.matrix(product.data([2 * b for b in blocks]))
     assert (again.indices == K.indices).all() and abs(again - 2 * K).max() < 1e-14
-
-
-def test_a_fixed_pattern_is_factorised_in_one_order_with_the_same_answers():
-    """Independent route (the matrix's own ordering): a saddle-point matrix on a declared
-    pattern (:func:`fix_pattern`) is factorised in its fixed order, with the solution and
-    the sign of the determinant of the ordering SuperLU makes for it; a matrix of the same
-    size and count of entries but another pattern is not taken for it."""
-    import skfsi.linalg as linalg
-
-    M, b = _saddle(60, seed=4)
-    M.sort_indices()
-    plain = factorize(M, symmetric=True)
-    fix_pattern(M.indices, M.indptr, M.shape)
-    fixed = factorize(sp.csc_matrix((3 * M.data, M.indices, M.indptr), shape=M.shape),
-                      symmetric=True)
-    assert fixed.q is not None and plain.q is None
-    np.testing.assert_allclose(3 * fixed(b), plain(b), rtol=1e-10, atol=1e-12)
-    assert fixed.det_sign() == plain.det_sign()
-    rows = M.indices.copy()                 # one entry of column 0 moved to another row
-    present = set(rows[M.indptr[0]:M.indptr[1]])
-    rows[M.indptr[0]] = min(set(range(M.shape[0])) - present)
-    other = sp.csc_matrix((M.data, rows, M.indptr), shape=M.shape)
-    assert other.nnz == M.nnz and linalg._plan(other) is None
-    linalg._FIXED.clear()
