@@ -173,6 +173,13 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
                     f"eps = 0 is not known" if crossed else
                     f"arclength step below {o.ds_min:g} at eps = {eps_k:.5g}"
                 ) + f" ({len(out.folds)} folds passed)"
+                if not crossed and te > 0 and eps_k >= out.eps_max_reached:
+                    out.eps_unreached = eps_k + 2 * ds * te
+                    out.stop_reason += (
+                        f"; the branch's end lies between eps = {eps_k:.6g}, the furthest "
+                        f"converged state, and {out.eps_unreached:.6g}, where the shortest "
+                        f"step from it failed: the reach is resolved to "
+                        f"{out.eps_unreached - eps_k:.1e}")
                 out.kind = StopKind.BRANCH_POINT if crossed else ""
                 return
             continue

@@ -106,6 +106,11 @@ class ContinuationResult:
         :class:`ContinuationStep` per converged target.
     eps_max_reached, last
         The largest ``eps`` of a converged path state, and that state.
+    eps_unreached
+        Where the march ended by failing forward from its furthest state without a fold
+        (its steps down to the smallest): the ``eps`` the shortest step that failed aimed
+        at, so that the branch's end, as the march resolves it, lies between
+        ``eps_max_reached`` and this; otherwise NaN.
     stop_reason, kind
         Why the march ended, in words and as a :class:`StopKind`.
     failures
@@ -126,6 +131,7 @@ class ContinuationResult:
 
     steps: list = field(default_factory=list)
     eps_max_reached: float = 0.0
+    eps_unreached: float = float("nan")
     stop_reason: str = ""
     failures: list = field(default_factory=list)
     last: ContinuationStep | None = None

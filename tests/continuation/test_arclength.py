@@ -162,3 +162,36 @@ def test_the_last_state_keeps_the_branch_tangent_of_its_step():
     last = out.last
     assert last.eps > 0.999 and last.tangent is not None
     np.testing.assert_allclose(last.tangent, -1 / (2 * last.y[0]), rtol=1e-6)
+
+
+class _Cubic(Parabola):
+    """``y_0 + y_0^3 = eps`` (and ``y_1 = y_0``), admissible only below ``y_0 = 0.5``: the
+    branch ends, as far as the march can follow it, at ``eps = 0.625``, without a fold."""
+
+    def residual(self, y, eps):
+        return np.array([y[0] + y[0] ** 3 - eps, y[1] - y[0]])
+
+    def jacobian(self, y, eps):
+        import scipy.sparse as sp
+
+        return sp.csc_matrix([[1 + 3 * y[0] ** 2, 0.0], [-1.0, 1.0]])
+
+    def eps_derivative(self, y, eps, R=None):
+        return np.array([-1.0, 0.0])
+
+    def admissible(self, y):
+        return bool(y[0] < 0.5)
+
+
+def test_a_march_that_fails_forward_brackets_the_branch_s_end():
+    """Independent route (a closed form): on ``y + y^3 = eps`` with the states past ``y =
+    0.5`` inadmissible, the march fails forward down to its smallest step and says where the
+    end lies: between its furthest converged state and the shortest failed step's aim,
+    which bracket ``eps = 0.625`` within a few of the smallest steps."""
+    options = ArclengthOptions()
+    out = arclength_march(_Cubic(), [2.0], (0.1, np.array([0.0990, 0.0990])), options,
+                          ds0=0.02)
+    assert not out.folds and out.eps_max_reached <= 0.625
+    assert 0.625 <= out.eps_unreached + 1e-9
+    assert out.eps_unreached - out.eps_max_reached <= 4 * options.ds_min
+    assert "the branch's end lies between" in out.stop_reason
