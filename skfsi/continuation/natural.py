@@ -3,6 +3,8 @@ pseudo-arclength where they fail."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from skfsi.continuation.arclength import follow
@@ -22,9 +24,11 @@ __all__ = ["JUMP_MARGIN", "march"]
 
 #: A natural step's Newton solve ends after its first step if that is longer than this
 #: times the correction the march accepts (``MarchOptions.max_correction`` times the
-#: predictor's step): the converged state would be refused. On the ALE the first step is
-#: within 15 % of the whole correction, so a margin of 1.5 refuses no step that the
-#: converged state's test would accept.
+#: predictor's step), where the arclength phase takes over after refusals: the converged
+#: state would almost always be refused too (on the ALE at ``alpha = 0.6`` the first step
+#: is within 15 % of the whole correction). Not in a march without the arclength phase,
+#: whose reach the refusals set: at ``alpha = 0.8`` with flow one such step converged within
+#: the bound, and without it natural Newton stopped at 0.335 instead of 0.382.
 JUMP_MARGIN = 1.5
 
 
@@ -46,7 +50,9 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
     below ``step_min``, the march switches to pseudo-arclength
     (:func:`skfsi.continuation.arclength.follow`; Newton only, unless ``options.arclength``
     is ``None``), which follows the branch around its turning points; otherwise it stops
-    when the step falls below ``step_min``. ``max_iterations`` caps the inner iterations of
+    when the step falls below ``step_min``, and its path steps are plain Newton (no reused
+    factors, whose chord steps can converge elsewhere and be refused: how far such a march
+    gets is the method's). ``max_iterations`` caps the inner iterations of
     the path steps (the march then stops with ``kind = 'budget'``).
 
     Parameters
@@ -68,6 +74,8 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
     """
     o, solver = options, options.solver
     newton = isinstance(solver, NewtonOptions)
+    # without the arclength phase the refusals set the reach: its steps by plain Newton
+    stepper = replace(solver, reuse=0.0) if newton and o.arclength is None else solver
     path = Path(problem, targets, start, solver, monitor, progress)
     problem, out, targets = path.problem, path.out, path.targets
     prev, older = start, None
@@ -87,8 +95,9 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
         else:
             guess = problem.first_guess(prev[1], prev[0], eps)
         bound = (None if older is None else o.max_correction * np.linalg.norm(guess - prev[1]))
-        res = solver.solve(problem, guess, eps, sign=newton, factors=path.factors,
-                           **({"max_move": JUMP_MARGIN * bound} if newton and bound else {}))
+        early = newton and bound and o.arclength is not None
+        res = stepper.solve(problem, guess, eps, sign=newton, factors=path.factors,
+                            **({"max_move": JUMP_MARGIN * bound} if early else {}))
         out.iterations += res.iterations
         if progress is not None:
             note = problem.describe(res.y)

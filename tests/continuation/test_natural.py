@@ -53,3 +53,23 @@ def test_march_options_are_checked_once(bad):
     with a one-line reason."""
     with pytest.raises(ValueError, match="MarchOptions"):
         MarchOptions(**bad)
+
+
+def test_without_the_arclength_phase_the_steps_are_plain_newton():
+    """Consistency check: a march without the arclength phase, whose refusals set how far it
+    gets, steps by plain Newton whatever ``NewtonOptions.reuse`` says (the chord steps of a
+    reused factorisation once stopped natural Newton at ``alpha = 0.8`` with flow at 0.335
+    instead of 0.40): on Bratu's problem up to its fold the same path, iterations and stop
+    with ``reuse`` 0.25 and 0, one factorisation per Newton iteration, the side solves
+    aside."""
+    from toys import Bratu
+
+    from skfsi.continuation import NewtonOptions
+
+    runs = [march(Bratu(40), [1.0, 2.0, 3.0, 3.6], (0.0, np.zeros(40)),
+                  MarchOptions(step0=0.3, arclength=None, solver=NewtonOptions(reuse=reuse)))
+            for reuse in (0.25, 0.0)]
+    assert runs[0].iterations == runs[1].iterations
+    assert runs[0].eps_max_reached == runs[1].eps_max_reached
+    assert runs[0].stop_reason == runs[1].stop_reason
+    assert [s.eps for s in runs[0].steps] == [s.eps for s in runs[1].steps] == [1.0, 2.0, 3.0]
