@@ -77,7 +77,8 @@ class AleResult(Result):
     fold
         When the march stopped early: where the branch turned
         (:class:`skfsi.fsi.problem.FoldReport` as a dict) and the smallest continuum
-        short-wave determinant at the last state, ``continuum_min_abs_D`` at ``continuum_theta_deg``
+        short-wave determinant at the first fold passed (else at the last state),
+        ``continuum_min_abs_D`` at ``continuum_theta_deg``
         (:func:`skfsi.fsi.onsets.interface_symbol`), else ``None``.
     folds
         The turning points the arclength phase went round, in path order: ``eps``, ``V``,
@@ -490,7 +491,8 @@ def _where_it_stopped(problem, start, cont) -> tuple[str, dict | None]:
     """The stop reason, with where the branch turned when the march stopped early (from the
     tangents at ``start = (eps, y, dy/deps)`` and at the last state, the march's where it
     has it, else from a factorisation made then) and the continuum's short-wave
-    determinant at the last state; and those as the result's ``fold``."""
+    determinant at the first fold passed, else at the last state; and those as the
+    result's ``fold``."""
     stop_reason, fold = cont.stop_reason, None
     if cont.completed or cont.last is None or cont.last.eps <= 10 * start[0]:
         return stop_reason, fold
@@ -500,7 +502,8 @@ def _where_it_stopped(problem, start, cont) -> tuple[str, dict | None]:
         stop_reason, fold = f"{stop_reason}; {report}", asdict(report)
     except (RuntimeError, ValueError) as exc:   # a singular Jacobian at the last state
         stop_reason = f"{stop_reason}; no branch tangent at the last state ({exc})"
-    symbol = interface_symbol(problem.system, cont.last.y)
+    # at the located fold where the march passed one (not where its steps happened to end)
+    symbol = interface_symbol(problem.system, (cont.folds[0] if cont.folds else cont.last).y)
     fold = {**(fold or {}), "continuum_min_abs_D": symbol.min_abs,
             "continuum_theta_deg": symbol.theta_min}
     stop_reason += (f"; the continuum short-wave determinant there is |D| = "
