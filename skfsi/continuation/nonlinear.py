@@ -219,19 +219,10 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
             reason = SolveStop.FAR
             break
         it += 1
-        t = 1.0
-        for _ in range(options.max_halvings + 1):
-            trial = y - t * step
-            if problem.admissible(trial):
-                R_trial = problem.residual(trial, eps)
-                n_trial = problem.norm(R_trial)
-                if np.isfinite(n_trial) and n_trial < norm:
-                    break
-                reason = SolveStop.NO_DESCENT
-            else:
-                reason = SolveStop.INVERTED
-            t /= 2
-        else:
+        trial, R_trial, n_trial, failed = _damped(problem, y, eps, step, norm,
+                                                  options.max_halvings)
+        if failed:
+            reason = failed
             if not fresh:                 # a chord step may fail where Newton's does not
                 lu = None
                 continue
@@ -245,6 +236,26 @@ def newton(problem, y0: np.ndarray, eps: float, options: NewtonOptions = NewtonO
         factors.append(lu)
     return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
                         time.perf_counter() - t0, det_sign, built)
+
+
+def _damped(problem, y, eps, step, norm, max_halvings):
+    """``y - t step`` at the first ``t = 1, 1/2, ...`` (at most ``max_halvings`` halvings)
+    where the state is admissible and the residual norm falls below ``norm``: ``(state, its
+    residual, its norm, None)``, or ``(None, None, None, why)`` if none did (``why``: the
+    last halving's ``'inverted element'`` or ``'no descent'``)."""
+    t, why = 1.0, None
+    for _ in range(max_halvings + 1):
+        trial = y - t * step
+        if problem.admissible(trial):
+            R_trial = problem.residual(trial, eps)
+            n_trial = problem.norm(R_trial)
+            if np.isfinite(n_trial) and n_trial < norm:
+                return trial, R_trial, n_trial, None
+            why = SolveStop.NO_DESCENT
+        else:
+            why = SolveStop.INVERTED
+        t /= 2
+    return None, None, None, why
 
 
 def chord_hopeless(merits: list, tol: float) -> bool:
@@ -280,20 +291,14 @@ def chord(problem, y0: np.ndarray, eps: float, lu, tol: float,
     while (stop := verdict(residuals, tol, np.inf)) is None:
         if chord_hopeless(residuals, tol):
             break
-        step, t = solve(R), 1.0
-        for _ in range(max_halvings + 1):
-            trial = y - t * step
-            if problem.admissible(trial):
-                R_trial = problem.residual(trial, eps)
-                if problem.norm(R_trial) < residuals[-1]:
-                    break
-            t /= 2
-        else:
+        trial, R_trial, n_trial, failed = _damped(problem, y, eps, solve(R), residuals[-1],
+                                                  max_halvings)
+        if failed:
             stop = SolveStop.NO_DESCENT
             break
         it += 1
         y, R = trial, R_trial
-        residuals.append(problem.norm(R))
+        residuals.append(n_trial)
     reason = stop or reason
     return NewtonResult(y, reason == SolveStop.CONVERGED, it, residuals, reason,
                         time.perf_counter() - t0)
