@@ -200,19 +200,23 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
         if primary:
             samples = []                # the factors of the last sample's corrector
 
-            def along(s, start=(eps_k, y_k), tangent=(ty, te), samples=samples):
-                ok = False
+            # the step as a cubic in its own arclength s: the end's tangent scaled so that
+            # the constraint of the step grows at rate one along it too
+            ends = ((0.0, np.r_[y_k, eps_k], np.r_[ty, te]),
+                    (ds, np.r_[y, eps], t_new / (zeta * (ty @ t_new[:-1]) + te * t_new[-1])))
+
+            def along(s, start=(eps_k, y_k), tangent=(ty, te), samples=samples, ends=ends):
+                ok, z = False, hermite(*ends, s)
                 if chord:
                     ok, y_s, e_s, *_ = chord_solve(
-                        problem, start[1] + s * tangent[0], start[0] + s * tangent[1],
-                        chord[0], zeta * tangent[0], tangent[1],
+                        problem, z[:-1], z[-1], chord[0], zeta * tangent[0], tangent[1],
                         zeta * (tangent[0] @ start[1]) + tangent[1] * start[0] + s, tol)
                 if not ok:             # the step's factors go before the corrector's
                     chord.clear()
                     ok, y_s, e_s, *_, M_s = corrector(
                         problem, start, tangent, zeta, s, samples, tol, max_iter,
-                        contraction, o.reuse, side=True)
-                    if ok:             # the next sample starts on them
+                        contraction, o.reuse, side=True, guess=(z[:-1], z[-1]))
+                    if ok and M_s is not None:     # the next sample starts on them
                         samples.append(M_s)
                     M_s = None
                 return (e_s, y_s) if ok else None

@@ -50,7 +50,7 @@ def damped(problem, y, eps, dz, constraint, merit):
 
 
 def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contraction,
-              reuse=REUSE, final=False, side=False):
+              reuse=REUSE, final=False, side=False, guess=None):
     """Newton on ``R(y, eps) = 0``, ``zeta t_y . (y - y_k) + t_eps (eps - eps_k) = ds`` from
     the predictor ``start + ds t``, its factors reused while they contract.
 
@@ -72,7 +72,7 @@ def corrector(problem, start, tangent, zeta, ds, chord, tol, max_iter, contracti
     ``final`` asks for it, at the returned state; ``side``, a side solve that needs no
     tangent: the factors it used last, built or given, none built for it)."""
     (eps_k, y_k), (ty, te) = start, tangent
-    y, eps = y_k + ds * ty, eps_k + ds * te
+    y, eps = (y_k + ds * ty, eps_k + ds * te) if guess is None else guess
 
     def constraint(y, eps):
         return zeta * (ty @ (y - y_k)) + te * (eps - eps_k) - ds
