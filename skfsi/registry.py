@@ -12,7 +12,9 @@ rows of a sweep). The questions asked of the levels -- :func:`skfsi.compare`,
 
 The rigid, one-way and second-order levels serve every point at one ``alpha`` with one
 solve (their problems are linear in the drive: superposition); the ALE level marches once
-per drive ``(f, poiseuille)``, to all its ``eps`` (the path does not depend on the targets).
+per drive ``(f, poiseuille)``, to all its ``eps`` (the path does not depend on the targets);
+``'ale-to-crease'`` is that march ended at the surface's crease onset, for the questions that
+need nothing past it (the look-up tables).
 """
 
 from __future__ import annotations
@@ -96,7 +98,7 @@ class Level:
     ----------
     name
         Its name in the vocabulary (``'rigid'``, ``'series'``, ``'one-way'``,
-        ``'second-order'``, ``'ale'``).
+        ``'second-order'``, ``'ale'``, ``'ale-to-crease'``).
     summary
         What it is, in a line.
     shape
@@ -303,9 +305,9 @@ def onset_warning(r, eps: float) -> str:
                "metastable, a crease may form"))
 
 
-def _ale(alpha, points, h, context):
+def _ale(alpha, points, h, context, until=None):
     from skfsi.fsi.level import ale
-    from skfsi.fsi.options import AleMesh
+    from skfsi.fsi.options import AleMarch, AleMesh
 
     drives = {(p.f, p.poiseuille) for p in points}
     if len(drives) != 1:
@@ -313,27 +315,33 @@ def _ale(alpha, points, h, context):
     ((f, q),) = drives
     targets = sorted({p.eps for p in points})
     r = context["ale"] = ale(alpha, f, eps=targets, poiseuille=q, mesh=AleMesh.of(h),
-                             progress=context.get("progress"))
+                             march=AleMarch(until=until), progress=context.get("progress"))
     states = {e: i for i, e in enumerate(r.eps)}
     shapes = r.measures()
     march = {"V0": r.V0, "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
              "eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
     share = r.seconds / len(points)
+    name = "ale" if until is None else f"ale-to-{until}"
+
+    def beyond(eps):
+        if r.stop_kind == "level":
+            return (f"eps = {eps:.4g} is past the {until} onset (eps = "
+                    f"{getattr(r, 'eps_' + until):.4g}), where this level's march ends")
+        return (f"eps = {eps:.4g} is beyond what the ALE continuation reaches here "
+                f"({r.eps_max_reached:.4g}, {r.stop_kind}; see skfsi stability-map): no "
+                f"level answers this request")
+
     out = []
     for p in points:
         i = next((j for e, j in states.items() if math.isclose(e, p.eps)), None)
         if i is None:
             nan = math.nan
-            out.append(LevelState("ale", nan, nan, nan, share, stop="not reached",
-                                  reason=r.stop_reason,
-                                  note=(f"eps = {p.eps:.4g} is beyond what the ALE continuation "
-                                        f"reaches here ({r.eps_max_reached:.4g}, {r.stop_kind}; "
-                                        f"see skfsi stability-map): no level answers this "
-                                        f"request"),
+            out.append(LevelState(name, nan, nan, nan, share, stop="not reached",
+                                  reason=r.stop_reason, note=beyond(p.eps),
                                   values={**march, "V": nan, "u_r_front": nan, "u_r_rear": nan}))
             continue
         front, rear = float(r.u_r[i][0]), float(r.u_r[i][-1])
-        out.append(LevelState("ale", float(r.V[i]), front, rear, share, r.theta, r.u_r[i],
+        out.append(LevelState(name, float(r.V[i]), front, rear, share, r.theta, r.u_r[i],
                               r.u_theta[i], note=onset_warning(r, p.eps),
                               values={**march, "V": float(r.V[i]), "u_r_front": front,
                                       "u_r_rear": rear, **shapes[i].as_dict()}))
@@ -350,3 +358,8 @@ register(Level("second-order", "V0 + eps^2 V2, the shape eps u0 + eps^2 u1",
                shape=True, per_drive=False, numerics="second-order", solve=_second_order))
 register(Level("ale", "the nonlinear ALE march to eps", shape=True, per_drive=True,
                numerics="ale", solve=_ale))
+register(Level("ale-to-crease", "the ALE march to eps, ended at the surface's crease onset "
+               "(past it the smooth state is not what a particle shows): the look-up tables'",
+               shape=True, per_drive=True, numerics="ale",
+               solve=lambda alpha, points, h, context: _ale(alpha, points, h, context,
+                                                            until="crease")))

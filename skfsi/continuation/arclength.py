@@ -240,6 +240,9 @@ def follow(path: Path, prev, ds0: float, options: ArclengthOptions = ArclengthOp
         if path.done:
             out.stop_reason, out.kind = COMPLETED, StopKind.COMPLETED
             return
+        if path.watch.stop():
+            out.stop_reason = f"{base}; {out.stop_reason}"
+            return
         back = [tp.eps for tp in out.folds if tp.direction < 0]
         if back and out.folds[-1].direction < 0 and eps < (1 - o.max_back) * back[-1]:
             out.stop_reason = (f"{base}; the branch turned back at eps = {back[-1]:.5g} and "

@@ -11,6 +11,8 @@ import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from skfsi.continuation.records import StopKind
+
 __all__ = ["LEVEL_SOLVES", "LEVEL_TOL", "MONITOR_SOLVES", "MONITOR_STEP", "Monitor", "Watch",
            "sampled"]
 
@@ -38,10 +40,23 @@ class Monitor:
         ``y -> float``.
     levels
         ``{name: level}``.
+    until
+        Names of ``levels`` whose first crossing ends the march, after the path step that
+        crossed it and the targets that step passed (``kind = 'level'``): a question that
+        needs nothing beyond it does not pay for the rest of the branch. Every state up to
+        there is the one the whole march has (its path does not depend on where it ends).
     """
 
     function: Callable
     levels: dict = field(default_factory=dict)
+    until: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "until", tuple(self.until))
+        unknown = [name for name in self.until if name not in self.levels]
+        if unknown:
+            raise ValueError(f"Monitor.until names levels it does not have: {unknown} "
+                             f"(levels: {tuple(self.levels)})")
 
 
 def _locate_level(solve_at, a, b, ga, gb, level, monitor):
@@ -78,9 +93,25 @@ class Watch:
     def __init__(self, monitor: Monitor | None, out, eps, y):
         self.monitor = None if monitor is None else monitor.function
         self.levels, self.out = dict(monitor.levels if monitor else {}), out
+        self.until = monitor.until if monitor else ()
         if self.monitor is not None:
             self.last = float(self.monitor(y))
             out.monitored.append((float(eps), self.last))
+
+    @property
+    def ended(self) -> str | None:
+        """The first level of :attr:`Monitor.until` crossed so far, else ``None``."""
+        return next((name for name in self.until if name in self.out.crossings), None)
+
+    def stop(self) -> bool:
+        """Whether the march ends here (:attr:`ended`); if so its record says why."""
+        name = self.ended
+        if name is not None:
+            self.out.stop_reason = (f"the monitor reached its {name} level at eps = "
+                                    f"{self.out.crossings[name]:.6g}, where the march was "
+                                    f"asked to end")
+            self.out.kind = StopKind.LEVEL
+        return name is not None
 
     def step(self, eps_from, eps_to, y, solve_at, params=None):
         """A path step from ``eps_from`` to the converged ``(eps_to, y)``; ``solve_at(x)``

@@ -127,6 +127,8 @@ def march(problem, targets, start, options: MarchOptions = MarchOptions(), monit
             retry = False
             out.eps_max_reached = eps
             out.last = ContinuationStep(eps, res.y, res.iterations, res.seconds)
+            if not path.done and path.watch.stop():
+                break
             continue
         out.failures.append(Failure(eps, refusal, res.reason))
         step /= 2

@@ -21,7 +21,9 @@ class StopKind(StrEnum):
     turned back at a fold, an element inverted, the inner solver failed at the smallest step,
     the iteration budget was spent, ``det J`` changed sign without a fold at every arclength
     step down to the smallest with the tangent turning (a branch point the march could not
-    pass on its branch). Members are strings (``StopKind.FOLD == 'fold'``)."""
+    pass on its branch), a monitored level it was to end at reached
+    (:attr:`skfsi.continuation.Monitor.until`). Members are strings
+    (``StopKind.FOLD == 'fold'``)."""
 
     COMPLETED = "completed"
     FOLD = "fold"
@@ -29,6 +31,7 @@ class StopKind(StrEnum):
     SOLVER_FAILURE = "solver failure"
     BUDGET = "budget"
     BRANCH_POINT = "branch point"
+    LEVEL = "level"                     #: a monitored level it was asked to end at
 
 
 #: The :class:`StopKind` values.
@@ -153,8 +156,8 @@ class ContinuationResult:
 
     def classify(self) -> None:
         """Set :attr:`kind` of a finished march from what it recorded."""
-        if self.kind == StopKind.COMPLETED:
-            self.kind = StopKind.COMPLETED
+        if self.kind in (StopKind.COMPLETED, StopKind.LEVEL):   # ended where asked
+            self.kind = StopKind(self.kind)
         elif any(tp.direction < 0 for tp in self.folds):
             self.kind = StopKind.FOLD
         elif self.kind:

@@ -52,7 +52,9 @@ ACCURACY_ALPHA = (0.4, 0.7)
 
 def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
     """The table's points (module doc): every point at the second order, those above
-    :data:`LUT_SECOND_STRAIN` replaced by the ALE's (one march per ``alpha``), and, per
+    :data:`LUT_SECOND_STRAIN` replaced by the ALE's (one march per ``alpha``, ended at the
+    crease onset: the level ``'ale-to-crease'``; a point past it is flagged whether the
+    smooth branch reaches it or not), and, per
     size, the second order's error in ``E`` at its last point: the march also goes through
     it, and ``E ~ deform^(-1/2)`` at one size turns the two deformations into
     ``|D_second / D_ale - 1| / 2``."""
@@ -69,8 +71,9 @@ def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
         else:
             last[r["alpha"]] = max(last.get(r["alpha"], 0.0), r["eps"])
     tasks = [t for a, es in strained.items()
-             for t in grid("ale", [a], (0.0,), sorted({*es, *([last[a]] if a in last else [])}),
-                           h=h, cache=pool.cache)]
+             for t in grid("ale-to-crease", [a], (0.0,),
+                           sorted({*es, *([last[a]] if a in last else [])}), h=h,
+                           cache=pool.cache)]
     marched = {(r["alpha"], r["eps"]): r
                for r in sweep(tasks, workers=pool.workers, dask=pool.dask, progress=progress)} \
         if tasks else {}
@@ -83,9 +86,8 @@ def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
                 switch.append(abs(r["deformation_cvx"] / row["deformation_cvx"] - 1) / 2)
             continue
         stop = row["stop"]
-        if stop == "ok" and math.isfinite(row.get("eps_crease") or math.nan) \
-                and row["eps"] >= row["eps_crease"]:
-            stop = "past crease"
+        if math.isfinite(row.get("eps_crease") or math.nan) and row["eps"] >= row["eps_crease"]:
+            stop = "past crease"              # where the march ends: reached or not
         rows.append({**row, "level": "ale", "stop": stop})
     return rows, switch
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from skfsi.cache import digest, entry, get_or_compute, numerics_tag, read_npz, store
 from skfsi.checks import check_finite
-from skfsi.continuation import MarchOptions, Monitor, newton
+from skfsi.continuation import MarchOptions, Monitor, StopKind, newton
 from skfsi.continuation import march as march_engine
 from skfsi.contour import ContourMeasures, shape_summary, surface_measures
 from skfsi.fem import post
@@ -71,7 +71,8 @@ class AleResult(Result):
     stop_kind
         The reason as one of :data:`skfsi.continuation.STOP_KINDS`:
         ``'completed'``, ``'fold'`` (the branch turned back), ``'inverted element'``,
-        ``'solver failure'``, ``'budget'``, ``'branch point'``.
+        ``'solver failure'``, ``'budget'``, ``'branch point'``, ``'level'`` (at the onset
+        :attr:`AleMarch.until <skfsi.fsi.options.AleMarch.until>` names).
     V_eps_max
         The converged velocity at ``eps_max_reached`` (NaN if nothing converged).
     fold
@@ -416,7 +417,8 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
     t_start = -held.pop()(problem.eps_derivative(start.y, EPS_START))   # dy/deps there
     cont = _march(problem, targets, (EPS_START, start.y), march, progress,
                   Monitor(lambda y: stretch(y).max_ratio,
-                          {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO}))
+                          {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO},
+                          until=(march.until,) if march.until else ()))
     stop_reason, fold = _where_it_stopped(problem, (EPS_START, start.y, t_start), cont)
     spaces = solid_spaces(tube)
     surfaces = [post.surface_vector(spaces, system.split(system.full(s.y))[0],
@@ -488,13 +490,15 @@ def _march(problem, targets, start, march: AleMarch, progress, monitor):
 
 
 def _where_it_stopped(problem, start, cont) -> tuple[str, dict | None]:
-    """The stop reason, with where the branch turned when the march stopped early (from the
+    """The stop reason, with where the branch turned when the march stopped early (not at a
+    level it was asked to end at; from the
     tangents at ``start = (eps, y, dy/deps)`` and at the last state, the march's where it
     has it, else from a factorisation made then) and the continuum's short-wave
     determinant at the first fold passed, else at the last state; and those as the
     result's ``fold``."""
     stop_reason, fold = cont.stop_reason, None
-    if cont.completed or cont.last is None or cont.last.eps <= 10 * start[0]:
+    if (cont.completed or cont.kind == StopKind.LEVEL or cont.last is None
+            or cont.last.eps <= 10 * start[0]):
         return stop_reason, fold
     try:
         report = problem.fold_report(start[:2], (cont.last.eps, cont.last.y),

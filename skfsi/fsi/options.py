@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from skfsi.checks import check_field
 
-__all__ = ["ALE_EPS", "ALE_H", "EPS_START", "ITERATIONS", "MESH_MODELS", "PENALTY",
+__all__ = ["ALE_EPS", "ALE_H", "EPS_START", "ITERATIONS", "MESH_MODELS", "ONSETS", "PENALTY",
            "SOLID_LAWS", "AleMarch", "AleMesh", "AleSolid"]
 
 #: Default element size of the ALE level's layered mesh: ``V`` within 2e-6 of its converged
@@ -26,6 +26,8 @@ PENALTY = 5.0
 EPS_START = 1e-4
 #: The nonlinear iterations: monolithic Newton, or partitioned Picard.
 ITERATIONS = ("newton", "picard")
+#: The surface's onsets the march locates (:mod:`skfsi.fsi.onsets`), and may end at.
+ONSETS = ("crease", "wrinkle")
 #: The mesh-motion equations.
 MESH_MODELS = ("elastic", "harmonic")
 #: The particle's constitutive laws (:func:`skfsi.fsi.laws.solid_flux`).
@@ -147,6 +149,10 @@ class AleMarch:
         Re-run the march on a mesh refined by :data:`skfsi.fsi.level.FOLD_REFINE` and with
         the other interface treatment, and classify each fold
         (:func:`skfsi.fsi.level.classify_folds`).
+    until
+        ``'crease'`` or ``'wrinkle'``: end the march where the surface first reaches that
+        onset (``stop_kind = 'level'``; the states before it are the whole march's), for a
+        question that needs nothing beyond it; ``None``: march to the branch's end.
     """
 
     iteration: str = "newton"
@@ -154,6 +160,7 @@ class AleMarch:
     step0: float = 0.02
     max_iterations: int | None = None
     check_folds: bool = False
+    until: str | None = None
 
     def __post_init__(self):
         if self.iteration not in ITERATIONS:
@@ -164,3 +171,6 @@ class AleMarch:
                 isinstance(self.max_iterations, int) and self.max_iterations > 0):
             raise ValueError(f"AleMarch.max_iterations must be a positive integer or None, "
                              f"got {self.max_iterations!r}")
+        if self.until not in (None, *ONSETS):
+            raise ValueError(f"AleMarch.until must be one of {ONSETS} or None, got "
+                             f"{self.until!r}")

@@ -43,7 +43,7 @@ __all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"
 
 #: The levels a sweep runs, by the names :func:`skfsi.questions.comparison.compare` and
 #: :data:`skfsi.cache.NUMERICS` use.
-LEVELS = ("rigid", "one-way", "second-order", "ale")
+LEVELS = ("rigid", "one-way", "second-order", "ale", "ale-to-crease")
 INPUTS = ("level", "alpha", "f", "eps", "poiseuille", "h")
 
 

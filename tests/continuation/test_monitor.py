@@ -64,3 +64,32 @@ def test_a_level_a_wavy_monitor_reaches_first_is_found_whatever_the_steps(monkey
     assert crossing() == pytest.approx(first, abs=1e-6)
     monkeypatch.setattr(mon, "sampled", lambda solve_at, monitor, *ends: ends[:2])
     assert crossing() > first + 0.05
+
+
+@pytest.mark.parametrize("name, phase", [("half", "natural"), ("most", "arclength")])
+def test_a_march_asked_to_end_at_a_level_ends_there_with_the_whole_march_s_states(name, phase):
+    """Consistency check: a march with ``Monitor.until`` ends after the step that crossed
+    the level (``kind = 'level'``; in the natural phase at 0.75, in the arclength phase next
+    to the fold at 0.999975, the closed forms of the test above), its states, crossings and
+    monitor record those of the whole march up to there, bit for bit (the path does not
+    depend on where it ends), and the targets beyond it are not reported."""
+    levels = {"half": 0.5, "most": 0.9}
+    targets = [0.6, 0.7, 0.8, 0.9, 0.99, 0.9999, 1.5]
+    start = (0.5, np.array([Y0, Y0]))
+    whole = march(Parabola(), targets, start, MarchOptions(), Monitor(lambda y: 1 - y[0], levels))
+    part = march(Parabola(), targets, start, MarchOptions(),
+                 Monitor(lambda y: 1 - y[0], levels, until=(name,)))
+    level = 1 - (1 - levels[name]) ** 2
+    assert part.kind == "level" and f"its {name} level" in part.stop_reason
+    assert ("arclength" in part.stop_reason or "failures" in part.stop_reason) == (
+        phase == "arclength")
+    assert part.crossings[name] == whole.crossings[name] == pytest.approx(level, abs=1e-6)
+    assert part.eps_max_reached >= part.crossings[name] and not part.folds
+    assert [s.eps for s in part.steps] == [t for t in targets if t <= part.eps_max_reached]
+    assert whole.folds and len(part.steps) < len(whole.steps)
+    for a, b in zip(part.steps, whole.steps[:len(part.steps)], strict=True):
+        assert a.eps == b.eps and np.array_equal(a.y, b.y)
+    assert part.monitored == whole.monitored[:len(part.monitored)]
+    assert part.factorizations < whole.factorizations
+    with pytest.raises(ValueError, match="does not have"):
+        Monitor(lambda y: 1 - y[0], levels, until=("beyond",))

@@ -594,3 +594,10 @@ def test_the_march_does_not_depend_on_reusing_its_factors(monkeypatch):
     assert reused.folds[0]["eps"] == pytest.approx(fresh.folds[0]["eps"], abs=1e-8)
     assert reused.eps_max_reached == pytest.approx(fresh.eps_max_reached, abs=1e-4)
     assert reused.factorizations < 0.6 * fresh.factorizations
+
+
+def test_a_march_ends_only_at_an_onset_it_knows():
+    """Consistency check: ``AleMarch.until`` names one of the onsets the march locates."""
+    assert AleMarch(until="crease").until == "crease"
+    with pytest.raises(ValueError, match="until must be one of"):
+        AleMarch(until="fold")
