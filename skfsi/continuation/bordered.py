@@ -13,8 +13,11 @@ __all__ = ["REUSE", "bordered_factors", "chord_solve", "corrector", "damped", "u
 
 #: Contraction below which :func:`corrector` takes its next step on the factors it has
 #: rather than on new ones (:attr:`skfsi.continuation.NewtonOptions.reuse` the same for
-#: Newton).
-REUSE = 0.25
+#: Newton). A chord step costs a residual and two triangular solves, about a fortieth of a
+#: factorisation of the ALE at ``h = 0.08`` and less on finer meshes, so that steps which
+#: gain one binary digit each still pay; Newton's own rate at a singular point, the
+#: contraction at which fresh factors abandon the corrector, is the same 1/2.
+REUSE = 0.5
 
 
 def unit_tangent(t: np.ndarray, zeta: float) -> np.ndarray:
