@@ -23,6 +23,12 @@ TIMING = {"seconds", "step_seconds", "timings", "version", "peak_MB"}
 #: Messages reworded since (no number in them moved): ``old: new`` fragments.
 REWORDED = {"; skfsi.stability)": ")", "estimate s eps^2": "estimate s0 eps^2"}
 
+#: Labels changed since, ``(where it starts, old, new)``: a look-up table's march ends at
+#: the crease onset now, so a point past the branch's end (which every march reaches after
+#: the onset) is flagged as past the onset, not as not reached; both are left out of the
+#: table, whose numbers are unchanged.
+RELABELLED = {("lut.stop", "not reached", "past crease")}
+
 #: The calls whose numbers come from an ALE march. The march reuses its factors since
 #: (chord steps, fewer factorisations): another path to the same states, which agree to
 #: the Newton tolerance :data:`MARCH_TOL` rather than bit for bit. Where the march stopped
@@ -69,6 +75,9 @@ def _check(before, after, where: str, tol: float = 0.0) -> None:
         else:
             assert after == pytest.approx(before, rel=RTOL, abs=tol or (1e-300 if RTOL else 0)
                                           ), f"{where}: {after!r} != {before!r}"
+    elif isinstance(before, str) and any(where.startswith(w) and (before, after) == (b, a)
+                                         for w, b, a in RELABELLED):
+        return
     elif isinstance(before, str) and any(old in before for old in REWORDED):
         for old, new in REWORDED.items():
             before = before.replace(old, new)
