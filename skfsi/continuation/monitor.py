@@ -98,14 +98,10 @@ class Watch:
             self.last = float(self.monitor(y))
             out.monitored.append((float(eps), self.last))
 
-    @property
-    def ended(self) -> str | None:
-        """The first level of :attr:`Monitor.until` crossed so far, else ``None``."""
-        return next((name for name in self.until if name in self.out.crossings), None)
-
     def stop(self) -> bool:
-        """Whether the march ends here (:attr:`ended`); if so its record says why."""
-        name = self.ended
+        """Whether the march ends here: a level of :attr:`Monitor.until` has been crossed;
+        if so its record says why."""
+        name = next((name for name in self.until if name in self.out.crossings), None)
         if name is not None:
             self.out.stop_reason = (f"the monitor reached its {name} level at eps = "
                                     f"{self.out.crossings[name]:.6g}, where the march was "
