@@ -2,7 +2,7 @@
 of many events, and the fit at a size it has not seen, each from a cold cache.
 
 * ``skfsi lut --quick`` (5 x 6 points on h = 0.16, with its accuracy subset), and with
-  ``--full`` the default 20 x 20 table (8-9 minutes on 2 cores), each in an empty cache
+  ``--full`` the default 20 x 20 table (about a minute on 2 cores), each in an empty cache
   folder: wall time, points in the table, flagged points, the stated accuracy in ``E``;
 * ``emodulus`` for 100 000 events through the shipped table (both schemes);
 * ``skfsi fit --deformation`` at alpha = 0.6007 in an empty cache, then again warm (a new
