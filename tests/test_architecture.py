@@ -11,7 +11,8 @@ ROOT = Path(skfsi.__file__).parent
 
 #: The layers, lowest first: a unit (a subpackage or a top-level module) imports only from
 #: its own layer and those below it.
-LAYERS = [("checks", "parallel", "reference", "linalg", "contour", "units", "cache", "results"),
+LAYERS = [("checks", "parallel", "reference", "linalg", "contour", "units", "cache", "results",
+           "rheology"),
           ("mesh", "continuation"), ("fem",), ("levels",), ("fsi",), ("registry",),
           ("questions",), ("cytometry", "plotting"), ("studies",), ("cli",)]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}
