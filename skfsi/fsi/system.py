@@ -96,6 +96,7 @@ from skfsi.mesh.tube import (
     WALL,
     TubeMesh,
 )
+from skfsi.rheology import poiseuille_profile
 
 __all__ = ["AleSystem", "ale_system", "mesh_stiffness", "solve_solid"]
 
@@ -264,6 +265,8 @@ class AleSystem:
     penalty_matrix: sp.csr_matrix | None = field(default=None, repr=False)
     bulk: float | None = None     #: the solid's kappa (compressible); None: incompressible
     law: str = "neo-hookean"      #: the solid's constitutive law (:data:`SOLID_LAWS`)
+    #: the fluid's viscosity law (:mod:`skfsi.rheology`); None: Newtonian
+    viscosity: object = None
 
     @property
     def alpha(self) -> float:
@@ -312,7 +315,7 @@ class AleSystem:
             return g[:4].reshape(2, 2, *g.shape[1:]), g[4]
 
         fluid = fluid_state(*grad_and_r(d, "dF"), *grad_and_r(v, "dF"),
-                            terms["pF"].interpolate(pf)[0], RF)
+                            terms["pF"].interpolate(pf)[0], RF, self.viscosity)
         solid = solid_state(*grad_and_r(d, "dS"), terms["pS"].interpolate(ps)[0], RS, eps,
                             self.bulk, self.law)
         return fluid, solid
@@ -518,7 +521,8 @@ def _vec_dofs(basis, tube, names, component=None):
 
 
 def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleSolid(),
-               poiseuille: float = 1.0, stiffening: float = 0.0) -> AleSystem:
+               poiseuille: float = 1.0, stiffening: float = 0.0,
+               viscosity=None) -> AleSystem:
     """Build the spaces, constraints (``T``, ``g``), row combination ``Q`` and constant blocks.
 
     Parameters
@@ -538,6 +542,11 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
         particle).
     stiffening
         The exponent of :func:`mesh_stiffness`.
+    viscosity
+        The fluid's law (:class:`skfsi.rheology.PowerLaw`, ...; the stress ``eta(g2) (G +
+        G^T)``, :func:`skfsi.fsi.laws.fluid_state`), its Poiseuille profile
+        (:func:`skfsi.rheology.poiseuille_profile`) the inflow and outflow; ``None``: the
+        Newtonian fluid, ``1 - r^2``.
     """
     mesh_model, mesh_nu, penalty = mesh.mesh_model, mesh.mesh_nu, mesh.penalty
     gamma, law, bulk = solid.gamma, solid.law, solid.bulk
@@ -616,7 +625,9 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
     g = np.zeros(size)
     for name in (INLET, OUTLET):
         dz = _vec_dofs(bd, tube, (name,), "z")
-        g[off["v"] + dz] = poiseuille * (1.0 - bd.doflocs[1, dz] ** 2)
+        r = bd.doflocs[1, dz]
+        g[off["v"] + dz] = poiseuille * (1.0 - r**2 if viscosity is None else
+                                         poiseuille_profile(viscosity.flow_index, r))
     g[off["v"] + v_ir] = 0.0
     # the mesh-motion rows at the interface are dropped: those dofs carry the solid equation
     keep = np.ones(n2)
@@ -630,7 +641,7 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
     return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index,
                      float(gamma), bI, float(penalty),
                      interface_penalty(tube, bd) if penalty else None,
-                     None if bulk is None else float(bulk), law)
+                     None if bulk is None else float(bulk), law, viscosity)
 
 
 def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,

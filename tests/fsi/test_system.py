@@ -9,6 +9,7 @@ from skfsi.levels.rigid import rigid_sphere
 from skfsi.linalg import factorize
 from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import build_mesh
+from skfsi.rheology import Newtonian, PowerLaw, poiseuille_profile
 
 
 @pytest.fixture(scope="module")
@@ -347,3 +348,57 @@ def test_the_reduced_jacobian_is_q_j_t_on_a_fixed_pattern(system, options):
         patterns.append(K.indices if not S.gamma else None)
     if not S.gamma:
         assert np.array_equal(*patterns)
+
+
+@pytest.fixture(scope="module")
+def power_system(system):
+    return ale_system(system.tube, AleMesh(penalty=0.0), viscosity=PowerLaw(0.6))
+
+
+@pytest.mark.parametrize("eps, f", [(0.05, 0.0), (0.2, -30.0)])
+def test_taylor_remainder_with_a_power_law_fluid(system, power_system, eps, f):
+    """Independent route (finite differences of the residual): with the power-law fluid
+    (``n = 0.6``) ``|R(y + h dy) - R(y) - h J dy| ~ h^2`` about a deformed, flowing state
+    (the Newtonian march's, in the power law's residual)."""
+    rng = np.random.default_rng(5)
+    y, _ = _newton(system, eps, f, steps=3)
+    y = y + 1e-3 * rng.standard_normal(len(y))
+    S = power_system
+    R0, J = S.reduced_residual(y, eps, f), S.reduced_jacobian(y, eps)
+    dy = rng.standard_normal(len(y)) * 1e-2
+    hs = np.array([1e-2, 1e-3, 1e-4])
+    rem = [np.linalg.norm(S.reduced_residual(y + h * dy, eps, f) - R0 - h * (J @ dy))
+           for h in hs]
+    slopes = np.diff(np.log(rem)) / np.diff(np.log(hs))
+    assert np.all(np.abs(slopes - 2) < 0.1), slopes
+
+
+def test_a_power_law_fluid_carries_its_own_poiseuille_profile(system, power_system):
+    """Independent route (the closed form of :func:`skfsi.rheology.poiseuille_profile`):
+    at the stiff start the power-law fluid (``n = 0.6``, damped Newton from rest) carries
+    ``1 - r^(8/3)`` half a radius inside the inlet, 2.5 radii from the particle, to 4e-3
+    (the mesh's error there; the particle's own disturbance is 9e-5 in the Newtonian
+    flow), and is more than 0.1 from the Newtonian ``1 - r^2``, which the Newtonian system
+    carries there to 2e-4; the Newtonian law's system is the system without a law, bit for
+    bit."""
+    from skfsi.continuation import newton
+    from skfsi.fsi.problem import AleProblem
+
+    for S, n in ((system, 1.0), (power_system, 0.6)):
+        res = newton(AleProblem(S, 0.0), np.zeros(S.T.shape[1]), 1e-4)
+        assert res.converged
+        v = S.split(S.full(res.y))[1]
+        dofs = np.concatenate([S.bd.nodal_dofs[0], S.bd.facet_dofs[0]])
+        z, r = S.bd.doflocs[:, dofs]
+        near = np.abs(z + 2.5) < 0.2
+        vz, r = v[dofs[near]], r[near]
+        err = np.abs(vz - poiseuille_profile(n, r)).max()
+        assert err < (2e-4 if n == 1 else 4e-3), (n, err)
+        if n != 1:
+            assert np.abs(vz - (1 - r**2)).max() > 0.1
+    plain = ale_system(system.tube, AleMesh(penalty=0.0), viscosity=Newtonian())
+    y = _newton(system, 0.05, 0.0, steps=2)[0]
+    assert np.array_equal(plain.g, system.g)
+    assert np.array_equal(plain.reduced_residual(y, 0.05, 0.0),
+                          system.reduced_residual(y, 0.05, 0.0))
+    assert (plain.reduced_jacobian(y, 0.05) != system.reduced_jacobian(y, 0.05)).nnz == 0
