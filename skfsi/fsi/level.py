@@ -35,9 +35,10 @@ from skfsi.levels.oneway import check_eps, leading_order
 from skfsi.levels.rigid import rigid_sphere
 from skfsi.mesh.tube import build_mesh, cache_key
 from skfsi.results import Result, package_version
+from skfsi.rheology import Medium, Newtonian, PowerLaw
 
-__all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds", "inflated_particle",
-           "parse_eps"]
+__all__ = ["START_INDICES", "AleResult", "FoldVerdict", "ale", "classify_folds",
+           "inflated_particle", "parse_eps"]
 
 
 
@@ -61,11 +62,17 @@ class AleResult(Result):
         Per converged target ``eps`` (arrays; ``step_seconds``: the wall time of the steps
         that led to it).
     V0
-        Rigid leading-order velocity on the same mesh.
+        Rigid leading-order velocity on the same mesh (with a non-Newtonian ``medium``:
+        the stiff start's, within ``EPS_START^2`` of it).
     theta, u_r, u_theta
         Surface nodes and the displacement there, one row per converged ``eps``.
     u0_r, u0_theta
-        The leading-order surface displacement per unit ``eps`` (one-way level).
+        The leading-order surface displacement per unit ``eps`` (one-way level; with a
+        non-Newtonian ``medium`` the stiff start's over ``EPS_START``, to ``EPS_START``
+        relative).
+    medium
+        The fluid's power law in tube units, ``{"flow_index": n, "delta": ...}``, or
+        ``None`` (Newtonian).
     eps_max_reached, stop_reason
         The largest converged ``eps`` (targets or intermediate steps) and why it stopped.
     stop_kind
@@ -159,6 +166,7 @@ class AleResult(Result):
     residuals: int = -1
     missed_eps: tuple = ()
     targets: tuple = ()
+    medium: dict | None = None
     solid: AleSolid = field(default_factory=AleSolid)
     mesh: AleMesh = field(default_factory=AleMesh)
     march: AleMarch = field(default_factory=AleMarch)
@@ -357,7 +365,7 @@ def parse_eps(targets) -> np.ndarray:
 
 def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         solid: AleSolid = AleSolid(), mesh: AleMesh = AleMesh(), march: AleMarch = AleMarch(),
-        progress=None) -> AleResult:
+        progress=None, medium=None) -> AleResult:
     """Solve the nonlinear problem at each target ``eps`` by continuation from the stiff
     limit (:data:`skfsi.fsi.options.EPS_START`); returns only converged states.
 
@@ -389,8 +397,14 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         phase, first step, budget, the check of folds).
     progress
         A callable (e.g. ``print``) given a line per step, or ``None``.
+    medium
+        The fluid: ``None`` or :class:`skfsi.rheology.Newtonian` (the Newtonian problem), a
+        :class:`skfsi.rheology.PowerLaw` in tube units, or a :class:`skfsi.rheology.Medium`
+        (its law). With a power law the stiff start is continued in the flow index from the
+        Newtonian one (:data:`START_INDICES`), and ``V0`` and ``u0`` are the stiff start's.
     """
     t0 = time.perf_counter()
+    law = _law(medium)
     f = check_finite("f (body force)", f)
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     targets = parse_eps(eps)
@@ -401,26 +415,41 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         raise ValueError("a compressible particle (nu < 1/2) needs iteration 'newton'")
     tube = build_mesh(mesh.params(alpha))
     mesh = replace(mesh, h=tube.params.h, L=tube.params.L)    # the mesh's own numbers
-    V0, theta, u0_r, u0_t = _leading_order(alpha, f, poiseuille, tube, solid.nu)
     system = ale_system(tube, mesh, solid, poiseuille=poiseuille)
     problem = AleProblem(system, f)
+    held = []
+    start = newton(problem, np.zeros(system.T.shape[1]), EPS_START, factors=held)
+    for n in () if law is None else (*(m for m in START_INDICES if m > law.flow_index),
+                                     law.flow_index):
+        if not start.converged:
+            break
+        system = ale_system(tube, mesh, solid, poiseuille=poiseuille,
+                            viscosity=replace(law, flow_index=n))
+        problem = AleProblem(system, f)
+        held.clear()
+        start = newton(problem, start.y, EPS_START, factors=held)
+    if not start.converged:
+        raise ValueError(f"Newton failed in the stiff limit (eps = {EPS_START:g}): "
+                         f"{start.reason}")
+    t_start = -held.pop()(problem.eps_derivative(start.y, EPS_START))   # dy/deps there
+    spaces = solid_spaces(tube)
+    if law is None:
+        V0, theta, u0_r, u0_t = _leading_order(alpha, f, poiseuille, tube, solid.nu)
+    else:
+        u0 = post.surface_vector(spaces, system.split(system.full(start.y))[0],
+                                 names=("u_r", "u_theta"))
+        V0, theta = float(system.full(start.y)[-2]), u0.theta
+        u0_r, u0_t = u0.u_r / EPS_START, u0.u_theta / EPS_START
     stretches = StretchMonitor(tube)
 
     def stretch(y):
         return stretches(system.split(system.full(y))[0])
 
-    held = []
-    start = newton(problem, np.zeros(system.T.shape[1]), EPS_START, factors=held)
-    if not start.converged:
-        raise ValueError(f"Newton failed in the stiff limit (eps = {EPS_START:g}): "
-                         f"{start.reason}")
-    t_start = -held.pop()(problem.eps_derivative(start.y, EPS_START))   # dy/deps there
     cont = _march(problem, targets, (EPS_START, start.y), march, progress,
                   Monitor(lambda y: stretch(y).max_ratio,
                           {"crease": CREASE_RATIO, "wrinkle": WRINKLE_RATIO},
                           until=(march.until,) if march.until else ()))
     stop_reason, fold = _where_it_stopped(problem, (EPS_START, start.y, t_start), cont)
-    spaces = solid_spaces(tube)
     surfaces = [post.surface_vector(spaces, system.split(system.full(s.y))[0],
                                     names=("u_r", "u_theta")) for s in cont.steps]
     folds = [_turning_point(problem, spaces, tp, stretch(tp.y)) for tp in cont.folds]
@@ -428,9 +457,10 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
     if march.check_folds and folds:
         again = replace(march, check_folds=False)
         fine = ale(alpha, f, targets, poiseuille, solid,
-                   replace(mesh, h=mesh.h / FOLD_REFINE), again, progress)
+                   replace(mesh, h=mesh.h / FOLD_REFINE), again, progress, law)
         other = ale(alpha, f, targets, poiseuille, solid,
-                    replace(mesh, penalty=0.0 if mesh.penalty else PENALTY), again, progress)
+                    replace(mesh, penalty=0.0 if mesh.penalty else PENALTY), again, progress,
+                    law)
         folds = classify_folds(folds, fine.folds, other.folds, other.eps_max_reached)
     n, m = len(cont.steps), len(theta)
     return AleResult(
@@ -449,7 +479,7 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         missed_eps=tuple(float(e) for e in cont.missed),
         factorizations=cont.factorizations, jacobians=cont.jacobians, residuals=cont.residuals,
         targets=tuple(float(e) for e in targets), poiseuille=poiseuille,
-        solid=solid, mesh=mesh, march=march,
+        medium=None if law is None else asdict(law), solid=solid, mesh=mesh, march=march,
         stretch_ratio=np.array([q.max_ratio for q in ratios]),
         stretch_ratio_theta=np.array([q.theta_max for q in ratios]),
         max_stretch_ratio=max([g for _, g in cont.monitored]
@@ -457,6 +487,25 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         eps_crease=cont.crossings.get("crease", np.nan),
         eps_wrinkle=cont.crossings.get("wrinkle", np.nan),
         states=[s.y for s in cont.steps], system=system)
+
+
+#: The flow indices the stiff start of a power-law march passes on its way from the
+#: Newtonian one (above the target's): Newton from rest fails for ``n <= 0.6`` on the
+#: ``h = 0.16`` mesh, and from the state of the index before it converges in a few steps.
+START_INDICES = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
+
+
+def _law(medium):
+    """The viscosity law of ``medium`` (module doc of :mod:`skfsi.rheology`), ``None`` for a
+    Newtonian one."""
+    law = medium.law() if isinstance(medium, Medium) else medium
+    if law is None or isinstance(law, Newtonian) or (
+            isinstance(law, PowerLaw) and law.flow_index == 1):
+        return None
+    if not isinstance(law, PowerLaw):
+        raise ValueError(f"medium must be a skfsi.rheology Newtonian, PowerLaw or Medium, got "
+                         f"{medium!r}")
+    return law
 
 
 def _leading_order(alpha, f, poiseuille, tube, nu):

@@ -601,3 +601,31 @@ def test_a_march_ends_only_at_an_onset_it_knows():
     assert AleMarch(until="crease").until == "crease"
     with pytest.raises(ValueError, match="until must be one of"):
         AleMarch(until="fold")
+
+
+def test_a_power_law_fluid_departs_from_its_stiff_start_as_eps_squared(tmp_path):
+    """Independent route (the fore-aft argument, which holds for a viscosity of the shear
+    rate's magnitude, checked not assumed): in a power-law fluid (``n = 0.6``) ``V - V0``
+    falls as ``eps^2`` (log-log slope 2 within 0.02 over ``eps`` 0.01-0.04; its fitted
+    ``V1`` below 1 % of ``V2 eps``), and the particle moves faster than in the Newtonian
+    fluid (the flatter profile: measured 0.863 against 0.777 at ``h = 0.12``). ``n = 1`` is
+    the Newtonian march to the bit; the result saves its medium and loads it back."""
+    from skfsi.fsi.level import AleResult
+    from skfsi.rheology import PowerLaw
+
+    eps = [0.01, 0.02, 0.04]
+    mesh = AleMesh(h=0.16)
+    r = ale(0.6, eps=eps, mesh=mesh, medium=PowerLaw(0.6))
+    dV = r.V - r.V0
+    slope = np.polyfit(np.log(r.eps), np.log(np.abs(dV)), 1)[0]
+    V1, V2 = r.velocity_coefficients()
+    assert list(r.eps) == eps and abs(slope - 2) < 0.02, slope
+    assert abs(V1) < 0.01 * abs(V2) * eps[-1]
+    plain, one = (ale(0.6, eps=eps, mesh=mesh, medium=m) for m in (None, PowerLaw(1.0)))
+    assert r.V0 > plain.V0 + 0.05
+    assert np.array_equal(one.V, plain.V) and one.medium is None and one.V0 == plain.V0
+    assert r.medium == {"flow_index": 0.6, "delta": 1e-3}
+    r.save(tmp_path / "r.json")
+    assert AleResult.load(tmp_path / "r.json").medium == r.medium
+    with pytest.raises(ValueError, match="medium must be"):
+        ale(0.6, eps=eps, mesh=mesh, medium="water")
