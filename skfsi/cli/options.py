@@ -12,7 +12,8 @@ import sys
 from skfsi.linalg import SOLVERS
 from skfsi.mesh.params import MeshParams
 
-__all__ = ["add_alpha", "add_channel", "add_drive", "add_eps", "add_experiment", "add_json",
+__all__ = ["add_alpha", "add_channel", "add_drive", "add_eps", "add_experiment", "add_flow_index",
+           "add_json",
            "add_mesh", "add_method", "add_nu", "add_output_options", "add_pool", "add_quiet",
            "add_series_options", "alpha_range", "channel_from", "emit", "eps_range",
            "experiment_from", "figure", "measured", "parse_values", "progress"]
@@ -58,6 +59,22 @@ def add_nu(p: argparse.ArgumentParser, note: str = "") -> None:
     p.add_argument("--nu", type=float, default=0.5,
                    help="Poisson ratio of the particle, in (0, 1/2] (default 1/2: "
                         f"incompressible{note})")
+
+def _flow_index(text: str) -> float:
+    try:
+        n = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0 < n < 2:
+        raise argparse.ArgumentTypeError(f"the flow index must lie in (0, 2), got {text}")
+    return n
+
+
+def add_flow_index(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--flow-index", type=_flow_index, default=1.0, dest="flow_index",
+                   metavar="N", help="the carrier fluid's power-law index, in tube units "
+                                     "(default 1: Newtonian; below 1 shear-thinning)")
+
 
 def add_method(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", choices=("fem", "reflections"), default="fem",

@@ -20,6 +20,7 @@ def add_parser(sub):
                       help="monolithic Newton or partitioned Picard (default %(default)s)")
     opt.add_mesh(alep, h=ALE_H)
     opt.add_nu(alep, "; below it Newton only")
+    opt.add_flow_index(alep)
     alep.add_argument("--law", choices=SOLID_LAWS, default=SOLID_LAWS[0],
                       help="the particle's constitutive law: the paper's neo-Hookean solid "
                            "(default) or Hooke's law in the current configuration")
@@ -45,11 +46,13 @@ def run(args) -> None:
     """The nonlinear march; with ``--save`` its CSV and VTU too."""
     from skfsi.fsi.level import ale
     from skfsi.fsi.options import AleMarch, AleMesh, AleSolid
+    from skfsi.rheology import PowerLaw
 
     res = ale(args.alpha, args.f, args.eps, 0.0 if args.no_flow else 1.0,
               AleSolid(args.nu, args.law, args.gamma),
               AleMesh(args.h, args.L, args.penalty, args.mesh_model, args.mesh_nu),
-              AleMarch(args.iteration, check_folds=args.check_folds), opt.progress(args))
+              AleMarch(args.iteration, check_folds=args.check_folds), opt.progress(args),
+              None if args.flow_index == 1 else PowerLaw(args.flow_index))
     opt.emit(args, res)
     opt.figure(args, "plot_ale", res)
     if args.save:

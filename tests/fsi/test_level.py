@@ -100,6 +100,23 @@ def test_cli_ale_json(capsys, tmp_path):
     assert png.stat().st_size > 10_000
 
 
+def test_cli_ale_in_a_power_law_fluid(capsys):
+    """Consistency check: ``skfsi ale --flow-index 0.6`` is ``ale(medium=PowerLaw(0.6))``
+    (its JSON carries the medium and the same ``V``); a flow index outside (0, 2) is a
+    one-line usage error."""
+    from skfsi.rheology import PowerLaw
+
+    assert main(["ale", "--alpha", "0.6", "--eps", "0.02,0.04", "--h", "0.16", "--json",
+                 "--quiet", "--flow-index", "0.6"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    r = ale(0.6, eps=[0.02, 0.04], mesh=AleMesh(h=0.16), medium=PowerLaw(0.6))
+    assert out["medium"] == {"flow_index": 0.6, "delta": 1e-3}
+    assert [s["V"] for s in out["steps"]] == list(r.V)
+    with pytest.raises(SystemExit):
+        main(["ale", "--flow-index", "2.5"])
+    assert "flow index must lie in (0, 2)" in capsys.readouterr().err
+
+
 @pytest.mark.slow
 def test_ale_does_not_depend_on_the_tube_length():
     """Consistency check: inlet and outlet pinned (issue 10): before, the mesh slid radially
@@ -629,3 +646,16 @@ def test_a_power_law_fluid_departs_from_its_stiff_start_as_eps_squared(tmp_path)
     assert AleResult.load(tmp_path / "r.json").medium == r.medium
     with pytest.raises(ValueError, match="medium must be"):
         ale(0.6, eps=eps, mesh=mesh, medium="water")
+
+
+def test_a_power_law_march_does_not_depend_on_its_regularisation():
+    """Consistency check: dividing the power law's regularisation ``delta`` by 10 moves
+    ``V0`` and ``V`` at ``eps`` 0.05 and 0.2 by less than 1e-5 relative (measured: 1e-6 from
+    1e-2 to 1e-3, 1e-8 from 1e-3 to 1e-4 at ``h = 0.16``: as ``delta^2``)."""
+    from skfsi.rheology import PowerLaw
+
+    runs = [ale(0.6, eps=[0.05, 0.2], mesh=AleMesh(h=0.16), medium=PowerLaw(0.6, d))
+            for d in (1e-2, 1e-3, 1e-4)]
+    changes = [max(abs(b.V0 / a.V0 - 1), *np.abs(b.V / a.V - 1))
+               for a, b in zip(runs, runs[1:], strict=False)]
+    assert changes[1] < 1e-5 and changes[0] > 50 * changes[1], changes
