@@ -21,7 +21,8 @@ def fluid_state(Gd, dr, Gv, vr, p, R, viscosity=None):
     The stress is ``-p I + eta (G + G^T)`` in the meridian plane and ``-p + 2 eta v_r / r``
     around the hoop, ``G = Grad v F^-1``; ``viscosity`` (a law of :mod:`skfsi.rheology`:
     ``eta`` and ``d eta / d g2`` of the squared shear rate ``g2 = 2 D : D = |G + G^T|^2 / 2
-    + 2 (v_r / r)^2``), or ``None``: the Newtonian ``eta = 1``, computed without it."""
+    + 2 (v_r / r)^2``), or ``None``: the Newtonian ``eta = 1``, computed without it (as is a
+    law of flow index 1)."""
     F2 = identity_like(Gd) + Gd
     Ftt = 1.0 + dr / R
     Fi = inv2(F2)
@@ -29,15 +30,15 @@ def fluid_state(Gd, dr, Gv, vr, p, R, viscosity=None):
     r = R + dr
     G = mat(Gv, Fi)
     h = vr / r
-    S = G + transpose(G)
-    eta = deta = None
-    if viscosity is not None:
+    S = eta = deta = None
+    if viscosity is not None and viscosity.flow_index != 1:
+        S = G + transpose(G)
         g2 = 0.5 * tr(mat(S, S)) + 2 * h * h
         eta, deta = viscosity.viscosity(g2), viscosity.dviscosity(g2)
         sigma = -p * identity_like(Gd) + eta * S
         stt = -p + 2 * eta * h
-    else:
-        sigma = -p * identity_like(Gd) + S
+    else:                           # the Newtonian stress, in its own order of operations
+        sigma = -p * identity_like(Gd) + G + transpose(G)
         stt = -p + 2 * h
     return dict(F2=F2, Ftt=Ftt, Fi=Fi, J=J, r=r, G=G, h=h, sigma=sigma, stt=stt, R=R, Gv=Gv,
                 S=S, eta=eta, deta=deta)
@@ -59,14 +60,13 @@ def fluid_flux_derivative(s, Gv, Gd_, dr_, Gv_, vr_, p_):
     dJ = J * (tr(mat(Fi, Gd_)) + (dr_ / R) / s["Ftt"])
     dG = mat(Gv_, Fi) + mat(Gv, dFi)
     dh = vr_ / r - s["h"] * dr_ / r
-    dS = dG + transpose(dG)
     if s["eta"] is not None:
-        eta, S, h = s["eta"], s["S"], s["h"]
+        eta, S, h, dS = s["eta"], s["S"], s["h"], dG + transpose(dG)
         deta = s["deta"] * (tr(mat(S, dS)) + 4 * h * dh)
         dsigma = -p_ * identity_like(Gd_) + eta * dS + deta * S
         dstt = -p_ + 2 * (eta * dh + deta * h)
     else:
-        dsigma = -p_ * identity_like(Gd_) + dS
+        dsigma = -p_ * identity_like(Gd_) + dG + transpose(dG)
         dstt = -p_ + 2 * dh
     FiT = transpose(Fi)
     dA = (dJ * mat(s["sigma"], FiT) + J * mat(dsigma, FiT)
