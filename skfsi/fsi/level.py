@@ -423,8 +423,7 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
                                      law.flow_index):
         if not start.converged:
             break
-        system = ale_system(tube, mesh, solid, poiseuille=poiseuille,
-                            viscosity=replace(law, flow_index=n))
+        system = system.with_viscosity(replace(law, flow_index=n))
         problem = AleProblem(system, f)
         held.clear()
         start = newton(problem, start.y, EPS_START, factors=held)

@@ -63,6 +63,7 @@ Force balance: ``sum_{interface, z} R_v = (2/3) alpha^3 f`` (i.e. ``F_z + f (4/3
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -98,7 +99,7 @@ from skfsi.mesh.tube import (
 )
 from skfsi.rheology import poiseuille_profile
 
-__all__ = ["AleSystem", "ale_system", "mesh_stiffness", "solve_solid"]
+__all__ = ["AleSystem", "ale_system", "mesh_stiffness"]
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -267,6 +268,17 @@ class AleSystem:
     law: str = "neo-hookean"      #: the solid's constitutive law (:data:`SOLID_LAWS`)
     #: the fluid's viscosity law (:mod:`skfsi.rheology`); None: Newtonian
     viscosity: object = None
+    poiseuille: float = 1.0       #: the scale of the inflow
+
+    def with_viscosity(self, viscosity) -> AleSystem:
+        """This system with the fluid's law ``viscosity``, its Poiseuille profile the inflow
+        and outflow; the operators, index maps and kernels (which the law does not enter)
+        shared, not rebuilt."""
+        other = copy.copy(self)          # the cached properties come along
+        object.__setattr__(other, "viscosity", viscosity)
+        object.__setattr__(other, "g", _inflow(self.bd, self.index, self.poiseuille,
+                                               viscosity, self.g))
+        return other
 
     @property
     def alpha(self) -> float:
@@ -587,7 +599,6 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
         _vec_dofs(bd, tube, (AXIS_FLUID,), "r")]))
     v_free = np.setdiff1d(v_fluid, v_fixed)
     v_iz = _vec_dofs(bd, tube, (INTERFACE,), "z")
-    v_ir = _vec_dofs(bd, tube, (INTERFACE,), "r")
     pf_all = np.unique(bpF.element_dofs)
     pf_free = pf_all[pf_all != bpF.nodal_dofs[0, tube.pressure_pin_node]]
     ps_all = np.unique(bpS.element_dofs)
@@ -622,13 +633,8 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
     qc += [[off["V"]], [off["lam"]]]
     Q = sp.csr_matrix((np.ones(sum(len(r) for r in qr)), (np.concatenate(qr),
                        np.concatenate(qc))), shape=(ncols, size))
-    g = np.zeros(size)
-    for name in (INLET, OUTLET):
-        dz = _vec_dofs(bd, tube, (name,), "z")
-        r = bd.doflocs[1, dz]
-        g[off["v"] + dz] = poiseuille * (1.0 - r**2 if viscosity is None else
-                                         poiseuille_profile(viscosity.flow_index, r))
-    g[off["v"] + v_ir] = 0.0
+    inflow = off["v"] + np.concatenate([_vec_dofs(bd, tube, (name,), "z")
+                                        for name in (INLET, OUTLET)])
     # the mesh-motion rows at the interface are dropped: those dofs carry the solid equation
     keep = np.ones(n2)
     keep[d_interface] = 0.0
@@ -636,60 +642,22 @@ def ale_system(tube: TubeMesh, mesh: AleMesh = AleMesh(), solid: AleSolid = AleS
                                          k=mesh_stiffness(bdF, stiffening))).tocsr()
     body = asm(axial_unit, bdS)
     index = dict(d_interface=d_interface, v_interface_z=v_iz, d_free=d_free, v_free=v_free,
-                 pf_free=pf_free, ps=ps_all, offsets=off)
+                 pf_free=pf_free, ps=ps_all, offsets=off, inflow=inflow)
+    g = _inflow(bd, index, poiseuille, viscosity, np.zeros(size))
     bI = facet_basis(tube, INTERFACE, so) if gamma else None
     return AleSystem(tube, bd, bdF, bdS, bpF, bpS, mesh_matrix, body, T, Q, g, index,
                      float(gamma), bI, float(penalty),
                      interface_penalty(tube, bd) if penalty else None,
-                     None if bulk is None else float(bulk), law, viscosity)
+                     None if bulk is None else float(bulk), law, viscosity, float(poiseuille))
 
 
-def solve_solid(tube: TubeMesh, eps: float, load: np.ndarray, bulk: float | None = None,
-                tol: float = 1e-10, max_iter: int = 20):
-    """Newton for the solid alone under a fixed load vector (``int B . w R + int T . w R``
-    on the solid's P2 dofs), translation pinned by zero mean axial displacement.
+def _inflow(bd, index, poiseuille, viscosity, g):
+    """``g`` with the Poiseuille profile of ``viscosity`` (``1 - r^2`` for ``None``) times
+    ``poiseuille`` on the inlet's and outlet's axial velocity dofs ``index['inflow']``."""
+    g = g.copy()
+    dofs = index["inflow"]
+    r = bd.doflocs[1, dofs - index["offsets"]["v"]]
+    g[dofs] = poiseuille * (1.0 - r**2 if viscosity is None else
+                            poiseuille_profile(viscosity.flow_index, r))
+    return g
 
-    The finite-strain counterpart of :func:`skfsi.levels.elasticity.solid_operator` (used by the
-    manufactured-solution test of the compressible option). Returns ``(d, p_s, lam,
-    iterations)``.
-    """
-    from skfsi.linalg import factorize
-
-    so = tube.elements(SOLID)
-    bdS = Basis(tube.mesh, vector_p2(), elements=so, intorder=INTORDER)
-    bpS = bdS.with_element(ElementTriP1())
-    body = asm(axial_unit, bdS)
-    fixed = _vec_dofs(bdS, tube, (AXIS_SOLID,), "r")
-    d_free = np.setdiff1d(np.unique(bdS.element_dofs), fixed)
-    p_all = np.unique(bpS.element_dofs)
-    n2 = bdS.N
-    d, p, lam = np.zeros(n2), np.zeros(bpS.N), 0.0
-    RS = np.asarray(bdS.global_coordinates()[1])
-    tdS, tpS = _Terms(bdS), _Terms(bpS)
-    pairs = [_Pair(tdS, tdS), _Pair(tpS, tdS), _Pair(tdS, tpS), _Pair(tpS, tpS)]
-    for it in range(max_iter + 1):
-        dS = bdS.interpolate(d)
-        st = solid_state(np.asarray(dS.grad), np.asarray(dS[1]), np.asarray(bpS.interpolate(p)),
-                         RS, eps, bulk)
-        fl = solid_flux(st)
-        Rd = tdS.linear(fl) + lam * body - load
-        Rp = tpS.linear(fl)
-        R = np.concatenate([Rd[d_free], Rp[p_all], [body @ d]])
-        if np.linalg.norm(R) <= tol:
-            return d, p, lam, it
-        if it == max_iter:
-            break
-        z2, z = np.zeros_like(st["F2"]), np.zeros_like(st["Ftt"])
-        s_d = _tangent(lambda g, v, st=st, z=z: solid_flux_derivative(st, g, v, z), z2, z)
-        s_p = solid_flux_derivative(st, z2, z, np.ones_like(z))
-        Jdd = pairs[0].bilinear(s_d)[d_free][:, d_free]
-        Jdp = pairs[1].bilinear([s_p])[d_free][:, p_all]
-        Jpd = pairs[2].bilinear(s_d)[p_all][:, d_free]
-        Jpp = pairs[3].bilinear([s_p])[p_all][:, p_all]
-        b = sp.csr_matrix(body[d_free][:, None])
-        A = sp.bmat([[Jdd, Jdp, b], [Jpd, Jpp, None], [b.T, None, None]], format="csc")
-        step = factorize(A)(R)
-        d[d_free] -= step[: len(d_free)]
-        p[p_all] -= step[len(d_free): len(d_free) + len(p_all)]
-        lam -= step[-1]
-    raise ValueError(f"solid Newton did not converge in {max_iter} iterations")

@@ -6,7 +6,7 @@ Stokes problem (:func:`skfsi.fsi.level.inflated_particle`) against the converged
 radius, over ``beta``. Fig. B.2 (mesh refinement): (a) the compressible neo-Hookean solid
 against a manufactured finite-strain displacement ``u = C (Z R^2, R Z^2)`` (strains to
 14 %; the body force ``B = -Div P`` and the traction ``P N`` of the exact field are the
-loads; the weak form is :func:`skfsi.fsi.system.solve_solid`'s), L2 error against ``h``;
+loads; the weak form is :func:`skfsi.fsi.solid.solve_solid`'s), L2 error against ``h``;
 (b) the inflated particle at ``beta = 0.1`` against ``h``. The paper's average slopes in
 Fig. B.2 are 0.52 (solid) and 0.38 (velocity); P2 elements here give about 3 and 2-3.
 """
@@ -20,7 +20,7 @@ from skfsi.fem.axisym import radius
 from skfsi.fem.spaces import INTORDER, facet_basis, vector_p2
 from skfsi.fsi.level import inflated_particle
 from skfsi.fsi.options import AleMesh
-from skfsi.fsi.system import solve_solid
+from skfsi.fsi.solid import solve_solid
 from skfsi.levels.series import direct
 from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh

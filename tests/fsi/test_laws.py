@@ -8,7 +8,7 @@ from skfem import asm
 
 from skfsi.fem.spaces import facet_basis
 from skfsi.fsi.laws import fluid_flux, fluid_flux_derivative, fluid_state
-from skfsi.fsi.system import solve_solid
+from skfsi.fsi.solid import solve_solid
 from skfsi.mesh.params import MeshParams
 from skfsi.mesh.tube import INTERFACE, SOLID, build_mesh
 from skfsi.rheology import Newtonian, PowerLaw

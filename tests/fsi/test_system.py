@@ -402,3 +402,15 @@ def test_a_power_law_fluid_carries_its_own_poiseuille_profile(system, power_syst
     assert np.array_equal(plain.reduced_residual(y, 0.05, 0.0),
                           system.reduced_residual(y, 0.05, 0.0))
     assert (plain.reduced_jacobian(y, 0.05) != system.reduced_jacobian(y, 0.05)).nnz == 0
+
+
+def test_a_system_with_another_viscosity_is_the_system_built_with_it(system, power_system):
+    """Consistency check: ``with_viscosity`` (the stiff start's continuation in ``n``,
+    sharing the assembled operators) gives the inflow, residual and Jacobian of the system
+    built with that law, bit for bit."""
+    y = _newton(system, 0.05, 0.0, steps=2)[0]
+    other = system.with_viscosity(PowerLaw(0.6))
+    assert np.array_equal(other.g, power_system.g) and not np.array_equal(other.g, system.g)
+    assert np.array_equal(other.reduced_residual(y, 0.05, 0.0),
+                          power_system.reduced_residual(y, 0.05, 0.0))
+    assert (other.reduced_jacobian(y, 0.05) != power_system.reduced_jacobian(y, 0.05)).nnz == 0

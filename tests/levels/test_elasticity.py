@@ -140,10 +140,10 @@ def test_compressible_manufactured_solution_converges(nu):
 
 def test_the_compressible_operator_is_the_linearised_neo_hookean_solid():
     """Independent route (the nonlinear solid): the nonlinear compressible solid
-    (:func:`skfsi.fsi.system.solve_solid`, bulk parameter ``kappa``) under a small load is the
+    (:func:`skfsi.fsi.solid.solve_solid`, bulk parameter ``kappa``) under a small load is the
     linear one with ``lambda = kappa``, ``nu = kappa / (2 (1 + kappa))`` — an independent
     code; and ``nu -> 1/2`` is the incompressible solid."""
-    from skfsi.fsi.system import solve_solid
+    from skfsi.fsi.solid import solve_solid
 
     tube = build_mesh(MeshParams(ALPHA, h=0.15, L=1.8))
     spaces = solid_spaces(tube)

@@ -423,14 +423,14 @@ def test_the_solid_expansion_against_the_finite_strain_solid(nu):
     """Independent route (the finite-strain solid): the second-order solid terms alone — the
     volume load ``-int Q : grad w`` and the pressure equation's right-hand side (``det F = 1``
     or, compressible, ``ln J + eps p / kappa = 0``) — against the neo-Hookean solid of the ALE
-    level under a dead load (:func:`skfsi.fsi.system.solve_solid`, an independent code):
+    level under a dead load (:func:`skfsi.fsi.solid.solve_solid`, an independent code):
     ``(d(eps) - eps u0) / eps^2`` tends to ``u1`` with an error that halves with ``eps``
     (first order in ``eps``)."""
     from skfem import LinearForm, asm
 
     from skfsi.fem.axisym import radius
     from skfsi.fem.spaces import facet_basis
-    from skfsi.fsi.system import solve_solid
+    from skfsi.fsi.solid import solve_solid
     from skfsi.levels.elasticity import solid_operator
     from skfsi.levels.oneway import solid_spaces
     from skfsi.levels.perturbation.drives import _volume_constraint, _volume_load
