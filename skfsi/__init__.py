@@ -27,7 +27,7 @@ except _metadata.PackageNotFoundError:      # a source tree on sys.path, not ins
 
 #: Where each public name lives: the module of which it is the attribute of the same name.
 _HOMES = {name: module for module, names in (
-    ("skfsi.levels.rigid", ("rigid_sphere", "free_particle", "RigidResult")),
+    ("skfsi.levels.rigid", ("rigid_sphere", "free_particle", "RigidResult", "RigidFlowResult")),
     ("skfsi.levels.oneway", ("one_way", "leading_order", "one_way_series", "phase_diagram",
                              "phase_diagram_series", "OneWayResult", "PhaseDiagram")),
     ("skfsi.levels.perturbation", ("second_order", "second_order_coefficients",
@@ -46,10 +46,10 @@ _HOMES = {name: module for module, names in (
     ("skfsi.mesh", ("MeshParams", "TubeMesh", "MeshError", "build_mesh")),
     ("skfsi.cache", ("clear_cache",)),
 ) for name in names}
-#: The public modules: the series, post-processing, contours, cytometry, figures.
+#: The public modules: the series, post-processing, contours, cytometry, figures, fluids.
 _MODULES = {"reflections": "skfsi.levels.series", "post": "skfsi.fem.post",
             "contour": "skfsi.contour", "cytometry": "skfsi.cytometry",
-            "plotting": "skfsi.plotting"}
+            "plotting": "skfsi.plotting", "rheology": "skfsi.rheology"}
 
 __all__ = [
     # the levels
@@ -62,13 +62,13 @@ __all__ = [
     "compare", "predict", "fit", "sweep", "stability_map", "physical", "quantity",
     "lut", "emodulus",
     # results
-    "RigidResult", "SeriesResult", "WallFactors", "OneWayResult", "PhaseDiagram",
+    "RigidResult", "RigidFlowResult", "SeriesResult", "WallFactors", "OneWayResult", "PhaseDiagram",
     "SecondOrderResult", "AleResult", "CompareResult", "PredictResult", "FitResult",
     "StabilityMap", "PhysicalProblem", "LookupTable", "ModulusResult",
     # meshes
     "MeshParams", "TubeMesh", "MeshError", "build_mesh", "clear_cache",
     # modules of several public functions: the series, post-processing, contours, figures
-    "reflections", "post", "contour", "cytometry", "plotting",
+    "reflections", "post", "contour", "cytometry", "plotting", "rheology",
     "__version__",
 ]
 

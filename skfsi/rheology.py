@@ -20,13 +20,20 @@ import numpy as np
 
 from skfsi.checks import check_field
 
-__all__ = ["MC_PBS", "MEDIA", "MODELS", "Medium", "Newtonian", "PowerLaw", "centre_line_speed",
-           "flow_rate", "medium", "poiseuille_profile", "pressure_gradient"]
+__all__ = ["INDEX_STEPS", "MC_PBS", "MEDIA", "MODELS", "Medium", "Newtonian", "PowerLaw",
+           "centre_line_speed", "flow_rate", "index_path", "law_of", "medium",
+           "poiseuille_profile", "pressure_gradient"]
 
 
 @dataclass(frozen=True)
 class Newtonian:
-    """The Newtonian fluid, ``eta = 1`` in tube units (the viscosity scale ``mu``)."""
+    """The Newtonian fluid, ``eta = 1`` in tube units (the viscosity scale ``mu``).
+
+    Attributes
+    ----------
+    flow_index
+        ``n = 1``, always (another value is refused).
+    """
 
     flow_index: float = 1.0
 
@@ -87,14 +94,28 @@ def poiseuille_profile(n: float, r):
     """The power-law Poiseuille flow in the tube, ``u(r) = 1 - r^((n + 1) / n)`` (tube
     units: centre-line speed 1 at ``r = 0``, 0 at the wall ``r = 1``): the axial momentum
     balance ``(1/r) d(r s)/dr = dp/dz`` with the shear stress ``s = eta |du/dr|``, which is
-    ``|du/dr|^n``."""
+    ``|du/dr|^n``.
+
+    Parameters
+    ----------
+    n
+        The flow index, in (0, 2).
+    r
+        Radii in tube radii (an array).
+    """
     n = _n(n)
     return 1.0 - np.asarray(r, float) ** ((n + 1) / n)
 
 
 def flow_rate(n: float) -> float:
     """``Q = 2 pi int_0^1 u r dr = pi (n + 1) / (3 n + 1)`` in tube units (``pi / 2`` at
-    ``n = 1``)."""
+    ``n = 1``).
+
+    Parameters
+    ----------
+    n
+        The flow index, in (0, 2).
+    """
     n = _n(n)
     return math.pi * (n + 1) / (3 * n + 1)
 
@@ -102,7 +123,13 @@ def flow_rate(n: float) -> float:
 def pressure_gradient(n: float) -> float:
     """The pressure gradient ``dp/dz`` of :func:`poiseuille_profile`, ``-2 ((n + 1) / n)^n``
     in tube units: twice the wall shear stress ``g_w^n``, ``g_w = (n + 1) / n`` (``-4`` at
-    ``n = 1``)."""
+    ``n = 1``).
+
+    Parameters
+    ----------
+    n
+        The flow index, in (0, 2).
+    """
     n = _n(n)
     return -2.0 * ((n + 1) / n) ** n
 
@@ -110,7 +137,17 @@ def pressure_gradient(n: float) -> float:
 def centre_line_speed(flow_rate: float, tube_radius: float, n: float = 1.0) -> float:
     """The power-law Poiseuille flow's centre-line speed ``U_c``, ``Q (3 n + 1) / ((n + 1) pi
     rho0^2)`` for the volume flow rate ``Q`` in a tube of radius ``rho0`` (SI units;
-    ``2 Q / (pi rho0^2)`` at ``n = 1``)."""
+    ``2 Q / (pi rho0^2)`` at ``n = 1``).
+
+    Parameters
+    ----------
+    flow_rate
+        ``Q`` in m^3/s.
+    tube_radius
+        ``rho0`` in m.
+    n
+        The flow index, in (0, 2).
+    """
     n = _n(n)
     return flow_rate * (3 * n + 1) / ((n + 1) * math.pi * tube_radius**2)
 
@@ -227,3 +264,49 @@ def medium(name: str, temperature: float, model: str = "buyukurganci-2022") -> M
     a, beta = _BUYUKURGANCI[canon]
     kelvin = T + 273.15
     return Medium(canon, 0.00223 * kelvin + beta, a * math.exp(3379.7 / kelvin), T, model)
+
+
+#: The flow indices a nonlinear solve passes on its way from the Newtonian fluid to a
+#: power law of smaller index (those above the target's): Newton from rest fails for
+#: ``n <= 0.6`` (the ALE's stiff start on the ``h = 0.16`` mesh), and from the state of the
+#: index before it converges in a few steps.
+INDEX_STEPS = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
+
+
+def index_path(n: float) -> tuple[float, ...]:
+    """The flow indices from the Newtonian ``1`` to ``n``: ``1``, those of
+    :data:`INDEX_STEPS` above ``n``, then ``n`` (``(1,)`` at ``n = 1``; a shear-thickening
+    ``n > 1`` is reached in one step).
+
+    Parameters
+    ----------
+    n
+        The target flow index, in (0, 2).
+    """
+    n = _n(n)
+    return (1.0, *(m for m in INDEX_STEPS if m > n), *((n,) if n != 1 else ()))
+
+
+def law_of(medium):
+    """The viscosity law in tube units of ``medium``: ``None`` for a Newtonian fluid (a
+    :class:`Newtonian`, a :class:`PowerLaw` or :class:`Medium` of index 1, or ``None``),
+    else the :class:`PowerLaw` (a :class:`Medium`'s with the default regularisation).
+
+    Parameters
+    ----------
+    medium
+        ``None``, a :class:`Newtonian`, a :class:`PowerLaw` or a :class:`Medium`.
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
+    law = medium.law() if isinstance(medium, Medium) else medium
+    if law is None or isinstance(law, Newtonian) or (
+            isinstance(law, PowerLaw) and law.flow_index == 1):
+        return None
+    if not isinstance(law, PowerLaw):
+        raise ValueError(f"medium must be a skfsi.rheology Newtonian, PowerLaw or Medium, got "
+                         f"{medium!r}")
+    return law

@@ -68,6 +68,8 @@ def _modulus():
 
 BUILDERS = {
     skfsi.RigidResult: lambda: skfsi.rigid_sphere(0.6, f=-3.0, h=H),
+    skfsi.RigidFlowResult: lambda: skfsi.rigid_sphere(0.6, f=-3.0, h=H,
+                                                      medium=skfsi.rheology.PowerLaw(0.6)),
     skfsi.SeriesResult: lambda: skfsi.reflections.direct(0.6, f=2.0),
     skfsi.OneWayResult: lambda: skfsi.one_way(0.6, f=-3.0, eps=0.1, h=H),
     skfsi.PhaseDiagram: lambda: skfsi.phase_diagram_series([0.4, 0.6]),

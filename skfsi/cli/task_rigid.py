@@ -14,6 +14,7 @@ def add_parser(sub):
     opt.add_drive(rigid, no_flow=False)
     opt.add_mesh(rigid, solver=True)
     opt.add_series_options(rigid)
+    opt.add_flow_index(rigid)
     opt.add_output_options(rigid, "draw streamlines (lab frame) and pressure", "FILE.npz")
     rigid.set_defaults(run=run)
     return rigid
@@ -23,9 +24,15 @@ def run(args) -> None:
     """The rigid sphere by finite elements or by the series."""
     from skfsi.levels.rigid import rigid_sphere
     from skfsi.levels.series import direct, reflections
+    from skfsi.rheology import PowerLaw
 
     if args.method == "fem":
-        res = rigid_sphere(args.alpha, f=args.f, h=args.h, L=args.L, solver=args.solver)
+        medium = None if args.flow_index == 1 else PowerLaw(args.flow_index)
+        res = rigid_sphere(args.alpha, f=args.f, h=args.h, L=args.L, solver=args.solver,
+                           medium=medium)
+    elif args.flow_index != 1:
+        raise ValueError("the series (--method reflections) needs a Newtonian fluid "
+                         "(--flow-index 1): superposition holds at n = 1 only")
     elif args.iterate:
         res = reflections(args.alpha, f=args.f, N=3 if args.N is None else args.N,
                           tol=1e-5 if args.tol is None else args.tol)

@@ -33,11 +33,12 @@ from skfsi.fsi.problem import AleProblem
 from skfsi.fsi.system import ale_system
 from skfsi.levels.oneway import check_eps, leading_order
 from skfsi.levels.rigid import rigid_sphere
+from skfsi.mesh.params import FAR_RESOLVED
 from skfsi.mesh.tube import build_mesh, cache_key
 from skfsi.results import Result, package_version
-from skfsi.rheology import Medium, Newtonian, PowerLaw
+from skfsi.rheology import index_path, law_of
 
-__all__ = ["START_INDICES", "AleResult", "FoldVerdict", "ale", "classify_folds",
+__all__ = ["AleResult", "FoldVerdict", "ale", "classify_folds",
            "inflated_particle", "parse_eps"]
 
 
@@ -401,10 +402,11 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         The fluid: ``None`` or :class:`skfsi.rheology.Newtonian` (the Newtonian problem), a
         :class:`skfsi.rheology.PowerLaw` in tube units, or a :class:`skfsi.rheology.Medium`
         (its law). With a power law the stiff start is continued in the flow index from the
-        Newtonian one (:data:`START_INDICES`), and ``V0`` and ``u0`` are the stiff start's.
+        Newtonian one (:func:`skfsi.rheology.index_path`), and ``V0`` and ``u0`` are the
+        stiff start's.
     """
     t0 = time.perf_counter()
-    law = _law(medium)
+    law = law_of(medium)
     f = check_finite("f (body force)", f)
     poiseuille = check_finite("poiseuille (drive scale)", poiseuille)
     targets = parse_eps(eps)
@@ -413,14 +415,13 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
                          f"got {targets[0]:g}")
     if solid.nu < 0.5 and march.iteration != "newton":
         raise ValueError("a compressible particle (nu < 1/2) needs iteration 'newton'")
-    tube = build_mesh(mesh.params(alpha))
+    tube = build_mesh(mesh.params(alpha, None if law is None else FAR_RESOLVED))
     mesh = replace(mesh, h=tube.params.h, L=tube.params.L)    # the mesh's own numbers
     system = ale_system(tube, mesh, solid, poiseuille=poiseuille)
     problem = AleProblem(system, f)
     held = []
     start = newton(problem, np.zeros(system.T.shape[1]), EPS_START, factors=held)
-    for n in () if law is None else (*(m for m in START_INDICES if m > law.flow_index),
-                                     law.flow_index):
+    for n in () if law is None else index_path(law.flow_index)[1:]:
         if not start.converged:
             break
         system = system.with_viscosity(replace(law, flow_index=n))
@@ -486,25 +487,6 @@ def ale(alpha: float, f: float = 0.0, eps=ALE_EPS, poiseuille: float = 1.0,
         eps_crease=cont.crossings.get("crease", np.nan),
         eps_wrinkle=cont.crossings.get("wrinkle", np.nan),
         states=[s.y for s in cont.steps], system=system)
-
-
-#: The flow indices the stiff start of a power-law march passes on its way from the
-#: Newtonian one (above the target's): Newton from rest fails for ``n <= 0.6`` on the
-#: ``h = 0.16`` mesh, and from the state of the index before it converges in a few steps.
-START_INDICES = (0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3)
-
-
-def _law(medium):
-    """The viscosity law of ``medium`` (module doc of :mod:`skfsi.rheology`), ``None`` for a
-    Newtonian one."""
-    law = medium.law() if isinstance(medium, Medium) else medium
-    if law is None or isinstance(law, Newtonian) or (
-            isinstance(law, PowerLaw) and law.flow_index == 1):
-        return None
-    if not isinstance(law, PowerLaw):
-        raise ValueError(f"medium must be a skfsi.rheology Newtonian, PowerLaw or Medium, got "
-                         f"{medium!r}")
-    return law
 
 
 def _leading_order(alpha, f, poiseuille, tube, nu):

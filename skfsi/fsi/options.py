@@ -122,11 +122,12 @@ class AleMesh:
         here."""
         return cls() if h is None else cls(h=h)
 
-    def params(self, alpha: float):
-        """The :class:`skfsi.mesh.params.MeshParams` of the layered mesh at ``alpha``."""
+    def params(self, alpha: float, far: float | None = None):
+        """The :class:`skfsi.mesh.params.MeshParams` of the layered mesh at ``alpha`` (its
+        far field capped at ``far h``: :attr:`skfsi.mesh.params.MeshParams.far`)."""
         from skfsi.mesh.params import MeshParams
 
-        return MeshParams(alpha, h=self.h, L=self.L, layered=True)
+        return MeshParams(alpha, h=self.h, L=self.L, layered=True, far=far)
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,18 @@ from dataclasses import dataclass
 
 from skfsi.checks import canonical, check_alpha, check_positive
 
-__all__ = ["MIN_CLEARANCE", "SAFE_HALF_LENGTH", "MeshParams"]
+__all__ = ["FAR_RESOLVED", "MIN_CLEARANCE", "SAFE_HALF_LENGTH", "MeshParams"]
 
 #: Smallest tube half-length allowed beyond the particle (tube radii). The disturbance of the
 #: Poiseuille profile decays like ``exp(-4.47 |z|)``; a tube ending closer than this to the
 #: particle changes the drag at the per-cent level.
 MIN_CLEARANCE = 1.0
+
+#: The far field's largest element in units of ``h`` where the undisturbed flow is not in
+#: the P2 space (a power law's ``1 - r^((n + 1) / n)``): the default grading's 6.25 h across
+#: the tube moves the free particle's speed by 1e-5 per tube radius of length at n = 0.6,
+#: h = 0.05; capped at 2 h, by 1e-6 between L = 3 and 4 and 3e-8 between 4 and 5.
+FAR_RESOLVED = 2.0
 
 #: Half-length beyond which the tube truncation changes the drag by less than about 1e-7.
 SAFE_HALF_LENGTH = 2.5
@@ -40,12 +46,17 @@ class MeshParams:
         mirrored, so that the discrete problems keep the fore-aft symmetry of the continuous
         ones; the block ``|z| <= alpha + BLOCK`` meshed as a surface of its own. ``False``
         (the other levels): the surface elements half the near-field size, one surface.
+    far
+        The largest element in units of ``h``, or ``None``: the grading's own cap
+        (:data:`skfsi.mesh.tube.H_MAX`, 6.25 h), enough where the undisturbed flow is in the
+        P2 space (the Newtonian ``1 - r^2``); :data:`FAR_RESOLVED` for a power law.
     """
 
     alpha: float
     h: float = 0.05
     L: float = 3.0
     layered: bool = False
+    far: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "alpha", check_alpha(self.alpha))
@@ -64,3 +75,8 @@ class MeshParams:
         object.__setattr__(self, "L", L)
         if not isinstance(self.layered, bool):
             raise ValueError(f"layered must be True or False, got {self.layered!r}")
+        if self.far is not None:
+            far = canonical(check_positive("far (largest element over h)", self.far))
+            if far < 1:
+                raise ValueError(f"far (largest element over h) must be at least 1, got {far!r}")
+            object.__setattr__(self, "far", far)

@@ -128,7 +128,7 @@ def size_field(z, r, p: MeshParams):
     - ``w(z) / N_GAP`` across the sphere-wall gap, ``w(z) = 1 - sqrt(alpha^2 - z^2)``,
 
     the first and last growing at rate :data:`GRADE` with distance from where they apply,
-    and of :data:`H_MAX`.
+    and of :data:`H_MAX`; and at most ``far h`` when :attr:`MeshParams.far` is set.
     """
     a = p.alpha
     s_near = H_REF + GRADE * max(abs(z) - (a + NEAR), 0.0)
@@ -141,7 +141,8 @@ def size_field(z, r, p: MeshParams):
     r_s = math.sqrt(max(a * a - z * z, 0.0))
     gap = 1.0 - r_s
     s_gap = gap / N_GAP + GRADE * max(r_s - gap - r, 0.0)
-    return p.h / H_REF * min(s_near, s_sphere, s_gap, H_MAX)
+    s = p.h / H_REF * min(s_near, s_sphere, s_gap, H_MAX)
+    return s if p.far is None else min(s, p.far * p.h)
 
 
 def cache_key(p: MeshParams) -> str:
@@ -149,8 +150,11 @@ def cache_key(p: MeshParams) -> str:
     spec = {"alpha": p.alpha, "h": p.h, "L": p.L, "recipe": NUMERICS["mesh"]}
     if p.layered:
         spec["layered"] = True
+    if p.far is not None:
+        spec["far"] = p.far
     digest = hashlib.sha1(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:10]
-    return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}{'_layered' if p.layered else ''}_{digest}"
+    tags = ("_layered" if p.layered else "") + ("" if p.far is None else f"_far{p.far:g}")
+    return f"tube_a{p.alpha:.4g}_h{p.h:.4g}_L{p.L:.4g}{tags}_{digest}"
 
 
 def build_mesh(p: MeshParams, use_cache: bool = True, verbose: bool = False) -> TubeMesh:

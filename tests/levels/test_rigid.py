@@ -130,3 +130,117 @@ def test_bad_input():
     with pytest.raises(ValueError, match="solver"):
         rigid_sphere(0.5, h=0.2, solver="magic")
     assert MeshParams(0.5).h == 0.05
+
+
+# --- a power-law fluid: the nonlinear problem, no superposition ----------------------------
+
+@pytest.fixture(scope="module")
+def power06():
+    from skfsi.rheology import PowerLaw
+    return rigid_sphere(0.6, f=0.5, h=0.1, medium=PowerLaw(0.6))
+
+
+def test_power_law_of_index_one_is_the_newtonian_problem():
+    """Independent route (the linear solver): the nonlinear operator at flow index 1 gives
+    the superposed Newtonian D, K, V_hat and V0 to round-off."""
+    import time
+
+    from skfsi.levels.rigid import _rigid_flow
+    from skfsi.mesh.tube import build_mesh
+    from skfsi.rheology import PowerLaw
+    tube = build_mesh(MeshParams(0.6, h=0.1, far=2.0))
+    lin = rigid_sphere(0.6, f=0.5, tube=tube)
+    t = time.perf_counter()
+    non = _rigid_flow(tube, 0.5, PowerLaw(1.0), t, t)
+    for name in ("D", "K", "V_hat", "V_tilde", "V0"):
+        assert getattr(non, name) == pytest.approx(getattr(lin, name), rel=1e-12), name
+    assert type(rigid_sphere(0.6, h=0.1, medium=PowerLaw(1.0))) is RigidResult
+
+
+def test_power_law_V0_is_the_ale_stiff_start_on_the_same_mesh():
+    """Independent route (the ALE system's fluid fluxes, hand-written at the quadrature
+    points, with the solid at eps = 1e-4): the stiff start of the ALE march in a power law
+    moves at the rigid level's V0 on the same layered mesh, to O(eps^2) (measured 3e-10 at
+    n = 0.7, h = 0.12)."""
+    from skfsi.fsi.level import ale
+    from skfsi.fsi.options import AleMesh
+    from skfsi.mesh.params import FAR_RESOLVED
+    from skfsi.mesh.tube import build_mesh
+    from skfsi.rheology import PowerLaw
+    law, spec = PowerLaw(0.7), AleMesh(h=0.16)
+    march = ale(0.6, eps=[0.03], mesh=spec, medium=law)
+    rigid = rigid_sphere(0.6, tube=build_mesh(spec.params(0.6, FAR_RESOLVED)), medium=law)
+    assert march.V0 == pytest.approx(rigid.V0, abs=1e-8)
+
+
+def test_power_law_settling_speed_by_homogeneity(power06):
+    """Independent route (a root of its own): the settling speed through the fluid at rest
+    from the unit-speed drag, ``(2 alpha^2 f / 9 K)^(1/n)``, equals the free particle's
+    speed solved with the body force alone; and under both drives the speed is not the sum
+    (measured 6.3e-3 against 3.1e-4 at f = 0.5: the flow's shear thins the fluid the
+    particle settles through)."""
+    from skfsi.levels.rigid import RIGID_NEWTON, _RigidFlow
+    f = 60.0
+    problem = _RigidFlow(power06.operator, 0.0, None, f)
+    V = problem.solve(RIGID_NEWTON)[problem.e > 0][0]
+    expected = (2 * 0.6**2 * f / (9 * power06.K)) ** (1 / 0.6)
+    assert V == pytest.approx(expected, rel=1e-5)
+    assert power06.V0 - power06.V_hat > 10 * power06.V_tilde > 0
+    assert power06.drag() == pytest.approx(-0.5 * 4 / 3 * np.pi * 0.6**3, rel=1e-9)
+
+
+def test_power_law_does_not_depend_on_the_regularisation(power06):
+    """Consistency check: dividing the regularisation by 10 moves D, K and the velocities
+    by less than 1e-6 relative (measured 8e-9 in V_hat, 1.3e-7 in K)."""
+    from skfsi.rheology import PowerLaw
+    finer = rigid_sphere(0.6, f=0.5, h=0.1, medium=PowerLaw(0.6, delta=1e-4))
+    for name in ("D", "K", "V_hat", "V0"):
+        assert getattr(finer, name) == pytest.approx(getattr(power06, name), rel=1e-6), name
+
+
+def test_power_law_save_reload_and_refusals(power06, tmp_path):
+    """Consistency check: the power-law result reloads equal with its operator rebuilt; a
+    state at a speed other than V0 is refused (no superposition)."""
+    from skfsi.levels.rigid import RigidFlowResult
+    back = RigidFlowResult.load(power06.save(tmp_path / "power"))
+    assert back == power06 and back.medium == {"flow_index": 0.6, "delta": 1e-3}
+    assert back.drag() == power06.drag()
+    with pytest.raises(ValueError, match="superposition"):
+        power06.state(0.5)
+    with pytest.raises(ValueError, match="medium"):
+        rigid_sphere(0.6, h=0.2, medium="honey")
+
+
+@pytest.mark.slow
+def test_power_law_mesh_convergence_and_tube_length():
+    """Independent route (an observed order): at n = 0.6 the free particle's speed converges
+    with h at an order near 3 (the profile 1 - r^(8/3) is not in the P2 space, the
+    viscosity singular on the axis); on the mesh whose far field is resolved
+    (``MeshParams.far``) a 4-radius tube moves it by less than 2e-6 (measured 1.2e-6;
+    the default grading's far field, 6.25 h across the tube, moved it by 1e-5 per radius)."""
+    from skfsi.rheology import PowerLaw
+    law = PowerLaw(0.6)
+    hs = np.array([0.1, 0.07, 0.05, 0.035])
+    V = np.array([rigid_sphere(0.6, h=h, medium=law).V_hat for h in hs])
+    dV = np.abs(np.diff(V))
+    p = np.polyfit(np.log(hs[:-1]), np.log(dV), 1)[0]
+    assert 1.8 < p < 5.0, (p, V)
+    long = rigid_sphere(0.6, h=0.05, L=4.0, medium=law).V_hat
+    assert abs(long / V[2] - 1) < 2e-6, (long, V)
+
+
+def test_cli_rigid_in_a_power_law_fluid(capsys, power06):
+    """Consistency check: ``skfsi rigid --flow-index 0.6`` is ``rigid_sphere(medium=
+    PowerLaw(0.6))`` (its JSON carries the law and the same ``V0``); the series refuses a
+    power law in one line."""
+    import json
+
+    from skfsi.cli.app import main
+    assert main(["rigid", "--alpha", "0.6", "--f", "0.5", "--h", "0.1", "--json",
+                 "--flow-index", "0.6"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["medium"] == {"flow_index": 0.6, "delta": 1e-3}
+    assert out["V0"] == power06.V0 and out["K"] == power06.K
+    assert main(["rigid", "--alpha", "0.6", "--method", "reflections",
+                 "--flow-index", "0.6"]) == 2
+    assert "needs a Newtonian fluid" in capsys.readouterr().err
