@@ -19,6 +19,7 @@ def add_parser(sub):
     opt.add_nu(oneway, "; fem only")
     opt.add_mesh(oneway, solver=True)
     opt.add_method(oneway)
+    opt.add_flow_index(oneway)
     opt.add_output_options(oneway, "draw the undeformed and deformed shape", "FILE.npz")
     oneway.set_defaults(run=run)
     return oneway
@@ -27,15 +28,20 @@ def add_parser(sub):
 def run(args) -> None:
     """The leading-order solid, with ``V2`` from the second order on it (finite elements)."""
     from skfsi.levels.oneway import one_way, one_way_series
+    from skfsi.rheology import PowerLaw
 
     if args.method == "reflections":
+        if args.flow_index != 1:
+            raise ValueError("the series (--method reflections) needs a Newtonian fluid "
+                             "(--flow-index 1): superposition holds at n = 1 only")
         if args.nu != 0.5:
             raise ValueError("--nu: the series solves the incompressible particle only")
         res = one_way_series(args.alpha, f=args.f, eps=args.eps)
     else:
         res = one_way(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L,
-                      solver=args.solver, nu=args.nu)
-    bound = {"V2": None, "eps_oneway": None}   # the series level has no second order
+                      solver=args.solver, nu=args.nu,
+                      medium=None if args.flow_index == 1 else PowerLaw(args.flow_index))
+    bound = {"V2": None, "eps_oneway": None}   # no second order: the series, a power law
     if res.leading is not None:                      # V2 from the second order on it
         from skfsi.levels.perturbation import ONEWAY_TOL, oneway_bound
 

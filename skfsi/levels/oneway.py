@@ -29,9 +29,10 @@ from skfsi.fem.spaces import solid_spaces
 from skfsi.levels.accuracy import ONE_WAY_SHAPE_TOL, strain_bound
 from skfsi.levels.elasticity import SolidOperator, StressField, solid_operator, stress
 from skfsi.levels.rigid import RigidResult, rigid_sphere
-from skfsi.mesh.params import MeshParams
-from skfsi.mesh.tube import build_mesh
+from skfsi.mesh.params import FAR_RESOLVED, MeshParams
+from skfsi.mesh.tube import TubeMesh, build_mesh
 from skfsi.results import Result, package_version, velocity_from_factors
+from skfsi.rheology import law_of
 
 __all__ = ["FirstOrderFlow", "LeadingOrder", "OneWayResult", "PhaseDiagram", "SmallStrainWarning",
            "check_eps", "first_order_flow", "leading_order", "one_way", "one_way_series",
@@ -252,8 +253,10 @@ class OneWayResult(Result):
         Element size and tube half-length of the mesh (``None`` for the series) and the
         particle's Poisson ratio.
     leading
-        The :class:`LeadingOrder` it came from (``None`` after :meth:`load` and for the
-        series; not part of the result's value).
+        The :class:`LeadingOrder` it came from (``None`` after :meth:`load`, for the
+        series and in a power law; not part of the result's value).
+    medium
+        The fluid's power law (``flow_index``, ``delta``), or ``None``: Newtonian.
     version
         The package version that computed it.
     """
@@ -281,6 +284,7 @@ class OneWayResult(Result):
     L: float | None = None
     nu: float = 0.5
     leading: LeadingOrder | None = field(default=None, repr=False, compare=False)
+    medium: dict | None = None
     version: str = field(default_factory=package_version, kw_only=True)
 
     @property
@@ -300,7 +304,9 @@ class OneWayResult(Result):
         v1 = ("0 (the series has no odd modes)" if self.method == "reflections"
               else f"{self.V1:.2e} (theory: 0)")
         return (f"alpha = {self.alpha:g}   f = {self.f:g}   eps = {self.eps:g}   "
-                f"({self.method})\n"
+                f"({self.method}"
+                + ("" if self.medium is None else
+                   f", power law n = {self.medium['flow_index']:g}") + ")\n"
                 f"V0 = {self.V0:.8f}   V1 = {v1}\n"
                 f"surface displacement per unit eps: front u0_r = {self.u0_r_front:+.6f}, "
                 f"rear u0_r = {self.u0_r_rear:+.6f}\n"
@@ -361,7 +367,8 @@ def _small_strain(u_r, u_theta, eps, alpha) -> bool:
 
 def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = None,
             L: float | None = None, solver: str = "superlu",
-            lo: LeadingOrder | None = None, nu: float = 0.5) -> OneWayResult:
+            lo: LeadingOrder | None = None, nu: float = 0.5, medium=None,
+            tube: TubeMesh | None = None) -> OneWayResult:
     """Leading-order deformation, stress and first-order velocity at ``(alpha, f, eps)``
     (solid Poisson ratio ``nu``, used when ``lo`` is not given).
 
@@ -382,12 +389,32 @@ def one_way(alpha: float, f: float = 0.0, eps: float = 0.1, h: float | None = No
         A :class:`LeadingOrder` of the same ``alpha`` to reuse (its drives superpose).
     nu
         The particle's Poisson ratio, in ``(0, 1/2]``.
+    medium
+        The fluid (:func:`skfsi.rheology.law_of`): ``None`` or Newtonian (the drives
+        superposed), or a power law (:func:`skfsi.levels.shear_thinning.power_law_one_way`,
+        on the mesh of the rigid level's power law; no ``lo``).
+    tube
+        A mesh to use instead of building one from ``alpha, h, L``.
     """
     import time
 
     t0 = time.perf_counter()
     f = check_finite("f (body force)", f)
     eps = check_eps(eps)
+    law = law_of(medium)
+    if law is not None:
+        from skfsi.levels.shear_thinning import power_law_leading_order
+        if lo is not None:
+            raise ValueError("a LeadingOrder superposes the drives: a Newtonian fluid only")
+        if tube is None:
+            kw = {k: v for k, v in (("h", h), ("L", L)) if v is not None}
+            tube = build_mesh(MeshParams(alpha, **kw, far=FAR_RESOLVED))
+        fields = power_law_leading_order(tube, f, law, solver, nu)
+        return OneWayResult(**fields, eps=eps, small_strain=_small_strain(
+            fields["u0_r"], fields["u0_theta"], eps, fields["alpha"]),
+            seconds=time.perf_counter() - t0)
+    if lo is None and tube is not None:
+        lo = leading_order(alpha, rigid=rigid_sphere(alpha, tube=tube, solver=solver), nu=nu)
     lo = leading_order(alpha, h=h, L=L, solver=solver, nu=nu) if lo is None else lo
     surf = lo.surface(f)
     front, rear = float(surf.u_r[0]), float(surf.u_r[-1])

@@ -143,3 +143,77 @@ def test_a_compressible_particle_deforms_more():
     near = one_way(0.6, eps=0.05, h=0.12, nu=0.5 - 1e-8).u0_r_front
     assert near == pytest.approx(fronts[0], rel=1e-6)
     assert abs(one_way(0.6, eps=0.05, h=0.12, nu=0.3).V1) < 1e-4
+
+
+# --- a power-law fluid: one flow solve per body force, the solid linear in its load -------
+
+def test_power_law_one_way_of_index_one_is_the_newtonian_level():
+    """Independent route (the superposed linear level): the power-law one-way route at flow
+    index 1 gives the Newtonian V0, u0, f_critical and V1 on the same mesh to round-off
+    (measured 1e-14, 2e-12, 1e-10, 3e-15)."""
+    from skfsi.levels.shear_thinning import power_law_leading_order
+    from skfsi.mesh.params import MeshParams
+    from skfsi.mesh.tube import build_mesh
+    from skfsi.rheology import PowerLaw
+    tube = build_mesh(MeshParams(0.6, h=0.12, far=2.0))
+    power = OneWayResult(**power_law_leading_order(tube, 3.0, PowerLaw(1.0)), eps=0.1,
+                         small_strain=True, seconds=0.0)
+    linear = one_way(0.6, f=3.0, eps=0.1, tube=tube)
+    assert power.V0 == pytest.approx(linear.V0, abs=1e-12)
+    np.testing.assert_allclose(power.u0_r, linear.u0_r, atol=1e-10)
+    assert power.f_critical == pytest.approx(linear.f_critical, rel=1e-8)
+    assert power.V1 == pytest.approx(linear.V1, abs=1e-12)
+
+
+def test_power_law_u0_is_the_ale_stiff_starts_on_the_same_mesh():
+    """Independent route (the ALE's own fluid fluxes and its neo-Hookean solid at eps =
+    1e-4): in a power law (n = 0.7, f = 2) the stiff start's displacement per unit eps is the
+    one-way u0 on the same layered mesh to O(eps) (measured 8.5e-6 of 0.33)."""
+    from skfsi.fsi.level import ale
+    from skfsi.fsi.options import AleMesh
+    from skfsi.mesh.params import FAR_RESOLVED
+    from skfsi.mesh.tube import build_mesh
+    from skfsi.rheology import PowerLaw
+    law, spec = PowerLaw(0.7), AleMesh(h=0.16)
+    march = ale(0.6, f=2.0, eps=[0.03], mesh=spec, medium=law)
+    ow = one_way(0.6, f=2.0, eps=0.03, tube=build_mesh(spec.params(0.6, FAR_RESOLVED)),
+                 medium=law)
+    scale = np.max(np.abs(ow.u0_r))
+    assert np.max(np.abs(march.u0_r - ow.u0_r)) < 1e-4 * scale
+    assert np.max(np.abs(march.u0_theta - ow.u0_theta)) < 1e-4 * scale
+    assert march.V0 == pytest.approx(ow.V0, abs=1e-8)
+
+
+def test_power_law_one_way_regularisation_critical_force_and_V1():
+    """Consistency check: dividing the regularisation by 10 moves V0, u0 and f_critical by
+    less than 1e-6 relative (measured 6e-9, 4e-8, 4e-9); the front displacement vanishes at
+    f_critical (to 1e-10 of its value at f = 0); V1 is zero to the mesh's accuracy (the
+    fore-aft symmetry; measured 8e-7)."""
+    from skfsi.rheology import PowerLaw
+    base = one_way(0.6, f=3.0, eps=0.1, h=0.1, medium=PowerLaw(0.7))
+    finer = one_way(0.6, f=3.0, eps=0.1, h=0.1, medium=PowerLaw(0.7, delta=1e-4))
+    assert finer.V0 == pytest.approx(base.V0, rel=1e-6)
+    assert finer.u0_r_front == pytest.approx(base.u0_r_front, rel=1e-6)
+    assert finer.f_critical == pytest.approx(base.f_critical, rel=1e-6)
+    at = one_way(0.6, f=base.f_critical, eps=0.1, h=0.1, medium=PowerLaw(0.7))
+    assert abs(at.u0_r_front) < 1e-10 * abs(base.u0_r_front)
+    assert abs(base.V1) < 1e-5 * base.V0
+    assert base.medium == {"flow_index": 0.7, "delta": 1e-3}
+
+
+def test_cli_oneway_in_a_power_law_fluid(capsys):
+    """Consistency check: ``skfsi oneway --flow-index 0.6`` is ``one_way(medium=
+    PowerLaw(0.6))``; the series refuses a power law in one line."""
+    import json
+
+    from skfsi.cli.app import main
+    from skfsi.rheology import PowerLaw
+    assert main(["oneway", "--alpha", "0.6", "--h", "0.16", "--json", "--flow-index",
+                 "0.6"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    r = one_way(0.6, h=0.16, medium=PowerLaw(0.6))
+    assert out["medium"] == {"flow_index": 0.6, "delta": 1e-3} and out["V0"] == r.V0
+    assert out["V2"] is None
+    assert main(["oneway", "--alpha", "0.6", "--method", "reflections",
+                 "--flow-index", "0.6"]) == 2
+    assert "needs a Newtonian fluid" in capsys.readouterr().err
