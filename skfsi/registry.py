@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["LEVELS", "Level", "LevelState", "Point", "answer", "get", "onset_warning",
-           "register"]
+__all__ = ["LEVELS", "Level", "LevelState", "Point", "answer", "applies", "get",
+           "onset_warning", "register"]
 
 
 @dataclass(frozen=True)
@@ -110,7 +110,11 @@ class Level:
         The level of :data:`skfsi.cache.NUMERICS` its numbers are cached under.
     solve
         ``(alpha, points, h, context) -> list[LevelState]``; ``context`` is a dict the
-        levels of one question share (the one-way level reuses the rigid level's solve).
+        levels of one question share (the one-way level reuses the rigid level's solve;
+        ``context['medium']`` the fluid's power law, when it is not Newtonian).
+    media
+        Whether it solves in a power-law fluid (the series and the second order rest on
+        superposition: a Newtonian fluid only).
     """
 
     name: str
@@ -119,6 +123,7 @@ class Level:
     per_drive: bool
     numerics: str
     solve: Callable
+    media: bool = False
 
 
 #: The registered levels, cheapest first.
@@ -153,8 +158,9 @@ def get(name: str) -> Level:
 
 
 def answer(name: str, alpha: float, points, h: float | None = None,
-           context: dict | None = None) -> list[LevelState]:
-    """The level ``name``'s :class:`LevelState` at each of ``points`` (all at ``alpha``).
+           context: dict | None = None, medium=None) -> list[LevelState]:
+    """The level ``name``'s :class:`LevelState` at each of ``points`` (all at ``alpha``), in
+    the fluid ``medium``.
 
     Parameters
     ----------
@@ -168,9 +174,36 @@ def answer(name: str, alpha: float, points, h: float | None = None,
         The mesh (``None``: the level's default).
     context
         Solves the levels of one question share (``None``: none).
+    medium
+        The fluid (:func:`skfsi.rheology.law_of`; ``None``: Newtonian). A level that needs
+        a Newtonian fluid (not :attr:`Level.media`) refuses another in one line.
     """
+    from skfsi.rheology import law_of
+
     points = [p if isinstance(p, Point) else Point(**p) for p in points]
-    return get(name).solve(alpha, points, h, {} if context is None else context)
+    level, law = get(name), law_of(medium)
+    context = {} if context is None else context
+    if law is not None:
+        if not level.media:
+            raise ValueError(f"the {name} level needs a Newtonian fluid (flow index 1): it "
+                             f"rests on superposition, got flow index {law.flow_index:g}")
+        context["medium"] = law
+    return level.solve(alpha, points, h, context)
+
+
+def applies(name: str, medium=None) -> bool:
+    """Whether the level ``name`` solves in ``medium`` (:attr:`Level.media`).
+
+    Parameters
+    ----------
+    name
+        A level's name.
+    medium
+        The fluid (``None``: Newtonian).
+    """
+    from skfsi.rheology import law_of
+
+    return law_of(medium) is None or get(name).media
 
 
 def _share(t0: float, points) -> float:
@@ -182,6 +215,8 @@ def _rigid(alpha, points, h, context):
     from skfsi.results import velocity_from_factors
 
     t0 = time.perf_counter()
+    if "medium" in context:
+        return _rigid_in(alpha, points, h, context["medium"])
     r = context["rigid"] = rigid_sphere(alpha, h=h)
     share = _share(t0, points)
     out = []
@@ -191,6 +226,20 @@ def _rigid(alpha, points, h, context):
         out.append(LevelState("rigid", V0, 0.0, 0.0, share, values={
             "D": r.D, "K": r.K, "V_hat": V_hat, "V_tilde": V_tilde, "V0": V0, "V": V0,
             "ndofs": r.ndofs}))
+    return out
+
+
+def _rigid_in(alpha, points, h, law):
+    """The rigid level in a power law: a free-particle solve per drive (nothing superposes)."""
+    from skfsi.levels.rigid import flow_speed
+
+    out = []
+    for p in points:
+        t0 = time.perf_counter()
+        V0 = flow_speed(alpha, law, p.f, p.poiseuille, h)
+        out.append(LevelState("rigid", V0, 0.0, 0.0, time.perf_counter() - t0,
+                              note=f"power law n = {law.flow_index:g}",
+                              values={"V0": V0, "V": V0}))
     return out
 
 
@@ -221,6 +270,8 @@ def _one_way(alpha, points, h, context):
     from skfsi.results import velocity_from_factors
 
     t0 = time.perf_counter()
+    if "medium" in context:
+        return _one_way_in(alpha, points, h, context["medium"])
     rigid = context.get("rigid")
     lo = leading_order(alpha, h=h) if rigid is None else leading_order(alpha, rigid=rigid)
     share = _share(t0, points)
@@ -246,6 +297,33 @@ def _one_way(alpha, points, h, context):
                               values={"V0": V, "V1": 0.0, "V": V, "u0_r_front": u0.u_r[0],
                                       "u0_r_rear": u0.u_r[-1], "u_r_front": ur[0],
                                       "u_r_rear": ur[-1], **_measures(alpha, u0.theta, ur, ut)}))
+    return out
+
+
+def _one_way_in(alpha, points, h, law):
+    """The one-way level in a power law: a leading order per drive (nothing superposes)."""
+    from skfsi.levels.shear_thinning import power_law_leading_order
+    from skfsi.mesh.params import FAR_RESOLVED, MeshParams
+    from skfsi.mesh.tube import build_mesh
+
+    tube = build_mesh(MeshParams(alpha, **({} if h is None else {"h": h}), far=FAR_RESOLVED))
+    out, orders = [], {}
+    for p in points:
+        t0 = time.perf_counter()
+        drive = (p.f, p.poiseuille)
+        if drive not in orders:
+            orders[drive] = power_law_leading_order(tube, p.f, law, poiseuille=p.poiseuille,
+                                                    critical=False)
+        lo = orders[drive]
+        V = lo["V0"] + p.eps * lo["V1"]
+        ur, ut = p.eps * lo["u0_r"], p.eps * lo["u0_theta"]
+        out.append(LevelState("one-way", V, ur[0], ur[-1], time.perf_counter() - t0,
+                              lo["theta"], ur, ut, note=f"power law n = {law.flow_index:g}",
+                              values={"V0": lo["V0"], "V1": lo["V1"], "V": V,
+                                      "u0_r_front": lo["u0_r_front"],
+                                      "u0_r_rear": lo["u0_r_rear"], "u_r_front": ur[0],
+                                      "u_r_rear": ur[-1],
+                                      **_measures(alpha, lo["theta"], ur, ut)}))
     return out
 
 
@@ -315,7 +393,8 @@ def _ale(alpha, points, h, context, until=None):
     ((f, q),) = drives
     targets = sorted({p.eps for p in points})
     r = context["ale"] = ale(alpha, f, eps=targets, poiseuille=q, mesh=AleMesh.of(h),
-                             march=AleMarch(until=until), progress=context.get("progress"))
+                             march=AleMarch(until=until), progress=context.get("progress"),
+                             medium=context.get("medium"))
     states = {e: i for i, e in enumerate(r.eps)}
     shapes = r.measures()
     march = {"V0": r.V0, "eps_max_reached": r.eps_max_reached, "stop_kind": r.stop_kind,
@@ -349,17 +428,17 @@ def _ale(alpha, points, h, context, until=None):
 
 
 register(Level("rigid", "the rigid sphere by finite elements: V0 = poiseuille V_hat + V_tilde",
-               shape=False, per_drive=False, numerics="rigid", solve=_rigid))
+               shape=False, per_drive=False, numerics="rigid", solve=_rigid, media=True))
 register(Level("series", "the method of reflections: V0 and the one-way shape eps u0",
                shape=True, per_drive=False, numerics="rigid", solve=_series))
 register(Level("one-way", "the leading-order solid by finite elements: V0 + eps V1, eps u0",
-               shape=True, per_drive=False, numerics="one-way", solve=_one_way))
+               shape=True, per_drive=False, numerics="one-way", solve=_one_way, media=True))
 register(Level("second-order", "V0 + eps^2 V2, the shape eps u0 + eps^2 u1",
                shape=True, per_drive=False, numerics="second-order", solve=_second_order))
 register(Level("ale", "the nonlinear ALE march to eps", shape=True, per_drive=True,
-               numerics="ale", solve=_ale))
+               numerics="ale", solve=_ale, media=True))
 register(Level("ale-to-crease", "the ALE march to eps, ended at the surface's crease onset "
                "(past it the smooth state is not what a particle shows): the look-up tables'",
-               shape=True, per_drive=True, numerics="ale",
+               shape=True, per_drive=True, numerics="ale", media=True,
                solve=lambda alpha, points, h, context: _ale(alpha, points, h, context,
                                                             until="crease")))

@@ -16,7 +16,7 @@ __all__ = ["add_alpha", "add_channel", "add_drive", "add_eps", "add_experiment",
            "add_json",
            "add_mesh", "add_method", "add_nu", "add_output_options", "add_pool", "add_quiet",
            "add_series_options", "alpha_range", "channel_from", "emit", "eps_range",
-           "experiment_from", "figure", "measured", "parse_values", "progress"]
+           "experiment_from", "figure", "flow_law", "measured", "parse_values", "progress"]
 
 MESH_DEFAULTS = MeshParams(0.5)
 
@@ -74,6 +74,13 @@ def add_flow_index(p: argparse.ArgumentParser) -> None:
     p.add_argument("--flow-index", type=_flow_index, default=1.0, dest="flow_index",
                    metavar="N", help="the carrier fluid's power-law index, in tube units "
                                      "(default 1: Newtonian; below 1 shear-thinning)")
+
+
+def flow_law(args):
+    """The power law of ``--flow-index``, or ``None`` (Newtonian)."""
+    from skfsi.rheology import PowerLaw
+
+    return None if args.flow_index == 1 else PowerLaw(args.flow_index)
 
 
 def add_method(p: argparse.ArgumentParser) -> None:

@@ -46,13 +46,12 @@ def run(args) -> None:
     """The nonlinear march; with ``--save`` its CSV and VTU too."""
     from skfsi.fsi.level import ale
     from skfsi.fsi.options import AleMarch, AleMesh, AleSolid
-    from skfsi.rheology import PowerLaw
 
     res = ale(args.alpha, args.f, args.eps, 0.0 if args.no_flow else 1.0,
               AleSolid(args.nu, args.law, args.gamma),
               AleMesh(args.h, args.L, args.penalty, args.mesh_model, args.mesh_nu),
               AleMarch(args.iteration, check_folds=args.check_folds), opt.progress(args),
-              None if args.flow_index == 1 else PowerLaw(args.flow_index))
+              opt.flow_law(args))
     opt.emit(args, res)
     opt.figure(args, "plot_ale", res)
     if args.save:

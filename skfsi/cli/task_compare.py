@@ -24,6 +24,7 @@ def add_parser(sub):
                       help="relative error allowed in V: the level it calls for is marked "
                            "(default %(default)s)")
     opt.add_mesh(comp, h=None, L=False)
+    opt.add_flow_index(comp)
     opt.add_json(comp)
     opt.add_quiet(comp)
     comp.set_defaults(run=run)
@@ -35,7 +36,8 @@ def run(args):
     from skfsi.questions.comparison import compare
 
     res = compare(args.alpha, f=args.f, poiseuille=0.0 if args.no_flow else 1.0,
-                  eps=args.eps, tol=args.tol, h=args.h, progress=opt.progress(args))
+                  eps=args.eps, tol=args.tol, h=args.h, progress=opt.progress(args),
+                  medium=opt.flow_law(args))
     if args.json:                   # the report carries its warnings, the JSON does not
         for warning in [r.note for r in res.levels if r.level == "ale" and r.note] + [
                 res.warning]:

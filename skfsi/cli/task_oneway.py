@@ -28,7 +28,6 @@ def add_parser(sub):
 def run(args) -> None:
     """The leading-order solid, with ``V2`` from the second order on it (finite elements)."""
     from skfsi.levels.oneway import one_way, one_way_series
-    from skfsi.rheology import PowerLaw
 
     if args.method == "reflections":
         if args.flow_index != 1:
@@ -40,7 +39,7 @@ def run(args) -> None:
     else:
         res = one_way(args.alpha, f=args.f, eps=args.eps, h=args.h, L=args.L,
                       solver=args.solver, nu=args.nu,
-                      medium=None if args.flow_index == 1 else PowerLaw(args.flow_index))
+                      medium=opt.flow_law(args))
     bound = {"V2": None, "eps_oneway": None}   # no second order: the series, a power law
     if res.leading is not None:                      # V2 from the second order on it
         from skfsi.levels.perturbation import ONEWAY_TOL, oneway_bound

@@ -24,12 +24,10 @@ def run(args) -> None:
     """The rigid sphere by finite elements or by the series."""
     from skfsi.levels.rigid import rigid_sphere
     from skfsi.levels.series import direct, reflections
-    from skfsi.rheology import PowerLaw
 
     if args.method == "fem":
-        medium = None if args.flow_index == 1 else PowerLaw(args.flow_index)
         res = rigid_sphere(args.alpha, f=args.f, h=args.h, L=args.L, solver=args.solver,
-                           medium=medium)
+                           medium=opt.flow_law(args))
     elif args.flow_index != 1:
         raise ValueError("the series (--method reflections) needs a Newtonian fluid "
                          "(--flow-index 1): superposition holds at n = 1 only")

@@ -28,6 +28,7 @@ def add_parser(sub):
     sw.add_argument("--no-flow", action="store_true", dest="no_flow",
                     help="no Poiseuille flow: the body force alone drives the particle")
     opt.add_mesh(sw, h=None, L=False)
+    opt.add_flow_index(sw)
     sw.add_argument("--out", required=True, metavar="FILE.csv",
                     help="where the output goes: the table, CSV, or Parquet for "
                          "FILE.parquet (needs pyarrow)")
@@ -45,7 +46,8 @@ def run(args) -> None:
 
     t0 = time.perf_counter()
     tasks = grid(args.level, args.alpha, args.f, args.eps,
-                 poiseuille=0.0 if args.no_flow else 1.0, h=args.h)
+                 poiseuille=0.0 if args.no_flow else 1.0, h=args.h,
+                 flow_index=args.flow_index)
     rows = sweep(tasks, workers=args.workers, dask=args.dask,
                  progress=not args.quiet and sys.stderr.isatty())
     path = write_table(rows, args.out)

@@ -42,7 +42,7 @@ from skfsi.results import WallFactors, velocity_from_factors
 from skfsi.rheology import PowerLaw, index_path, law_of, poiseuille_profile
 
 __all__ = ["FlowOperator", "RigidFlowResult", "RigidResult", "StokesOperator", "flow_operator",
-           "free_particle", "poiseuille_data", "rigid_sphere", "stokes_operator",
+           "flow_speed", "free_particle", "poiseuille_data", "rigid_sphere", "stokes_operator",
            "translation_data"]
 
 
@@ -521,3 +521,27 @@ def _rigid_flow(tube: TubeMesh, f: float, law: PowerLaw, t0: float, t1: float):
                            ndofs=free.size, seconds=t2 - t0, medium=asdict(law),
                            mesh=tube.params, timings={"mesh": t1 - t0, "solve": t2 - t1},
                            operator=op, x=x)
+
+
+def flow_speed(alpha: float, law: PowerLaw, f: float = 0.0, poiseuille: float = 1.0,
+               h: float | None = None) -> float:
+    """The free particle's speed in the power law ``law`` under the body force ``f`` and
+    ``poiseuille`` times the flow: the root of its force balance (one solve of
+    :class:`FlowOperator`'s bordered system, on the mesh :func:`rigid_sphere` uses).
+
+    Parameters
+    ----------
+    alpha
+        Particle radius over tube radius.
+    law
+        The :class:`skfsi.rheology.PowerLaw`.
+    f, poiseuille
+        The drives.
+    h
+        Near-region element size (``None``: the default).
+    """
+    kw = {} if h is None else {"h": h}
+    tube = build_mesh(MeshParams(alpha, **kw, far=FAR_RESOLVED))
+    problem = _RigidFlow(flow_operator(fluid_spaces(tube), law), poiseuille, None,
+                         check_finite("f (body force)", f))
+    return float(problem.solve(RIGID_NEWTON)[problem.e > 0][0])

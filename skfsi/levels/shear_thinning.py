@@ -42,14 +42,16 @@ class _Drives:
     the last one's state (Newton at the law's index, no continuation in ``n`` after the
     first), and the solid's response to it."""
 
-    def __init__(self, tube: TubeMesh, law: PowerLaw, solver: str, nu: float):
+    def __init__(self, tube: TubeMesh, law: PowerLaw, solver: str, nu: float,
+                 poiseuille: float = 1.0):
+        self.poiseuille = poiseuille
         self.op = flow_operator(fluid_spaces(tube), law)
         self.solid = solid_operator(solid_spaces(tube), solver, nu=nu)
         self._last = None
 
     def flow(self, f: float) -> tuple[np.ndarray, float]:
         """The stacked lab-frame flow and ``V0`` of the free particle at ``f``."""
-        problem = _RigidFlow(self.op, 1.0, None, f)
+        problem = _RigidFlow(self.op, self.poiseuille, None, f)
         if self._last is None:
             x = problem.solve(RIGID_NEWTON)
         else:
@@ -101,7 +103,8 @@ def _first_order_V(op, x0: np.ndarray, u0_r: np.ndarray, traction: np.ndarray) -
 
 
 def power_law_leading_order(tube: TubeMesh, f: float, law: PowerLaw, solver: str = "superlu",
-                            nu: float = 0.5) -> dict:
+                            nu: float = 0.5, poiseuille: float = 1.0,
+                            critical: bool = True) -> dict:
     """The one-way level's leading order in the power law ``law`` on ``tube`` (module doc):
     ``V0`` the free particle's root, ``u0`` the solid's response to its flow (at the
     interface nodes, per unit ``eps``), the solid's shear-stress extremes, ``f_critical`` the
@@ -121,8 +124,12 @@ def power_law_leading_order(tube: TubeMesh, f: float, law: PowerLaw, solver: str
         The solid's linear solver.
     nu
         The particle's Poisson ratio.
+    poiseuille
+        The flow's amplitude (1: the flow; 0: the body force alone).
+    critical
+        Whether to find ``f_critical`` (several flow solves; ``False``: NaN).
     """
-    drives = _Drives(tube, law, solver, nu)
+    drives = _Drives(tube, law, solver, nu, poiseuille)
     x, V0 = drives.flow(f)
     xs, lam = drives.response(x, f)
     surf = drives.surface(xs)
@@ -135,7 +142,8 @@ def power_law_leading_order(tube: TubeMesh, f: float, law: PowerLaw, solver: str
     return dict(
         alpha=alpha, f=f, V0=V0, V1=_first_order_V(drives.op, x, surf.u_r, traction),
         u0_r_front=float(surf.u_r[0]), u0_r_rear=float(surf.u_r[-1]),
-        f_critical=_secant(drives.front, f, float(surf.u_r[0])), sigma_rtheta_min=ext["min"],
+        f_critical=_secant(drives.front, f, float(surf.u_r[0])) if critical else np.nan,
+        sigma_rtheta_min=ext["min"],
         sigma_rtheta_max=ext["max"], sigma_rtheta_min_at=ext["min_at"],
         sigma_rtheta_max_at=ext["max_at"], imbalance=lam, theta=surf.theta, u0_r=surf.u_r,
         u0_theta=surf.u_theta, h=tube.params.h, L=tube.params.L, nu=nu,

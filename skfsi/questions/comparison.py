@@ -26,6 +26,7 @@ reached ``eps``, else the second order — and for that level its own: the ALE's
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 import time
@@ -37,9 +38,10 @@ from skfsi.checks import check_alpha, check_finite
 from skfsi.fsi.options import AleMesh
 from skfsi.levels.oneway import check_eps
 from skfsi.parallel import process_pool
-from skfsi.questions.prediction import REACH_STRAIN, check_tol, choose
-from skfsi.registry import Point, answer
+from skfsi.questions.prediction import REACH_STRAIN, Choice, check_tol, choose
+from skfsi.registry import Point, answer, applies
 from skfsi.results import Result, package_version
+from skfsi.rheology import law_of
 
 __all__ = ["LEVELS", "CompareResult", "LevelAnswer", "compare"]
 
@@ -89,6 +91,8 @@ class CompareResult(Result):
     warning
         Non-empty when the chosen level's ``V`` differs from the reference's by more than
         ``tol``.
+    medium
+        The fluid's power law (``flow_index``, ``delta``), or ``None``: Newtonian.
     """
 
     alpha: float
@@ -105,6 +109,7 @@ class CompareResult(Result):
     #: set when the chosen level's difference from the reference exceeds ``tol`` (the rule
     #: chose on an estimate the reference contradicts)
     warning: str = ""
+    medium: dict | None = None
     version: str = field(default_factory=package_version, kw_only=True)
 
     def level(self, name: str) -> LevelAnswer:
@@ -125,7 +130,8 @@ class CompareResult(Result):
     def report(self) -> str:
         """The answers as a text table, the chosen level marked ``*``."""
         lines = [f"alpha = {self.alpha:g}, f = {self.f:g}, poiseuille = {self.poiseuille:g}, "
-                 f"eps = {self.eps:g}",
+                 f"eps = {self.eps:g}" + ("" if self.medium is None else
+                                          f", power law n = {self.medium['flow_index']:g}"),
                  f"{'level':14s} {'V':>12s} {'u_r front':>11s} {'u_r rear':>11s} "
                  f"{'error est.':>10s} {'seconds':>8s}"]
         for r in self.levels:
@@ -143,22 +149,36 @@ def _row(state, seconds=None, error=float("nan")) -> LevelAnswer:
                        state.seconds if seconds is None else seconds, error, state.note)
 
 
-def _two_marches(alpha, point, h, context):
+def _two_marches(alpha, point, h, context, law=None):
     """The ALE's states at ``point`` on the mesh ``h`` and on the coarser ``COARSER h`` (its
     error estimate), the two marches side by side when there are two cores: the coarse one
     in a process of its own, silent, the other here with the progress (one after the other
-    in a daemon process, which may not start one)."""
+    in a daemon process, which may not start one); in the fluid ``law``."""
     if (os.cpu_count() or 1) < 2 or multiprocessing.current_process().daemon:
-        return tuple(answer("ale", alpha, [point], hh, context)[0] for hh in (h, COARSER * h))
+        return tuple(answer("ale", alpha, [point], hh, context, law)[0]
+                     for hh in (h, COARSER * h))
     with process_pool(1) as pool:
-        coarse = pool.submit(answer, "ale", alpha, [point], COARSER * h)
-        (state,) = answer("ale", alpha, [point], h, context)
+        coarse = pool.submit(answer, "ale", alpha, [point], COARSER * h, None, law)
+        (state,) = answer("ale", alpha, [point], h, context, law)
         (other,) = coarse.result()
     return state, other
 
 
+def _choice_in(rows, alpha: float, law) -> Choice:
+    """:func:`choose` in a power law, where no second order estimates the error: the
+    leading-order strain from the one-way shape, and the ALE (:func:`compare` then picks
+    the cheapest level its answer finds within ``tol``)."""
+    one = next(r for r in rows if r.level == "one-way")
+    strain = float(np.hypot(one.u_r, one.u_theta).max()) / alpha
+    return Choice("ale", math.nan, math.nan, strain,
+                  f"power law n = {law.flow_index:g}: no second order to estimate the "
+                  f"error, so the nonlinear ALE march, against which the cheaper levels' "
+                  f"V are measured")
+
+
 def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 0.2,
-            tol: float = 1e-3, h: float | None = None, progress=None) -> CompareResult:
+            tol: float = 1e-3, h: float | None = None, progress=None,
+            medium=None) -> CompareResult:
     """Every level's ``V`` and front and rear ``u_r`` at ``(alpha, f, eps)`` (module doc).
 
     Parameters
@@ -173,6 +193,10 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
         Element size of every finite-element level (default: each level's own).
     progress
         ``callable(str)`` told when each level is done (and the ALE's steps).
+    medium
+        The fluid (:func:`skfsi.rheology.law_of`; ``None``: Newtonian). In a power law the
+        levels that apply to it run (the rigid sphere, the one-way level and the ALE; the
+        series and the second order need a Newtonian fluid), and the ALE is chosen.
     """
     t0 = time.perf_counter()
     alpha = check_alpha(alpha)
@@ -192,12 +216,19 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
         rows.append(row)
         say(f"{row.level}: V = {row.V:.8f} ({row.seconds:.1f} s)")
 
+    law = law_of(medium)
     point, context = Point(f, p, eps), {"progress": progress}
+    states = {}
     for name in ("rigid", "series", "one-way", "second-order"):
-        (state,) = answer(name, alpha, [point], h, context)
-        done(_row(state))
-    choice = choose(context["second-order"], eps, f, p, tol)
-    reference, ref_error = "second-order", choice.next_term
+        if applies(name, law):
+            (states[name],) = answer(name, alpha, [point], h, context, law)
+            done(_row(states[name]))
+    if law is None:
+        choice = choose(context["second-order"], eps, f, p, tol)
+        reference, ref_error = "second-order", choice.next_term
+    else:
+        choice = _choice_in(states.values(), alpha, law)
+        reference, ref_error = "one-way", math.nan
     if choice.strain > REACH_STRAIN:
         nan = float("nan")
         rows.append(LevelAnswer("ale", nan, nan, nan, 0.0, note=(
@@ -206,7 +237,7 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
     else:
         h_ale = AleMesh.of(h).params(alpha).h
         t1 = time.perf_counter()
-        state, coarse = _two_marches(alpha, point, h_ale, context)
+        state, coarse = _two_marches(alpha, point, h_ale, context, law)
         done(_row(state, time.perf_counter() - t1, abs(state.V - coarse.V) / abs(state.V)))
         if np.isfinite(state.V):
             reference = "ale"
@@ -217,11 +248,23 @@ def compare(alpha: float, f: float = 0.0, poiseuille: float = 1.0, eps: float = 
                 ref_error if r.level == reference else abs(r.V - ref.V) / scale)})
             for r in rows]
     chosen = choice.level
+    if law is not None and reference == "ale":
+        chosen = next(r.level for r in rows if r.level == "ale" or r.error_estimate <= tol)
+        if chosen != "ale":
+            choice = Choice(chosen, math.nan, math.nan, choice.strain,
+                            f"power law n = {law.flow_index:g}: the cheapest level whose V is "
+                            f"within tol {tol:g} of the ALE's")
+    elif law is not None:
+        chosen = "one-way"
+        choice = Choice(chosen, math.nan, math.nan, choice.strain,
+                        f"power law n = {law.flow_index:g}: the ALE did not answer, the one-way "
+                        f"level is what there is (no error estimate)")
     err = next(r.error_estimate for r in rows if r.level == chosen)
     warning = (f"the {chosen} level's V differs from the {reference}'s by {err:.1e} (relative), "
                f"more than tol {tol:g}" if chosen != reference and err > tol else "")
     return CompareResult(alpha=alpha, f=f, poiseuille=p, eps=eps, tol=tol, warning=warning,
                          h=h, levels=tuple(rows), chosen=chosen,
                          reason=choice.reason, reference=reference,
-                         seconds=time.perf_counter() - t0)
+                         seconds=time.perf_counter() - t0,
+                         medium=None if law is None else asdict(law))
 

@@ -37,7 +37,8 @@ from pathlib import Path
 from skfsi.cache import cached, digest, entry, numerics_tag, store
 from skfsi.checks import check_alpha, check_finite
 from skfsi.parallel import process_pool
-from skfsi.registry import Point, answer, get
+from skfsi.registry import Point, answer, applies, get
+from skfsi.rheology import PowerLaw
 
 __all__ = ["PointStop", "grid", "points_dir", "run_task", "sweep", "write_table"]
 
@@ -55,8 +56,14 @@ class PointStop(StrEnum):
     FAILED = "failed"               #: the level raised (bad parameters for it, say)
 
 
+def _inputs(point: dict) -> tuple:
+    """The point's inputs: :data:`INPUTS`, and ``flow_index`` in a power law (a Newtonian
+    point keeps the key and the columns it had)."""
+    return INPUTS + (("flow_index",) if "flow_index" in point else ())
+
+
 def _key(point: dict) -> str:
-    return digest({**{k: point[k] for k in INPUTS},
+    return digest({**{k: point[k] for k in _inputs(point)},
                    "version": numerics_tag(get(point["level"]).numerics)})
 
 
@@ -74,7 +81,7 @@ def _read_row(point: dict):
     def read(path: Path) -> dict:
         row = json.loads(path.read_text())
         if not isinstance(row, dict) or "stop" not in row or any(
-                row.get(k) != point[k] for k in INPUTS):
+                row.get(k) != point[k] for k in _inputs(point)):
             raise ValueError("not a sweep row of this point")
         return row
     return read
@@ -92,7 +99,9 @@ def _jsonable(d: dict) -> dict:
 def _solve(level: str, alpha: float, h, points: list[dict]) -> list[dict]:
     """The level's outputs at ``points`` (all at ``alpha``), each with ``seconds``: its
     :class:`skfsi.registry.LevelState`'s values (:func:`skfsi.registry.answer`)."""
-    states = answer(level, alpha, [Point(p["f"], p["poiseuille"], p["eps"]) for p in points], h)
+    n = points[0].get("flow_index", 1.0)
+    states = answer(level, alpha, [Point(p["f"], p["poiseuille"], p["eps"]) for p in points], h,
+                    medium=None if n == 1 else PowerLaw(n))
     return [{**s.values, "seconds": s.seconds,
              **({} if s.stop == "ok" else {"stop": PointStop(s.stop), "reason": s.reason})}
             for s in states]
@@ -122,12 +131,18 @@ def run_task(task: tuple) -> list[dict]:
 
 
 def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
-         h: float | None = None, cache: str | Path | None = None) -> list[tuple]:
+         h: float | None = None, cache: str | Path | None = None,
+         flow_index: float = 1.0) -> list[tuple]:
     """The tasks of a sweep (module doc), in the order of the table's rows; ``cache``: the
-    folder of the point cache (default :func:`points_dir`)."""
+    folder of the point cache (default :func:`points_dir`); ``flow_index``: the carrier
+    fluid's power-law index in tube units (1: Newtonian; else a column of the rows)."""
     root = str(points_dir() if cache is None else cache)
     if level not in LEVELS:
         raise ValueError(f"level must be one of {LEVELS}, got {level!r}")
+    n = PowerLaw(flow_index).flow_index
+    if n != 1 and not applies(level, PowerLaw(n)):
+        raise ValueError(f"the {level} level needs a Newtonian fluid (flow index 1), got "
+                         f"{n:g}")
     if poiseuille not in (0.0, 1.0):
         raise ValueError(f"poiseuille must be 1 (flow) or 0 (no flow), got {poiseuille!r}")
     alphas = [check_alpha(a) for a in alphas]
@@ -142,7 +157,8 @@ def grid(level: str, alphas, fs=(0.0,), eps=(0.1,), poiseuille: float = 1.0,
     tasks = []
     for a in alphas:
         points = [{"level": level, "alpha": a, "f": f, "eps": e, "poiseuille": poiseuille,
-                   "h": h} for f, e in product(fs, eps)]
+                   "h": h, **({} if n == 1 else {"flow_index": n})}
+                  for f, e in product(fs, eps)]
         tasks += [(level, a, h, [p for p in points if p["f"] == f], root) for f in fs] \
             if get(level).per_drive else [(level, a, h, points, root)]
     return tasks

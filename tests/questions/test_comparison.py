@@ -119,3 +119,32 @@ def test_the_table(flow):
     text = flow.report()
     assert f"*{flow.chosen}" in text
     assert len(text.splitlines()) >= 2 + len(LEVELS)
+
+
+def test_in_a_power_law_the_levels_that_apply_run(capsys):
+    """Consistency check: in a power law ``compare`` runs the rigid, one-way and ALE levels
+    (the series and the second order rest on superposition and are not run; asked for
+    directly they refuse in one line), their ``V`` agree to the eps^2 departure, the ALE's
+    is the one-way's where eps is small, and ``skfsi compare --flow-index`` is the same table
+    with the law in its JSON."""
+    from skfsi.levels.rigid import flow_speed
+    from skfsi.registry import Point, answer
+    from skfsi.rheology import PowerLaw
+
+    law = PowerLaw(0.6)
+    r = compare(0.6, eps=0.1, h=0.16, medium=law)
+    assert [row.level for row in r.levels] == ["rigid", "one-way", "ale"]
+    assert r.reference == "ale" and r.medium == {"flow_index": 0.6, "delta": 1e-3}
+    V = {row.level: row.V for row in r.levels}
+    assert V["rigid"] == flow_speed(0.6, law, h=0.16)
+    assert abs(V["one-way"] - V["rigid"]) < 1e-5 * V["rigid"]           # V1 = 0
+    assert 1e-5 < abs(V["ale"] - V["one-way"]) / V["ale"] < 1e-2        # eps^2 V2
+    assert r.chosen in ("rigid", "one-way", "ale")
+    for level in ("series", "second-order"):
+        with pytest.raises(ValueError, match="needs a Newtonian fluid"):
+            answer(level, 0.6, [Point()], 0.16, medium=law)
+    assert main(["compare", "--alpha", "0.6", "--eps", "0.1", "--h", "0.16", "--json",
+                 "--quiet", "--flow-index", "0.6"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["medium"] == r.medium
+    assert [row["V"] for row in out["levels"]] == [row.V for row in r.levels]

@@ -127,3 +127,22 @@ def test_an_ale_row_does_not_depend_on_the_other_eps_of_its_march(tmp_path):
     assert a["stop"] == b["stop"] == "ok" and a["eps"] == b["eps"] == 0.2
     assert a["V"] == pytest.approx(b["V"], rel=1e-8)
     assert a["deformation_cvx"] == pytest.approx(b["deformation_cvx"], rel=1e-8)
+
+
+def test_a_power_law_sweep_carries_its_flow_index(tmp_path):
+    """Consistency check: a sweep in a power law is its level's answer in that law (the
+    one-way level's ``V0`` is ``one_way(medium=...)``'s), each row with its ``flow_index``
+    (a Newtonian row has none: its key and columns are the ones it had), cached under its
+    own key; a level that needs a Newtonian fluid refuses in one line."""
+    from skfsi.levels.oneway import one_way
+    from skfsi.rheology import PowerLaw
+
+    rows = sw.sweep(sw.grid("one-way", [0.5], [0.0], [0.1], h=H, cache=tmp_path,
+                            flow_index=0.6), workers=1)
+    newtonian = sw.sweep(sw.grid("one-way", [0.5], [0.0], [0.1], h=H, cache=tmp_path),
+                         workers=1)
+    assert rows[0]["flow_index"] == 0.6 and "flow_index" not in newtonian[0]
+    assert rows[0]["V0"] == one_way(0.5, eps=0.1, h=H, medium=PowerLaw(0.6)).V0
+    assert rows[0]["V0"] != newtonian[0]["V0"]
+    with pytest.raises(ValueError, match="needs a Newtonian fluid"):
+        sw.grid("second-order", [0.5], h=H, cache=tmp_path, flow_index=0.6)
