@@ -25,6 +25,7 @@ def add_parser(sub):
     smap.add_argument("--no-check", action="store_true", dest="no_check",
                       help="do not re-check folds on the refined mesh")
     opt.add_mesh(smap, h=MAP_H, L=False)
+    opt.add_flow_index(smap)
     smap.add_argument("--workers", type=int, default=None,
                       help="processes (default: the number of cores)")
     opt.add_quiet(smap)
@@ -43,7 +44,8 @@ def run(args) -> int:
     if args.quick:
         alphas, marches, check = np.linspace(0.1, 0.9, 5), ["arclength"], False
     res = stability_map(alphas, loads=args.loads, marches=marches, h=args.h, check=check,
-                        workers=args.workers, progress=opt.progress(args))
+                        workers=args.workers, progress=opt.progress(args),
+                        medium=opt.flow_law(args))
     opt.emit(args, res, res.table())
     opt.figure(args, "plot_stability_map", res)
     if args.save:

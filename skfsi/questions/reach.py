@@ -45,6 +45,7 @@ from skfsi.checks import check_alpha
 from skfsi.continuation import StopKind
 from skfsi.parallel import process_pool
 from skfsi.results import Result, package_version
+from skfsi.rheology import PowerLaw, law_of
 
 __all__ = ["MapPoint", "MapStop", "ScalesRow", "StabilityMap", "check_fold", "load_case",
            "march_point", "peak_memory_MB", "scales", "stability_map"]
@@ -194,10 +195,11 @@ class StabilityMap(Result):
                    meta=data.get("meta", {}), version="before 0.5.0")
 
 
-def load_case(alpha: float, load: str, h: float, f_critical: float | None = None
-              ) -> tuple[float, float]:
+def load_case(alpha: float, load: str, h: float, f_critical: float | None = None,
+              flow_index: float = 1.0) -> tuple[float, float]:
     """``(poiseuille, f)`` of a load case (:data:`LOADS`) at ``alpha``; ``f_critical``
-    (computed on the mesh ``h`` if not given) is used by ``'critical'`` only."""
+    (computed on the mesh ``h`` if not given, in the power law of ``flow_index`` when it is
+    not 1) is used by ``'critical'`` only."""
     if load not in LOADS:
         raise ValueError(f"load must be one of {LOADS}, got {load!r}")
     if load == "poiseuille":
@@ -205,9 +207,10 @@ def load_case(alpha: float, load: str, h: float, f_critical: float | None = None
     if load == "body":
         return 0.0, F_BODY
     if f_critical is None:
-        from skfsi.levels.oneway import leading_order
+        from skfsi.levels.oneway import leading_order, one_way
 
-        f_critical = leading_order(alpha, h=h).f_critical
+        f_critical = (leading_order(alpha, h=h).f_critical if flow_index == 1 else
+                      one_way(alpha, h=h, medium=PowerLaw(flow_index)).f_critical)
     return 1.0, float(f_critical)
 
 
@@ -232,21 +235,25 @@ def _stop(r, march: str) -> MapStop:
     return MapStop.NEWTON_FAILURE
 
 
-def _march_kw(alpha: float, load: str, march: str, h: float) -> tuple[float, dict]:
-    """The body force and the :func:`skfsi.fsi.level.ale` arguments of a map march."""
+def _march_kw(alpha: float, load: str, march: str, h: float,
+              flow_index: float = 1.0) -> tuple[float, dict]:
+    """The body force and the :func:`skfsi.fsi.level.ale` arguments of a map march (in the
+    power law of ``flow_index`` when it is not 1)."""
     if march not in MARCHES:
         raise ValueError(f"march must be one of {MARCHES}, got {march!r}")
     from skfsi.fsi.options import AleMarch, AleMesh
 
-    p, f = load_case(alpha, load, h)
+    p, f = load_case(alpha, load, h, flow_index=flow_index)
     options = (AleMarch(iteration="picard", max_iterations=PICARD_BUDGET) if march == "picard"
                else AleMarch(arclength=march == "arclength"))
-    return f, dict(eps=[EPS_END], poiseuille=p, mesh=AleMesh(h=h), march=options)
+    return f, dict(eps=[EPS_END], poiseuille=p, mesh=AleMesh(h=h), march=options,
+                   **({} if flow_index == 1 else {"medium": PowerLaw(flow_index)}))
 
 
-def _entry(alpha, load, march, h, checked: bool):
+def _entry(alpha, load, march, h, checked: bool, flow_index: float = 1.0):
     spec = {"alpha": float(alpha), "load": load, "march": march, "h": float(h),
-            "checked": checked, "version": numerics_tag("ale")}
+            "checked": checked, "version": numerics_tag("ale"),
+            **({} if flow_index == 1 else {"flow_index": float(flow_index)})}
     return entry("map-points", f"{digest(spec)}.json")
 
 
@@ -260,7 +267,7 @@ def _write_point(path, point: MapPoint) -> None:
 
 
 def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
-                check: bool = True) -> MapPoint:
+                check: bool = True, flow_index: float = 1.0) -> MapPoint:
     """One point: the march of ``march`` at ``(alpha, load)`` to :data:`EPS_END`, and for
     a fold of the arclength march (``check``) :func:`check_fold`. Cached (kind
     ``map-points``), so that an interrupted map resumes from the points it finished.
@@ -273,12 +280,14 @@ def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
         The mesh.
     check
         Re-check a fold on the refined mesh.
+    flow_index
+        The carrier fluid's power-law index (1: Newtonian).
     """
     def run() -> MapPoint:
         from skfsi.fsi.level import ale
 
         t0 = time.perf_counter()
-        f, kw = _march_kw(alpha, load, march, h)
+        f, kw = _march_kw(alpha, load, march, h, flow_index)
         r = ale(alpha, f, **kw)
         back = [fo for fo in r.folds if fo["direction"] < 0]
         return MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
@@ -290,12 +299,12 @@ def march_point(alpha: float, load: str, march: str, h: float = MAP_H,
                         max_stretch_ratio=float(r.max_stretch_ratio),
                         eps_crease=float(r.eps_crease), eps_wrinkle=float(r.eps_wrinkle))
 
-    point = get_or_compute(_entry(alpha, load, march, h, False), run, _read_point,
+    point = get_or_compute(_entry(alpha, load, march, h, False, flow_index), run, _read_point,
                            _write_point)
-    return check_fold(point, h) if check else point
+    return check_fold(point, h, flow_index) if check else point
 
 
-def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
+def check_fold(point: MapPoint, h: float = MAP_H, flow_index: float = 1.0) -> MapPoint:
     """A point that stopped at an unchecked fold, with the same march on the mesh refined
     :data:`skfsi.fsi.level.FOLD_REFINE`-fold: ``genuine fold`` when the fold stays within
     the tolerance of :func:`skfsi.fsi.level.classify_folds`, ``spurious fold`` otherwise
@@ -308,6 +317,8 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
         The point of an arclength march.
     h
         Its mesh (the check's is ``h / skfsi.fsi.level.FOLD_REFINE``).
+    flow_index
+        The carrier fluid's power-law index (1: Newtonian).
     """
     if point.stop != MapStop.UNCHECKED_FOLD:
         return point
@@ -316,7 +327,7 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
         from skfsi.fsi.level import FOLD_REFINE, FoldVerdict, ale, classify_folds
 
         t0 = time.perf_counter()
-        _, kw = _march_kw(point.alpha, point.load, point.march, h)
+        _, kw = _march_kw(point.alpha, point.load, point.march, h, flow_index)
         fine = ale(point.alpha, point.f, **{**kw, "mesh": replace(kw["mesh"], h=h / FOLD_REFINE)})
         c = classify_folds([{"eps": point.fold_eps, "direction": -1}], fine.folds)[0]
         verdict = (MapStop.GENUINE_FOLD if c["kind"] == FoldVerdict.MODEL
@@ -326,14 +337,19 @@ def check_fold(point: MapPoint, h: float = MAP_H) -> MapPoint:
                        else c["refined_eps"],
                        seconds=point.seconds + time.perf_counter() - t0)
 
-    return get_or_compute(_entry(point.alpha, point.load, point.march, h, True), run,
-                          _read_point, _write_point)
+    return get_or_compute(_entry(point.alpha, point.load, point.march, h, True, flow_index),
+                          run, _read_point, _write_point)
 
 
-def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
+def scales(alpha: float, h: float = MAP_H, flow_index: float = 1.0) -> list[ScalesRow]:
     """The asymptotic scales of every load case at ``alpha`` (module doc): one second-order
-    solve (four drives), the leading-order shapes and two series solves."""
+    solve (four drives), the leading-order shapes and two series solves; in a power law
+    (``flow_index`` not 1) the one-way level's ``V0`` and shapes only (``V2``, ``eps_1pct``
+    and the series' error NaN: those rest on superposition)."""
     from skfsi.levels.oneway import SMALL_STRAIN_LIMIT
+
+    if flow_index != 1:
+        return _scales_in(alpha, h, PowerLaw(flow_index), SMALL_STRAIN_LIMIT)
     from skfsi.levels.perturbation import second_order_coefficients
     from skfsi.levels.series import direct
 
@@ -352,6 +368,32 @@ def scales(alpha: float, h: float = MAP_H) -> list[ScalesRow]:
             eps_1pct=float(np.sqrt(0.01 * abs(V0) / abs(V2))) if V2 else float("inf"),
             eps_small_strain=float(SMALL_STRAIN_LIMIT * alpha / np.hypot(ur, ut).max()),
             lubrication=float((1 - alpha) ** 2.5), series_N3_error=float(n3)))
+    return rows
+
+
+def _scales_in(alpha, h, law, limit) -> list[ScalesRow]:
+    """:func:`scales` in a power law: a one-way leading order per load case."""
+    from skfsi.levels.oneway import one_way
+
+    nan, rows, f_critical = float("nan"), [], None
+    for load in LOADS:
+        p, f = load_case(alpha, load, h, f_critical, law.flow_index)
+        r = one_way(alpha, f=f, h=h, medium=law) if p == 1 else None
+        if load == "poiseuille":
+            f_critical = r.f_critical
+        if r is None:
+            from skfsi.levels.shear_thinning import power_law_leading_order
+            from skfsi.mesh.params import FAR_RESOLVED, MeshParams
+            from skfsi.mesh.tube import build_mesh
+            lo = power_law_leading_order(build_mesh(MeshParams(alpha, h=h, far=FAR_RESOLVED)),
+                                         f, law, poiseuille=0.0, critical=False)
+            V0, ur, ut = lo["V0"], lo["u0_r"], lo["u0_theta"]
+        else:
+            V0, ur, ut = r.V0, r.u0_r, r.u0_theta
+        rows.append(ScalesRow(
+            alpha=float(alpha), load=load, f=f, poiseuille=p, V0=V0, V2=nan, eps_1pct=nan,
+            eps_small_strain=float(limit * alpha / np.hypot(ur, ut).max()),
+            lubrication=float((1 - alpha) ** 2.5), series_N3_error=nan))
     return rows
 
 
@@ -380,7 +422,7 @@ def _failed(kind, args, err: Exception) -> MapPoint:
         return replace(point, stop=MapStop.ERROR, reason=f"{point.reason}; fold check: {why}")
     alpha, load, march, h = args[:4]
     try:
-        f, kw = _march_kw(alpha, load, march, h)
+        f, kw = _march_kw(alpha, load, march, h, *args[5:])
     except Exception:           # the load case itself failed
         f, kw = np.nan, {"poiseuille": np.nan}
     return MapPoint(alpha=float(alpha), load=load, march=march, f=float(f),
@@ -409,7 +451,7 @@ def peak_memory_MB() -> float:
 
 def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
                   check: bool = True, workers: int | None = None,
-                  progress=None) -> StabilityMap:
+                  progress=None, medium=None) -> StabilityMap:
     """The map over ``alphas`` x ``loads`` x ``marches`` (module doc), every march and every
     ``alpha``'s scales a task of a pool of processes.
 
@@ -427,8 +469,13 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
     workers
         Processes of the pool (``None``: the cores; 1 runs the tasks in this process).
     progress
-        A callable given a line per finished task, or ``None``."""
+        A callable given a line per finished task, or ``None``.
+    medium
+        The carrier fluid (:func:`skfsi.rheology.law_of`; ``None``: Newtonian): every march
+        in its power law, the scales the one-way level's (:func:`scales`)."""
     t0 = time.perf_counter()
+    law = law_of(medium)
+    index = 1.0 if law is None else law.flow_index
     alphas = [check_alpha(a) for a in np.atleast_1d(np.asarray(alphas, float))]
     if not alphas:
         raise ValueError("no alpha values given")
@@ -436,8 +483,8 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
         bad = [x for x in given if x not in allowed]
         if bad or not given:
             raise ValueError(f"{name} must be a non-empty subset of {allowed}, got {given}")
-    tasks = [("scales", (a, h)) for a in alphas]
-    tasks += [("point", (a, load, m, h, check)) for a in alphas for load in loads
+    tasks = [("scales", (a, h, index)) for a in alphas]
+    tasks += [("point", (a, load, m, h, check, index)) for a in alphas for load in loads
               for m in marches]
     workers = (os.cpu_count() or 1) if workers is None else max(1, int(workers))
     points, rows = [], []
@@ -461,7 +508,7 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
         # marches before the scales, small alpha (long marches to large eps) first; a fold
         # check is a task of its own, submitted when its march ends
         order = sorted(tasks, key=lambda t: (t[0] != "point", t[1][0]))
-        order = [(k, a[:4] + (False,)) if k == "point" else (k, a) for k, a in order]
+        order = [(k, a[:4] + (False,) + a[5:]) if k == "point" else (k, a) for k, a in order]
         # one task per process: each march's memory is returned when it ends (a long-lived
         # worker's heap only grows; measured 555 MB after many tasks, 320 MB per task), and
         # a fold check starts from a clean process (the coarse march left 70 MB behind)
@@ -473,7 +520,7 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
                 for fut in finished:
                     kind, value = fut.result()
                     if kind == "point" and check and value.stop == MapStop.UNCHECKED_FOLD:
-                        pending.add(pool.submit(_run, ("check", (value, h)), True))
+                        pending.add(pool.submit(_run, ("check", (value, h, index)), True))
                         continue
                     if kind == "check":
                         kind = "point"
@@ -486,4 +533,6 @@ def stability_map(alphas, loads=LOADS, marches=MARCHES, h: float = MAP_H,
     return StabilityMap(points=points, scales=rows, h=h, seconds=time.perf_counter() - t0,
                         workers=workers, meta={"eps_end": EPS_END, "f_body": F_BODY,
                                                "picard_budget": PICARD_BUDGET,
-                                               "check_folds": check})
+                                               "check_folds": check,
+                                               **({} if index == 1 else
+                                                  {"flow_index": index})})
