@@ -166,7 +166,7 @@ class Medium:
     consistency
         ``K`` in Pa s^n (the viscosity in Pa s when ``n = 1``).
     temperature
-        In degrees Celsius, or NaN when the medium was given by ``K`` and ``n``.
+        In degrees Celsius, or ``None`` when the medium was given by ``K`` and ``n``.
     model
         The viscosity model (:data:`MODELS`), or ``''``.
     """
@@ -174,7 +174,7 @@ class Medium:
     name: str
     flow_index: float
     consistency: float
-    temperature: float = math.nan
+    temperature: float | None = None
     model: str = ""
 
     def __post_init__(self):

@@ -27,7 +27,8 @@ import pint
 
 from skfsi.checks import check_alpha
 
-__all__ = ["PhysicalProblem", "physical", "poiseuille_speed", "quantity", "registry"]
+__all__ = ["PhysicalProblem", "consistency", "physical", "poiseuille_speed", "quantity",
+           "registry", "temperature"]
 
 
 #: pint's application registry, a proxy pint fills on first use (:func:`registry` first
@@ -107,6 +108,71 @@ def quantity(name: str, value) -> pint.Quantity:
     if not math.isfinite(q.to_base_units().magnitude):
         raise ValueError(f"{name} must be finite, got {q:~P}")
     return q
+
+
+def temperature(value) -> float:
+    """A temperature in degrees Celsius: a number (degC), or a quantity or string with its
+    unit (``"23degC"``, ``"23 °C"``, ``"296.15 K"``, ``"73.4 degF"``); a one-line
+    ``ValueError`` otherwise.
+
+    Parameters
+    ----------
+    value
+        The temperature.
+
+    Examples
+    --------
+    >>> temperature("23degC"), round(temperature("296.15 K"), 6)
+    (23.0, 23.0)
+    """
+    import re
+
+    ureg_ = registry()
+    try:
+        if isinstance(value, (int, float)):
+            q = ureg_.Quantity(float(value), "degC")
+        elif isinstance(value, str):
+            m = re.fullmatch(r"\s*([-+]?[0-9.]+(?:[eE][-+]?[0-9]+)?)\s*(.*?)\s*", value)
+            if m is None:
+                raise ValueError("not a number with a unit")
+            q = ureg_.Quantity(float(m[1]), m[2].replace("°C", "degC") or "degC")
+        else:
+            q = value
+        t = float(q.to("degC").magnitude)
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError) as err:
+        raise ValueError(f"temperature: cannot read {value!r} as a temperature ({err})") from None
+    if not math.isfinite(t):
+        raise ValueError(f"temperature must be finite, got {value!r}")
+    return t
+
+
+def consistency(value, flow_index: float) -> float:
+    """A power law's consistency ``K`` in Pa s^n from a quantity or string with its unit
+    (``"0.4057 Pa*s**0.6039"``; ``Pa*s`` when ``n = 1``), checked against ``n``: a one-line
+    ``ValueError`` otherwise.
+
+    Parameters
+    ----------
+    value
+        The consistency.
+    flow_index
+        ``n``.
+
+    Examples
+    --------
+    >>> consistency("0.4057 Pa*s**0.6039", 0.6039)
+    0.4057
+    """
+    unit = f"Pa*s**{flow_index:g}"
+    try:
+        q = registry().Quantity(value) if isinstance(value, str) else value
+        K = float(q.to(unit).magnitude)
+    except (pint.errors.PintError, ValueError, TypeError, AttributeError) as err:
+        raise ValueError(f"consistency: cannot read {value!r} as a quantity in {unit} "
+                         f"({err})") from None
+    if not (math.isfinite(K) and K > 0):
+        raise ValueError(f"consistency must be positive and finite, got {value!r}")
+    return K
 
 
 def _si(name: str, value, positive: bool = True) -> float:

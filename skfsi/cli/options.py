@@ -13,10 +13,12 @@ from skfsi.linalg import SOLVERS
 from skfsi.mesh.params import MeshParams
 
 __all__ = ["add_alpha", "add_channel", "add_drive", "add_eps", "add_experiment", "add_flow_index",
+           "add_medium",
            "add_json",
            "add_mesh", "add_method", "add_nu", "add_output_options", "add_pool", "add_quiet",
            "add_series_options", "alpha_range", "channel_from", "emit", "eps_range",
-           "experiment_from", "figure", "flow_law", "measured", "parse_values", "progress"]
+           "experiment_from", "figure", "flow_law", "measured", "medium_from", "parse_values",
+           "progress"]
 
 MESH_DEFAULTS = MeshParams(0.5)
 
@@ -144,12 +146,61 @@ def add_channel(p: argparse.ArgumentParser) -> None:
                    help="channel width, e.g. 20um (required)")
     p.add_argument("--flow-rate", dest="flow_rate", metavar="QUANTITY",
                    help="volume flow rate, e.g. 0.04uL/s (required)")
-    p.add_argument("--viscosity", metavar="QUANTITY",
-                   help="the medium's viscosity in the channel, e.g. 5.4mPa*s (required; "
-                        "a shear-thinning buffer's effective viscosity at this channel's "
-                        "shear rate: dclab's get_viscosity)")
+    add_medium(p)
     p.add_argument("--channel", dest="shape", choices=("square", "tube"), default="square",
                    help="square (equivalent radius 1.094 x half the width; default) or tube")
+
+
+def add_medium(p: argparse.ArgumentParser) -> None:
+    """The carrier fluid, one of three ways: a Newtonian viscosity, a medium by name at a
+    temperature, or a power law's consistency and flow index (:func:`medium_from`)."""
+    p.add_argument("--viscosity", metavar="QUANTITY",
+                   help="a Newtonian medium's viscosity, e.g. 15mPa*s (or one of --medium, "
+                        "--consistency)")
+    p.add_argument("--medium", metavar="NAME", default=None,
+                   help="the medium by name: '0.49%% MC-PBS', '0.59%% MC-PBS', '0.83%% "
+                        "MC-PBS' (or dclab's aliases, e.g. 'CellCarrier B'), 'water'; "
+                        "with --temperature")
+    p.add_argument("--temperature", metavar="T", default=None,
+                   help="the medium's temperature, e.g. 23degC")
+    p.add_argument("--viscosity-model", dest="viscosity_model", default="buyukurganci-2022",
+                   choices=("buyukurganci-2022", "herold-2017"),
+                   help="dclab's MC-PBS viscosity model (default %(default)s)")
+    p.add_argument("--consistency", metavar="QUANTITY", default=None,
+                   help="a power law's consistency K, e.g. 0.4057Pa*s**0.6039; with "
+                        "--flow-index")
+    p.add_argument("--flow-index", type=_flow_index, default=None, dest="flow_index",
+                   metavar="N", help="the power law's index n (with --consistency)")
+
+
+def medium_from(args):
+    """``(viscosity, medium)`` of :func:`add_medium`'s options: the Newtonian viscosity (a
+    quantity; ``None`` with a medium) or the :class:`skfsi.rheology.Medium`; a one-line
+    error unless exactly one way is given, complete."""
+    from skfsi.rheology import Medium, medium
+    from skfsi.units import consistency, temperature
+
+    given = [name for name, v in (("--viscosity", args.viscosity), ("--medium", args.medium),
+                                  ("--consistency", args.consistency)) if v is not None]
+    if len(given) != 1:
+        raise ValueError("give the medium one way: --viscosity (Newtonian), --medium NAME "
+                         "--temperature T, or --consistency K --flow-index N"
+                         + (f" (got {' and '.join(given)})" if given else ""))
+    if args.viscosity is not None:
+        if args.flow_index is not None or args.temperature is not None:
+            raise ValueError("--viscosity is a Newtonian medium's: no --flow-index or "
+                             "--temperature with it")
+        return args.viscosity, None
+    if args.medium is not None:
+        if args.temperature is None:
+            raise ValueError(f"--medium {args.medium!r} needs --temperature (e.g. 23degC)")
+        if args.flow_index is not None:
+            raise ValueError("--medium gives its own flow index: no --flow-index with it")
+        return None, medium(args.medium, temperature(args.temperature), args.viscosity_model)
+    if args.flow_index is None:
+        raise ValueError("--consistency needs --flow-index (the power law's n)")
+    return None, Medium("power law", args.flow_index,
+                        consistency(args.consistency, args.flow_index))
 
 def parse_values(text: str, name: str = "value"):
     """The one range parser of the command line: ``START:STOP[:NUM]`` (``NUM`` points,
@@ -233,18 +284,22 @@ def experiment_from(args, **modulus):
                     g=G_EARTH if args.g is None else args.g, force=args.force)
 
 def channel_from(args):
-    """The :class:`skfsi.cytometry.Channel` of ``--channel-width``, ``--flow-rate`` and
-    ``--viscosity`` (a one-line error names the ones missing)."""
+    """The :class:`skfsi.cytometry.Channel` of ``--channel-width``, ``--flow-rate`` and the
+    medium (:func:`medium_from`; a one-line error names what is missing)."""
     from skfsi.cytometry import make_channel
 
-    missing = [f"--{n.replace('_', '-')}" for n in ("channel_width", "flow_rate", "viscosity")
+    missing = [f"--{n.replace('_', '-')}" for n in ("channel_width", "flow_rate")
                if getattr(args, n) is None]
+    if not any(getattr(args, n) is not None for n in ("viscosity", "medium", "consistency")):
+        missing.append("--viscosity (or --medium, --consistency)")
     if missing:
         names = ", ".join(missing[:-1]) + " and " * (len(missing) > 1) + missing[-1]
         raise ValueError(f"{names} {'are' if len(missing) > 1 else 'is'} required: the "
                          "modulus is proportional to the viscosity and the flow rate and "
                          "goes as the width^-3")
-    return make_channel(args.channel_width, args.flow_rate, args.viscosity, shape=args.shape)
+    viscosity, medium = medium_from(args)
+    return make_channel(args.channel_width, args.flow_rate, viscosity, shape=args.shape,
+                        medium=medium)
 
 
 def figure(args, draw, *items) -> None:

@@ -63,7 +63,8 @@ def run(args) -> None:
 
     channel = opt.channel_from(args)
     if args.coverage:
-        table = default_table() if args.table is None else read_table(args.table)
+        table = (default_table(channel.flow_index) if args.table is None
+                 else read_table(args.table))
         print(coverage_report(table, channel))
         return
     if (args.events is None) == (args.area_um is None or args.deform is None):

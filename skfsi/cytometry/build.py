@@ -50,8 +50,11 @@ QUICK_H = 0.16
 ACCURACY_ALPHA = (0.4, 0.7)
 
 
-def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
-    """The table's points (module doc): every point at the second order, those above
+def _rows(alphas, eps, h, pool, progress, flow_index: float = 1.0
+          ) -> tuple[list[dict], list[float]]:
+    """The table's points (module doc): in a power law (``flow_index`` not 1, where no
+    second order applies) every point from the ALE, one march per size ended at the crease
+    onset; else every point at the second order, those above
     :data:`LUT_SECOND_STRAIN` replaced by the ALE's (one march per ``alpha``, ended at the
     crease onset: the level ``'ale-to-crease'``; a point past it is flagged whether the
     smooth branch reaches it or not), and, per
@@ -60,6 +63,11 @@ def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
     ``|D_second / D_ale - 1| / 2``."""
     from skfsi.questions.sweeps import grid, sweep
 
+    if flow_index != 1:
+        tasks = [t for a in alphas for t in grid("ale-to-crease", [a], (0.0,), eps, h=h,
+                                                 cache=pool.cache, flow_index=flow_index)]
+        rows = sweep(tasks, workers=pool.workers, dask=pool.dask, progress=progress)
+        return [{**r, "level": "ale", "stop": _past_crease(r)} for r in rows], []
     second = sweep(grid("second-order", alphas, (0.0,), eps, h=h, cache=pool.cache),
                    workers=pool.workers, dask=pool.dask, progress=progress)
     strained, last = {}, {}
@@ -85,11 +93,16 @@ def _rows(alphas, eps, h, pool, progress) -> tuple[list[dict], list[float]]:
             if row is not None and row["stop"] == "ok":
                 switch.append(abs(r["deformation_cvx"] / row["deformation_cvx"] - 1) / 2)
             continue
-        stop = row["stop"]
-        if math.isfinite(row.get("eps_crease") or math.nan) and row["eps"] >= row["eps_crease"]:
-            stop = "past crease"              # where the march ends: reached or not
-        rows.append({**row, "level": "ale", "stop": stop})
+        rows.append({**row, "level": "ale", "stop": _past_crease(row)})
     return rows, switch
+
+
+def _past_crease(row: dict) -> str:
+    """A march's row's stop, ``'past crease'`` beyond the crease onset (where the march
+    ends: reached or not)."""
+    if math.isfinite(row.get("eps_crease") or math.nan) and row["eps"] >= row["eps_crease"]:
+        return "past crease"
+    return row["stop"]
 
 
 def _table(ch, rows, h, seconds=0.0, accuracy=None) -> LookupTable:
@@ -180,12 +193,13 @@ def lut(channel: Channel, grid: LutGrid = LutGrid(), accuracy: bool = True,
     t0 = time.perf_counter()
     ch = channel
     alphas, eps, h = list(grid.alphas), list(grid.eps), grid.h
-    rows, switch = _rows(alphas, eps, h, pool, progress)
+    n = ch.flow_index
+    rows, switch = _rows(alphas, eps, h, pool, progress, n)
     table = _table(ch, rows, h)
     measured = {"second_order_max_rel": max(switch)} if switch else {}
     if accuracy:
         subset = _between(alphas, ACCURACY_ALPHA)
-        fine = _table(ch, _rows(subset, eps, h / 1.5, pool, progress)[0], h / 1.5)
+        fine = _table(ch, _rows(subset, eps, h / 1.5, pool, progress, n)[0], h / 1.5)
         ok = fine.ok
         got = table.moduli(ch, fine.area_um, fine.deform)[0]
         rel = np.abs(got / fine.emodulus_kPa - 1)
@@ -194,19 +208,37 @@ def lut(channel: Channel, grid: LutGrid = LutGrid(), accuracy: bool = True,
                      "of": int(ok.sum()),
                      "max_rel": float(rel.max()) if rel.size else math.nan,
                      "rms_rel": float(np.sqrt(np.mean(rel**2))) if rel.size else math.nan}
-    return replace(table, accuracy=measured, seconds=time.perf_counter() - t0)
+    name = "skfsi-NH-2D-FEM" + ("" if n == 1 else f"-n{n:.6g}")
+    return replace(table, accuracy=measured, seconds=time.perf_counter() - t0, identifier=name)
 
 
-def default_table() -> LookupTable:
+def default_table(flow_index: float = 1.0, progress: bool = True) -> LookupTable:
     """The shipped table for the standard setting (20 µm, 0.04 µL/s, 15 mPa s;
     :data:`DEFAULT_TABLE`), or, when a source tree lacks it, the table built at the
-    defaults into the user cache on first use."""
-    if DEFAULT_TABLE.is_file():
+    defaults into the user cache on first use; in a power-law medium of index
+    ``flow_index`` its table (the default grid in the standard channel and flow rate, ``K
+    = 1 Pa s^n``: one table per ``n`` serves every channel, flow rate and consistency
+    exactly, :meth:`LookupTable.scaled`), from the user cache, else built there once.
+
+    Parameters
+    ----------
+    flow_index
+        The medium's power-law index (1: Newtonian).
+    progress
+        Show the build's progress bar (when it is built).
+    """
+    n = float(flow_index)
+    if n == 1 and DEFAULT_TABLE.is_file():
         return read_table(DEFAULT_TABLE)
     from skfsi.cache import cached, entry
+    from skfsi.rheology import Medium
 
-    path = entry("tables", f"lut_skfsi-NH-2D-FEM_{package_version()}.txt")
+    name = "lut_skfsi-NH-2D-FEM" + ("" if n == 1 else f"_n{n:.6g}")
+    path = entry("tables", f"{name}_{package_version()}.txt")
     table = cached(path, read_table)
     if table is None:                   # the file's digits, as every later call reads them
-        table = read_table(lut(make_channel(*STANDARD_SETTING), progress=True).write(path))
+        width, flow_rate, viscosity = STANDARD_SETTING
+        channel = (make_channel(width, flow_rate, viscosity) if n == 1 else
+                   make_channel(width, flow_rate, medium=Medium("power law", n, 1.0)))
+        table = read_table(lut(channel, progress=progress).write(path))
     return table

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from skfsi.rheology import Medium, centre_line_speed
 from skfsi.units import physical, poiseuille_speed, quantity
 
 __all__ = ["EQUIVALENT_RADIUS", "Channel", "from_metadata", "make_channel"]
@@ -18,7 +19,7 @@ EQUIVALENT_RADIUS = 1.094
 @dataclass(frozen=True)
 class Channel:
     """A channel in SI units: ``width`` (m), ``flow_rate`` (m³/s), ``viscosity`` (Pa s),
-    ``shape`` ``'square'`` or ``'tube'``.
+    ``shape`` ``'square'`` or ``'tube'``, and the medium when it is a power law.
 
     Attributes
     ----------
@@ -27,15 +28,28 @@ class Channel:
     flow_rate
         The flow rate (m³/s).
     viscosity
-        The medium's viscosity (Pa s).
+        The medium's viscosity (Pa s), or a power law's consistency ``K`` (Pa s^n).
     shape
         ``'square'`` (the equivalent cylinder of radius ``1.094 width / 2``) or ``'tube'``.
+    medium
+        The :class:`skfsi.rheology.Medium` (its consistency is ``viscosity``), or ``None``:
+        a Newtonian medium given by its viscosity.
     """
 
     width: float
     flow_rate: float
     viscosity: float
     shape: str = "square"
+    medium: Medium | None = None
+
+    def __post_init__(self):
+        if self.medium is not None and self.medium.consistency != self.viscosity:
+            raise ValueError("Channel: the viscosity is the medium's consistency")
+
+    @property
+    def flow_index(self) -> float:
+        """The medium's power-law index ``n`` (1: Newtonian)."""
+        return 1.0 if self.medium is None else self.medium.flow_index
 
     @property
     def radius(self) -> float:
@@ -44,12 +58,20 @@ class Channel:
 
     @property
     def speed_scale(self) -> float:
-        """``U_c = 2 Q / (pi rho0^2)`` (m/s; :func:`skfsi.units.poiseuille_speed`)."""
-        return poiseuille_speed(self.flow_rate, self.radius)
+        """``U_c = 2 Q / (pi rho0^2)`` (m/s; :func:`skfsi.units.poiseuille_speed`); in a
+        power law ``Q (3n + 1) / ((n + 1) pi rho0^2)``
+        (:func:`skfsi.rheology.centre_line_speed`)."""
+        if self.flow_index == 1:
+            return poiseuille_speed(self.flow_rate, self.radius)
+        return centre_line_speed(self.flow_rate, self.radius, self.flow_index)
 
     def youngs_modulus(self, eps):
-        """``E = 3 mu_f U_c / (eps rho0)`` in Pa."""
-        return 3 * self.viscosity * self.speed_scale / (np.asarray(eps, float) * self.radius)
+        """``E = 3 mu_f U_c / (eps rho0)`` in Pa; in a power law ``3 K (U_c / rho0)^n /
+        eps`` (the viscosity scale ``K (U_c / rho0)^(n-1)``)."""
+        if self.flow_index == 1:
+            return 3 * self.viscosity * self.speed_scale / (np.asarray(eps, float) * self.radius)
+        return 3 * self.viscosity * (self.speed_scale / self.radius) ** self.flow_index / (
+            np.asarray(eps, float))
 
     def area_um2(self, area):
         """A dimensionless area (tube radii squared) in µm²."""
@@ -66,18 +88,34 @@ class Channel:
         (equivalent radius 10.94 µm), 0.04 µL/s, 15 mPa s'``."""
         kind = (f"square channel (equivalent radius {self.radius * 1e6:.4g} µm)"
                 if self.shape == "square" else "tube")
-        return (f"{self.width * 1e6:.4g} µm {kind}, {self.flow_rate * 1e9:.4g} µL/s, "
-                f"{self.viscosity * 1e3:.4g} mPa s")
+        m = self.medium
+        fluid = (f"{self.viscosity * 1e3:.4g} mPa s" if m is None else
+                 f"{m.name}, K = {m.consistency:.4g} Pa s^n, n = {m.flow_index:.4g}"
+                 + ("" if m.temperature is None else
+                    f" ({m.temperature:g} degC, {m.model})"))
+        return f"{self.width * 1e6:.4g} µm {kind}, {self.flow_rate * 1e9:.4g} µL/s, {fluid}"
+
+    def medium_summary(self) -> dict:
+        """The medium as every result's JSON states it: ``name``, ``flow_index``,
+        ``consistency`` (Pa s^n; the viscosity in Pa s when Newtonian), ``temperature``
+        (degC, NaN when not given), ``model``."""
+        if self.medium is not None:
+            return self.medium.as_dict()
+        return Medium("Newtonian", 1.0, self.viscosity).as_dict()
 
     def metadata(self) -> dict:
         """``dclab``'s metadata keys of the channel."""
-        return {"channel_width": self.width * 1e6, "channel_width_unit": "um",
+        meta = {"channel_width": self.width * 1e6, "channel_width_unit": "um",
                 "flow_rate": self.flow_rate * 1e9, "flow_rate_unit": "uL/s",
                 "fluid_viscosity": self.viscosity * 1e3, "fluid_viscosity_unit": "mPa s",
                 "channel_shape": self.shape}
+        if self.medium is not None:
+            meta |= {"fluid_viscosity_unit": "mPa s^n", "medium": self.medium.as_dict()}
+        return meta
 
 
-def make_channel(width, flow_rate, viscosity, shape: str = "square") -> Channel:
+def make_channel(width, flow_rate, viscosity=None, shape: str = "square",
+                 medium: Medium | None = None) -> Channel:
     """A :class:`Channel` from quantities with units (strings or pint quantities), each
     required and checked for its dimension and sign (a one-line ``ValueError`` otherwise).
     None has a default: ``E`` is proportional to the viscosity and to the flow rate, and
@@ -95,22 +133,36 @@ def make_channel(width, flow_rate, viscosity, shape: str = "square") -> Channel:
         buffers of RT-DC, ``dclab.features.emodulus.viscosity.get_viscosity``).
     shape
         ``'square'`` or ``'tube'``.
+    medium
+        Instead of ``viscosity``: the medium (:func:`skfsi.rheology.medium`, or a
+        :class:`skfsi.rheology.Medium` of ``K`` and ``n``); a Newtonian one (water, or
+        ``n = 1``) is its viscosity.
     """
     if shape not in ("square", "tube"):
         raise ValueError(f"the channel's shape must be 'square' or 'tube', got {shape!r}")
+    if medium is not None:
+        if viscosity is not None:
+            raise ValueError("give the channel's viscosity or its medium, not both")
+        if medium.flow_index == 1:
+            viscosity, medium = f"{medium.consistency} Pa*s", None
     values = []
     for name, value in (("channel width", width), ("flow rate", flow_rate),
-                        ("viscosity", viscosity)):
+                        *((("viscosity", viscosity),) if medium is None else ())):
         if value is None:
             raise ValueError(f"the channel's {name} is required (a quantity with units)")
         x = float(quantity(name, value).to_base_units().magnitude)
         if x <= 0:
             raise ValueError(f"{name} must be positive, got {value}")
         values.append(x)
+    if medium is not None:
+        return Channel(*values, medium.consistency, shape=shape, medium=medium)
     return Channel(*values, shape=shape)
 
 
 def from_metadata(meta: dict) -> Channel:
     """The :class:`Channel` of a table's metadata (dclab's keys and units)."""
+    medium = meta.get("medium")
+    medium = None if medium is None else Medium(**medium)
     return Channel(meta["channel_width"] * 1e-6, meta["flow_rate"] * 1e-9,
-                   meta["fluid_viscosity"] * 1e-3, meta.get("channel_shape", "square"))
+                   meta["fluid_viscosity"] * 1e-3 if medium is None else medium.consistency,
+                   meta.get("channel_shape", "square"), medium)

@@ -103,6 +103,7 @@ class ModulusResult(Result):
 
         zero = np.zeros_like(self.emodulus_kPa)
         return {**super().summary(), "channel_text": self.channel.describe(),
+                "medium": self.channel.medium_summary(),
                 "area_um": listed(self.area_um), "deform": listed(self.deform),
                 "emodulus_kPa": listed(self.emodulus_kPa), "sigma_kPa": listed(self.sigma_kPa),
                 "sigma_input_kPa": listed(_or(self.sigma_input_kPa, zero)),
@@ -147,7 +148,8 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
         The :class:`Channel` the events were measured in (:func:`make_channel`).
     table
         A :class:`LookupTable`, a table file (this package's or dclab's), or ``None``: the
-        table shipped with the package.
+        table shipped with the package, or in a power-law medium the table of its flow
+        index (:func:`skfsi.cytometry.build.default_table`: reused, else built once).
     scheme
         ``'skfsi'`` (default) or ``'dclab'``, the interpolation above.
     check
@@ -164,7 +166,7 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
     t0 = time.perf_counter()
     if scheme not in SCHEMES:
         raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
-    table = default_table() if table is None else (
+    table = default_table(channel.flow_index) if table is None else (
         table if isinstance(table, LookupTable) else read_table(table))
     a = np.atleast_1d(np.asarray(area_um, float))
     given = np.atleast_1d(np.asarray(deform, float))
@@ -188,7 +190,8 @@ def emodulus(area_um, deform, channel: Channel, table: LookupTable | str | Path 
             f"{td.max():.3g}; LookupTable.coverage gives it per size)")
     s_in = np.hypot(_secant(table, channel, scheme, a, d, lin, errs[0], 0),
                     _secant(table, channel, scheme, a, d, lin, errs[1], 1))
-    model = np.abs(_spread(a / (channel.radius * 1e6) ** 2, d)) * lin
+    model = (np.abs(_spread(a / (channel.radius * 1e6) ** 2, d)) * lin
+             if channel.flow_index == 1 else np.full_like(lin, np.nan))
     return ModulusResult(emodulus_kPa=lin, sigma_kPa=np.where(inside, sigma, np.nan),
                          inside=inside, area_um=a, deform=given, channel=channel,
                          table=table.identifier, scheme=scheme,

@@ -159,11 +159,21 @@ class LookupTable(Result):
     def scaled(self, other: Channel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(area_um, deform, emodulus_kPa)`` of the table points in channel ``other``:
         areas times ``(rho0'/rho0)^2``, moduli times ``(mu_f' Q' / rho0'^3) / (mu_f Q /
-        rho0^3)``."""
+        rho0^3)``; in a power law ``(K' (U_c' / rho0')^n) / (K (U_c / rho0)^n)``, exact
+        for every channel, flow rate and consistency of the same flow index ``n`` (the
+        dimensionless problem is that of ``n`` alone); a medium of another index is refused
+        (``ValueError``: one table per ``n``)."""
         c = self.channel
+        if other.flow_index != c.flow_index:
+            raise ValueError(f"the table is for a medium of flow index {c.flow_index:g}, the "
+                             f"channel's has {other.flow_index:g}: a table per flow index "
+                             f"(skfsi lut with the medium)")
         k_area = (other.radius / c.radius) ** 2
-        k_mod = (other.viscosity * other.flow_rate / other.radius**3) / (
-            c.viscosity * c.flow_rate / c.radius**3)
+        if c.flow_index == 1:
+            k_mod = (other.viscosity * other.flow_rate / other.radius**3) / (
+                c.viscosity * c.flow_rate / c.radius**3)
+        else:
+            k_mod = other.youngs_modulus(1.0) / c.youngs_modulus(1.0)
         return self.area_um * k_area, self.deform, self.emodulus_kPa * k_mod
 
     def moduli(self, channel: Channel, area_um, deform,
@@ -196,13 +206,17 @@ class LookupTable(Result):
         ok = self.ok
         meta = {"authors": "skfsi", "date": date.today().isoformat(),
                 "dimensionality": "2Daxis", "identifier": self.identifier, "method": "FEM",
-                "model": "neo-Hookean solid (incompressible) / Newtonian fluid",
+                "model": "neo-Hookean solid (incompressible) / " + (
+                    "Newtonian fluid" if self.channel.flow_index == 1 else
+                    f"power-law fluid (n = {self.channel.flow_index:g})"),
                 "software": f"skfsi {self.version}", "fluid_density": 1000.0,
                 "fluid_density_unit": "kg m^-3", "solid_density": 1000.0,
                 "solid_density_unit": "kg m^-3", **self.channel.metadata(),
                 "summary": "2D-axis-symmetric FEM simulation of a free neo-Hookean particle "
-                           "on the axis of the equivalent cylinder; second order at small "
-                           "strain, nonlinear ALE beyond",
+                           "on the axis of the equivalent cylinder; " + (
+                               "second order at small strain, nonlinear ALE beyond"
+                               if self.channel.flow_index == 1 else
+                               "nonlinear ALE (power-law fluid) at every point"),
                 "equivalent_radius_factor": EQUIVALENT_RADIUS, "mesh_h": self.h,
                 "second_order_strain": LUT_SECOND_STRAIN, "accuracy": self.accuracy,
                 "extra_columns": ["alpha", "eps", "V"],
@@ -211,9 +225,11 @@ class LookupTable(Result):
                                         if self.level[i] == lev))
                            for lev in ("second-order", "ale")},
                 "flagged": int((~ok).sum())}
+        fluid = ("Newtonian medium" if self.channel.flow_index == 1 else
+                 f"power-law medium n = {self.channel.flow_index:g}")
         lines = ["# A look-up table of the Young's modulus of RT-DC events from their",
                  "# convex area and deformation, computed by skfsi (neo-Hookean particle,",
-                 "# Newtonian medium, the square channel's equivalent cylinder). The",
+                 f"# {fluid}, the square channel's equivalent cylinder). The",
                  "# columns after emodulus are the dimensionless alpha, eps and V",
                  "# (metadata: extra_columns); dclab reads the first three.", "#",
                  "# BEGIN METADATA"]

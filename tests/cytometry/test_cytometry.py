@@ -70,15 +70,15 @@ def test_no_silent_channel_or_viscosity(tmp_path, capsys):
     anywhere a modulus comes out (``make_channel``, ``lut``, ``skfsi emodulus``,
     ``skfsi lut``, ``skfsi fit``): a one-line error names what is missing, and every
     output states the channel."""
-    with pytest.raises(TypeError, match="viscosity"):
-        make_channel("20um", "0.04uL/s")
-    with pytest.raises(ValueError, match="viscosity is required"):
-        make_channel("20um", "0.04uL/s", None)
+    for args in (("20um", "0.04uL/s"), ("20um", "0.04uL/s", None)):
+        with pytest.raises(ValueError, match="viscosity is required"):
+            make_channel(*args)
     with pytest.raises(ValueError, match="channel is required"):
         lut(None, LutGrid.quick())
     event = ["emodulus", "--area-um", "100", "--deform", "0.012"]
-    for argv, missing in ((event, "--channel-width, --flow-rate and --viscosity are"),
-                          (event + CHANNEL_ARGS[:4], "--viscosity is"),
+    for argv, missing in ((event, "--channel-width, --flow-rate and --viscosity (or "
+                                  "--medium, --consistency) are"),
+                          (event + CHANNEL_ARGS[:4], "--viscosity (or --medium, --consistency) is"),
                           (["lut", "--quick", "--out", str(tmp_path / "t.txt"),
                             *CHANNEL_ARGS[2:]], "--channel-width is"),
                           (["fit", "--tube-radius", "10um", "--particle-radius", "5um",

@@ -651,7 +651,9 @@ def test_a_power_law_fluid_departs_from_its_stiff_start_as_eps_squared(tmp_path)
 def test_a_power_law_march_does_not_depend_on_its_regularisation():
     """Consistency check: dividing the power law's regularisation ``delta`` by 10 moves
     ``V0`` and ``V`` at ``eps`` 0.05 and 0.2 by less than 1e-5 relative (measured: 1e-6 from
-    1e-2 to 1e-3, 1e-8 from 1e-3 to 1e-4 at ``h = 0.16``: as ``delta^2``)."""
+    1e-2 to 1e-3, 1e-8 from 1e-3 to 1e-4 at ``h = 0.16``: as ``delta^2``), and the convex
+    deformation there, which a table's modulus goes as the inverse square root of, by less
+    than 2e-5."""
     from skfsi.rheology import PowerLaw
 
     runs = [ale(0.6, eps=[0.05, 0.2], mesh=AleMesh(h=0.16), medium=PowerLaw(0.6, d))
@@ -659,3 +661,5 @@ def test_a_power_law_march_does_not_depend_on_its_regularisation():
     changes = [max(abs(b.V0 / a.V0 - 1), *np.abs(b.V / a.V - 1))
                for a, b in zip(runs, runs[1:], strict=False)]
     assert changes[1] < 1e-5 and changes[0] > 50 * changes[1], changes
+    deform = [np.array([m.deformation_cvx for m in r.measures()]) for r in runs[1:]]
+    assert np.max(np.abs(deform[1] / deform[0] - 1)) < 2e-5
