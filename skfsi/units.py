@@ -191,13 +191,16 @@ class PhysicalProblem:
     tube_radius, particle_radius
         ``rho0`` and ``a0`` (m).
     viscosity, shear_modulus
-        ``mu_f`` (Pa s) and ``mu_s`` (Pa).
+        ``mu_f`` (Pa s) and ``mu_s`` (Pa); in a power-law medium ``viscosity`` is its scale
+        ``K (U_c / rho0)^(n-1)``.
     speed_scale
         ``U_c`` (m/s): the centre-line Poiseuille speed, or with no flow the body force's.
     poiseuille
         1 with a flow, 0 without.
     force_density
         The axial body force per unit volume (N/m^3).
+    medium
+        The power-law :class:`skfsi.rheology.Medium`, or ``None``: Newtonian.
     """
 
     tube_radius: float
@@ -207,6 +210,15 @@ class PhysicalProblem:
     speed_scale: float
     poiseuille: float
     force_density: float = 0.0
+    medium: object = None
+
+    @property
+    def law(self):
+        """The medium's law in tube units (:func:`skfsi.rheology.law_of`; ``None``:
+        Newtonian)."""
+        from skfsi.rheology import law_of
+
+        return law_of(self.medium)
 
     @property
     def alpha(self) -> float:
@@ -243,13 +255,14 @@ class PhysicalProblem:
                 "poiseuille": self.poiseuille, "speed_scale_m_per_s": self.speed_scale,
                 "tube_radius_m": self.tube_radius, "particle_radius_m": self.particle_radius,
                 "viscosity_Pa_s": self.viscosity, "shear_modulus_Pa": self.shear_modulus,
-                "force_density_N_per_m3": self.force_density}
+                "force_density_N_per_m3": self.force_density,
+                **({} if self.medium is None else {"medium": self.medium.as_dict()})}
 
 
-def physical(tube_radius, particle_radius, viscosity, shear_modulus=None,
+def physical(tube_radius, particle_radius, viscosity=None, shear_modulus=None,
              youngs_modulus=None, flow_rate=None, mean_speed=None, centreline_speed=None,
              pressure_gradient=None, density_difference=None, g=G_EARTH,
-             force=None) -> PhysicalProblem:
+             force=None, medium=None) -> PhysicalProblem:
     """The :class:`PhysicalProblem` of an experiment (module doc for the scalings).
 
     One modulus (shear, or Young's ``E = 3 mu_s`` of the incompressible solid); at most one
@@ -276,6 +289,13 @@ def physical(tube_radius, particle_radius, viscosity, shear_modulus=None,
         (default standard gravity along the flow; negative: against it).
     force
         A body force as the axial force applied to the particle (spread over its volume).
+    medium
+        Instead of ``viscosity``: the medium (:class:`skfsi.rheology.Medium`, e.g.
+        :func:`skfsi.rheology.medium`); a power law ``K g^(n-1)`` sets ``U_c`` by its own
+        Poiseuille flow (``Q (3n + 1) / ((n + 1) pi rho0^2)``, the mean speed times ``(3n +
+        1) / (n + 1)``, ``rho0 (G rho0 / 2K)^(1/n) n / (n + 1)``; without a flow ``rho0 (b
+        rho0 / K)^(1/n)``) and the viscosity scale ``K (U_c / rho0)^(n-1)``; ``n = 1`` is
+        the Newtonian viscosity ``K``.
     """
     rho0 = _si("tube radius", tube_radius)
     a0 = _si("particle radius", particle_radius)
@@ -283,7 +303,12 @@ def physical(tube_radius, particle_radius, viscosity, shear_modulus=None,
         raise ValueError(f"the particle (radius {particle_radius}) must be narrower than the "
                          f"tube (radius {tube_radius})")
     check_alpha(a0 / rho0)
-    mu_f = _si("viscosity", viscosity)
+    if (viscosity is None) == (medium is None):
+        raise ValueError("give the fluid's viscosity or its medium (one of them)")
+    if medium is not None and medium.flow_index == 1:
+        viscosity, medium = f"{medium.consistency} Pa*s", None
+    n = 1.0 if medium is None else medium.flow_index
+    mu_f = medium.consistency if medium is not None else _si("viscosity", viscosity)
     if (shear_modulus is None) == (youngs_modulus is None):
         raise ValueError("give one of shear modulus and Young's modulus")
     mu_s = (_si("shear modulus", shear_modulus) if shear_modulus is not None
@@ -305,9 +330,22 @@ def physical(tube_radius, particle_radius, viscosity, shear_modulus=None,
         if b == 0.0:
             raise ValueError("give a drive (flow rate, mean or centre-line speed, pressure "
                              "gradient) or a nonzero body force")
+        if n != 1:
+            U_c = rho0 * (abs(b) * rho0 / mu_f) ** (1 / n)
+            return PhysicalProblem(rho0, a0, mu_f * (U_c / rho0) ** (n - 1), mu_s, U_c, 0.0,
+                                   b, medium)
         return PhysicalProblem(rho0, a0, mu_f, mu_s, abs(b) * rho0**2 / mu_f, 0.0, b)
     (name, value), = drives.items()
     x = _si(name, value)
+    if n != 1:
+        from skfsi.rheology import centre_line_speed
+
+        U_c = {"flow rate": centre_line_speed(x, rho0, n),
+               "mean speed": x * (3 * n + 1) / (n + 1), "centre-line speed": x,
+               "pressure gradient": rho0 * (x * rho0 / (2 * mu_f)) ** (1 / n) * n / (n + 1)
+               }[name]
+        return PhysicalProblem(rho0, a0, mu_f * (U_c / rho0) ** (n - 1), mu_s, U_c, 1.0, b,
+                               medium)
     U_c = {"flow rate": poiseuille_speed(x, rho0), "mean speed": 2 * x,
            "centre-line speed": x, "pressure gradient": x * rho0**2 / (4 * mu_f)}[name]
     return PhysicalProblem(rho0, a0, mu_f, mu_s, U_c, 1.0, b)

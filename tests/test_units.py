@@ -85,3 +85,37 @@ def test_quantities_mix_with_the_users_own():
     assert registry().get() is pint.get_application_registry().get()
     assert (quantity("tube radius", "2 um") + theirs).to("um").magnitude == pytest.approx(5)
     assert quantity("tube radius", theirs).to("m").magnitude == pytest.approx(3e-6)
+
+
+def test_a_power_law_medium_sets_its_own_scales():
+    """Independent route (the power-law Poiseuille flow's closed forms, by quadrature in
+    ``tests/test_rheology.py``): the centre-line speed from the flow rate, the mean speed
+    and the pressure gradient agree; the viscosity scale is ``K (U_c / rho0)^(n-1)``, so
+    ``eps = K (U_c / rho0)^n / mu_s``; without a flow the body force's speed makes ``f = 1``;
+    a medium of index 1 is the Newtonian problem of its viscosity, bit for bit."""
+    from skfsi.rheology import Medium, flow_rate, pressure_gradient
+
+    n, K, R = 0.6, 0.4057, 10e-6
+    law = Medium("power law", n, K)
+    by_q = physical("10um", "5um", medium=law, shear_modulus="1 kPa", flow_rate="0.04 uL/s")
+    U = by_q.speed_scale
+    Q = 0.04e-9
+    assert U == pytest.approx(Q / (R**2 * flow_rate(n)), rel=1e-12)
+    by_mean = physical("10um", "5um", medium=law, shear_modulus="1 kPa",
+                       mean_speed=f"{Q / (math.pi * R**2)} m/s")
+    G = -pressure_gradient(n) * K * (U / R) ** n / R
+    by_g = physical("10um", "5um", medium=law, shear_modulus="1 kPa",
+                    pressure_gradient=f"{G} Pa/m")
+    assert by_mean.speed_scale == pytest.approx(U, rel=1e-12)
+    assert by_g.speed_scale == pytest.approx(U, rel=1e-12)
+    assert by_q.eps == pytest.approx(K * (U / R) ** n / 1e3, rel=1e-12)
+    settling = physical("10um", "5um", medium=law, shear_modulus="1 kPa",
+                        density_difference="50 kg/m^3")
+    assert settling.f == pytest.approx(1.0, rel=1e-12) and settling.poiseuille == 0
+    assert by_q.summary()["medium"]["flow_index"] == n
+    newtonian = physical("10um", "5um", "15 mPa*s", shear_modulus="1 kPa", flow_rate="0.04 uL/s")
+    assert physical("10um", "5um", medium=Medium("m", 1.0, 0.015), shear_modulus="1 kPa",
+                    flow_rate="0.04 uL/s") == newtonian
+    with pytest.raises(ValueError, match="viscosity or its medium"):
+        physical("10um", "5um", "15 mPa*s", medium=law, shear_modulus="1 kPa",
+                 flow_rate="0.04 uL/s")

@@ -123,9 +123,9 @@ def add_series_options(p: argparse.ArgumentParser) -> None:
 
 def add_experiment(p: argparse.ArgumentParser, modulus: bool) -> None:
     """The experiment of ``predict`` and ``fit``, quantities with units (pint)."""
+    add_medium(p)
     for name, what in (("tube-radius", "tube radius (required)"),
                        ("particle-radius", "undeformed particle radius (required)"),
-                       ("viscosity", "fluid viscosity (required)"),
                        *((("shear-modulus", "particle shear modulus"),
                           ("youngs-modulus", "or Young's modulus (incompressible: 3 x shear)"))
                          if modulus else ()),
@@ -273,10 +273,13 @@ def experiment_from(args, **modulus):
     """The :class:`skfsi.units.PhysicalProblem` of ``predict``'s and ``fit``'s options."""
     from skfsi.units import G_EARTH, physical
 
-    for name in ("tube_radius", "particle_radius", "viscosity"):
+    for name in ("tube_radius", "particle_radius"):
         if getattr(args, name) is None:
             raise ValueError(f"--{name.replace('_', '-')} is required")
-    return physical(args.tube_radius, args.particle_radius, args.viscosity, **modulus,
+    if not any(getattr(args, n) is not None for n in ("viscosity", "medium", "consistency")):
+        raise ValueError("--viscosity (or --medium, --consistency) is required")
+    viscosity, medium = medium_from(args)
+    return physical(args.tube_radius, args.particle_radius, viscosity, **modulus, medium=medium,
                     flow_rate=args.flow_rate, mean_speed=args.mean_speed,
                     centreline_speed=args.centreline_speed,
                     pressure_gradient=args.pressure_gradient,

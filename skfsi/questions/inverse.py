@@ -142,8 +142,9 @@ def _second_model(problem, h):
     return g, eps_max
 
 
-def _table_path(alpha: float, f: float, poiseuille: float, h: float):
-    return entry("ale-tables", f"a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{h:.6g}_"
+def _table_path(alpha: float, f: float, poiseuille: float, h: float, flow_index: float = 1.0):
+    law = "" if flow_index == 1 else f"n{flow_index:.6g}_"
+    return entry("ale-tables", f"a{alpha:.6g}_f{f:.6g}_p{poiseuille:g}_h{h:.6g}_{law}"
                                f"{numerics_tag('ale')}.npz")
 
 
@@ -157,7 +158,7 @@ def _read_table(path) -> dict:
 
 
 def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
-              eps_max: float | None = None, progress=None) -> dict:
+              eps_max: float | None = None, progress=None, flow_index: float = 1.0) -> dict:
     """ALE states over :data:`TABLE_EPS` at ``(alpha, f)``: ``eps``, ``V``, ``theta``,
     ``u_r``, ``u_theta``, ``asked`` (the last target marched to) and ``ended`` (the march
     stopped before it: the branch's end). ``eps_max``: march only through the first target
@@ -176,8 +177,11 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
         March only as far as this (``None``: the whole of :data:`TABLE_EPS`).
     progress
         A callable given the march's lines, or ``None``.
+    flow_index
+        The carrier fluid's power-law index (1: Newtonian).
     """
     from skfsi.fsi.options import AleMesh
+    from skfsi.rheology import PowerLaw
 
     hh = AleMesh.of(h).params(alpha).h
     targets = np.asarray(TABLE_EPS)
@@ -186,13 +190,14 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
 
     def march() -> dict:
         context = {"progress": progress}
-        answer("ale", alpha, [Point(f, poiseuille, e) for e in targets], hh, context)
+        answer("ale", alpha, [Point(f, poiseuille, e) for e in targets], hh, context,
+               None if flow_index == 1 else PowerLaw(flow_index))
         r = context["ale"]
         return {"eps": r.eps, "V": r.V, "theta": r.theta, "u_r": r.u_r, "u_theta": r.u_theta,
                 "V0": np.array(r.V0), "asked": np.array(targets[-1]),
                 "ended": np.array(not (len(r.eps) and np.isclose(r.eps[-1], targets[-1])))}
 
-    return get_or_compute(_table_path(alpha, f, poiseuille, hh), march, _read_table,
+    return get_or_compute(_table_path(alpha, f, poiseuille, hh, flow_index), march, _read_table,
                           lambda path, table: store(path, table),
                           accept=lambda t: bool(t["asked"] >= targets[-1] or t["ended"]))
 
@@ -200,7 +205,8 @@ def ale_table(alpha: float, f: float, poiseuille: float, h: float | None = None,
 def _ale_model(problem, h, eps_max=None, progress=None):
     """``g(eps, name)`` from the ALE table (splines through its states), the table's last
     ``eps`` and whether the branch ends there (nothing beyond to march to)."""
-    t = ale_table(problem.alpha, problem.f, problem.poiseuille, h, eps_max, progress)
+    n = 1.0 if problem.law is None else problem.law.flow_index
+    t = ale_table(problem.alpha, problem.f, problem.poiseuille, h, eps_max, progress, n)
     if len(t["eps"]) < 4:
         raise ValueError(f"the ALE table at alpha = {problem.alpha:.4g}, f = {problem.f:.4g} "
                          f"has {len(t['eps'])} states: too few to interpolate")
@@ -261,7 +267,7 @@ def fit(problem: PhysicalProblem, observations: dict, h: float | None = None,
     t0 = time.perf_counter()
     if not observations:
         raise ValueError(f"give at least one observation: {', '.join(OBSERVABLES)}")
-    second = _second_model(problem, h)
+    second = _second_model(problem, h) if problem.law is None else None   # superposition
     ale_model = None                    # (g, last eps, ended), extended on demand
     estimates = []
     for name, (value, sigma) in observations.items():
@@ -271,10 +277,10 @@ def fit(problem: PhysicalProblem, observations: dict, h: float | None = None,
             raise ValueError(f"{name}: the value must be finite and its error positive")
         target = _dimensionless(problem, name, value)
         sig = abs(_dimensionless(problem, name, sigma))
-        g, eps_max = second
-        eps, model = _root(g, name, target, eps_max), "second-order"
+        g, eps_max = second or (None, None)
+        eps, model = (None if g is None else _root(g, name, target, eps_max)), "second-order"
         if eps is None:
-            guess = _root(g, name, target, GUESS_REACH * eps_max)
+            guess = None if g is None else _root(g, name, target, GUESS_REACH * eps_max)
             if ale_model is None:
                 ale_model = _ale_model(problem, h, None if guess is None
                                        else MARCH_MARGIN * guess, progress)

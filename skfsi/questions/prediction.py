@@ -70,6 +70,9 @@ class PredictResult(Result):
         The contour's measures (:class:`skfsi.contour.ContourMeasures`, with µm and µm²).
     h, tol
         The mesh of the level used and the tolerance asked for.
+    medium
+        The medium (``name``, ``flow_index``, ``consistency`` in Pa s^n, ``temperature``,
+        ``model``) when it is a power law, else ``None``.
     """
 
     level: str
@@ -97,20 +100,55 @@ class PredictResult(Result):
     shape: dict = field(default_factory=dict)
     h: float | None = None
     tol: float = 1e-3
+    medium: dict | None = None
     version: str = field(default_factory=package_version, kw_only=True)
-
 
     def report(self) -> str:
         """The level used and why, the velocity in both unit systems and the front and
         rear displacement in micrometres."""
         return "\n".join([
             f"alpha = {self.alpha:.4g}, eps = {self.eps:.4g}, f = {self.f:.4g}"
-            + ("" if self.poiseuille else " (no flow: velocities on the sedimentation scale)"),
+            + ("" if self.poiseuille else " (no flow: velocities on the sedimentation scale)")
+            + ("" if self.medium is None else
+               f"; {self.medium['name']}, power law n = {self.medium['flow_index']:.4g}"),
             f"level: {self.level} ({self.reason})",
             f"V = {self.V:.6g} (V0 = {self.V0:.6g}, V2 = {self.V2:.4g}): "
             f"{self.velocity_m_per_s * 1e3:.6g} mm/s",
             f"front and rear move out by {self.front_m * 1e6:.4g} um and "
             f"{self.rear_m * 1e6:.4g} um (radially)"])
+
+def _predict_in(problem, point, h, context, tol, t0) -> PredictResult:
+    """:func:`predict` in a power law: no second order estimates the error, so the ALE
+    answers (the one-way level's ``V0`` and strain decide whether it can)."""
+    a, law, nan = problem.alpha, problem.law, float("nan")
+    (one,) = answer("one-way", a, [point], h, context, law)
+    strain = float(np.hypot(one.u_r, one.u_theta).max()) / a
+    reason = (f"power law n = {law.flow_index:g}: no second order estimates the error, so "
+              f"the nonlinear ALE march")
+    state, warning, onsets, h_used = None, "", {}, None
+    if strain > REACH_STRAIN:
+        warning = (f"the leading-order strain eps max|u0| / alpha = {strain:.2f} exceeds "
+                   f"{REACH_STRAIN:g}, beyond every ALE march of the stability map: no level "
+                   f"answers this request (not marched)")
+    else:
+        (state,) = answer("ale", a, [point], h, context, law)
+        r = context["ale"]
+        onsets = {"eps_crease": r.eps_crease, "eps_wrinkle": r.eps_wrinkle}
+        warning, h_used = state.note, r.mesh.h
+    V, front, rear = (state.V, state.u_r_front, state.u_r_rear) if state else (nan, nan, nan)
+    shape = {}
+    if state is not None and np.isfinite(V):
+        m = surface_measures(a, state.theta, state.u_r, state.u_theta)
+        shape = {**m.as_dict(), **m.physical(problem)}
+    return PredictResult(**onsets, level="ale", reason=reason, alpha=a, eps=point.eps,
+                         f=point.f, poiseuille=point.poiseuille, V0=one.values["V0"], V2=nan,
+                         V=float(V), error_estimate=nan,
+                         velocity_m_per_s=problem.velocity(float(V)),
+                         front_m=float(problem.length(front)),
+                         rear_m=float(problem.length(rear)), warning=warning,
+                         seconds=time.perf_counter() - t0, h=h_used, tol=tol, shape=shape,
+                         medium=problem.medium.as_dict())
+
 
 def _scale(c: SecondOrder, p: float, f: float, V0: float) -> float:
     """``|V0|``, or the drive's own speed when the particle is nearly pinned."""
@@ -186,6 +224,8 @@ def predict(problem: PhysicalProblem, tol: float = 1e-3, h: float | None = None,
     a, eps, f, p = problem.alpha, problem.eps, problem.f, problem.poiseuille
     check_tol(tol)                      # before the solve; choose() uses it
     point, context = Point(f, p, eps), {"progress": progress}
+    if problem.law is not None:
+        return _predict_in(problem, point, h, context, tol, t0)
     (second,) = answer("second-order", a, [point], h, context)
     c = context["second-order"]
     V0, V2 = second.values["V0"], second.values["V2"]

@@ -83,7 +83,7 @@ def test_no_silent_channel_or_viscosity(tmp_path, capsys):
                             *CHANNEL_ARGS[2:]], "--channel-width is"),
                           (["fit", "--tube-radius", "10um", "--particle-radius", "5um",
                             "--flow-rate", "0.04uL/s", "--deformation", "0.01+-0.001"],
-                           "--viscosity is")):
+                           "--viscosity (or --medium, --consistency) is")):
         capsys.readouterr()
         assert main(argv) == 2
         err = capsys.readouterr().err.strip()

@@ -109,3 +109,39 @@ def test_cli_fit(capsys):
     assert out["eps"] == pytest.approx(0.0269, rel=0.01) and out["consistent"]
     assert main(args[:-4] + ["--front", "0.5um"]) == 2
     assert "VALUE+-ERROR" in capsys.readouterr().err
+
+
+def test_predict_in_a_named_medium(capsys):
+    """Consistency check: in a power-law medium (0.59 % MC-PBS at 23 degC, dclab's K and
+    n) ``predict`` answers by the ALE in that law (its ``V`` the march's, its JSON with
+    the medium); ``skfsi predict --medium`` is the same."""
+    from skfsi.questions.prediction import predict
+    from skfsi.rheology import medium
+
+    mc = medium("0.59% MC-PBS", 23.0)
+    problem = physical("10.94 um", "6 um", youngs_modulus="1.5 kPa", medium=mc,
+                       flow_rate="0.04 uL/s")
+    pred = predict(problem, h=0.16)
+    march = ale(problem.alpha, eps=[problem.eps], mesh=AleMesh(h=0.16), medium=mc)
+    assert pred.level == "ale" and pred.V == march.V[-1]
+    assert pred.medium == mc.as_dict() and np.isnan(pred.V2)
+    assert main(["predict", "--tube-radius", "10.94um", "--particle-radius", "6um",
+                 "--medium", "0.59% MC-PBS", "--temperature", "23degC", "--youngs-modulus",
+                 "1.5kPa", "--flow-rate", "0.04uL/s", "--h", "0.16", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["V"] == pred.V and out["medium"]["name"] == "0.59% MC-PBS"
+
+
+@pytest.mark.slow
+def test_fit_in_a_named_medium_recovers_the_modulus_predict_was_given():
+    """Consistency check: ``fit`` of the deformation ``predict`` gives in a power-law medium
+    recovers the modulus it was given to 1e-3 (the ALE table's splines; no second order)."""
+    from skfsi.questions.prediction import predict
+    from skfsi.rheology import medium
+
+    setting = dict(medium=medium("0.59% MC-PBS", 23.0), flow_rate="0.04 uL/s")
+    pred = predict(physical("10.94 um", "6 um", youngs_modulus="1.5 kPa", **setting), h=0.16)
+    res = fit(physical("10.94 um", "6 um", youngs_modulus="1 kPa", **setting),
+              {"deformation": (pred.shape["deformation_cvx"], 1e-4)}, h=0.16)
+    assert res.estimates[0].model == "ale"
+    assert 3 * res.shear_modulus_Pa == pytest.approx(1500.0, rel=1e-3)
