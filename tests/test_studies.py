@@ -138,6 +138,23 @@ def test_rtdc_quick():
     assert ax.get_xlabel().startswith("area_um")
 
 
+def test_he_table_quick():
+    """Independent route (dclab's HE-2D-FEM-22, Wittwer et al. 2022, COMSOL: the same
+    neo-Hookean particle in the same power law, channel and flow rate): at this package's
+    table points where HE-2D-FEM-22 is FEM-based (deformation 0.005-0.04, 60-250 µm²) its
+    modulus is this table's within 2 % (measured 0.55 % on the quick grid, 0.60 % on the
+    default one); HE-2D-FEM-22 reaches larger deformations at every size (this table ends
+    at the crease onset); the figure draws."""
+    pytest.importorskip("dclab")
+    study = load("he_table")
+    data = study.run(quick=True)
+    assert data["window"].sum() >= 8 and data["max_deviation"] < 0.02
+    assert all(r["he_deform_max"] > r["deform_max"] for r in data["reach"]
+               if np.isfinite(r["he_deform_max"]))
+    ax = study.plot(data)
+    assert ax.get_xlabel().startswith("area_um")
+
+
 @pytest.mark.slow
 def test_rtdc_linear_law():
     """Independent route (dclab's LE-2D-FEM-19, a linear-elastic particle) against this

@@ -29,6 +29,7 @@ FIGURES = {
     "verification": "Figs. B.1, B.2",
     "compressibility": "outlook (Murata 1980)",
     "rtdc": "RT-DC look-up table against dclab's LE-2D-FEM-19",
+    "he_table": "RT-DC table in a power law against dclab's HE-2D-FEM-22",
 }
 
 

@@ -1,0 +1,119 @@
+"""This package's RT-DC table in a power-law medium against dclab's HE-2D-FEM-22 (Wittwer
+et al. 2022), like with like.
+
+HE-2D-FEM-22 is a neo-Hookean particle in the power law ``K = 0.4057 Pa s^n``, ``n =
+0.6039`` (COMSOL, axisymmetric, the 1.094 equivalent cylinder of the 20 µm channel, 0.04
+µL/s), complemented towards its convex hull by extrapolated isoelastics. This package's
+table for the same particle, medium, channel and flow rate (every point from the ALE in
+that power law: ``skfsi lut --consistency 0.4057Pa*s**0.6039 --flow-index 0.6039``; with
+``quick`` the coarse grid) gives, for each of its points, its own modulus ``E``; dclab's
+``get_emodulus`` with HE-2D-FEM-22 (no pixelation correction, the table's own effective
+viscosity 6.0 mPa s, so no scaling) gives HE-2D-FEM-22's modulus at the same ``(area_um,
+deform)``. Their ratio over the window where HE-2D-FEM-22 is FEM-based (deformation 0.005
+to 0.04, areas 60 to 250 µm²) is the agreement; the deformation each table reaches per
+size is its reach.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from skfsi.cytometry import LutGrid, lut, make_channel
+from skfsi.rheology import Medium
+
+__all__ = ["HE_MEDIUM", "WINDOW", "plot", "run"]
+
+#: HE-2D-FEM-22's medium (its metadata's consistency and flow behaviour index).
+HE_MEDIUM = Medium("HE-2D-FEM-22 power law", 0.6039, 0.4057)
+
+#: Where HE-2D-FEM-22 is FEM-based: deformation and area (µm²) ranges.
+WINDOW = {"deform": (0.005, 0.04), "area_um": (60.0, 250.0)}
+
+
+def _he(area_um, deform):
+    try:
+        from dclab.features.emodulus import get_emodulus, load_lut
+    except ImportError:
+        raise ValueError("the he_table study compares with dclab's HE-2D-FEM-22: pip install "
+                         "dclab") from None
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        E = get_emodulus(deform=np.asarray(deform, float), area_um=np.asarray(area_um, float),
+                         medium=6.0, channel_width=20.0, flow_rate=0.04, px_um=0,
+                         temperature=None, visc_model=None, lut_data="HE-2D-FEM-22")
+    return E, load_lut("HE-2D-FEM-22")[0][:, :3]
+
+
+def run(quick=False):
+    channel = make_channel("20um", "0.04uL/s", medium=HE_MEDIUM)
+    table = lut(channel, LutGrid.quick() if quick else LutGrid(), accuracy=not quick,
+                progress=not quick)
+    a, d, e = table.area_um, table.deform, table.emodulus_kPa
+    he, ref = _he(a, d)
+    ratio = he / e
+    window = ((d >= WINDOW["deform"][0]) & (d <= WINDOW["deform"][1])
+              & (a >= WINDOW["area_um"][0]) & (a <= WINDOW["area_um"][1]) & np.isfinite(ratio))
+    alpha = table.alpha[table.ok]
+    sizes, reach = [], []
+    for size in np.unique(alpha):
+        k = alpha == size
+        area = float(a[k].mean())
+        near = np.abs(ref[:, 0] / area - 1) < 0.05
+        reach.append({"alpha": float(size), "area_um": area, "deform_max": float(d[k].max()),
+                      "he_deform_max": float(ref[near, 1].max()) if near.any() else np.nan})
+        w = k & window
+        if w.any():
+            sizes.append({"alpha": float(size), "area_um": area, "points": int(w.sum()),
+                          "max_deviation": float(np.abs(ratio[w] - 1).max()),
+                          "mean_deviation": float(np.mean(ratio[w] - 1))})
+    out = {"area_um": a, "deform": d, "emodulus_kPa": e, "eps": table.eps[table.ok],
+           "alpha": alpha, "he_emodulus_kPa": he, "ratio": ratio, "window": window,
+           "reference": ref, "identifier": table.identifier, "sizes": sizes, "reach": reach,
+           "accuracy": table.accuracy,
+           "max_deviation": float(np.abs(ratio[window] - 1).max()) if window.any() else np.nan}
+    print(f"{table.identifier} against HE-2D-FEM-22 (20 um, 0.04 uL/s, K = 0.4057 Pa s^n, "
+          f"n = 0.6039): {int(window.sum())} points with deform in {WINDOW['deform']} and "
+          f"area_um in {WINDOW['area_um']}; E_HE / E - 1 at most {out['max_deviation']:.2%} "
+          f"(the table's own accuracy {table.accuracy.get('max_rel', np.nan):.2%})")
+    for r in sizes:
+        print(f"  alpha {r['alpha']:.3f} ({r['area_um']:.0f} um^2): {r['points']} points, mean "
+              f"{r['mean_deviation']:+.2%}, largest {r['max_deviation']:.2%}")
+    print("reach (largest deformation per size): this table / HE-2D-FEM-22 near that area")
+    for r in reach:
+        print(f"  {r['area_um']:5.0f} um^2: {r['deform_max']:.4f} / {r['he_deform_max']:.4f}")
+    return out
+
+
+def plot(data, ax=None):
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    ref = np.asarray(data["reference"])
+    e = np.asarray(data["emodulus_kPa"])
+    norm = LogNorm(vmin=e.min(), vmax=e.max())
+    ax.scatter(ref[:, 0], ref[:, 1], c=ref[:, 2], norm=norm, s=2, cmap="viridis", alpha=0.35,
+               label="HE-2D-FEM-22 (dclab)")
+    eps = np.asarray(data["eps"])
+    a, d = np.asarray(data["area_um"]), np.asarray(data["deform"])
+    for value in np.unique(eps):
+        k = eps == value
+        if k.sum() > 1:
+            order = np.argsort(a[k])
+            ax.plot(a[k][order], d[k][order], "-", color=plt.cm.viridis(norm(e[k][0])), lw=1.6)
+    ax.plot([], [], "k-", label=f"{data['identifier']} isoelastics")
+    lo, hi = WINDOW["area_um"]
+    dlo, dhi = WINDOW["deform"]
+    ax.add_patch(plt.Rectangle((lo, dlo), hi - lo, dhi - dlo, fill=False, ls="--", lw=0.8,
+                               color="0.3", label="HE-2D-FEM-22 FEM-based window"))
+    ax.set(xlabel="area_um (µm²)", ylabel="deform",
+           ylim=(0, max(0.05, float(np.nanmax(ref[:, 1])) * 1.05)),
+           xlim=(0, max(float(a.max()), 300) * 1.02),
+           title="20 µm, 0.04 µL/s, power law n = 0.6039: E (kPa) by colour")
+    ax.figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax,
+                       label="Young's modulus (kPa)")
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
