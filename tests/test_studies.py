@@ -156,6 +156,30 @@ def test_he_table_quick():
 
 
 @pytest.mark.slow
+def test_scaling_cost_quick():
+    """Independent route (dclab's effective-viscosity scaling of HE-2D-FEM-22, against this
+    package's table of each buffer's own power law): the cost does not depend on the flow
+    rate (both scalings are exact within one flow index: to 1e-9), is a few per cent at
+    most (measured 2.1 % on the default grid), and follows the buffer's index against the
+    table's 0.6039 at 60 µm² (above it dclab's modulus is high, below it low)."""
+    pytest.importorskip("dclab")
+    study = load("scaling_cost")
+    data = study.run(quick=True)
+    rows = [r for r in data["rows"] if np.isfinite(r["cost"])]
+    assert len(rows) >= 24
+    by = {(r["medium"], r["temperature"], r["area_um"], r["deform"], r["flow_rate"]): r["cost"]
+          for r in rows}
+    for (m, T, a, d, Q), cost in by.items():
+        if Q == 0.04 and (m, T, a, d, 0.16) in by:
+            assert by[(m, T, a, d, 0.16)] == pytest.approx(cost, abs=1e-9)
+    assert max(abs(r["cost"]) for r in rows) < 0.05
+    for r in rows:
+        if r["area_um"] == 60.0:
+            assert np.sign(r["cost"]) == np.sign(r["flow_index"] - 0.6039), r
+    assert study.plot(data) is not None
+
+
+@pytest.mark.slow
 def test_rtdc_linear_law():
     """Independent route (dclab's LE-2D-FEM-19, a linear-elastic particle) against this
     package's particle with the same kind of law (``law='linear'``, Hooke's law in the

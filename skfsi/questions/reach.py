@@ -372,27 +372,23 @@ def scales(alpha: float, h: float = MAP_H, flow_index: float = 1.0) -> list[Scal
 
 
 def _scales_in(alpha, h, law, limit) -> list[ScalesRow]:
-    """:func:`scales` in a power law: a one-way leading order per load case."""
-    from skfsi.levels.oneway import one_way
+    """:func:`scales` in a power law: a one-way leading order per load case (the critical
+    force found once, with the flow alone)."""
+    from skfsi.levels.shear_thinning import power_law_leading_order
+    from skfsi.mesh.params import FAR_RESOLVED, MeshParams
+    from skfsi.mesh.tube import build_mesh
 
-    nan, rows, f_critical = float("nan"), [], None
+    tube = build_mesh(MeshParams(alpha, h=h, far=FAR_RESOLVED))
+    flow = power_law_leading_order(tube, 0.0, law)
+    nan, rows = float("nan"), []
     for load in LOADS:
-        p, f = load_case(alpha, load, h, f_critical, law.flow_index)
-        r = one_way(alpha, f=f, h=h, medium=law) if p == 1 else None
-        if load == "poiseuille":
-            f_critical = r.f_critical
-        if r is None:
-            from skfsi.levels.shear_thinning import power_law_leading_order
-            from skfsi.mesh.params import FAR_RESOLVED, MeshParams
-            from skfsi.mesh.tube import build_mesh
-            lo = power_law_leading_order(build_mesh(MeshParams(alpha, h=h, far=FAR_RESOLVED)),
-                                         f, law, poiseuille=0.0, critical=False)
-            V0, ur, ut = lo["V0"], lo["u0_r"], lo["u0_theta"]
-        else:
-            V0, ur, ut = r.V0, r.u0_r, r.u0_theta
+        p, f = load_case(alpha, load, h, flow["f_critical"], law.flow_index)
+        lo = flow if load == "poiseuille" else power_law_leading_order(
+            tube, f, law, poiseuille=p, critical=False)
         rows.append(ScalesRow(
-            alpha=float(alpha), load=load, f=f, poiseuille=p, V0=V0, V2=nan, eps_1pct=nan,
-            eps_small_strain=float(limit * alpha / np.hypot(ur, ut).max()),
+            alpha=float(alpha), load=load, f=f, poiseuille=p, V0=lo["V0"], V2=nan,
+            eps_1pct=nan,
+            eps_small_strain=float(limit * alpha / np.hypot(lo["u0_r"], lo["u0_theta"]).max()),
             lubrication=float((1 - alpha) ** 2.5), series_N3_error=nan))
     return rows
 

@@ -30,6 +30,7 @@ FIGURES = {
     "compressibility": "outlook (Murata 1980)",
     "rtdc": "RT-DC look-up table against dclab's LE-2D-FEM-19",
     "he_table": "RT-DC table in a power law against dclab's HE-2D-FEM-22",
+    "scaling_cost": "what dclab's effective-viscosity scaling of HE-2D-FEM-22 costs",
 }
 
 
