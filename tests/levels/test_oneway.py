@@ -184,6 +184,7 @@ def test_power_law_u0_is_the_ale_stiff_starts_on_the_same_mesh():
     assert march.V0 == pytest.approx(ow.V0, abs=1e-8)
 
 
+@pytest.mark.slow
 def test_power_law_one_way_regularisation_critical_force_and_V1():
     """Consistency check: dividing the regularisation by 10 moves V0, u0 and f_critical by
     less than 1e-6 relative (measured 6e-9, 4e-8, 4e-9); the front displacement vanishes at

@@ -179,6 +179,7 @@ def test_a_task_s_peak_memory_is_its_own_not_its_parent_s():
     assert big.sum() == 60_000_000 and own < 250 < 400 < inherited
 
 
+@pytest.mark.slow
 def test_a_map_in_a_power_law(tmp_path, capsys):
     """Consistency check: the map in a power law marches each point in it (its crease
     onset the power law's, 0.51 at ``h = 0.16``, not the Newtonian 0.385), its scales are
