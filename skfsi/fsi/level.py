@@ -597,13 +597,15 @@ def _turning_point(problem, solid, tp, stretches) -> dict:
             "u_r": (mode.u_r / scale).tolist(), "u_theta": (mode.u_theta / scale).tolist()}
 
 
-def inflated_particle(alpha: float, beta: float, mesh: AleMesh = AleMesh()) -> float:
+def inflated_particle(alpha: float, beta: float, mesh: AleMesh = AleMesh(),
+                      medium=None) -> float:
     """Force-free velocity of the particle inflated uniformly, ``d = beta X`` in the solid
     (prescribed), the mesh and the Poiseuille flow solved on the ALE map.
 
     A check of the ALE fluid (the paper's "inflated rigid particle"): the answer must be the
     rigid-sphere ``V_hat`` at radius ``alpha (1 + beta)``. The mesh and fluid equations
-    are linear once the solid displacement is fixed: two solves.
+    are linear once the solid displacement is fixed: two solves; in a power law the fluid's
+    is Newton's, continued in the flow index from the Newtonian one.
 
     Parameters
     ----------
@@ -612,6 +614,8 @@ def inflated_particle(alpha: float, beta: float, mesh: AleMesh = AleMesh()) -> f
     mesh
         The discretisation (:class:`~skfsi.fsi.options.AleMesh`: the layered mesh and the
         mesh motion).
+    medium
+        The fluid (:func:`skfsi.rheology.law_of`; ``None``: Newtonian).
     """
     from skfsi.fsi.partitioned import blocks
     from skfsi.linalg import factorize
@@ -619,7 +623,9 @@ def inflated_particle(alpha: float, beta: float, mesh: AleMesh = AleMesh()) -> f
     beta = check_finite("beta (inflation)", beta)
     if not -0.5 < beta < (1 - alpha) / alpha - 0.02:
         raise ValueError(f"beta must keep the inflated particle inside the tube, got {beta}")
-    S = ale_system(build_mesh(mesh.params(alpha)), replace(mesh, penalty=0.0))
+    law = law_of(medium)
+    S = ale_system(build_mesh(mesh.params(alpha, None if law is None else FAR_RESOLVED)),
+                   replace(mesh, penalty=0.0))
     b = blocks(S)
     y = np.zeros(S.T.shape[1])
     d_free = S.index["d_free"]
@@ -629,6 +635,17 @@ def inflated_particle(alpha: float, beta: float, mesh: AleMesh = AleMesh()) -> f
     for rows in (b["mesh"], b["fluid"]):
         R = S.reduced_residual(y, eps, 0.0)
         y[rows] -= factorize(S.reduced_jacobian(y, eps)[rows][:, rows])(R[rows])
+    rows = b["fluid"]
+    for n in () if law is None else index_path(law.flow_index)[1:]:
+        S = S.with_viscosity(replace(law, flow_index=n))
+        for _ in range(30):
+            R = S.reduced_residual(y, eps, 0.0)[rows]
+            if np.linalg.norm(R) < 1e-10:
+                break
+            y[rows] -= factorize(S.reduced_jacobian(y, eps)[rows][:, rows])(R)
+        else:
+            raise ValueError(f"the inflated particle's flow at flow index {n:g} did not "
+                             f"converge (residual {np.linalg.norm(R):.1e})")
     return float(S.full(y)[-2])
 
 

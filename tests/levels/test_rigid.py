@@ -244,3 +244,26 @@ def test_cli_rigid_in_a_power_law_fluid(capsys, power06):
     assert main(["rigid", "--alpha", "0.6", "--method", "reflections",
                  "--flow-index", "0.6"]) == 2
     assert "needs a Newtonian fluid" in capsys.readouterr().err
+
+
+def test_power_law_jacobian_is_the_residuals_derivative():
+    """Independent route (finite differences): the flow operator's Jacobian is the
+    derivative of its residual (Taylor remainders fall as the square of the step, ratio 4
+    within 5 % over three halvings) at a sheared state for n = 0.6 and 1.4, the
+    regularisation included."""
+    from skfsi.fem.spaces import fluid_spaces
+    from skfsi.levels.rigid import flow_operator, poiseuille_data
+    from skfsi.mesh.tube import build_mesh
+    from skfsi.rheology import PowerLaw
+
+    spaces = fluid_spaces(build_mesh(MeshParams(0.5, h=0.2)))
+    rng = np.random.default_rng(3)
+    x = poiseuille_data(spaces) + 0.1 * rng.standard_normal(spaces.N)
+    dx = rng.standard_normal(spaces.N)
+    for n in (0.6, 1.4):
+        op = flow_operator(spaces, PowerLaw(n))
+        R, J = op.residual(x), op.jacobian(x)
+        rem = [np.linalg.norm(op.residual(x + t * dx) - R - t * (J @ dx))
+               for t in (2e-3, 1e-3, 5e-4, 2.5e-4)]
+        ratios = np.array(rem[:-1]) / np.array(rem[1:])
+        assert np.all(np.abs(ratios - 4) < 0.2), (n, ratios)
