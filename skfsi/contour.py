@@ -14,7 +14,10 @@ cytometry (RT-DC, ``dclab``) defines them:
 * the same of the contour's convex hull (``area_cvx``, ``perimeter_cvx``,
   ``deformation_cvx``, ``inertia_ratio_cvx``): RT-DC's ``area_um`` and ``deform`` are those
   of the convex hull. For a convex particle (every shape short of a concave rear) the two
-  sets agree.
+  sets agree;
+* ``volume``: the contour revolved about the axis, as ``dclab.features.volume`` computes it
+  (the upper and lower halves revolved, by truncated cones, and averaged: for the mirrored
+  meridian ``pi sum (r_i^2 + r_i r_i+1 + r_i+1^2) |z_i+1 - z_i| / 3``).
 
 A displacement known at the surface nodes is first made a smooth curve
 (:func:`meridian`: cubic splines in ``theta``, ``u_r`` even and ``u_theta`` odd about both
@@ -119,6 +122,8 @@ class ContourMeasures:
         ``sqrt(mu20 / mu02)`` of the outline's second moments.
     area_cvx, perimeter_cvx, deformation_cvx, inertia_ratio_cvx
         The same of the convex hull (RT-DC's ``area_um`` and ``deform`` are these).
+    volume
+        The contour revolved about the axis (dclab's ``volume``).
     """
 
     length: float
@@ -132,6 +137,7 @@ class ContourMeasures:
     perimeter_cvx: float
     deformation_cvx: float
     inertia_ratio_cvx: float
+    volume: float
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -140,11 +146,12 @@ class ContourMeasures:
         """Lengths in µm and areas in µm² in the experiment ``problem`` (a
         :class:`skfsi.units.PhysicalProblem`: its ``length`` and ``area``): ``length_um``,
         ``width_um``, ``perimeter_um``, ``area_um2``, ``area_cvx_um2`` (RT-DC's ``area_um``),
-        ``perimeter_cvx_um``."""
+        ``perimeter_cvx_um``, ``volume_um3``."""
         um, um2 = (lambda x: problem.length(x) * 1e6), (lambda x: problem.area(x) * 1e12)
         return {"length_um": um(self.length), "width_um": um(self.width),
                 "perimeter_um": um(self.perimeter), "area_um2": um2(self.area),
-                "area_cvx_um2": um2(self.area_cvx), "perimeter_cvx_um": um(self.perimeter_cvx)}
+                "area_cvx_um2": um2(self.area_cvx), "perimeter_cvx_um": um(self.perimeter_cvx),
+                "volume_um3": self.volume * (problem.length(1.0) * 1e6) ** 3}
 
 
 def _polygon(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
@@ -208,12 +215,13 @@ def measures(z, r) -> ContourMeasures:
         hull = ConvexHull(np.column_stack([x, y])).vertices
         area_c, perimeter_c, inertia_c = _polygon(x[hull], y[hull])
     length, width = float(z.max() - z.min()), float(2 * r.max())
+    volume = abs(np.pi / 3 * np.sum((r[:-1] ** 2 + r[:-1] * r[1:] + r[1:] ** 2) * np.diff(z)))
     return ContourMeasures(
         length=length, width=width, aspect=length / width, area=float(area),
         perimeter=perimeter, deformation=float(1 - 2 * np.sqrt(np.pi * area) / perimeter),
         inertia_ratio=inertia, area_cvx=float(area_c), perimeter_cvx=perimeter_c,
         deformation_cvx=float(1 - 2 * np.sqrt(np.pi * area_c) / perimeter_c),
-        inertia_ratio_cvx=inertia_c)
+        inertia_ratio_cvx=inertia_c, volume=float(volume))
 
 
 def surface_measures(alpha: float, theta, u_r, u_theta,

@@ -111,3 +111,24 @@ def test_a_result_far_beyond_its_range_has_no_shape():
     assert r.summary()["shape"] is None
     with pytest.raises(ValueError, match="intersects itself"):
         r.measures()
+
+
+def test_the_volume_is_the_sphere_s_and_dclab_s():
+    """Independent route (the sphere's ``4 pi a^3 / 3``; dclab's own ``get_volume``, which
+    revolves the upper and lower halves of a contour by truncated cones): the volume of a
+    sampled sphere to 1e-6, and of a deformed one-way contour as dclab computes it from the
+    same closed contour to 1e-10."""
+    import numpy as np
+
+    from skfsi.contour import measures, meridian
+
+    theta = np.linspace(0, np.pi, 4001)
+    m = measures(0.5 * np.cos(theta), 0.5 * np.sin(theta))
+    assert m.volume == pytest.approx(4 * np.pi * 0.5**3 / 3, rel=1e-6)
+    t = np.linspace(0, np.pi, 33)
+    z, r = meridian(0.6, t, 0.05 * np.cos(t) + 0.02 * np.cos(2 * t), -0.03 * np.sin(t))
+    dclab_volume = pytest.importorskip("dclab.features.volume")
+    contour = np.column_stack([np.r_[z, z[-2:0:-1]], np.r_[r, -r[-2:0:-1]]])[::-1]
+    ours = measures(z, r).volume
+    theirs = dclab_volume.get_volume(contour, 0.0, 0.0, 1.0)
+    assert ours == pytest.approx(theirs, rel=1e-10)

@@ -29,6 +29,11 @@ REWORDED = {"; skfsi.stability)": ")", "estimate s eps^2": "estimate s0 eps^2"}
 #: table, whose numbers are unchanged.
 RELABELLED = {("lut.stop", "not reached", "past crease")}
 
+#: Outputs added since (new numbers, none of the old ones moved): the contour's volume of
+#: revolution, and a table's volume and inertia-ratio columns. Absent (or ``None``) before,
+#: they are not compared.
+ADDED = {"volume", "volume_um3", "inertia_ratio"}
+
 #: The calls whose numbers come from an ALE march. The march reuses its factors since
 #: (chord steps, fewer factorisations): another path to the same states, which agree to
 #: the Newton tolerance :data:`MARCH_TOL` rather than bit for bit. Where the march stopped
@@ -60,7 +65,9 @@ def _plain(value):
 def _check(before, after, where: str, tol: float = 0.0) -> None:
     if isinstance(before, dict):
         keys = set(before) - TIMING - (PATH if tol else set())
-        assert keys == set(after) - TIMING - PATH, f"{where}: keys differ"
+        keys -= {k for k in ADDED if before.get(k) is None}
+        new = {k for k in ADDED if before.get(k) is None and k in after}
+        assert keys == set(after) - TIMING - PATH - new, f"{where}: keys differ"
         at_reach = tol and "eps_reached" in before       # a point of the stability map
         for k in sorted(keys - ({"V"} if at_reach else set())):
             _check(before[k], after[k], f"{where}.{k}", 1e-4 if tol and k in REACH else

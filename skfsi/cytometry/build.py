@@ -114,7 +114,8 @@ def _table(ch, rows, h, seconds=0.0, accuracy=None) -> LookupTable:
                        eps=np.array([r["eps"] for r in rows]),
                        level=[r["level"] for r in rows], stop=[str(r["stop"]) for r in rows],
                        V=col("V"), area=col("area_cvx"), deformation=col("deformation_cvx"),
-                       accuracy=accuracy or {}, h=h, seconds=seconds)
+                       accuracy=accuracy or {}, h=h, seconds=seconds, volume=col("volume"),
+                       inertia_ratio=col("inertia_ratio_cvx"))
 
 
 def _between(alphas, targets) -> list[float]:

@@ -110,8 +110,24 @@ class Channel:
                 "fluid_viscosity": self.viscosity * 1e3, "fluid_viscosity_unit": "mPa s",
                 "channel_shape": self.shape}
         if self.medium is not None:
-            meta |= {"fluid_viscosity_unit": "mPa s^n", "medium": self.medium.as_dict()}
+            m = self.medium
+            meta |= {"fluid_viscosity": self.effective_viscosity() * 1e3,
+                     "fluid_consistency_coefficient": m.consistency,
+                     "fluid_consistency_coefficient_unit": "Pa s^n",
+                     "fluid_flow_behaviour_index": m.flow_index, "medium": m.as_dict()}
         return meta
+
+    def effective_viscosity(self) -> float:
+        """The medium's viscosity ``K g^(n-1)`` (Pa s) at dclab's wall shear rate of a square
+        channel, ``g = 8 Q / W^3 (0.6671 + 0.2121 / n)`` (``shear_rate_square_channel``):
+        the number dclab states a power-law table by (``fluid_viscosity``; 6.06 mPa s for
+        HE-2D-FEM-22's setting, which states 6.0) and scales tables with; the viscosity
+        itself when Newtonian."""
+        if self.medium is None:
+            return self.viscosity
+        n = self.medium.flow_index
+        rate = 8 * self.flow_rate / self.width**3 * (0.6671 + 0.2121 / n)
+        return self.medium.viscosity(rate)
 
 
 def make_channel(width, flow_rate, viscosity=None, shape: str = "square",

@@ -46,6 +46,10 @@ class LookupTable(Result):
     V, area, deformation
         Per point, the velocity and the convex contour's area (tube radii squared) and
         deformation (NaN where not ok).
+    volume, inertia_ratio
+        Per point, the contour's volume of revolution (tube radii cubed, dclab's ``volume``)
+        and the convex contour's inertia ratio (dclab's ``inert_ratio_cvx``); NaN where not
+        ok or not known (a table written before them, or dclab's own).
     accuracy
         The table's own accuracy: ``E`` of points recomputed on a finer mesh, read back
         through this table, against the ``E`` they were computed with (``max_rel``,
@@ -68,6 +72,8 @@ class LookupTable(Result):
     accuracy: dict = field(default_factory=dict)
     h: float | None = None
     identifier: str = "skfsi-NH-2D-FEM"
+    volume: np.ndarray | None = None
+    inertia_ratio: np.ndarray | None = None
     metadata: dict = field(default_factory=dict)
     seconds: float = 0.0
     version: str = field(default_factory=package_version, kw_only=True)
@@ -219,7 +225,9 @@ class LookupTable(Result):
                                "nonlinear ALE (power-law fluid) at every point"),
                 "equivalent_radius_factor": EQUIVALENT_RADIUS, "mesh_h": self.h,
                 "second_order_strain": LUT_SECOND_STRAIN, "accuracy": self.accuracy,
-                "extra_columns": ["alpha", "eps", "V"],
+                "extra_columns": ["alpha", "eps", "V", "volume", "inertia_ratio"],
+                "extra_columns_units": {"volume": "um^3",
+                                        "inertia_ratio": "of the convex contour"},
                 "grid_eps": sorted({round(float(e), 6) for e in self.eps}),
                 "levels": {lev: int(sum(1 for i in np.flatnonzero(ok)
                                         if self.level[i] == lev))
@@ -230,13 +238,18 @@ class LookupTable(Result):
         lines = ["# A look-up table of the Young's modulus of RT-DC events from their",
                  "# convex area and deformation, computed by skfsi (neo-Hookean particle,",
                  f"# {fluid}, the square channel's equivalent cylinder). The",
-                 "# columns after emodulus are the dimensionless alpha, eps and V",
-                 "# (metadata: extra_columns); dclab reads the first three.", "#",
+                 "# columns after emodulus are the dimensionless alpha, eps and V, the",
+                 "# volume (um^3) and the inertia ratio (metadata: extra_columns); dclab",
+                 "# reads the first three.", "#",
                  "# BEGIN METADATA"]
         lines += ["# " + ln for ln in json.dumps(meta, indent=2).splitlines()]
         lines += ["# END METADATA", "#", "# area_um [um^2]\tdeform\temodulus [kPa]"]
+        nan = np.full(len(self.stop), np.nan)
+        volume = nan if self.volume is None else self.volume
+        inertia = nan if self.inertia_ratio is None else self.inertia_ratio
         rows = np.column_stack([self.area_um, self.deform, self.emodulus_kPa,
-                                self.alpha[ok], self.eps[ok], self.V[ok]])
+                                self.alpha[ok], self.eps[ok], self.V[ok],
+                                volume[ok] * (self.channel.radius * 1e6) ** 3, inertia[ok]])
         lines += ["\t".join(f"{x:.8e}" for x in row) for row in rows]
         path = Path(path)
         store(path, text="\n".join(lines) + "\n")
@@ -289,7 +302,8 @@ def read_table(path: str | Path) -> LookupTable:
                        level=["table"] * n, stop=["ok"] * n, V=col.get("V", nan), area=area,
                        deformation=data[:, 1], accuracy=meta.get("accuracy", {}),
                        h=meta.get("mesh_h"), identifier=meta.get("identifier", path.stem),
-                       metadata=meta)
+                       metadata=meta, volume=col.get("volume", nan) / (ch.radius * 1e6) ** 3,
+                       inertia_ratio=col.get("inertia_ratio", nan))
 
 
 #: The table shipped with the package (``skfsi lut`` at its grid's defaults).

@@ -83,6 +83,8 @@ def _read_row(point: dict):
         if not isinstance(row, dict) or "stop" not in row or any(
                 row.get(k) != point[k] for k in _inputs(point)):
             raise ValueError("not a sweep row of this point")
+        if "area_cvx" in row and "volume" not in row:
+            raise ValueError("a row from before the contour's volume: solved again")
         return row
     return read
 

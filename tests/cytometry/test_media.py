@@ -111,3 +111,29 @@ def test_cli_emodulus_in_a_named_medium(table, tmp_path, capsys):
     assert out["emodulus_kPa"] == list(emodulus(a, d, ch, path).emodulus_kPa)
     water = make_channel("20um", "0.04uL/s", medium=medium("water", 23.0))
     assert water.medium is None and water.flow_index == 1
+
+
+def test_the_tables_volume_and_inertia_ratio_columns(table, tmp_path):
+    """Independent route (incompressibility: the particle keeps the undeformed sphere's
+    volume ``4 pi (alpha rho0)^3 / 3``): every point of the shipped table and of a power-law
+    table has that volume to 1e-5 (measured 3.4e-6 over the shipped 287 points), written in
+    µm³ as dclab's ``volume`` column and read back; the inertia ratio (of the convex contour,
+    dclab's ``inert_ratio_cvx``) leaves 1 with the deformation (within 1 % of it below
+    deformation 1e-3); dclab still reads the first three columns."""
+    from skfsi.cytometry import default_table
+
+    for t in (default_table(), read_table(table.write(tmp_path / "lut.txt"))):
+        a = t.alpha[t.ok]
+        np.testing.assert_allclose(t.volume[t.ok], 4 * np.pi * a**3 / 3, rtol=1e-5)
+        ratio = t.inertia_ratio[t.ok]
+        assert np.all(np.isfinite(ratio)) and np.all(np.abs(ratio[t.deform < 1e-3] - 1) < 0.01)
+        assert np.abs(ratio - 1).max() > 0.005
+    dclab = pytest.importorskip("dclab.features.emodulus")
+    path = str(tmp_path / "lut.txt")
+    lut_data, meta = dclab.load_lut(path)
+    assert lut_data.shape[1] == 8 and meta["extra_columns"][-2:] == ["volume", "inertia_ratio"]
+    a, d = float(np.mean(table.area_um)), float(np.mean(table.deform))   # inside the hull
+    E = dclab.get_emodulus(deform=d, area_um=a, medium=meta["fluid_viscosity"],
+                           channel_width=20.0, flow_rate=0.04, px_um=0, temperature=None,
+                           visc_model=None, lut_data=path)
+    assert np.isfinite(E)
