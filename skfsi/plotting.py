@@ -9,7 +9,8 @@ import numpy as np
 from skfsi.fem import post
 from skfsi.questions.reach import MapStop
 
-__all__ = ["plot_ale", "plot_flows", "plot_phase", "plot_rigid", "plot_second_alpha",
+__all__ = ["plot_ale", "plot_flows", "plot_isoelastics", "plot_phase", "plot_rigid",
+           "plot_second_alpha",
            "plot_second_shape", "plot_series", "plot_shape", "plot_solid_field",
            "plot_stability_map", "save_figure"]
 
@@ -415,6 +416,49 @@ _STOP_MARKERS = {
     MapStop.SPURIOUS_FOLD: "x", MapStop.UNCHECKED_FOLD: "+", MapStop.BRANCH_POINT: "P",
     MapStop.NEWTON_FAILURE: "o", MapStop.INVERTED: "v", MapStop.PICARD_FAILURE: "s",
     MapStop.PICARD_BUDGET: "D", MapStop.ERROR: "X"}
+
+
+def plot_isoelastics(data, reference_label: str, title: str, ax=None, ymax=None):
+    """A look-up table's isoelastic lines (one ``eps``, so one modulus, each) in the plane
+    of ``area_um`` and ``deform``, coloured by the modulus, over a published table's points.
+
+    Parameters
+    ----------
+    data
+        A dict with this table's ``area_um``, ``deform``, ``emodulus_kPa``, ``eps`` and
+        ``identifier``, and the published table's points ``reference`` (rows ``area_um,
+        deform, emodulus``).
+    reference_label, title
+        The published table's legend entry and the axes' title.
+    ax
+        The axes (``None``: a new figure).
+    ymax
+        The deformation axis' end (``None``: 1.1 times this table's largest, at least 0.05).
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    ref = np.asarray(data["reference"])
+    e = np.asarray(data["emodulus_kPa"])
+    norm = LogNorm(vmin=e.min(), vmax=e.max())
+    ax.scatter(ref[:, 0], ref[:, 1], c=ref[:, 2], norm=norm, s=2, cmap="viridis", alpha=0.35,
+               label=reference_label)
+    eps = np.asarray(data["eps"])
+    a, d = np.asarray(data["area_um"]), np.asarray(data["deform"])
+    for value in np.unique(eps):
+        k = eps == value
+        if k.sum() > 1:
+            order = np.argsort(a[k])
+            ax.plot(a[k][order], d[k][order], "-", color=plt.cm.viridis(norm(e[k][0])), lw=1.6)
+    ax.plot([], [], "k-", label=f"{data['identifier']} isoelastics")
+    ax.set(xlabel="area_um (µm²)", ylabel="deform",
+           ylim=(0, max(0.05, float(d.max()) * 1.1) if ymax is None else ymax),
+           xlim=(0, max(float(a.max()), 300) * 1.02), title=title)
+    ax.figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax,
+                       label="Young's modulus (kPa)")
+    return ax
 
 
 def plot_stability_map(smap, axes=None):

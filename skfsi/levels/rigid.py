@@ -203,10 +203,16 @@ class RigidResult(_FlowFields, WallFactors):
     @classmethod
     def _restore(cls, values: dict) -> RigidResult:
         """The operator rebuilt on the saved mesh parameters (or read from the mesh cache)."""
-        spaces = fluid_spaces(build_mesh(values["mesh"]))
-        if spaces.N != len(values["x_poiseuille"]):
-            raise ValueError("the rebuilt mesh does not match the saved fields")
-        return cls(**values, operator=stokes_operator(spaces))
+        return cls(**values, operator=stokes_operator(_saved_spaces(values, "x_poiseuille")))
+
+
+def _saved_spaces(values: dict, field_name: str) -> MixedSpaces:
+    """The fluid spaces of a saved result, rebuilt on its mesh parameters (or read from the
+    mesh cache) and checked against the length of its saved field ``field_name``."""
+    spaces = fluid_spaces(build_mesh(values["mesh"]))
+    if spaces.N != len(values[field_name]):
+        raise ValueError("the rebuilt mesh does not match the saved fields")
+    return spaces
 
 
 def rigid_sphere(alpha: float, f: float = 0.0, h: float | None = None, L: float | None = None,
@@ -490,10 +496,8 @@ class RigidFlowResult(_FlowFields, WallFactors):
     @classmethod
     def _restore(cls, values: dict) -> RigidFlowResult:
         """The operator rebuilt on the saved mesh parameters (or read from the mesh cache)."""
-        spaces = fluid_spaces(build_mesh(values["mesh"]))
-        if spaces.N != len(values["x"]):
-            raise ValueError("the rebuilt mesh does not match the saved fields")
-        return cls(**values, operator=flow_operator(spaces, PowerLaw(**values["medium"])))
+        return cls(**values, operator=flow_operator(_saved_spaces(values, "x"),
+                                                    PowerLaw(**values["medium"])))
 
 
 #: Newton for the rigid power-law flow: the default tolerance, more iterations (a step in

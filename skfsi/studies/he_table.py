@@ -23,7 +23,7 @@ import numpy as np
 from skfsi.cytometry import LutGrid, lut, make_channel
 from skfsi.rheology import Medium
 
-__all__ = ["HE_MEDIUM", "WINDOW", "plot", "run"]
+__all__ = ["HE_MEDIUM", "WINDOW", "he_modulus", "plot", "run"]
 
 #: HE-2D-FEM-22's medium (its metadata's consistency and flow behaviour index).
 HE_MEDIUM = Medium("HE-2D-FEM-22 power law", 0.6039, 0.4057)
@@ -32,18 +32,31 @@ HE_MEDIUM = Medium("HE-2D-FEM-22 power law", 0.6039, 0.4057)
 WINDOW = {"deform": (0.005, 0.04), "area_um": (60.0, 250.0)}
 
 
-def _he(area_um, deform):
+def he_modulus(area_um, deform, medium=6.0, flow_rate: float = 0.04, temperature=None,
+               visc_model=None):
+    """HE-2D-FEM-22's modulus (kPa) at ``(area_um, deform)`` in the 20 µm channel, by
+    dclab's ``get_emodulus`` without pixelation correction: in its own setting by default
+    (its viscosity 6.0 mPa s: no scaling), or scaled by dclab to ``medium`` (a buffer's
+    name, with ``temperature`` and ``visc_model``) at ``flow_rate`` (µL/s).
+
+    Parameters
+    ----------
+    area_um, deform
+        The events.
+    medium, flow_rate, temperature, visc_model
+        As dclab's ``get_emodulus`` takes them.
+    """
     try:
-        from dclab.features.emodulus import get_emodulus, load_lut
+        from dclab.features.emodulus import get_emodulus
     except ImportError:
-        raise ValueError("the he_table study compares with dclab's HE-2D-FEM-22: pip install "
-                         "dclab") from None
+        raise ValueError("this study compares with dclab's HE-2D-FEM-22: pip install dclab") \
+            from None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        E = get_emodulus(deform=np.asarray(deform, float), area_um=np.asarray(area_um, float),
-                         medium=6.0, channel_width=20.0, flow_rate=0.04, px_um=0,
-                         temperature=None, visc_model=None, lut_data="HE-2D-FEM-22")
-    return E, load_lut("HE-2D-FEM-22")[0][:, :3]
+        return get_emodulus(deform=np.asarray(deform, float), area_um=np.asarray(area_um, float),
+                            medium=medium, channel_width=20.0, flow_rate=flow_rate, px_um=0,
+                            temperature=temperature, visc_model=visc_model,
+                            lut_data="HE-2D-FEM-22")
 
 
 def run(quick=False):
@@ -51,7 +64,9 @@ def run(quick=False):
     table = lut(channel, LutGrid.quick() if quick else LutGrid(), accuracy=not quick,
                 progress=not quick)
     a, d, e = table.area_um, table.deform, table.emodulus_kPa
-    he, ref = _he(a, d)
+    from dclab.features.emodulus import load_lut
+
+    he, ref = he_modulus(a, d), load_lut("HE-2D-FEM-22")[0][:, :3]
     ratio = he / e
     window = ((d >= WINDOW["deform"][0]) & (d <= WINDOW["deform"][1])
               & (a >= WINDOW["area_um"][0]) & (a <= WINDOW["area_um"][1]) & np.isfinite(ratio))
@@ -88,32 +103,16 @@ def run(quick=False):
 
 def plot(data, ax=None):
     import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
 
-    if ax is None:
-        _, ax = plt.subplots(figsize=(7, 4.5))
-    ref = np.asarray(data["reference"])
-    e = np.asarray(data["emodulus_kPa"])
-    norm = LogNorm(vmin=e.min(), vmax=e.max())
-    ax.scatter(ref[:, 0], ref[:, 1], c=ref[:, 2], norm=norm, s=2, cmap="viridis", alpha=0.35,
-               label="HE-2D-FEM-22 (dclab)")
-    eps = np.asarray(data["eps"])
-    a, d = np.asarray(data["area_um"]), np.asarray(data["deform"])
-    for value in np.unique(eps):
-        k = eps == value
-        if k.sum() > 1:
-            order = np.argsort(a[k])
-            ax.plot(a[k][order], d[k][order], "-", color=plt.cm.viridis(norm(e[k][0])), lw=1.6)
-    ax.plot([], [], "k-", label=f"{data['identifier']} isoelastics")
+    from skfsi.plotting import plot_isoelastics
+
+    ax = plot_isoelastics(data, "HE-2D-FEM-22 (dclab)",
+                          "20 µm, 0.04 µL/s, power law n = 0.6039: E (kPa) by colour", ax,
+                          ymax=max(0.05, float(np.nanmax(np.asarray(data["reference"])[:, 1]))
+                                   * 1.05))
     lo, hi = WINDOW["area_um"]
     dlo, dhi = WINDOW["deform"]
     ax.add_patch(plt.Rectangle((lo, dlo), hi - lo, dhi - dlo, fill=False, ls="--", lw=0.8,
                                color="0.3", label="HE-2D-FEM-22 FEM-based window"))
-    ax.set(xlabel="area_um (µm²)", ylabel="deform",
-           ylim=(0, max(0.05, float(np.nanmax(ref[:, 1])) * 1.05)),
-           xlim=(0, max(float(a.max()), 300) * 1.02),
-           title="20 µm, 0.04 µL/s, power law n = 0.6039: E (kPa) by colour")
-    ax.figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax,
-                       label="Young's modulus (kPa)")
     ax.legend(loc="upper left", fontsize=8)
     return ax

@@ -148,28 +148,9 @@ def run(quick=False):
 
 
 def plot(data, ax=None):
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
+    from skfsi.plotting import plot_isoelastics
 
-    if ax is None:
-        _, ax = plt.subplots(figsize=(7, 4.5))
-    ref = np.asarray(data["reference"])
-    e = np.asarray(data["emodulus_kPa"])
-    norm = LogNorm(vmin=e.min(), vmax=e.max())
-    ax.scatter(ref[:, 0], ref[:, 1], c=ref[:, 2], norm=norm, s=2, cmap="viridis", alpha=0.35,
-               label="LE-2D-FEM-19 (dclab)")
-    eps = np.asarray(data["eps"])
-    a, d = np.asarray(data["area_um"]), np.asarray(data["deform"])
-    for value in np.unique(eps):
-        k = eps == value
-        if k.sum() > 1:
-            order = np.argsort(a[k])
-            ax.plot(a[k][order], d[k][order], "-", color=plt.cm.viridis(norm(e[k][0])), lw=1.6)
-    ax.plot([], [], "k-", label=f"{data['identifier']} isoelastics")
-    ax.set(xlabel="area_um (µm²)", ylabel="deform", ylim=(0, max(0.05, float(d.max()) * 1.1)),
-           xlim=(0, max(float(a.max()), 300) * 1.02),
-           title="20 µm, 0.04 µL/s, 15 mPa s: E (kPa) by colour")
-    ax.figure.colorbar(plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax,
-                       label="Young's modulus (kPa)")
+    ax = plot_isoelastics(data, "LE-2D-FEM-19 (dclab)",
+                          "20 µm, 0.04 µL/s, 15 mPa s: E (kPa) by colour", ax)
     ax.legend(loc="upper left", fontsize=8)
     return ax

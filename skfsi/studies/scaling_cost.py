@@ -17,13 +17,11 @@ minus one: what the scaling alone costs.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from skfsi.cytometry import LutGrid, emodulus, lut, make_channel
 from skfsi.rheology import Medium, medium
-from skfsi.studies.he_table import HE_MEDIUM
+from skfsi.studies.he_table import HE_MEDIUM, he_modulus
 
 __all__ = ["BUFFERS", "DEFORMATIONS", "FLOW_RATES", "SIZES", "plot", "run"]
 
@@ -37,23 +35,6 @@ SIZES = (60.0, 120.0, 200.0)
 DEFORMATIONS = (0.01, 0.03)
 
 
-def _dclab(area_um, deform, name, flow_rate, temperature):
-    try:
-        from dclab.features.emodulus import get_emodulus
-    except ImportError:
-        raise ValueError("the scaling_cost study compares with dclab's HE-2D-FEM-22: pip "
-                         "install dclab") from None
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        if name is None:           # HE-2D-FEM-22 in its own setting (its viscosity, 6 mPa s)
-            return get_emodulus(deform=deform, area_um=area_um, medium=6.0, channel_width=20.0,
-                                flow_rate=0.04, px_um=0, temperature=None, visc_model=None,
-                                lut_data="HE-2D-FEM-22")
-        return get_emodulus(deform=deform, area_um=area_um, medium=name, channel_width=20.0,
-                            flow_rate=flow_rate, px_um=0, temperature=temperature,
-                            visc_model="buyukurganci-2022", lut_data="HE-2D-FEM-22")
-
-
 def _table(n, grid):
     """This package's table of flow index ``n`` (any consistency: it scales exactly)."""
     return lut(make_channel("20um", "0.04uL/s", medium=Medium("power law", n, 1.0)), grid,
@@ -64,7 +45,7 @@ def run(quick=False):
     grid = LutGrid.quick() if quick else LutGrid()
     A, D = (x.ravel() for x in np.meshgrid(SIZES, DEFORMATIONS, indexing="ij"))
     he_channel = make_channel("20um", "0.04uL/s", medium=HE_MEDIUM)
-    base = _dclab(A, D, None, 0.04, None) / emodulus(
+    base = he_modulus(A, D) / emodulus(
         A, D, he_channel, _table(HE_MEDIUM.flow_index, grid), check=False).emodulus_kPa
     rows = []
     for name, T in BUFFERS:
@@ -73,7 +54,7 @@ def run(quick=False):
         for Q in FLOW_RATES:
             ours = emodulus(A, D, make_channel("20um", f"{Q}uL/s", medium=m), table,
                             check=False).emodulus_kPa
-            theirs = _dclab(A, D, name, Q, T)
+            theirs = he_modulus(A, D, name, Q, T, "buyukurganci-2022")
             for a, d, e, t, b in zip(A, D, ours, theirs, base, strict=True):
                 rows.append({"medium": name, "temperature": T, "flow_index": m.flow_index,
                              "flow_rate": Q, "area_um": float(a), "deform": float(d),
